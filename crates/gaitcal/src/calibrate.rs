@@ -1,0 +1,839 @@
+//! In-use gyroscope calibration (paper §3.2, DESIGN.md §6–§7).
+//!
+//! For each trial and each rate, the sensitivity S is searched in a bracket so that the
+//! reconstructed motion matches what is known of it:
+//!
+//! | objective | residual r(S) | solver |
+//! |---|---|---|
+//! | `height` (the paper's) | `dz(S) − h` | `brentq` when r changes sign over the bracket, else `fminbound` on r² |
+//! | `distance` | `dx(S) − d` | as above |
+//! | `height + distance` | `(dz − h, dx − d)` | `fminbound` on \|r\|² |
+//! | `zero-velocity` | `v_end(S)` before drift correction | `fminbound` on \|v_end\|² |
+//!
+//! The zero-velocity objective needs no known displacement: the foot is at rest at both ends,
+//! so the integrated velocity must return to zero. **It is confounded with accelerometer
+//! bias.** A constant specific-force error `b` adds `b·T` to `v_end` over a window of `T`
+//! seconds, and a pitch error from a wrong S leaks gravity into the horizontal axis by about
+//! `g₀·δθ`; the search trades one for the other, so a biased accelerometer biases S. Use it
+//! only with well-calibrated accelerometers, and prefer a displacement target when one is known.
+//!
+//! Over the trials of one rate the report gives what the paper's Table 2 gives: the mean S,
+//! its SD and 95 % confidence interval (Student t), and the estimation error (estimated − true
+//! displacement) at the mean S as mean ± SD. Per trial it gives S, the error, the slope of the
+//! displacement against S at the solution, the change of S that moves the displacement by
+//! 1 cm, the search status and warnings. A trial where a 1 % change of S moves the target by
+//! less than 1 mm carries too little information to calibrate, and says so (§7: a step-up's
+//! height barely depends on S).
+//!
+//! The paper stopped its search once the averaged error fell below 2 cm "to avoid
+//! over-fitting"; [`FitOptions::stop_at_error_m`] offers this: the searches of all trials of a
+//! rate advance in lockstep and stop together once the mean |error| at their current best
+//! points is below the tolerance.
+
+use serde::Serialize;
+use statrs::distribution::{ContinuousCDF, StudentsT};
+
+use crate::error::{Error, Result};
+use crate::optimize::{
+    Ask, BoundedMinimizer, BrentqOptions, FminboundOptions, RootFinder, Solution, Status,
+};
+use crate::prepare::{FilteredTrial, PrepareOptions, PreparedTrial};
+use crate::sensor::{ENC03J_TOLERANCE, SensorFile};
+use crate::strapdown::{Displacement, Drift, Strapdown};
+use crate::trial::Trial;
+
+/// The schema tag of the fit report.
+pub const FIT_SCHEMA: &str = "gaitcal.fit.v1";
+
+/// The largest step height accepted as a target (m): anything above is a typo, not a step.
+pub const MAX_HEIGHT_M: f64 = 1.0;
+/// The largest horizontal distance accepted as a target for one trial (m).
+pub const MAX_DISTANCE_M: f64 = 50.0;
+/// A 1 % change of S must move the target by at least this much (m), or the trial is flagged
+/// as carrying too little information.
+pub const MIN_INFORMATION_M: f64 = 0.001;
+/// The same threshold for the zero-velocity objective (m/s).
+pub const MIN_INFORMATION_MPS: f64 = 0.001;
+
+/// What is known of each trial's motion.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Target {
+    /// The known vertical displacement (m): the step height.
+    pub height_m: Option<f64>,
+    /// The known horizontal displacement (m).
+    pub distance_m: Option<f64>,
+    /// Require zero terminal velocity instead of a known displacement.
+    pub zero_velocity: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Objective {
+    Height(f64),
+    Distance(f64),
+    HeightDistance(f64, f64),
+    ZeroVelocity,
+}
+
+impl Target {
+    /// Checks the target and returns the objective it defines.
+    fn objective(&self) -> Result<Objective> {
+        if let Some(h) = self.height_m
+            && !(h.is_finite() && h > 0.0 && h <= MAX_HEIGHT_M)
+        {
+            return Err(Error::invalid(format!(
+                "height target {h} m is not a step height: it must be > 0 and at most {MAX_HEIGHT_M} m"
+            )));
+        }
+        if let Some(d) = self.distance_m
+            && !(d.is_finite() && d > 0.0 && d <= MAX_DISTANCE_M)
+        {
+            return Err(Error::invalid(format!(
+                "distance target {d} m must be > 0 and at most {MAX_DISTANCE_M} m"
+            )));
+        }
+        match (self.height_m, self.distance_m, self.zero_velocity) {
+            (None, None, false) => Err(Error::invalid(
+                "no objective: give a height, a distance, or zero velocity",
+            )),
+            (Some(_), _, true) | (_, Some(_), true) => Err(Error::invalid(
+                "zero velocity is an objective for trials with no known displacement; give it \
+                 alone, not with a height or distance",
+            )),
+            (Some(h), None, false) => Ok(Objective::Height(h)),
+            (None, Some(d), false) => Ok(Objective::Distance(d)),
+            (Some(h), Some(d), false) => Ok(Objective::HeightDistance(h, d)),
+            (None, None, true) => Ok(Objective::ZeroVelocity),
+        }
+    }
+}
+
+impl Objective {
+    /// The residual vector (second component NaN when one-dimensional).
+    fn residual(&self, d: &Displacement) -> [f64; 2] {
+        match *self {
+            Self::Height(h) => [d.dz_m - h, f64::NAN],
+            Self::Distance(x) => [d.dx_m - x, f64::NAN],
+            Self::HeightDistance(h, x) => [d.dz_m - h, d.dx_m - x],
+            Self::ZeroVelocity => [d.vx_end_mps, d.vz_end_mps],
+        }
+    }
+
+    fn is_scalar(&self) -> bool {
+        matches!(self, Self::Height(_) | Self::Distance(_))
+    }
+
+    fn cost(&self, d: &Displacement) -> f64 {
+        let r = self.residual(d);
+        if self.is_scalar() {
+            r[0] * r[0]
+        } else {
+            r[0] * r[0] + r[1] * r[1]
+        }
+    }
+
+    /// The quantity whose sensitivity to S is reported: (dx, dz) for displacements, the
+    /// terminal velocity for zero velocity.
+    fn tracked(&self, d: &Displacement) -> [f64; 2] {
+        match self {
+            Self::Height(_) => [d.dz_m, 0.0],
+            Self::Distance(_) => [d.dx_m, 0.0],
+            Self::HeightDistance(..) => [d.dz_m, d.dx_m],
+            Self::ZeroVelocity => [d.vx_end_mps, d.vz_end_mps],
+        }
+    }
+}
+
+/// Options of the in-use fit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitOptions {
+    /// What is known of the motion.
+    pub target: Target,
+    /// The rates to fit at (Hz), each reached by decimation; empty means the native rate.
+    pub rates_hz: Vec<f64>,
+    /// The search bracket for S; default: nominal ± the sensor's tolerance (±20 %).
+    pub bracket: Option<(f64, f64)>,
+    /// The paper's early stop: end the search once the mean |error| is below this (m).
+    pub stop_at_error_m: Option<f64>,
+    /// Velocity drift handling in the strapdown.
+    pub drift: Drift,
+    /// The S-independent pipeline.
+    pub prepare: PrepareOptions,
+    /// Tolerance on S relative to the nominal sensitivity (scipy's `xatol` = this × nominal).
+    pub xatol_relative: f64,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        Self {
+            target: Target::default(),
+            rates_hz: Vec::new(),
+            bracket: None,
+            stop_at_error_m: None,
+            drift: Drift::Linear,
+            prepare: PrepareOptions::default(),
+            xatol_relative: 1e-5,
+        }
+    }
+}
+
+/// The end point of a reconstruction.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DisplacementReport {
+    /// Horizontal (m).
+    pub dx_m: f64,
+    /// Vertical (m).
+    pub dz_m: f64,
+}
+
+/// One trial's result at one rate.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrialFit {
+    /// The trial (its path when read from a file).
+    pub path: String,
+    /// The sensitivity found for this trial.
+    pub sensitivity: f64,
+    /// How the search ended (`converged`, `on_boundary`, `stopped_early`, ...).
+    pub status: &'static str,
+    /// True when the search converged inside the bracket (or stopped early by request).
+    pub converged: bool,
+    /// Strapdown passes the search used.
+    pub evaluations: usize,
+    /// Estimated − true displacement (m) at the rate's mean sensitivity: the vertical one for
+    /// height targets (Table 2), the horizontal one for a distance target; null for zero
+    /// velocity.
+    pub error_m: Option<f64>,
+    /// Vertical error at the mean sensitivity (m), with a height target.
+    pub error_dz_m: Option<f64>,
+    /// Horizontal error at the mean sensitivity (m), with a distance target.
+    pub error_dx_m: Option<f64>,
+    /// The residual at this trial's own sensitivity: m for displacements, m/s for zero velocity
+    /// (the Euclidean norm for two-component objectives).
+    pub residual: f64,
+    /// d(displacement)/dS at the solution (m per sensitivity unit): signed for one target, the
+    /// norm of (d dz/dS, d dx/dS) for height + distance; null for zero velocity.
+    pub slope_m_per_unit: Option<f64>,
+    /// |d v_end/dS| at the solution ((m/s) per unit), for zero velocity.
+    pub slope_mps_per_unit: Option<f64>,
+    /// The change of S that moves the target by 1 cm (or 1 cm/s): the implied uncertainty of S
+    /// per centimetre of displacement error.
+    pub sensitivity_per_cm: Option<f64>,
+    /// The reconstructed displacement at this trial's sensitivity.
+    pub displacement: DisplacementReport,
+    /// The initial pitch from gravity (deg).
+    pub theta0_deg: f64,
+    /// The integration window (s from the trial's start).
+    pub motion_s: [f64; 2],
+    /// Anything to know about this trial.
+    pub warnings: Vec<String>,
+}
+
+/// All trials at one rate.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RateFit {
+    /// The processing rate (Hz).
+    pub rate_hz: f64,
+    /// The decimation factor from the trials' native rate.
+    pub decimation: usize,
+    /// Trials fitted.
+    pub n_trials: usize,
+    /// Trials whose search converged (these make the statistics).
+    pub n_converged: usize,
+    /// Mean sensitivity over converged trials; null when none converged.
+    pub sensitivity: Option<f64>,
+    /// Sample SD of the sensitivities (n − 1); null for fewer than two.
+    pub sensitivity_sd: Option<f64>,
+    /// 95 % confidence interval of the mean (Student t, n − 1 degrees of freedom).
+    pub sensitivity_ci95: Option<[f64; 2]>,
+    /// The SD of S that the trial-to-trial error scatter implies through the mean slope,
+    /// `error_sd_m / |slope|`: compare it with `sensitivity_sd`.
+    pub sensitivity_sd_implied: Option<f64>,
+    /// Mean estimation error at the mean sensitivity (m), the paper's Table 2.
+    pub error_mean_m: Option<f64>,
+    /// SD of the estimation error at the mean sensitivity (m).
+    pub error_sd_m: Option<f64>,
+    /// Mean horizontal error (m), for height + distance.
+    pub error_dx_mean_m: Option<f64>,
+    /// SD of the horizontal error (m), for height + distance.
+    pub error_dx_sd_m: Option<f64>,
+    /// True when the paper's early stop ended the searches.
+    pub stopped_early: bool,
+    /// Per-trial results.
+    pub trials: Vec<TrialFit>,
+    /// Anything to know about this rate.
+    pub warnings: Vec<String>,
+}
+
+/// The options a report was made with.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ReportOptions {
+    /// Low-pass cut-off (Hz).
+    pub cutoff_hz: f64,
+    /// `scipy` or `matlab`.
+    pub padding: String,
+    /// `linear` or `none`.
+    pub drift: String,
+    /// The early-stop tolerance (m), when used.
+    pub stop_at_error_m: Option<f64>,
+    /// Gravity (m/s²).
+    pub g0: f64,
+}
+
+/// The whole in-use fit: `gaitcal.fit.v1` (DESIGN.md §8).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FitReport {
+    /// Always [`FIT_SCHEMA`].
+    pub schema: &'static str,
+    /// The unit of every sensitivity in the report.
+    pub sensitivity_unit: &'static str,
+    /// The nominal sensitivity (centre of the default bracket).
+    pub nominal_sensitivity: f64,
+    /// The search bracket.
+    pub bracket: [f64; 2],
+    /// The target.
+    pub target: Target,
+    /// The options.
+    pub options: ReportOptions,
+    /// One entry per rate.
+    pub rates: Vec<RateFit>,
+    /// Report-wide warnings.
+    pub warnings: Vec<String>,
+}
+
+impl FitReport {
+    /// The report as JSON text.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// An error unless every rate produced a sensitivity: the command line exits with 1 then.
+    pub fn ensure_converged(&self) -> Result<()> {
+        let failed: Vec<String> = self
+            .rates
+            .iter()
+            .filter(|r| r.sensitivity.is_none())
+            .map(|r| {
+                let reasons: Vec<String> = r
+                    .trials
+                    .iter()
+                    .map(|t| format!("{}: {}", t.path, t.status))
+                    .collect();
+                format!(
+                    "at {} Hz no trial converged ({})",
+                    r.rate_hz,
+                    reasons.join("; ")
+                )
+            })
+            .collect();
+        if failed.is_empty() {
+            Ok(())
+        } else {
+            Err(Error::FitFailed(format!(
+                "{}; the optimum may lie outside the bracket [{}, {}]",
+                failed.join("; "),
+                self.bracket[0],
+                self.bracket[1]
+            )))
+        }
+    }
+}
+
+/// The search bracket: the given one, or nominal·(1 ± tolerance).
+pub fn default_bracket(nominal: f64, sensor: &SensorFile) -> (f64, f64) {
+    let tol = sensor
+        .gyro
+        .as_ref()
+        .and_then(|g| g.tolerance)
+        .unwrap_or(ENC03J_TOLERANCE);
+    (nominal * (1.0 - tol), nominal * (1.0 + tol))
+}
+
+fn check_bracket(bracket: (f64, f64)) -> Result<()> {
+    let (lo, hi) = bracket;
+    if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo) {
+        return Err(Error::invalid(format!(
+            "the bracket [{lo}, {hi}] must satisfy 0 < lo < hi (sensitivities are positive)"
+        )));
+    }
+    Ok(())
+}
+
+/// The in-use calibration of a set of trials, at every requested rate.
+pub fn fit(trials: &[Trial], sensor: &SensorFile, options: &FitOptions) -> Result<FitReport> {
+    if trials.is_empty() {
+        return Err(Error::invalid("no trials to fit"));
+    }
+    options.target.objective()?;
+    let filtered = trials
+        .iter()
+        .map(|t| FilteredTrial::new(t, sensor, &options.prepare))
+        .collect::<Result<Vec<_>>>()?;
+    let unit = filtered[0].gyro_unit();
+    let nominal = filtered[0].nominal_sensitivity();
+    if let Some(other) = filtered.iter().find(|f| f.gyro_unit() != unit) {
+        return Err(Error::invalid(format!(
+            "all trials must share one gyroscope unit: {} is in {} but {} is in {unit}",
+            other.name(),
+            other.gyro_unit(),
+            filtered[0].name()
+        )));
+    }
+    let bracket = options
+        .bracket
+        .unwrap_or_else(|| default_bracket(nominal, sensor));
+    let rates: Vec<Option<f64>> = if options.rates_hz.is_empty() {
+        vec![None]
+    } else {
+        options.rates_hz.iter().map(|r| Some(*r)).collect()
+    };
+    let mut fits = Vec::with_capacity(rates.len());
+    for rate in rates {
+        let prepared = filtered
+            .iter()
+            .map(|f| f.at_rate(rate, &options.prepare))
+            .collect::<Result<Vec<_>>>()?;
+        fits.push(fit_prepared(&prepared, bracket, options)?);
+    }
+    Ok(FitReport {
+        schema: FIT_SCHEMA,
+        sensitivity_unit: unit.sensitivity_unit(),
+        nominal_sensitivity: nominal,
+        bracket: [bracket.0, bracket.1],
+        target: options.target,
+        options: ReportOptions {
+            cutoff_hz: options.prepare.cutoff_hz,
+            padding: format!("{:?}", options.prepare.padding).to_lowercase(),
+            drift: options.drift.to_string(),
+            stop_at_error_m: options.stop_at_error_m,
+            g0: options.prepare.g0,
+        },
+        rates: fits,
+        warnings: Vec::new(),
+    })
+}
+
+/// Where one trial's search stands.
+enum Phase {
+    /// Evaluating the lower end of the bracket (scalar objectives).
+    Lower,
+    /// Evaluating the upper end, with the residual at the lower end.
+    Upper(f64),
+    Root(RootFinder),
+    Minimum(BoundedMinimizer),
+    Done(Solution),
+}
+
+struct Search {
+    phase: Phase,
+    next: f64,
+    /// Evaluations spent on the bracket ends before the minimiser took over.
+    extra: usize,
+    /// |residual| at the current best point, for the early stop.
+    best_abs_residual: f64,
+}
+
+impl Search {
+    fn new(objective: Objective, bracket: (f64, f64), fmin: FminboundOptions) -> Result<Self> {
+        if objective.is_scalar() {
+            Ok(Self {
+                phase: Phase::Lower,
+                next: bracket.0,
+                extra: 0,
+                best_abs_residual: f64::INFINITY,
+            })
+        } else {
+            let m = BoundedMinimizer::new(bracket.0, bracket.1, fmin)?;
+            Ok(Self {
+                next: m.first(),
+                phase: Phase::Minimum(m),
+                extra: 0,
+                best_abs_residual: f64::INFINITY,
+            })
+        }
+    }
+
+    fn done(&self) -> Option<Solution> {
+        match self.phase {
+            Phase::Done(s) => Some(s),
+            _ => None,
+        }
+    }
+
+    fn follow(&mut self, ask: Ask) {
+        match ask {
+            Ask::Evaluate(x) => self.next = x,
+            Ask::Done(s) => {
+                self.phase = Phase::Done(Solution {
+                    evaluations: s.evaluations + self.extra,
+                    ..s
+                })
+            }
+        }
+    }
+
+    fn tell(
+        &mut self,
+        objective: Objective,
+        d: &Displacement,
+        bracket: (f64, f64),
+        fmin: FminboundOptions,
+        root: BrentqOptions,
+    ) -> Result<()> {
+        let r = objective.residual(d)[0];
+        let cost = objective.cost(d);
+        match std::mem::replace(&mut self.phase, Phase::Lower) {
+            Phase::Lower => {
+                self.phase = Phase::Upper(r);
+                self.next = bracket.1;
+            }
+            Phase::Upper(r_lo) => {
+                if r_lo.is_finite() && r.is_finite() && r_lo * r <= 0.0 {
+                    let (finder, ask) = RootFinder::new(bracket.0, bracket.1, r_lo, r, root)?;
+                    self.phase = Phase::Root(finder);
+                    self.follow(ask);
+                } else {
+                    // No sign change: the paper's minimum-error search.
+                    self.extra = 2;
+                    let m = BoundedMinimizer::new(bracket.0, bracket.1, fmin)?;
+                    self.next = m.first();
+                    self.phase = Phase::Minimum(m);
+                }
+            }
+            Phase::Root(mut finder) => {
+                let ask = finder.tell(r);
+                self.best_abs_residual = finder.best().1.abs();
+                self.phase = Phase::Root(finder);
+                self.follow(ask);
+            }
+            Phase::Minimum(mut m) => {
+                let ask = m.tell(cost);
+                self.best_abs_residual = m.best().1.sqrt();
+                self.phase = Phase::Minimum(m);
+                self.follow(ask);
+            }
+            done @ Phase::Done(_) => self.phase = done,
+        }
+        Ok(())
+    }
+
+    fn stop(&mut self) {
+        let s = match &mut self.phase {
+            Phase::Root(f) => Some(f.stop()),
+            Phase::Minimum(m) => Some(m.stop()),
+            _ => None,
+        };
+        if let Some(s) = s {
+            self.phase = Phase::Done(Solution {
+                evaluations: s.evaluations + self.extra,
+                ..s
+            });
+        }
+    }
+}
+
+fn mean_sd(x: &[f64]) -> (Option<f64>, Option<f64>) {
+    if x.is_empty() {
+        return (None, None);
+    }
+    let n = x.len() as f64;
+    let m = x.iter().sum::<f64>() / n;
+    let sd =
+        (x.len() > 1).then(|| (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt());
+    (Some(m), sd)
+}
+
+/// The two-sided 95 % Student-t quantile for `dof` degrees of freedom.
+fn t975(dof: usize) -> Option<f64> {
+    StudentsT::new(0.0, 1.0, dof as f64)
+        .ok()
+        .map(|t| t.inverse_cdf(0.975))
+}
+
+/// Fits already prepared trials (one rate) in the given bracket.
+pub fn fit_prepared(
+    prepared: &[PreparedTrial],
+    bracket: (f64, f64),
+    options: &FitOptions,
+) -> Result<RateFit> {
+    if prepared.is_empty() {
+        return Err(Error::invalid("no trials to fit"));
+    }
+    check_bracket(bracket)?;
+    let objective = options.target.objective()?;
+    if let Some(tol) = options.stop_at_error_m {
+        if !(tol.is_finite() && tol > 0.0) {
+            return Err(Error::invalid(format!(
+                "the early-stop tolerance must be > 0 m, got {tol}"
+            )));
+        }
+        if objective == Objective::ZeroVelocity {
+            return Err(Error::invalid(
+                "the early stop needs a displacement target, not zero velocity",
+            ));
+        }
+    }
+    let rate_hz = prepared[0].rate_hz;
+    let nominal = prepared[0].nominal_sensitivity;
+    let fmin = FminboundOptions {
+        xatol: options.xatol_relative * nominal,
+        ..FminboundOptions::default()
+    };
+    let root = BrentqOptions {
+        xtol: 2e-12 * nominal,
+        ..BrentqOptions::default()
+    };
+    let g0 = options.prepare.g0;
+    let strapdowns = prepared
+        .iter()
+        .map(|p| p.strapdown(options.drift, g0))
+        .collect::<Result<Vec<_>>>()?;
+
+    let mut searches = strapdowns
+        .iter()
+        .map(|_| Search::new(objective, bracket, fmin))
+        .collect::<Result<Vec<_>>>()?;
+    let mut stopped_early = false;
+    loop {
+        let mut active = false;
+        for (search, sd) in searches.iter_mut().zip(&strapdowns) {
+            if search.done().is_none() {
+                active = true;
+                let d = sd.displacement(search.next);
+                search.tell(objective, &d, bracket, fmin, root)?;
+            }
+        }
+        if !active {
+            break;
+        }
+        if let Some(tol) = options.stop_at_error_m {
+            let all_have_best = searches.iter().all(|s| s.best_abs_residual.is_finite());
+            let mean_abs =
+                searches.iter().map(|s| s.best_abs_residual).sum::<f64>() / searches.len() as f64;
+            if all_have_best && mean_abs < tol && searches.iter().any(|s| s.done().is_none()) {
+                searches.iter_mut().for_each(Search::stop);
+                stopped_early = true;
+            }
+        }
+    }
+
+    let mut trials = Vec::with_capacity(prepared.len());
+    for ((p, sd), search) in prepared.iter().zip(&strapdowns).zip(&searches) {
+        let solution = search
+            .done()
+            .ok_or_else(|| Error::FitFailed("a search did not finish".into()))?;
+        trials.push(trial_fit(p, sd, objective, solution, bracket));
+    }
+    let used: Vec<f64> = trials
+        .iter()
+        .filter(|t| t.converged)
+        .map(|t| t.sensitivity)
+        .collect();
+    let (mean_s, sd_s) = mean_sd(&used);
+    let ci95 = match (mean_s, sd_s) {
+        (Some(m), Some(sd)) => t975(used.len() - 1).map(|t| {
+            let h = t * sd / (used.len() as f64).sqrt();
+            [m - h, m + h]
+        }),
+        _ => None,
+    };
+    let mut warnings = Vec::new();
+    if used.len() < prepared.len() {
+        warnings.push(format!(
+            "{} of {} trials did not converge and are left out of the mean",
+            prepared.len() - used.len(),
+            prepared.len()
+        ));
+    }
+    if used.len() == 1 {
+        warnings.push("only one trial converged: no SD or confidence interval".into());
+    }
+    let (mut dz_err, mut dx_err) = (Vec::new(), Vec::new());
+    if let Some(m) = mean_s {
+        for (t, sd) in trials.iter_mut().zip(&strapdowns) {
+            let d = sd.displacement(m);
+            let (ez, ex) = match objective {
+                Objective::Height(h) => (Some(d.dz_m - h), None),
+                Objective::Distance(x) => (None, Some(d.dx_m - x)),
+                Objective::HeightDistance(h, x) => (Some(d.dz_m - h), Some(d.dx_m - x)),
+                Objective::ZeroVelocity => (None, None),
+            };
+            t.error_dz_m = ez;
+            t.error_dx_m = ex;
+            t.error_m = ez.or(ex);
+            dz_err.extend(ez);
+            dx_err.extend(ex);
+        }
+    }
+    let primary = if dz_err.is_empty() { &dx_err } else { &dz_err };
+    let (error_mean, error_sd) = mean_sd(primary);
+    let (error_dx_mean, error_dx_sd) = if matches!(objective, Objective::HeightDistance(..)) {
+        mean_sd(&dx_err)
+    } else {
+        (None, None)
+    };
+    let slopes: Vec<f64> = trials
+        .iter()
+        .filter(|t| t.converged)
+        .filter_map(|t| t.slope_m_per_unit.map(f64::abs))
+        .collect();
+    let implied = match (error_sd, mean_sd(&slopes).0) {
+        (Some(e), Some(s)) if s > 0.0 && !matches!(objective, Objective::HeightDistance(..)) => {
+            Some(e / s)
+        }
+        _ => None,
+    };
+    Ok(RateFit {
+        rate_hz,
+        decimation: prepared[0].decimation,
+        n_trials: prepared.len(),
+        n_converged: used.len(),
+        sensitivity: mean_s,
+        sensitivity_sd: sd_s,
+        sensitivity_ci95: ci95,
+        sensitivity_sd_implied: implied,
+        error_mean_m: error_mean,
+        error_sd_m: error_sd,
+        error_dx_mean_m: error_dx_mean,
+        error_dx_sd_m: error_dx_sd,
+        stopped_early,
+        trials,
+        warnings,
+    })
+}
+
+fn trial_fit(
+    p: &PreparedTrial,
+    sd: &Strapdown,
+    objective: Objective,
+    solution: Solution,
+    bracket: (f64, f64),
+) -> TrialFit {
+    let s = solution.x;
+    let d = sd.displacement(s);
+    let r = objective.residual(&d);
+    let residual = if objective.is_scalar() {
+        r[0].abs()
+    } else {
+        r[0].hypot(r[1])
+    };
+    let h = 1e-3 * s;
+    let (up, down) = (
+        objective.tracked(&sd.displacement(s + h)),
+        objective.tracked(&sd.displacement(s - h)),
+    );
+    let grad = [(up[0] - down[0]) / (2.0 * h), (up[1] - down[1]) / (2.0 * h)];
+    let magnitude = grad[0].hypot(grad[1]);
+    let (slope_m, slope_mps) = match objective {
+        Objective::Height(_) | Objective::Distance(_) => (Some(grad[0]), None),
+        Objective::HeightDistance(..) => (Some(magnitude), None),
+        Objective::ZeroVelocity => (None, Some(magnitude)),
+    };
+    let mut warnings = p.warnings.clone();
+    let converged = solution.status.is_success();
+    match solution.status {
+        Status::Converged | Status::StoppedEarly => {}
+        Status::OnBoundary => warnings.push(format!(
+            "the best sensitivity {s:.6} lies on the edge of the bracket [{}, {}]: the optimum is \
+             probably outside it; widen the bracket",
+            bracket.0, bracket.1
+        )),
+        other => warnings.push(format!(
+            "the search ended without converging ({})",
+            other.as_str()
+        )),
+    }
+    let (threshold, unit) = match objective {
+        Objective::ZeroVelocity => (MIN_INFORMATION_MPS, "m/s"),
+        _ => (MIN_INFORMATION_M, "m"),
+    };
+    if magnitude * 0.01 * s < threshold {
+        warnings.push(format!(
+            "too little information: a 1 % change of S moves the target by only {:.2} mm{}, \
+             under the {} mm{} needed to calibrate",
+            magnitude * 0.01 * s * 1000.0,
+            if unit == "m" { "" } else { "/s" },
+            threshold * 1000.0,
+            if unit == "m" { "" } else { "/s" },
+        ));
+    }
+    if objective.is_scalar() && converged && residual > 0.005 {
+        warnings.push(format!(
+            "the target is not reached anywhere in the bracket: the closest is {:.1} mm off",
+            residual * 1000.0
+        ));
+    }
+    let w = &p.motion.window;
+    TrialFit {
+        path: p.name.clone(),
+        sensitivity: s,
+        status: solution.status.as_str(),
+        converged,
+        evaluations: solution.evaluations,
+        error_m: None,
+        error_dz_m: None,
+        error_dx_m: None,
+        residual,
+        slope_m_per_unit: slope_m,
+        slope_mps_per_unit: slope_mps,
+        sensitivity_per_cm: (magnitude > 0.0).then(|| 0.01 / magnitude),
+        displacement: DisplacementReport {
+            dx_m: d.dx_m,
+            dz_m: d.dz_m,
+        },
+        theta0_deg: p.theta0_rad.to_degrees(),
+        motion_s: [p.time_s(w.start), p.time_s(w.end - 1)],
+        warnings,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn targets_are_checked() {
+        let t = |h, d, z| {
+            Target {
+                height_m: h,
+                distance_m: d,
+                zero_velocity: z,
+            }
+            .objective()
+        };
+        assert!(t(None, None, false).is_err());
+        assert!(t(Some(0.0), None, false).is_err());
+        assert!(t(Some(-0.2), None, false).is_err());
+        assert!(t(Some(5.0), None, false).is_err());
+        assert!(t(Some(f64::NAN), None, false).is_err());
+        assert!(t(None, Some(0.0), false).is_err());
+        assert!(t(Some(0.2), None, true).is_err());
+        assert_eq!(t(Some(0.2), None, false).unwrap(), Objective::Height(0.2));
+        assert_eq!(t(None, None, true).unwrap(), Objective::ZeroVelocity);
+        assert_eq!(
+            t(Some(0.2), Some(0.3), false).unwrap(),
+            Objective::HeightDistance(0.2, 0.3)
+        );
+    }
+
+    #[test]
+    fn t_quantile_matches_tables() {
+        assert!((t975(5).unwrap() - 2.570_581_835_636_314).abs() < 1e-9);
+        assert!((t975(1).unwrap() - 12.706_204_736_174_7).abs() < 1e-7);
+    }
+
+    #[test]
+    fn mean_and_sample_sd() {
+        let (m, sd) = mean_sd(&[1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(m, Some(2.5));
+        assert!((sd.unwrap() - 1.290_994_448_735_805_6).abs() < 1e-15);
+        assert_eq!(mean_sd(&[1.0]), (Some(1.0), None));
+        assert_eq!(mean_sd(&[]), (None, None));
+    }
+
+    #[test]
+    fn bad_brackets_are_errors() {
+        assert!(check_bracket((0.8, 0.5)).is_err());
+        assert!(check_bracket((-0.1, 0.5)).is_err());
+        assert!(check_bracket((0.5, f64::INFINITY)).is_err());
+        assert!(check_bracket((0.5, 0.8)).is_ok());
+    }
+}

@@ -1,0 +1,244 @@
+//! The one error type of the crate.
+//!
+//! Every public function that can meet bad input returns [`Result`]. Nothing reachable from
+//! public input panics. Errors that concern a file carry a [`Location`] (file, line, column),
+//! so that the command line can print `trial.csv:12:3 (gyro_mV): ...` and Python can expose the
+//! same fields.
+
+use std::fmt;
+use std::path::PathBuf;
+
+/// Where in an input file a problem was found. Lines and columns are 1-based, as in editors.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Location {
+    /// The file, when the input came from one.
+    pub path: Option<PathBuf>,
+    /// The 1-based line in the file.
+    pub line: Option<u64>,
+    /// The 1-based column (a CSV field index, or a character column in JSON).
+    pub column: Option<usize>,
+    /// The CSV column's header name, when known.
+    pub column_name: Option<String>,
+}
+
+impl Location {
+    /// A location that names only a file.
+    pub fn file(path: impl Into<PathBuf>) -> Self {
+        Self {
+            path: Some(path.into()),
+            ..Self::default()
+        }
+    }
+
+    /// The same location at a given line.
+    pub fn at_line(mut self, line: u64) -> Self {
+        self.line = Some(line);
+        self
+    }
+
+    /// The same location at a given 1-based column.
+    pub fn at_column(mut self, column: usize) -> Self {
+        self.column = Some(column);
+        self
+    }
+
+    /// The same location at a named CSV column (1-based index and header name).
+    pub fn at_named_column(mut self, column: usize, name: impl Into<String>) -> Self {
+        self.column = Some(column);
+        self.column_name = Some(name.into());
+        self
+    }
+}
+
+impl fmt::Display for Location {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match &self.path {
+            Some(p) => write!(f, "{}", p.display())?,
+            None => write!(f, "<input>")?,
+        }
+        if let Some(line) = self.line {
+            write!(f, ":{line}")?;
+            if let Some(column) = self.column {
+                write!(f, ":{column}")?;
+            }
+        }
+        if let Some(name) = &self.column_name {
+            write!(f, " (column '{name}')")?;
+        }
+        Ok(())
+    }
+}
+
+/// Every failure gaitcal reports.
+///
+/// The variants fall into two families, which the command line maps to exit codes:
+/// bad input or usage (exit 2) and a fit that failed (exit 1, [`Error::FitFailed`]).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A file could not be opened, read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file concerned.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+
+    /// A file is malformed (CSV or JSON syntax, a missing or duplicate column, a bad cell).
+    #[error("{location}: {message}")]
+    Parse {
+        /// File, line and column.
+        location: Location,
+        /// What is wrong.
+        message: String,
+    },
+
+    /// A sensor file (`gaitcal.sensor.v1`) is missing keys, of the wrong schema, or does not
+    /// fit the trial it is applied to.
+    #[error("sensor file {location}: {message}")]
+    Sensor {
+        /// The sensor file.
+        location: Location,
+        /// What is wrong.
+        message: String,
+    },
+
+    /// A signal is too short for the operation (for example shorter than the filter's pad).
+    #[error("{what} has {len} samples; at least {min} are needed")]
+    TooShort {
+        /// Which signal.
+        what: String,
+        /// Its length.
+        len: usize,
+        /// The smallest length that works.
+        min: usize,
+    },
+
+    /// Arrays that must have one length do not.
+    #[error("length mismatch: {what} has {found} samples, expected {expected}")]
+    LengthMismatch {
+        /// Which array.
+        what: String,
+        /// The length it should have.
+        expected: usize,
+        /// The length it has.
+        found: usize,
+    },
+
+    /// A NaN or infinite value where finite numbers are required.
+    #[error("{what} has a non-finite value ({value}) at sample {index}")]
+    NonFinite {
+        /// Which array.
+        what: String,
+        /// The 0-based sample index.
+        index: usize,
+        /// The value found.
+        value: f64,
+    },
+
+    /// A parameter is out of its domain (a cut-off at or above Nyquist, a negative rate, a
+    /// decimation that does not divide the rate, a bracket with lo >= hi, a target of 5 m...).
+    #[error("{0}")]
+    InvalidParameter(String),
+
+    /// Segmentation failed: no still period at the start or the end of a trial.
+    #[error("{what}: {message}")]
+    Segmentation {
+        /// The trial (its path, or a description).
+        what: String,
+        /// What was not found, and the thresholds used.
+        message: String,
+    },
+
+    /// The in-use calibration could not produce a sensitivity.
+    #[error("fit failed: {0}")]
+    FitFailed(String),
+}
+
+impl Error {
+    /// A [`Error::InvalidParameter`] from anything printable.
+    pub fn invalid(message: impl Into<String>) -> Self {
+        Self::InvalidParameter(message.into())
+    }
+
+    /// A [`Error::Parse`] at a location.
+    pub fn parse(location: Location, message: impl Into<String>) -> Self {
+        Self::Parse {
+            location,
+            message: message.into(),
+        }
+    }
+
+    /// True for a failed fit (exit code 1), false for bad input or usage (exit code 2).
+    pub fn is_fit_failure(&self) -> bool {
+        matches!(self, Self::FitFailed(_))
+    }
+
+    /// The file location, when the error concerns a file.
+    pub fn location(&self) -> Option<&Location> {
+        match self {
+            Self::Parse { location, .. } | Self::Sensor { location, .. } => Some(location),
+            _ => None,
+        }
+    }
+}
+
+/// The crate's result type.
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// Checks that every value is finite, naming the first offender.
+pub(crate) fn ensure_finite(what: &str, values: &[f64]) -> Result<()> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(Error::NonFinite {
+            what: what.to_string(),
+            index,
+            value: values[index],
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Checks that a scalar parameter is finite and strictly positive.
+pub(crate) fn ensure_positive(what: &str, value: f64) -> Result<()> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(format!(
+            "{what} must be a finite number > 0, got {value}"
+        )))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn location_prints_file_line_column_and_name() {
+        let loc = Location::file("t.csv")
+            .at_line(12)
+            .at_named_column(3, "gyro_mV");
+        assert_eq!(loc.to_string(), "t.csv:12:3 (column 'gyro_mV')");
+        assert_eq!(Location::file("s.json").to_string(), "s.json");
+    }
+
+    #[test]
+    fn only_fit_failures_are_fit_failures() {
+        assert!(Error::FitFailed("x".into()).is_fit_failure());
+        assert!(!Error::invalid("x").is_fit_failure());
+    }
+
+    #[test]
+    fn ensure_finite_names_the_first_bad_sample() {
+        let e = ensure_finite("gyro", &[1.0, f64::NAN, f64::INFINITY]).unwrap_err();
+        match e {
+            Error::NonFinite { index, .. } => assert_eq!(index, 1),
+            other => panic!("unexpected {other:?}"),
+        }
+        assert!(ensure_positive("rate", 0.0).is_err());
+        assert!(ensure_positive("rate", f64::NAN).is_err());
+        assert!(ensure_positive("rate", 1.0).is_ok());
+    }
+}

@@ -1,0 +1,285 @@
+//! Stair climbs, stride by stride (paper §3.2 and Fig. 4, DESIGN.md §8 `gaitcal.stairs.v1`).
+//!
+//! The foot rests on a tread between strides while the other foot swings. Each stride is
+//! integrated on its own, from the last sample of one still period to the first of the next,
+//! with the initial pitch from gravity in the stance it starts from and a linear velocity
+//! de-drift over the stride (the foot is at rest at both ends). The strides' displacements are
+//! chained into the climb; its inclination is `atan2(vertical, horizontal)`.
+
+use serde::Serialize;
+
+use crate::error::{Error, Result, ensure_positive};
+use crate::prepare::PreparedTrial;
+use crate::segment::{period_mean, pitch_from_gravity};
+use crate::strapdown::{Drift, Strapdown, StrapdownOptions};
+
+/// The schema tag of the stairs report.
+pub const STAIRS_SCHEMA: &str = "gaitcal.stairs.v1";
+
+/// The known geometry of a staircase.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StairGeometry {
+    /// `risers` risers of `rise_m` each: only the total rise is known.
+    Risers {
+        /// Rise of one riser (m).
+        rise_m: f64,
+        /// Number of risers climbed.
+        risers: usize,
+    },
+    /// `steps` steps of `rise_m` × `run_m`: rise, run and inclination are known.
+    Steps {
+        /// Number of steps climbed.
+        steps: usize,
+        /// Rise of one step (m).
+        rise_m: f64,
+        /// Run (tread depth) of one step (m).
+        run_m: f64,
+    },
+}
+
+/// What the geometry implies.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StairReference {
+    /// Total rise (m).
+    pub vertical_m: f64,
+    /// Total run (m): steps × run, from the first tread the foot stands on to the last.
+    pub horizontal_m: Option<f64>,
+    /// atan(rise/run) (deg).
+    pub inclination_deg: Option<f64>,
+}
+
+impl StairGeometry {
+    /// Checks the geometry and returns the reference it implies.
+    pub fn reference(&self) -> Result<StairReference> {
+        let check = |what: &str, v: f64| {
+            if v.is_finite() && v > 0.0 && v < 1.0 {
+                Ok(())
+            } else {
+                Err(Error::invalid(format!(
+                    "stair {what} {v} m must be in (0, 1) m"
+                )))
+            }
+        };
+        match *self {
+            Self::Risers { rise_m, risers } => {
+                check("rise", rise_m)?;
+                if risers == 0 {
+                    return Err(Error::invalid("the number of risers must be at least 1"));
+                }
+                Ok(StairReference {
+                    vertical_m: rise_m * risers as f64,
+                    horizontal_m: None,
+                    inclination_deg: None,
+                })
+            }
+            Self::Steps {
+                steps,
+                rise_m,
+                run_m,
+            } => {
+                check("rise", rise_m)?;
+                check("run", run_m)?;
+                if steps == 0 {
+                    return Err(Error::invalid("the number of steps must be at least 1"));
+                }
+                Ok(StairReference {
+                    vertical_m: rise_m * steps as f64,
+                    horizontal_m: Some(run_m * steps as f64),
+                    inclination_deg: Some(rise_m.atan2(run_m).to_degrees()),
+                })
+            }
+        }
+    }
+}
+
+/// One stride.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Stride {
+    /// Start (s from the trial's start).
+    pub start_s: f64,
+    /// End (s).
+    pub end_s: f64,
+    /// Horizontal displacement (m).
+    pub dx_m: f64,
+    /// Vertical displacement (m).
+    pub dz_m: f64,
+}
+
+/// Errors against the reference, in per cent of the reference.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StairError {
+    /// (estimated − true)/true vertical, %.
+    pub vertical_pct: f64,
+    /// (estimated − true)/true horizontal, %, when the run is known.
+    pub horizontal_pct: Option<f64>,
+    /// (estimated − true)/true inclination, %, when the run is known.
+    pub inclination_pct: Option<f64>,
+}
+
+/// A reconstructed stair climb: `gaitcal.stairs.v1`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StairsReport {
+    /// Always [`STAIRS_SCHEMA`].
+    pub schema: &'static str,
+    /// The trial.
+    pub path: String,
+    /// The gyroscope sensitivity used.
+    pub sensitivity: f64,
+    /// The processing rate (Hz).
+    pub rate_hz: f64,
+    /// Total vertical displacement (m).
+    pub vertical_m: f64,
+    /// Total horizontal displacement (m).
+    pub horizontal_m: f64,
+    /// atan2(vertical, horizontal) (deg).
+    pub inclination_deg: f64,
+    /// The strides.
+    pub strides: Vec<Stride>,
+    /// The reference geometry, when given.
+    pub reference: Option<StairReference>,
+    /// The errors against it.
+    pub error: Option<StairError>,
+    /// Anything to know.
+    pub warnings: Vec<String>,
+    /// The chained path (time s, x m, z m), for plots.
+    #[serde(skip)]
+    pub path_xz: Vec<[f64; 3]>,
+}
+
+impl StairsReport {
+    /// The report as JSON text.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+}
+
+/// Reconstructs a stair climb stride by stride at sensitivity S.
+pub fn reconstruct_stairs(
+    prepared: &PreparedTrial,
+    sensitivity: f64,
+    drift: Drift,
+    g0: f64,
+    geometry: Option<&StairGeometry>,
+) -> Result<StairsReport> {
+    ensure_positive("sensitivity", sensitivity)?;
+    let reference = geometry.map(StairGeometry::reference).transpose()?;
+    let periods = &prepared.still;
+    let first = periods
+        .iter()
+        .position(|p| *p == prepared.motion.initial)
+        .unwrap_or(0);
+    let mut strides = Vec::new();
+    let mut path_xz = Vec::new();
+    let mut origin = [0.0, 0.0];
+    for pair in periods[first..].windows(2) {
+        let (stance, next) = (pair[0], pair[1]);
+        let w = (stance.end - 1)..(next.start + 1);
+        let theta0 = pitch_from_gravity(
+            period_mean(&prepared.fx_mps2, stance),
+            period_mean(&prepared.fz_mps2, stance),
+        );
+        let sd = Strapdown::new(
+            &prepared.gyro_rate[w.clone()],
+            &prepared.fx_mps2[w.clone()],
+            &prepared.fz_mps2[w.clone()],
+            prepared.rate_hz,
+            theta0,
+            StrapdownOptions { g0, drift },
+        )?;
+        let tr = sd.trajectory(sensitivity);
+        for k in 0..tr.time_s.len() {
+            path_xz.push([
+                prepared.time_s(w.start) + tr.time_s[k],
+                origin[0] + tr.x_m[k],
+                origin[1] + tr.z_m[k],
+            ]);
+        }
+        let d = tr.displacement;
+        origin = [origin[0] + d.dx_m, origin[1] + d.dz_m];
+        strides.push(Stride {
+            start_s: prepared.time_s(w.start),
+            end_s: prepared.time_s(w.end - 1),
+            dx_m: d.dx_m,
+            dz_m: d.dz_m,
+        });
+    }
+    if strides.is_empty() {
+        return Err(Error::Segmentation {
+            what: prepared.name.clone(),
+            message: "no stride found between still periods".into(),
+        });
+    }
+    let (horizontal, vertical) = (origin[0], origin[1]);
+    let inclination = vertical.atan2(horizontal).to_degrees();
+    let error = reference.map(|r| StairError {
+        vertical_pct: (vertical - r.vertical_m) / r.vertical_m * 100.0,
+        horizontal_pct: r.horizontal_m.map(|h| (horizontal - h) / h * 100.0),
+        inclination_pct: r.inclination_deg.map(|i| (inclination - i) / i * 100.0),
+    });
+    Ok(StairsReport {
+        schema: STAIRS_SCHEMA,
+        path: prepared.name.clone(),
+        sensitivity,
+        rate_hz: prepared.rate_hz,
+        vertical_m: vertical,
+        horizontal_m: horizontal,
+        inclination_deg: inclination,
+        strides,
+        reference,
+        error,
+        warnings: prepared.warnings.clone(),
+        path_xz,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn geometry_gives_the_reference() {
+        let r = StairGeometry::Steps {
+            steps: 5,
+            rise_m: 0.16,
+            run_m: 0.30,
+        }
+        .reference()
+        .unwrap();
+        assert!((r.vertical_m - 0.80).abs() < 1e-12);
+        assert!((r.horizontal_m.unwrap() - 1.50).abs() < 1e-12);
+        assert!((r.inclination_deg.unwrap() - 28.072_486_935_852_954).abs() < 1e-9);
+        let r = StairGeometry::Risers {
+            rise_m: 0.145,
+            risers: 29,
+        }
+        .reference()
+        .unwrap();
+        assert!((r.vertical_m - 4.205).abs() < 1e-12);
+        assert!(
+            StairGeometry::Risers {
+                rise_m: 0.145,
+                risers: 0
+            }
+            .reference()
+            .is_err()
+        );
+        assert!(
+            StairGeometry::Steps {
+                steps: 5,
+                rise_m: 1.6,
+                run_m: 0.3
+            }
+            .reference()
+            .is_err()
+        );
+        assert!(
+            StairGeometry::Steps {
+                steps: 5,
+                rise_m: 0.16,
+                run_m: f64::NAN
+            }
+            .reference()
+            .is_err()
+        );
+    }
+}

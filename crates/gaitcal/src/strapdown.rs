@@ -1,0 +1,475 @@
+//! Sagittal-plane strapdown integration (DESIGN.md §4, paper §2 and §3.2).
+//!
+//! With the pitch θ (angle from world X to sensor x, positive toe-up), the specific force
+//! `f = (fx, fz)` in the sensor frame and gravity `g₀`:
+//!
+//! ```text
+//! θ(t)  = θ₀ + ∫ ω dt                      ω = (gyro − offset) / S
+//! a_X   = cos θ·fx − sin θ·fz
+//! a_Z   = sin θ·fx + cos θ·fz − g₀
+//! v(t)  = ∫ a dt   − drift correction     (linear: v = 0 at both ends of the window)
+//! p(t)  = ∫ v dt
+//! ```
+//!
+//! Every integral is the cumulative trapezoid `y_k = y_{k−1} + Δt·(x_{k−1} + x_k)/2`, as
+//! `scipy.integrate.cumulative_trapezoid(x, dx=Δt, initial=0)`, which the paper names as one
+//! source of its small systematic error (§4).
+//!
+//! [`Strapdown`] does the S-independent work once (the cumulative integral of the raw rate) and
+//! then offers two passes: [`Strapdown::trajectory`] returns θ, v and p as arrays, and
+//! [`Strapdown::displacement`] returns only the end point with no allocation. Both run the same
+//! generic loop, so the end point of the first equals the result of the second bit for bit.
+
+use crate::error::{Error, Result, ensure_finite, ensure_positive};
+
+/// Standard gravity (m/s²), the default `g₀`.
+pub const STANDARD_GRAVITY: f64 = 9.80665;
+
+/// How the velocity drift is handled before integrating to position.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Drift {
+    /// No correction: `p = ∫ v`, with `v` straight from the integrated acceleration.
+    None,
+    /// Subtract the ramp `v_end·(t − t₀)/(t_end − t₀)` so that v = 0 at both ends of the
+    /// window, because the foot is at rest there (the default).
+    #[default]
+    Linear,
+}
+
+impl std::str::FromStr for Drift {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s.to_ascii_lowercase().as_str() {
+            "none" => Ok(Self::None),
+            "linear" => Ok(Self::Linear),
+            other => Err(Error::invalid(format!(
+                "unknown drift handling '{other}': expected 'none' or 'linear'"
+            ))),
+        }
+    }
+}
+
+impl std::fmt::Display for Drift {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::None => "none",
+            Self::Linear => "linear",
+        })
+    }
+}
+
+/// `scipy.integrate.cumulative_trapezoid(y, dx=dx, initial=0)`: the running trapezoidal
+/// integral, same length as `y`, starting at 0, with scipy's operation order `dx·(a + b)/2`.
+pub fn cumulative_trapezoid(y: &[f64], dx: f64) -> Vec<f64> {
+    let mut out = Vec::with_capacity(y.len());
+    let mut acc = 0.0;
+    if let Some(&first) = y.first() {
+        out.push(0.0);
+        let mut prev = first;
+        for &v in &y[1..] {
+            acc += trapezoid(dx, prev, v);
+            out.push(acc);
+            prev = v;
+        }
+    }
+    out
+}
+
+#[inline(always)]
+fn trapezoid(dt: f64, a: f64, b: f64) -> f64 {
+    dt * (a + b) / 2.0
+}
+
+/// The end point of a strapdown pass.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Displacement {
+    /// Horizontal displacement X (m), forward positive.
+    pub dx_m: f64,
+    /// Vertical displacement Z (m), up positive.
+    pub dz_m: f64,
+    /// Terminal horizontal velocity before any drift correction (m/s).
+    pub vx_end_mps: f64,
+    /// Terminal vertical velocity before any drift correction (m/s).
+    pub vz_end_mps: f64,
+}
+
+/// A full sagittal trajectory, sample by sample, from the start of the integration window.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    /// Time from the start of the window (s).
+    pub time_s: Vec<f64>,
+    /// Pitch θ (rad), toe-up positive.
+    pub theta_rad: Vec<f64>,
+    /// Horizontal velocity after drift handling (m/s).
+    pub vx_mps: Vec<f64>,
+    /// Vertical velocity after drift handling (m/s).
+    pub vz_mps: Vec<f64>,
+    /// Horizontal position (m).
+    pub x_m: Vec<f64>,
+    /// Vertical position (m).
+    pub z_m: Vec<f64>,
+    /// The end point (equal to the last samples above).
+    pub displacement: Displacement,
+}
+
+/// Options of a strapdown pass that do not depend on the data.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StrapdownOptions {
+    /// Gravity g₀ (m/s²).
+    pub g0: f64,
+    /// Velocity drift handling.
+    pub drift: Drift,
+}
+
+impl Default for StrapdownOptions {
+    fn default() -> Self {
+        Self {
+            g0: STANDARD_GRAVITY,
+            drift: Drift::Linear,
+        }
+    }
+}
+
+/// A strapdown integrator prepared for a repeated search over the gyroscope sensitivity S.
+///
+/// Construction integrates the raw rate once (`Φ = ∫ rate dt`), because `θ = θ₀ + Φ/S` is
+/// linear in 1/S; each pass then needs one sine and cosine per sample.
+#[derive(Debug, Clone)]
+pub struct Strapdown {
+    phi: Vec<f64>,
+    fx: Vec<f64>,
+    fz: Vec<f64>,
+    dt: f64,
+    theta0: f64,
+    options: StrapdownOptions,
+    /// ∫ of the unit ramp (t − t₀)/(t_end − t₀) over the window, for the linear drift term.
+    ramp_integral: f64,
+}
+
+impl Strapdown {
+    /// Prepares the integration of one window.
+    ///
+    /// `rate` is the offset-corrected gyroscope signal scaled so that `ω [rad/s] = rate / S`
+    /// (for a `_dps` input with S = 1 that is the rate in rad/s); `fx`, `fz` are the specific
+    /// force in m/s²; `theta0_rad` is the initial pitch (from gravity in the still period).
+    pub fn new(
+        rate: &[f64],
+        fx: &[f64],
+        fz: &[f64],
+        rate_hz: f64,
+        theta0_rad: f64,
+        options: StrapdownOptions,
+    ) -> Result<Self> {
+        if rate.len() < 2 {
+            return Err(Error::TooShort {
+                what: "strapdown window".into(),
+                len: rate.len(),
+                min: 2,
+            });
+        }
+        for (what, v) in [("fx", fx), ("fz", fz)] {
+            if v.len() != rate.len() {
+                return Err(Error::LengthMismatch {
+                    what: what.into(),
+                    expected: rate.len(),
+                    found: v.len(),
+                });
+            }
+        }
+        ensure_finite("gyroscope rate", rate)?;
+        ensure_finite("fx", fx)?;
+        ensure_finite("fz", fz)?;
+        ensure_positive("sampling rate (Hz)", rate_hz)?;
+        ensure_positive("g0", options.g0)?;
+        if !theta0_rad.is_finite() {
+            return Err(Error::invalid(format!(
+                "initial pitch must be finite, got {theta0_rad}"
+            )));
+        }
+        let dt = 1.0 / rate_hz;
+        let last = (rate.len() - 1) as f64;
+        let mut ramp_integral = 0.0;
+        for i in 1..rate.len() {
+            ramp_integral += trapezoid(dt, (i - 1) as f64 / last, i as f64 / last);
+        }
+        Ok(Self {
+            phi: cumulative_trapezoid(rate, dt),
+            fx: fx.to_vec(),
+            fz: fz.to_vec(),
+            dt,
+            theta0: theta0_rad,
+            options,
+            ramp_integral,
+        })
+    }
+
+    /// Number of samples in the window.
+    pub fn len(&self) -> usize {
+        self.phi.len()
+    }
+
+    /// Always false: a window has at least two samples.
+    pub fn is_empty(&self) -> bool {
+        self.phi.is_empty()
+    }
+
+    /// The sample interval (s).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// The initial pitch (rad).
+    pub fn theta0_rad(&self) -> f64 {
+        self.theta0
+    }
+
+    /// The pitch at the end of the window for sensitivity S (rad).
+    pub fn final_pitch_rad(&self, sensitivity: f64) -> f64 {
+        self.theta0 + self.phi[self.phi.len() - 1] * (1.0 / sensitivity)
+    }
+
+    /// The one loop of both passes. `sink(i, θ, v_raw, p_raw)` sees every sample; the
+    /// displacement pass gives a no-op sink, which the compiler removes.
+    #[inline(always)]
+    fn integrate(
+        &self,
+        sensitivity: f64,
+        mut sink: impl FnMut(usize, f64, [f64; 2], [f64; 2]),
+    ) -> ([f64; 2], [f64; 2]) {
+        let inv_s = 1.0 / sensitivity;
+        let (dt, g0) = (self.dt, self.options.g0);
+        let world = |i: usize| {
+            let theta = self.theta0 + self.phi[i] * inv_s;
+            let (s, c) = theta.sin_cos();
+            let (fx, fz) = (self.fx[i], self.fz[i]);
+            (theta, [c * fx - s * fz, s * fx + c * fz - g0])
+        };
+        let (theta, mut a_prev) = world(0);
+        let mut v = [0.0; 2];
+        let mut p = [0.0; 2];
+        sink(0, theta, v, p);
+        for i in 1..self.phi.len() {
+            let (theta, a) = world(i);
+            let v_new = [
+                v[0] + trapezoid(dt, a_prev[0], a[0]),
+                v[1] + trapezoid(dt, a_prev[1], a[1]),
+            ];
+            p = [
+                p[0] + trapezoid(dt, v[0], v_new[0]),
+                p[1] + trapezoid(dt, v[1], v_new[1]),
+            ];
+            v = v_new;
+            a_prev = a;
+            sink(i, theta, v, p);
+        }
+        (v, p)
+    }
+
+    fn corrected_end(&self, v_end: [f64; 2], p_raw: [f64; 2]) -> Displacement {
+        let (dx, dz) = match self.options.drift {
+            Drift::None => (p_raw[0], p_raw[1]),
+            Drift::Linear => (
+                p_raw[0] - v_end[0] * self.ramp_integral,
+                p_raw[1] - v_end[1] * self.ramp_integral,
+            ),
+        };
+        Displacement {
+            dx_m: dx,
+            dz_m: dz,
+            vx_end_mps: v_end[0],
+            vz_end_mps: v_end[1],
+        }
+    }
+
+    /// The end point for sensitivity S, with no allocation: the pass the search calls.
+    ///
+    /// With linear drift handling `p_end = ∫v_raw − v_end·∫r`, where `r` is the unit ramp;
+    /// that is the same number [`Strapdown::trajectory`] reaches at its last sample.
+    pub fn displacement(&self, sensitivity: f64) -> Displacement {
+        let (v_end, p_raw) = self.integrate(sensitivity, |_, _, _, _| {});
+        self.corrected_end(v_end, p_raw)
+    }
+
+    /// The whole trajectory for sensitivity S.
+    pub fn trajectory(&self, sensitivity: f64) -> Trajectory {
+        let n = self.phi.len();
+        let mut theta = Vec::with_capacity(n);
+        let mut v_raw = Vec::with_capacity(n);
+        let mut p_raw = Vec::with_capacity(n);
+        let (v_end, p_end) = self.integrate(sensitivity, |_, th, v, p| {
+            theta.push(th);
+            v_raw.push(v);
+            p_raw.push(p);
+        });
+        let displacement = self.corrected_end(v_end, p_end);
+        let linear = self.options.drift == Drift::Linear;
+        let last = (n - 1) as f64;
+        let (mut vx, mut vz, mut x, mut z) = (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        );
+        let mut ramp_cum = 0.0;
+        for i in 0..n {
+            let r = i as f64 / last;
+            if i > 0 {
+                ramp_cum += trapezoid(self.dt, (i - 1) as f64 / last, r);
+            }
+            let (v, p) = (v_raw[i], p_raw[i]);
+            if linear {
+                vx.push(v[0] - v_end[0] * r);
+                vz.push(v[1] - v_end[1] * r);
+                x.push(p[0] - v_end[0] * ramp_cum);
+                z.push(p[1] - v_end[1] * ramp_cum);
+            } else {
+                vx.push(v[0]);
+                vz.push(v[1]);
+                x.push(p[0]);
+                z.push(p[1]);
+            }
+        }
+        let time_s = (0..n).map(|i| i as f64 * self.dt).collect();
+        Trajectory {
+            time_s,
+            theta_rad: theta,
+            vx_mps: vx,
+            vz_mps: vz,
+            x_m: x,
+            z_m: z,
+            displacement,
+        }
+    }
+}
+
+/// One-shot strapdown of a window with the rate already in rad/s (S = 1): the form the Python
+/// binding exposes as `gaitcal.strapdown`.
+pub fn strapdown(
+    omega_radps: &[f64],
+    fx_mps2: &[f64],
+    fz_mps2: &[f64],
+    rate_hz: f64,
+    theta0_rad: f64,
+    options: StrapdownOptions,
+) -> Result<Trajectory> {
+    Ok(
+        Strapdown::new(omega_radps, fx_mps2, fz_mps2, rate_hz, theta0_rad, options)?
+            .trajectory(1.0),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn level_at_rest(n: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        (vec![0.0; n], vec![0.0; n], vec![STANDARD_GRAVITY; n])
+    }
+
+    #[test]
+    fn trapezoid_of_a_constant_is_a_ramp() {
+        let y = cumulative_trapezoid(&[2.0; 5], 0.5);
+        assert_eq!(y, vec![0.0, 1.0, 2.0, 3.0, 4.0]);
+        assert!(cumulative_trapezoid(&[], 1.0).is_empty());
+    }
+
+    #[test]
+    fn level_foot_at_rest_goes_nowhere() {
+        let (w, fx, fz) = level_at_rest(100);
+        for drift in [Drift::None, Drift::Linear] {
+            let sd = Strapdown::new(
+                &w,
+                &fx,
+                &fz,
+                100.0,
+                0.0,
+                StrapdownOptions {
+                    drift,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            let d = sd.displacement(0.68);
+            assert_eq!(
+                (d.dx_m, d.dz_m, d.vx_end_mps, d.vz_end_mps),
+                (0.0, 0.0, 0.0, 0.0)
+            );
+        }
+    }
+
+    #[test]
+    fn free_fall_in_the_sensor_reads_zero_force_and_falls() {
+        // f = 0 means the foot is in free fall: z = -g t²/2 (trapezoid is exact for t²? no:
+        // exact for linear v, and p of a linear v by trapezoid is exact as well).
+        let n = 101;
+        let sd = Strapdown::new(
+            &vec![0.0; n],
+            &vec![0.0; n],
+            &vec![0.0; n],
+            100.0,
+            0.3,
+            StrapdownOptions {
+                drift: Drift::None,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let d = sd.displacement(1.0);
+        let t = 1.0;
+        assert!((d.dz_m + STANDARD_GRAVITY * t * t / 2.0).abs() < 1e-12);
+        assert!((d.vz_end_mps + STANDARD_GRAVITY * t).abs() < 1e-12);
+        assert!(d.dx_m.abs() < 1e-15);
+    }
+
+    #[test]
+    fn trajectory_end_equals_displacement_bitwise() {
+        let n = 500;
+        let w: Vec<f64> = (0..n).map(|i| (i as f64 * 0.02).sin() * 3.0).collect();
+        let fx: Vec<f64> = (0..n).map(|i| (i as f64 * 0.013).cos() * 2.0).collect();
+        let fz: Vec<f64> = (0..n).map(|i| 9.8 + (i as f64 * 0.011).sin()).collect();
+        for drift in [Drift::None, Drift::Linear] {
+            let sd = Strapdown::new(
+                &w,
+                &fx,
+                &fz,
+                1000.0,
+                -0.7,
+                StrapdownOptions {
+                    drift,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            for s in [0.5, 0.68, 1.3] {
+                let d = sd.displacement(s);
+                let tr = sd.trajectory(s);
+                assert_eq!(tr.x_m[n - 1].to_bits(), d.dx_m.to_bits());
+                assert_eq!(tr.z_m[n - 1].to_bits(), d.dz_m.to_bits());
+                assert_eq!(tr.displacement, d);
+                if drift == Drift::Linear {
+                    assert!(tr.vx_mps[n - 1].abs() < 1e-15 && tr.vz_mps[n - 1].abs() < 1e-15);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn bad_input_is_a_typed_error() {
+        let o = StrapdownOptions::default();
+        assert!(matches!(
+            Strapdown::new(&[], &[], &[], 100.0, 0.0, o),
+            Err(Error::TooShort { .. })
+        ));
+        assert!(matches!(
+            Strapdown::new(&[0.0; 3], &[0.0; 2], &[0.0; 3], 100.0, 0.0, o),
+            Err(Error::LengthMismatch { .. })
+        ));
+        assert!(matches!(
+            Strapdown::new(&[0.0, f64::NAN], &[0.0; 2], &[0.0; 2], 100.0, 0.0, o),
+            Err(Error::NonFinite { .. })
+        ));
+        assert!(Strapdown::new(&[0.0; 2], &[0.0; 2], &[0.0; 2], 0.0, 0.0, o).is_err());
+        assert!(Strapdown::new(&[0.0; 2], &[0.0; 2], &[0.0; 2], 100.0, f64::INFINITY, o).is_err());
+        assert!("sideways".parse::<Drift>().is_err());
+    }
+}

@@ -160,6 +160,9 @@ pub struct FitOptions {
     pub prepare: PrepareOptions,
     /// Tolerance on S relative to the nominal sensitivity (scipy's `xatol` = this × nominal).
     pub xatol_relative: f64,
+    /// Sample each trial's displacement at this many sensitivities across the bracket, for
+    /// plots ([`RateFit::curves`]); 0 for none.
+    pub curve_points: usize,
 }
 
 impl Default for FitOptions {
@@ -172,6 +175,7 @@ impl Default for FitOptions {
             drift: Drift::Linear,
             prepare: PrepareOptions::default(),
             xatol_relative: 1e-5,
+            curve_points: 0,
         }
     }
 }
@@ -261,9 +265,49 @@ pub struct RateFit {
     pub trials: Vec<TrialFit>,
     /// Anything to know about this rate.
     pub warnings: Vec<String>,
+    /// Displacement against S for each trial, when [`FitOptions::curve_points`] asks for it.
+    #[serde(skip)]
+    pub curves: Vec<SensitivityCurve>,
 }
 
-/// The options a report was made with.
+/// A trial's reconstructed displacement over a grid of sensitivities.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SensitivityCurve {
+    /// The trial.
+    pub path: String,
+    /// The sensitivities.
+    pub sensitivity: Vec<f64>,
+    /// Horizontal displacement at each (m).
+    pub dx_m: Vec<f64>,
+    /// Vertical displacement at each (m).
+    pub dz_m: Vec<f64>,
+    /// |terminal velocity| before drift correction at each (m/s).
+    pub v_end_mps: Vec<f64>,
+}
+
+/// Samples the displacement of one trial at `points` sensitivities spread over `bracket`.
+pub fn sensitivity_curve(
+    path: &str,
+    strapdown: &Strapdown,
+    bracket: (f64, f64),
+    points: usize,
+) -> SensitivityCurve {
+    let n = points.max(2);
+    let sensitivity: Vec<f64> = (0..n)
+        .map(|i| bracket.0 + (bracket.1 - bracket.0) * i as f64 / (n - 1) as f64)
+        .collect();
+    let d: Vec<Displacement> = sensitivity
+        .iter()
+        .map(|&s| strapdown.displacement(s))
+        .collect();
+    SensitivityCurve {
+        path: path.to_string(),
+        dx_m: d.iter().map(|d| d.dx_m).collect(),
+        dz_m: d.iter().map(|d| d.dz_m).collect(),
+        v_end_mps: d.iter().map(|d| d.vx_end_mps.hypot(d.vz_end_mps)).collect(),
+        sensitivity,
+    }
+}
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ReportOptions {
     /// Low-pass cut-off (Hz).
@@ -695,6 +739,15 @@ pub fn fit_prepared(
         error_dx_mean_m: error_dx_mean,
         error_dx_sd_m: error_dx_sd,
         stopped_early,
+        curves: if options.curve_points > 0 {
+            prepared
+                .iter()
+                .zip(&strapdowns)
+                .map(|(p, sd)| sensitivity_curve(&p.name, sd, bracket, options.curve_points))
+                .collect()
+        } else {
+            Vec::new()
+        },
         trials,
         warnings,
     })
@@ -755,9 +808,10 @@ fn trial_fit(
             if unit == "m" { "" } else { "/s" },
         ));
     }
-    if objective.is_scalar() && converged && residual > 0.005 {
+    if objective.is_scalar() && converged && residual > 1e-4 {
         warnings.push(format!(
-            "the target is not reached anywhere in the bracket: the closest is {:.1} mm off",
+            "the target is not reached anywhere in the bracket: the closest is {:.1} mm off, at \
+             an extremum of the displacement, so this S is not identified",
             residual * 1000.0
         ));
     }

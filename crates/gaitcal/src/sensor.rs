@@ -17,6 +17,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Location, Result, ensure_finite, ensure_positive};
+use crate::segment::{StillConfig, motion_window, period_mean, still_periods};
 use crate::strapdown::cumulative_trapezoid;
 
 /// The schema tag of the sensor file.
@@ -516,6 +517,11 @@ pub struct TurnCalibration {
     pub integral: f64,
     /// The known angle (deg).
     pub angle_deg: f64,
+    /// The mean output in the still period after the turn (unit), when segmented: a drift
+    /// check on the offset.
+    pub offset_after: Option<f64>,
+    /// The integration window (s from the recording's start), when segmented.
+    pub window_s: Option<[f64; 2]>,
 }
 
 impl TurnCalibration {
@@ -569,6 +575,79 @@ pub fn sensitivity_from_turn(
         offset,
         integral,
         angle_deg,
+        offset_after: None,
+        window_s: None,
+    })
+}
+
+/// The known-angle calibration of a whole recording: still, one turn, still. The still
+/// periods come from the gyroscope alone (at the nominal sensitivity `nominal_per_dps`); the
+/// offset is the mean of the first, and the turn is integrated from its end to the start of the
+/// last (paper §3.1).
+pub fn calibrate_turn(
+    gyro: &[f64],
+    unit: Unit,
+    rate_hz: f64,
+    nominal_per_dps: f64,
+    angle_deg: f64,
+    still: &StillConfig,
+) -> Result<TurnCalibration> {
+    ensure_positive("nominal sensitivity", nominal_per_dps)?;
+    let to_dps = unit.gyro_to_radps().to_degrees() / nominal_per_dps;
+    let approx: Vec<f64> = gyro.iter().map(|v| v * to_dps).collect();
+    let periods = still_periods(&approx, None, rate_hz, 1.0, still)?;
+    let motion = motion_window(&periods, gyro.len(), rate_hz, still, "gyroscope turn")?;
+    let offset = period_mean(gyro, motion.initial);
+    let mut cal = sensitivity_from_turn(&gyro[motion.window.clone()], rate_hz, offset, angle_deg)?;
+    cal.offset_after = Some(period_mean(gyro, motion.last));
+    cal.window_s = Some([
+        motion.window.start as f64 / rate_hz,
+        (motion.window.end - 1) as f64 / rate_hz,
+    ]);
+    Ok(cal)
+}
+
+/// The ±1 g two-point calibration of one accelerometer axis from two recordings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PoseCalibration {
+    /// Offset and sensitivity.
+    pub calibration: AxisCalibration,
+    /// Mean of the +1 g recording (unit).
+    pub up_mean: f64,
+    /// SD of the +1 g recording (unit).
+    pub up_sd: f64,
+    /// Mean of the −1 g recording (unit).
+    pub down_mean: f64,
+    /// SD of the −1 g recording (unit).
+    pub down_sd: f64,
+}
+
+/// Two-point calibration from the samples of an axis pointing up and pointing down.
+pub fn calibrate_poses(up: &[f64], down: &[f64], unit: Unit) -> Result<PoseCalibration> {
+    for (what, v) in [("+1 g recording", up), ("-1 g recording", down)] {
+        if v.is_empty() {
+            return Err(Error::TooShort {
+                what: what.into(),
+                len: 0,
+                min: 1,
+            });
+        }
+        ensure_finite(what, v)?;
+    }
+    let sd = |v: &[f64], m: f64| {
+        if v.len() > 1 {
+            (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
+        } else {
+            0.0
+        }
+    };
+    let (up_mean, down_mean) = (mean(up), mean(down));
+    Ok(PoseCalibration {
+        calibration: AxisCalibration::from_two_point(up_mean, down_mean, unit)?,
+        up_mean,
+        up_sd: sd(up, up_mean),
+        down_mean,
+        down_sd: sd(down, down_mean),
     })
 }
 
@@ -577,6 +656,8 @@ pub fn sensitivity_from_turn(
 pub struct TemperatureFit {
     /// β₁, in unit/°C.
     pub beta1_per_c: f64,
+    /// The standard error of β₁ (unit/°C): residual SD / √Σ(T − T̄)².
+    pub beta1_se_per_c: f64,
     /// β₀, in unit (the output extrapolated to 0 °C).
     pub beta0: f64,
     /// The residual standard deviation, √(SSR/(n − 2)), in unit.
@@ -649,10 +730,13 @@ pub fn fit_temperature(temp_c: &[f64], output: &[f64]) -> Result<TemperatureFit>
     let ssr = residuals.norm_squared();
     let y_mean = mean(output);
     let sst: f64 = output.iter().map(|v| (v - y_mean).powi(2)).sum();
+    let residual_sd = (ssr / (n - 2) as f64).sqrt();
+    let stt: f64 = temp_c.iter().map(|t| (t - t_mean).powi(2)).sum();
     Ok(TemperatureFit {
         beta1_per_c: beta1,
+        beta1_se_per_c: residual_sd / stt.sqrt(),
         beta0: intercept - beta1 * t_mean,
-        residual_sd: (ssr / (n - 2) as f64).sqrt(),
+        residual_sd,
         r_squared: if sst > 0.0 { 1.0 - ssr / sst } else { 1.0 },
         n,
         t_min_c: t_min,

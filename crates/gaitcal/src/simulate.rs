@@ -402,6 +402,11 @@ fn draw_movement(
     }
 }
 
+/// A quantised reading as the recording stores it: to 0.1 µV, far below the ADC's 1.22 mV step.
+fn written(v: f64) -> f64 {
+    (v * 1e4).round() / 1e4
+}
+
 fn normal(sd: f64) -> Result<Normal<f64>> {
     Normal::new(0.0, sd.max(0.0)).map_err(|e| Error::invalid(format!("noise: {e}")))
 }
@@ -459,9 +464,9 @@ fn record(
         let v_az = sensor.accel_offset_mv[1]
             + sensor.accel_sensitivity_mv_per_g[1] * fz_m / g0
             + accel_noise.sample(rng);
-        gyro.push(sensor.adc.quantize(v_gyro));
-        ax.push(sensor.adc.quantize(v_ax));
-        az.push(sensor.adc.quantize(v_az));
+        gyro.push(written(sensor.adc.quantize(v_gyro)));
+        ax.push(written(sensor.adc.quantize(v_ax)));
+        az.push(written(sensor.adc.quantize(v_az)));
         temp.push((temperature_c * 1000.0).round() / 1000.0);
         xs.push(s.pos[0]);
         zs.push(s.pos[1]);
@@ -715,11 +720,11 @@ pub fn simulate_temperature_log(
         let t = i as f64 / rate_hz;
         let temperature = mid - half * (2.0 * std::f64::consts::PI * t / period).cos();
         temp_c.push(((temperature + temp_noise.sample(&mut rng)) * 1000.0).round() / 1000.0);
-        gyro.push(sensor.adc.quantize(
+        gyro.push(written(sensor.adc.quantize(
             sensor.gyro_offset_mv
                 + sensor.gyro_temp_coeff_mv_per_c * (temperature - sensor.temp_ref_c)
                 + gyro_noise.sample(&mut rng),
-        ));
+        )));
     }
     Ok(TemperatureLog {
         temp_c,

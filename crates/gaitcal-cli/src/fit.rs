@@ -1,0 +1,191 @@
+//! `gaitcal fit`: the in-use calibration of a set of trials.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use gaitcal::calibrate::{FitOptions, FitReport, Target, fit};
+
+use crate::util::{PipelineArgs, Rates, check_output, parse_pair, parse_rates, print_json, write};
+use crate::{Failure, plot};
+
+/// Find the gyroscope sensitivity at which the reconstructed motion matches what is known.
+///
+/// Each trial (a CSV file: rest, one movement, rest) is filtered, decimated to each rate,
+/// segmented and integrated; the sensitivity S is searched in a bracket (nominal ± 20 % by
+/// default) so that the displacement matches the target. The table gives, per rate, the
+/// paper's Table 2: the mean S ± SD, its 95 % CI, and the error at the mean S.
+#[derive(Debug, Args)]
+#[command(after_help = "Examples:\n  \
+    gaitcal fit --height 0.202 --sensor fixtures/stepup/sensor.json fixtures/stepup/*.csv\n  \
+    gaitcal fit --height 0.202 --distance 0.30 --rates 1000,500,200,100 \\\n      \
+    --sensor fixtures/stepup/sensor.json --plot fit.svg fixtures/stepup/*.csv\n  \
+    gaitcal fit --zero-velocity --json --sensor fixtures/stepup/sensor.json fixtures/stepup/*.csv")]
+pub struct FitArgs {
+    /// Known vertical displacement of every trial (m): the step height.
+    #[arg(long, value_name = "M")]
+    height: Option<f64>,
+    /// Known horizontal displacement of every trial (m).
+    #[arg(long, value_name = "M")]
+    distance: Option<f64>,
+    /// No known displacement: require zero terminal velocity (confounded with accelerometer bias).
+    #[arg(long)]
+    zero_velocity: bool,
+    /// Rates to fit at (Hz), each by decimation of the trials' own rate.
+    #[arg(long, value_name = "HZ,...", value_parser = parse_rates)]
+    rates: Option<Rates>,
+    /// Search bracket for S, in the sensor's unit (default: nominal ± tolerance).
+    #[arg(long, value_name = "LO,HI", value_parser = parse_pair)]
+    bracket: Option<(f64, f64)>,
+    /// The paper's early stop: end the search once the mean |error| is below M (2 cm in the paper).
+    #[arg(long, value_name = "M")]
+    stop_at_error: Option<f64>,
+    /// Print the gaitcal.fit.v1 JSON report instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Draw displacement against S for every trial (first rate), with target and solution.
+    #[arg(long, value_name = "OUT.svg")]
+    plot: Option<PathBuf>,
+    #[command(flatten)]
+    pipeline: PipelineArgs,
+    /// Trial CSV files.
+    #[arg(required = true, value_name = "FILES")]
+    files: Vec<PathBuf>,
+}
+
+pub fn run(a: FitArgs) -> Result<(), Failure> {
+    if a.height.is_none() && a.distance.is_none() && !a.zero_velocity {
+        return Err(Failure::Usage(
+            "give at least one objective: --height M, --distance M or --zero-velocity".into(),
+        ));
+    }
+    let inputs: Vec<&std::path::Path> = a.files.iter().map(PathBuf::as_path).collect();
+    if let Some(p) = &a.plot {
+        check_output(p, &inputs)?;
+    }
+    let sensor = a.pipeline.sensor_file()?;
+    let trials = a
+        .files
+        .iter()
+        .map(|p| a.pipeline.read(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    let options = FitOptions {
+        target: Target {
+            height_m: a.height,
+            distance_m: a.distance,
+            zero_velocity: a.zero_velocity,
+        },
+        rates_hz: a.rates.clone().map(|r| r.0).unwrap_or_default(),
+        bracket: a.bracket,
+        stop_at_error_m: a.stop_at_error,
+        drift: a.pipeline.drift,
+        prepare: a.pipeline.prepare_options(),
+        curve_points: if a.plot.is_some() { 41 } else { 0 },
+        ..FitOptions::default()
+    };
+    let report = fit(&trials, &sensor, &options)?;
+    if a.json {
+        print_json(&report.to_json());
+    } else {
+        print!("{}", table(&report));
+    }
+    if let Some(p) = &a.plot {
+        write(p, &plot::fit_curves(&report))?;
+    }
+    report.ensure_converged()?;
+    Ok(())
+}
+
+fn opt(v: Option<f64>, scale: f64, digits: usize) -> String {
+    v.map_or("–".into(), |v| format!("{:.*}", digits, v * scale))
+}
+
+/// The readable report: Table 2 per rate, then per-trial rows, then warnings.
+pub fn table(r: &FitReport) -> String {
+    let mut out = String::new();
+    let unit = r.sensitivity_unit;
+    let target = [
+        r.target.height_m.map(|h| format!("height {h} m")),
+        r.target.distance_m.map(|d| format!("distance {d} m")),
+        r.target
+            .zero_velocity
+            .then(|| "zero terminal velocity".to_string()),
+    ]
+    .into_iter()
+    .flatten()
+    .collect::<Vec<_>>()
+    .join(" + ");
+    let n = r.rates.first().map_or(0, |x| x.n_trials);
+    out += &format!(
+        "gaitcal fit: {n} trials, target {target}, bracket [{:.4}, {:.4}] {unit}\n\n",
+        r.bracket[0], r.bracket[1]
+    );
+    out += &format!(
+        "{:>8}  {:>20}  {:>19}  {:>16}  {:>9}\n",
+        "fs (Hz)",
+        format!("S ({unit})"),
+        "CI95",
+        "error (cm)",
+        "converged"
+    );
+    for rate in &r.rates {
+        let s = match (rate.sensitivity, rate.sensitivity_sd) {
+            (Some(m), Some(sd)) => format!("{m:.4} ± {sd:.4}"),
+            (Some(m), None) => format!("{m:.4}"),
+            _ => "–".into(),
+        };
+        let ci = rate
+            .sensitivity_ci95
+            .map_or("–".into(), |c| format!("[{:.4}, {:.4}]", c[0], c[1]));
+        let err = match (rate.error_mean_m, rate.error_sd_m) {
+            (Some(m), Some(sd)) => format!("{:.2} ± {:.2}", m * 100.0, sd * 100.0),
+            (Some(m), None) => format!("{:.2}", m * 100.0),
+            _ => "–".into(),
+        };
+        out += &format!(
+            "{:>8}  {s:>20}  {ci:>19}  {err:>16}  {:>9}\n",
+            rate.rate_hz,
+            format!("{}/{}", rate.n_converged, rate.n_trials)
+        );
+    }
+    for rate in &r.rates {
+        out += &format!("\nTrials at {} Hz:\n", rate.rate_hz);
+        out += &format!(
+            "  {:<40} {:>9} {:>14} {:>11} {:>13} {:>10}\n",
+            "trial", "S", "status", "error (cm)", "slope (m/u)", "ΔS per cm"
+        );
+        for t in &rate.trials {
+            let slope = t.slope_m_per_unit.or(t.slope_mps_per_unit);
+            out += &format!(
+                "  {:<40} {:>9.4} {:>14} {:>11} {:>13} {:>10}\n",
+                t.path,
+                t.sensitivity,
+                t.status,
+                opt(t.error_m, 100.0, 2),
+                opt(slope, 1.0, 4),
+                opt(t.sensitivity_per_cm, 1.0, 4)
+            );
+        }
+    }
+    let mut warnings: Vec<String> = r.warnings.clone();
+    for rate in &r.rates {
+        warnings.extend(
+            rate.warnings
+                .iter()
+                .map(|w| format!("{} Hz: {w}", rate.rate_hz)),
+        );
+        for t in &rate.trials {
+            warnings.extend(
+                t.warnings
+                    .iter()
+                    .map(|w| format!("{} Hz, {}: {w}", rate.rate_hz, t.path)),
+            );
+        }
+    }
+    if !warnings.is_empty() {
+        out += "\nWarnings:\n";
+        for w in warnings {
+            out += &format!("  - {w}\n");
+        }
+    }
+    out
+}

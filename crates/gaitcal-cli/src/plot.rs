@@ -1,0 +1,183 @@
+//! SVG figures (plotters): displacement against sensitivity, and sagittal paths in the style
+//! of the paper's Fig. 3 and Fig. 4.
+
+use gaitcal::calibrate::FitReport;
+use gaitcal::stairs::StairGeometry;
+use plotters::prelude::*;
+
+fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+            (l.min(v), h.max(v))
+        });
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.08).max(1e-3);
+    (lo - pad, hi + pad)
+}
+
+/// Displacement against S for every trial of the first rate, with the target (dashed) and each
+/// trial's solution (a dot).
+pub fn fit_curves(report: &FitReport) -> String {
+    let mut svg = String::new();
+    let Some(rate) = report.rates.first() else {
+        return svg;
+    };
+    let n = rate.curves.len().max(1);
+    let cols = n.min(3);
+    let rows = n.div_ceil(cols);
+    {
+        let root = SVGBackend::with_string(&mut svg, (360 * cols as u32, 280 * rows as u32))
+            .into_drawing_area();
+        let _ = root.fill(&WHITE);
+        let panels = root.split_evenly((rows, cols));
+        for ((curve, trial), panel) in rate.curves.iter().zip(&rate.trials).zip(panels) {
+            let mut series: Vec<(&str, &Vec<f64>, Option<f64>, RGBColor)> = Vec::new();
+            if report.target.height_m.is_some() {
+                series.push(("dz (m)", &curve.dz_m, report.target.height_m, BLUE));
+            }
+            if report.target.distance_m.is_some() {
+                series.push(("dx (m)", &curve.dx_m, report.target.distance_m, RED));
+            }
+            if report.target.zero_velocity {
+                series.push(("|v_end| (m/s)", &curve.v_end_mps, Some(0.0), BLUE));
+            }
+            let (ylo, yhi) = range(
+                series
+                    .iter()
+                    .flat_map(|(_, v, t, _)| v.iter().copied().chain(*t)),
+            );
+            let (xlo, xhi) = (report.bracket[0], report.bracket[1]);
+            let name = std::path::Path::new(&curve.path)
+                .file_name()
+                .map_or(curve.path.clone(), |f| f.to_string_lossy().into_owned());
+            let Ok(mut chart) = ChartBuilder::on(&panel)
+                .caption(
+                    format!("{name} ({} Hz): S = {:.4}", rate.rate_hz, trial.sensitivity),
+                    ("sans-serif", 14),
+                )
+                .margin(8)
+                .x_label_area_size(30)
+                .y_label_area_size(50)
+                .build_cartesian_2d(xlo..xhi, ylo..yhi)
+            else {
+                continue;
+            };
+            let _ = chart
+                .configure_mesh()
+                .x_desc(format!("S ({})", report.sensitivity_unit))
+                .x_labels(5)
+                .y_labels(6)
+                .draw();
+            for (label, values, target, color) in series {
+                let points: Vec<(f64, f64)> = curve
+                    .sensitivity
+                    .iter()
+                    .copied()
+                    .zip(values.iter().copied())
+                    .collect();
+                if let Ok(s) = chart.draw_series(LineSeries::new(points, color.stroke_width(2))) {
+                    s.label(label)
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 15, y)], color));
+                }
+                if let Some(t) = target {
+                    let _ = chart.draw_series(DashedLineSeries::new(
+                        vec![(xlo, t), (xhi, t)],
+                        5,
+                        4,
+                        color.mix(0.6).into(),
+                    ));
+                    let at = interpolate(&curve.sensitivity, values, trial.sensitivity);
+                    let _ = chart.draw_series(std::iter::once(Circle::new(
+                        (trial.sensitivity, at),
+                        4,
+                        color.filled(),
+                    )));
+                }
+            }
+            let _ = chart
+                .configure_series_labels()
+                .border_style(BLACK)
+                .background_style(WHITE.mix(0.8))
+                .draw();
+        }
+        let _ = root.present();
+    }
+    svg
+}
+
+fn interpolate(x: &[f64], y: &[f64], at: f64) -> f64 {
+    for i in 1..x.len() {
+        if at <= x[i] {
+            let w = (at - x[i - 1]) / (x[i] - x[i - 1]);
+            return y[i - 1] + w * (y[i] - y[i - 1]);
+        }
+    }
+    y.last().copied().unwrap_or(f64::NAN)
+}
+
+/// A path in the sagittal plane (x forward, z up), with the real steps in red when the stair's
+/// rise and run are known. Steps are drawn for a foot that starts mid-tread on the floor, one
+/// run before the first tread's middle.
+pub fn sagittal_path(title: &str, x: &[f64], z: &[f64], stairs: Option<&StairGeometry>) -> String {
+    let mut svg = String::new();
+    let mut steps: Vec<(f64, f64)> = Vec::new();
+    if let Some(StairGeometry::Steps {
+        steps: n,
+        rise_m,
+        run_m,
+    }) = stairs
+    {
+        let (rise, run) = (*rise_m, *run_m);
+        steps.push((-0.5 * run, 0.0));
+        for k in 0..*n {
+            let edge = (k as f64 + 0.5) * run;
+            steps.push((edge, k as f64 * rise));
+            steps.push((edge, (k + 1) as f64 * rise));
+        }
+        steps.push(((*n as f64 + 0.5) * run, *n as f64 * rise));
+    }
+    let (xlo, xhi) = range(x.iter().chain(steps.iter().map(|p| &p.0)).copied());
+    let (zlo, zhi) = range(z.iter().chain(steps.iter().map(|p| &p.1)).copied());
+    // Equal scales on both axes, as a path should be drawn.
+    let width = 900u32;
+    let height =
+        ((zhi - zlo) / (xhi - xlo) * f64::from(width - 80)).clamp(200.0, 900.0) as u32 + 80;
+    {
+        let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
+        let _ = root.fill(&WHITE);
+        if let Ok(mut chart) = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 16))
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(55)
+            .build_cartesian_2d(xlo..xhi, zlo..zhi)
+        {
+            let _ = chart
+                .configure_mesh()
+                .x_desc("x (m)")
+                .y_desc("z (m)")
+                .draw();
+            if !steps.is_empty()
+                && let Ok(s) = chart.draw_series(LineSeries::new(steps, RED.stroke_width(2)))
+            {
+                s.label("real steps")
+                    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 15, y)], RED));
+            }
+            let points: Vec<(f64, f64)> = x.iter().copied().zip(z.iter().copied()).collect();
+            if let Ok(s) = chart.draw_series(LineSeries::new(points, BLUE.stroke_width(2))) {
+                s.label("reconstructed instep")
+                    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 15, y)], BLUE));
+            }
+            let _ = chart
+                .configure_series_labels()
+                .border_style(BLACK)
+                .background_style(WHITE.mix(0.8))
+                .draw();
+        }
+        let _ = root.present();
+    }
+    svg
+}

@@ -1,0 +1,612 @@
+//! End-to-end runs of every command on the shipped fixtures, asserting on the figures, the
+//! exit codes and the messages.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn fixture(p: &str) -> String {
+    root().join("fixtures").join(p).display().to_string()
+}
+
+fn gaitcal() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_gaitcal"));
+    c.current_dir(root());
+    c
+}
+
+fn stepup_files() -> Vec<String> {
+    (1..=6)
+        .map(|i| fixture(&format!("stepup/trial_{i:02}.csv")))
+        .collect()
+}
+
+/// The fixture's true sensitivity, from its truth.json.
+fn true_sensitivity() -> f64 {
+    let t: Value =
+        serde_json::from_str(&std::fs::read_to_string(fixture("stepup/truth.json")).unwrap())
+            .unwrap();
+    t["sensor"]["gyro_sensitivity_mv_per_dps"].as_f64().unwrap()
+}
+
+fn fit_json(args: &[&str]) -> Value {
+    let out = gaitcal()
+        .arg("fit")
+        .args(args)
+        .args([
+            "--json",
+            "--rates",
+            "1000,500,200,100",
+            "--sensor",
+            &fixture("stepup/sensor.json"),
+        ])
+        .args(stepup_files())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// Runs a command that must fail; returns (exit code, stderr).
+fn fails(args: &[&str]) -> (i32, String) {
+    let out = gaitcal().args(args).output().unwrap();
+    assert!(!out.status.success(), "expected failure: {args:?}");
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(
+        !stderr.contains("panicked") && !stderr.contains("RUST_BACKTRACE"),
+        "{stderr}"
+    );
+    (out.status.code().unwrap(), stderr)
+}
+
+#[test]
+fn fit_recovers_the_fixtures_sensitivity_within_the_core_bounds() {
+    let s_true = true_sensitivity();
+    assert!(
+        (s_true - 0.68).abs() > 0.02,
+        "the fixture must not use the paper's 0.68"
+    );
+
+    let both = fit_json(&["--height", "0.202", "--distance", "0.30"]);
+    assert_eq!(both["schema"], "gaitcal.fit.v1");
+    assert_eq!(both["sensitivity_unit"], "mV/(deg/s)");
+    let rates = both["rates"].as_array().unwrap();
+    assert_eq!(rates.len(), 4);
+    for r in rates {
+        let s = r["sensitivity"].as_f64().unwrap();
+        assert!((s / s_true - 1.0).abs() < 0.01, "{}: {s}", r["rate_hz"]);
+        for key in [
+            "sensitivity_sd",
+            "sensitivity_ci95",
+            "error_mean_m",
+            "error_sd_m",
+            "trials",
+        ] {
+            assert!(!r[key].is_null(), "{key}");
+        }
+        for t in r["trials"].as_array().unwrap() {
+            for key in [
+                "path",
+                "sensitivity",
+                "error_m",
+                "slope_m_per_unit",
+                "converged",
+                "warnings",
+            ] {
+                assert!(t.get(key).is_some(), "{key}");
+            }
+            assert_eq!(t["converged"], true);
+        }
+    }
+
+    let height = fit_json(&["--height", "0.202"]);
+    for r in height["rates"].as_array().unwrap() {
+        let ci = r["sensitivity_ci95"].as_array().unwrap();
+        let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
+        assert!(
+            lo <= s_true && s_true <= hi,
+            "{}: [{lo}, {hi}]",
+            r["rate_hz"]
+        );
+    }
+
+    let zv = fit_json(&["--zero-velocity"]);
+    for r in zv["rates"].as_array().unwrap() {
+        let s = r["sensitivity"].as_f64().unwrap();
+        assert!((s / s_true - 1.0).abs() < 0.02, "{}: {s}", r["rate_hz"]);
+    }
+}
+
+#[test]
+fn fit_table_shows_table_2_then_trials_then_warnings() {
+    let out = gaitcal()
+        .args([
+            "fit",
+            "--height",
+            "0.202",
+            "--sensor",
+            &fixture("stepup/sensor.json"),
+        ])
+        .args(stepup_files())
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let (table, trials, warnings) = (
+        text.find("CI95").unwrap(),
+        text.find("Trials at 1000 Hz").unwrap(),
+        text.find("Warnings:").unwrap(),
+    );
+    assert!(table < trials && trials < warnings, "{text}");
+    assert!(
+        text.contains("too little information"),
+        "the height-only fit must warn: {text}"
+    );
+    assert!(text.contains("6/6"));
+}
+
+#[test]
+fn fit_plot_is_an_svg_with_one_panel_per_trial() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("fit.svg");
+    gaitcal()
+        .args([
+            "fit",
+            "--height",
+            "0.202",
+            "--distance",
+            "0.3",
+            "--sensor",
+            &fixture("stepup/sensor.json"),
+        ])
+        .arg("--plot")
+        .arg(&svg)
+        .args(stepup_files())
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.starts_with("<svg"));
+    assert_eq!(text.matches("trial_0").count(), 6, "one caption per trial");
+}
+
+#[test]
+fn track_writes_the_trajectory_and_reports_the_displacement() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("path.csv");
+    let svg = dir.path().join("path.svg");
+    let out = gaitcal()
+        .args(["track", &fixture("stepup/trial_01.csv"), "--sensitivity"])
+        .arg(true_sensitivity().to_string())
+        .args([
+            "--sensor",
+            &fixture("stepup/sensor.json"),
+            "--json",
+            "--csv",
+        ])
+        .arg(&csv)
+        .arg("--plot")
+        .arg(&svg)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let truth: Value =
+        serde_json::from_str(&std::fs::read_to_string(fixture("stepup/truth.json")).unwrap())
+            .unwrap();
+    let t = &truth["trials"][0]["truth"];
+    let (dx, dz) = (
+        j["displacement"]["dx_m"].as_f64().unwrap(),
+        j["displacement"]["dz_m"].as_f64().unwrap(),
+    );
+    assert!((dx - t["dx_m"].as_f64().unwrap()).abs() < 0.01, "{dx}");
+    assert!((dz - t["dz_m"].as_f64().unwrap()).abs() < 0.005, "{dz}");
+    assert!(j["motion"]["start_s"].as_f64().unwrap() < j["motion"]["end_s"].as_f64().unwrap());
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "time_s,theta_deg,vx_mps,vz_mps,x_m,z_m"
+    );
+    let last: Vec<f64> = text
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!((last[4] - dx).abs() < 1e-12 && (last[5] - dz).abs() < 1e-12);
+    assert!(
+        last[2].abs() < 1e-9 && last[3].abs() < 1e-9,
+        "velocity is zero at rest after de-drift"
+    );
+    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+}
+
+#[test]
+fn stairs_climb_is_within_5_percent_of_0_80_m() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("stairs.svg");
+    let out = gaitcal()
+        .args(["stairs", &fixture("stairs/stairs.csv"), "--sensitivity"])
+        .arg(true_sensitivity().to_string())
+        .args([
+            "--sensor",
+            &fixture("stairs/sensor.json"),
+            "--steps",
+            "5",
+            "--rise",
+            "0.16",
+            "--run",
+            "0.30",
+            "--json",
+        ])
+        .arg("--plot")
+        .arg(&svg)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(j["schema"], "gaitcal.stairs.v1");
+    let v = j["vertical_m"].as_f64().unwrap();
+    assert!((v - 0.80).abs() < 0.04, "{v}");
+    assert!(j["error"]["vertical_pct"].as_f64().unwrap().abs() < 5.0);
+    assert!((j["reference"]["inclination_deg"].as_f64().unwrap() - 28.07).abs() < 0.01);
+    assert_eq!(j["strides"].as_array().unwrap().len(), 3);
+    for key in ["horizontal_m", "inclination_deg"] {
+        assert!(j[key].is_number());
+    }
+    let svg = std::fs::read_to_string(&svg).unwrap();
+    assert!(svg.contains("real steps"));
+}
+
+#[test]
+fn simulate_regenerates_the_fixtures_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("stepup");
+    gaitcal()
+        .args(["simulate", "--out"])
+        .arg(&out)
+        .args([
+            "--trials",
+            "6",
+            "--height",
+            "0.202",
+            "--distance",
+            "0.30",
+            "--sensitivity",
+            "0.64",
+        ])
+        .args([
+            "--lab-sensitivity",
+            "0.68",
+            "--rate",
+            "1000",
+            "--seed",
+            "101",
+        ])
+        .assert()
+        .success();
+    for name in ["trial_01.csv", "trial_06.csv", "sensor.json", "truth.json"] {
+        let a = std::fs::read(out.join(name)).unwrap();
+        let b = std::fs::read(root().join("fixtures/stepup").join(name)).unwrap();
+        assert!(a == b, "{name} differs: run bash fixtures/generate.sh");
+    }
+}
+
+#[test]
+fn calibrate_recovers_the_simulated_lab_sensor() {
+    let truth: Value =
+        serde_json::from_str(&std::fs::read_to_string(fixture("lab/truth.json")).unwrap()).unwrap();
+    let s = &truth["sensor"];
+    let dir = tempfile::tempdir().unwrap();
+    let sensor = dir.path().join("sensor.json");
+    let sensor_arg = sensor.display().to_string();
+    for (i, axis) in ["x", "z"].iter().enumerate() {
+        gaitcal()
+            .args([
+                "calibrate",
+                "accel",
+                "--axis",
+                axis,
+                "--sensor",
+                &sensor_arg,
+            ])
+            .args(["--up", &fixture(&format!("lab/accel_{axis}_up.csv"))])
+            .args(["--down", &fixture(&format!("lab/accel_{axis}_down.csv"))])
+            .assert()
+            .success();
+        let file: Value = serde_json::from_str(&std::fs::read_to_string(&sensor).unwrap()).unwrap();
+        let cal = &file["accel"][axis];
+        let offset = s["accel_offset_mv"][i].as_f64().unwrap();
+        let k = s["accel_sensitivity_mv_per_g"][i].as_f64().unwrap();
+        assert!(
+            (cal["offset"].as_f64().unwrap() - offset).abs() < 1.0,
+            "{axis}: {cal}"
+        );
+        assert!(
+            (cal["sensitivity_per_g"].as_f64().unwrap() / k - 1.0).abs() < 0.003,
+            "{axis}: {cal}"
+        );
+    }
+    let out = gaitcal()
+        .args([
+            "calibrate",
+            "gyro",
+            &fixture("lab/gyro_turn_90.csv"),
+            "--angle",
+            "90",
+            "--sensor",
+            &sensor_arg,
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let file: Value = serde_json::from_str(&std::fs::read_to_string(&sensor).unwrap()).unwrap();
+    let got = file["gyro"]["sensitivity_per_dps"].as_f64().unwrap();
+    let want = s["gyro_sensitivity_mv_per_dps"].as_f64().unwrap();
+    assert!((got / want - 1.0).abs() < 0.005, "{got} vs {want}");
+    assert!(
+        (file["gyro"]["offset"].as_f64().unwrap() - s["gyro_offset_mv"].as_f64().unwrap()).abs()
+            < 0.5
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("angle at the nominal"));
+
+    let out = gaitcal()
+        .args([
+            "calibrate",
+            "temperature",
+            &fixture("lab/temperature.csv"),
+            "--sensor",
+            &sensor_arg,
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    for needle in ["β1 =", "(deg/s)/°C", "β0 =", "residual SD", "largest drift"] {
+        assert!(text.contains(needle), "{needle}: {text}");
+    }
+    let file: Value = serde_json::from_str(&std::fs::read_to_string(&sensor).unwrap()).unwrap();
+    let beta1 = file["gyro"]["temp_coeff_per_C"].as_f64().unwrap();
+    let true_beta1 = s["gyro_temp_coeff_mv_per_c"].as_f64().unwrap();
+    // The drift over 22–24 °C (0.4 mV) is below one ADC step (1.2 mV): noise dithers it, and
+    // the fit's standard error is about 0.018 mV/°C; allow three of them.
+    assert!(
+        (beta1 - true_beta1).abs() < 0.055,
+        "{beta1} vs {true_beta1}"
+    );
+
+    // The calibrated file serves the in-use fit.
+    let fit = gaitcal()
+        .args([
+            "fit",
+            "--height",
+            "0.202",
+            "--distance",
+            "0.30",
+            "--json",
+            "--sensor",
+            &sensor_arg,
+        ])
+        .args(stepup_files())
+        .output()
+        .unwrap();
+    let j: Value = serde_json::from_slice(&fit.stdout).unwrap();
+    let s_fit = j["rates"][0]["sensitivity"].as_f64().unwrap();
+    assert!((s_fit / true_sensitivity() - 1.0).abs() < 0.01, "{s_fit}");
+}
+
+#[test]
+fn help_has_examples_and_version_is_printed() {
+    for cmd in ["fit", "track", "stairs", "simulate"] {
+        let out = gaitcal().args([cmd, "--help"]).output().unwrap();
+        assert!(
+            String::from_utf8_lossy(&out.stdout).contains("Example"),
+            "{cmd}"
+        );
+    }
+    for cmd in ["accel", "gyro", "temperature"] {
+        let out = gaitcal()
+            .args(["calibrate", cmd, "--help"])
+            .output()
+            .unwrap();
+        assert!(
+            String::from_utf8_lossy(&out.stdout).contains("Example"),
+            "calibrate {cmd}"
+        );
+    }
+    let out = gaitcal().arg("--version").output().unwrap();
+    assert!(String::from_utf8_lossy(&out.stdout).contains(env!("CARGO_PKG_VERSION")));
+}
+
+#[test]
+fn bad_input_exits_2_with_a_one_line_message_naming_file_line_and_column() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(
+        &bad,
+        "time_s,gyro_mV,acc_x_mV,acc_z_mV\n0,1,2,3\n0.001,1,oops,3\n",
+    )
+    .unwrap();
+    let bad = bad.display().to_string();
+    let (code, err) = fails(&["fit", "--height", "0.2", &bad]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains(&format!("{bad}:3:3")) && err.contains("acc_x_mV") && err.contains("oops"),
+        "{err}"
+    );
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+
+    let (code, err) = fails(&["fit", "--height", "0.2", "missing.csv"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("missing.csv"), "{err}");
+
+    let (code, err) = fails(&["fit", &fixture("stepup/trial_01.csv")]);
+    assert_eq!(code, 2);
+    assert!(err.contains("objective"), "{err}");
+
+    let (code, err) = fails(&[
+        "fit",
+        "--height",
+        "5",
+        "--sensor",
+        &fixture("stepup/sensor.json"),
+        &fixture("stepup/trial_01.csv"),
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("not a step height"), "{err}");
+
+    let (code, err) = fails(&["fit", "--height", "0.2", &fixture("stepup/trial_01.csv")]);
+    assert_eq!(code, 2, "raw mV accelerometers and no sensor file");
+    assert!(err.contains("sensor file"), "{err}");
+
+    let not_json = dir.path().join("s.json");
+    std::fs::write(&not_json, "{ nope").unwrap();
+    let (code, err) = fails(&[
+        "fit",
+        "--height",
+        "0.2",
+        "--sensor",
+        &not_json.display().to_string(),
+        &fixture("stepup/trial_01.csv"),
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("s.json:1:") && err.contains("not valid JSON"),
+        "{err}"
+    );
+
+    let (code, _) = fails(&[
+        "fit",
+        "--height",
+        "0.2",
+        "--rates",
+        "fast",
+        &fixture("stepup/trial_01.csv"),
+    ]);
+    assert_eq!(code, 2, "usage errors exit 2");
+    let (code, _) = fails(&["frobnicate"]);
+    assert_eq!(code, 2);
+}
+
+#[test]
+fn a_fit_that_cannot_converge_exits_1_and_says_why() {
+    let (code, err) = fails(&[
+        "fit",
+        "--height",
+        "0.202",
+        "--distance",
+        "0.30",
+        "--bracket",
+        "0.40,0.50",
+        "--sensor",
+        &fixture("stepup/sensor.json"),
+        &fixture("stepup/trial_01.csv"),
+        &fixture("stepup/trial_02.csv"),
+    ]);
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("no trial converged") && err.contains("outside the bracket"),
+        "{err}"
+    );
+}
+
+fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut v: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .map(|p| (p.clone(), std::fs::read(&p).unwrap()))
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn outputs_never_overwrite_inputs_and_failed_runs_leave_no_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("trial.csv");
+    std::fs::copy(fixture("stepup/trial_01.csv"), &input).unwrap();
+    let sensor = fixture("stepup/sensor.json");
+    let input_s = input.display().to_string();
+    let before = snapshot(dir.path());
+
+    let (code, err) = fails(&[
+        "track",
+        &input_s,
+        "--sensitivity",
+        "0.64",
+        "--sensor",
+        &sensor,
+        "--csv",
+        &input_s,
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("overwrite an input"), "{err}");
+    let (code, _) = fails(&[
+        "fit", "--height", "0.2", "--sensor", &sensor, "--plot", &input_s, &input_s,
+    ]);
+    assert_eq!(code, 2);
+
+    // A folder that does not exist: nothing is created anywhere.
+    let nowhere = dir
+        .path()
+        .join("no/such/folder/out.csv")
+        .display()
+        .to_string();
+    let (code, err) = fails(&[
+        "track",
+        &input_s,
+        "--sensitivity",
+        "0.64",
+        "--sensor",
+        &sensor,
+        "--csv",
+        &nowhere,
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("out.csv") && err.contains("does not exist"),
+        "{err}"
+    );
+
+    // A run that fails after parsing its arguments leaves no partial output.
+    let out = dir.path().join("out.svg").display().to_string();
+    let (code, _) = fails(&[
+        "fit",
+        "--height",
+        "0.2",
+        "--bracket",
+        "0.4,0.5",
+        "--distance",
+        "0.3",
+        "--sensor",
+        &sensor,
+        "--plot",
+        &out,
+        "missing.csv",
+    ]);
+    assert_eq!(code, 2);
+    assert_eq!(
+        snapshot(dir.path()),
+        before,
+        "inputs unchanged, no new or temporary files"
+    );
+}

@@ -1,0 +1,245 @@
+//! End-to-end recovery on the simulator (known truth): six step-ups with sensitivities that
+//! are not the paper's 0.68, fitted at 1000/500/200/100 Hz. The figures are in ACCURACY.md.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use gaitcal::calibrate::{FitOptions, FitReport, Target, fit};
+use gaitcal::prepare::{PrepareOptions, PreparedTrial};
+use gaitcal::simulate::{
+    SimSensor, StairsConfig, StepUpConfig, lab_sensor_file, simulate_stairs, simulate_stepups,
+};
+use gaitcal::stairs::{StairGeometry, reconstruct_stairs};
+use gaitcal::strapdown::{Drift, STANDARD_GRAVITY};
+
+const RATES: [f64; 4] = [1000.0, 500.0, 200.0, 100.0];
+/// (true sensitivity mV/(deg/s), seed): the cases of ACCURACY.md.
+const CASES: [(f64, u64); 2] = [(0.60, 11), (0.74, 23)];
+
+fn run(s_true: f64, seed: u64, target: Target) -> FitReport {
+    let sensor = SimSensor {
+        gyro_sensitivity_mv_per_dps: s_true,
+        ..SimSensor::default()
+    };
+    let trials: Vec<_> = simulate_stepups(&StepUpConfig::default(), &sensor, 6, seed)
+        .unwrap()
+        .into_iter()
+        .map(|s| s.trial)
+        .collect();
+    // The lab's file still says 0.68: the in-use fit must find the drift.
+    let file = lab_sensor_file(&sensor, 0.68, seed + 1000).unwrap();
+    let options = FitOptions {
+        target,
+        rates_hz: RATES.to_vec(),
+        ..FitOptions::default()
+    };
+    fit(&trials, &file, &options).unwrap()
+}
+
+#[test]
+fn height_ci95_covers_the_true_sensitivity_at_every_rate() {
+    for (s_true, seed) in CASES {
+        let r = run(
+            s_true,
+            seed,
+            Target {
+                height_m: Some(0.202),
+                ..Default::default()
+            },
+        );
+        assert_eq!(r.rates.len(), 4);
+        for rate in &r.rates {
+            let [lo, hi] = rate.sensitivity_ci95.unwrap();
+            assert!(
+                lo <= s_true && s_true <= hi,
+                "{} Hz: CI [{lo}, {hi}] misses {s_true}",
+                rate.rate_hz
+            );
+            // The paper's Table 2 shape: error mean ± SD at the mean S, well under 2 cm.
+            assert!(rate.error_mean_m.unwrap().abs() < 0.02);
+            // The height carries little information (DESIGN §7): the warning must say so.
+            assert!(rate.trials.iter().any(|t| {
+                t.warnings
+                    .iter()
+                    .any(|w| w.contains("too little information"))
+            }));
+        }
+    }
+}
+
+#[test]
+fn height_plus_distance_recovers_the_sensitivity_within_1_percent() {
+    for (s_true, seed) in CASES {
+        let r = run(
+            s_true,
+            seed,
+            Target {
+                height_m: Some(0.202),
+                distance_m: Some(0.30),
+                ..Default::default()
+            },
+        );
+        for rate in &r.rates {
+            let s = rate.sensitivity.unwrap();
+            assert!(
+                (s / s_true - 1.0).abs() < 0.01,
+                "{} Hz: {s} vs {s_true}",
+                rate.rate_hz
+            );
+            assert_eq!(rate.n_converged, 6);
+            assert!(rate.trials.iter().all(|t| {
+                !t.warnings
+                    .iter()
+                    .any(|w| w.contains("too little information"))
+            }));
+        }
+    }
+}
+
+#[test]
+fn zero_velocity_recovers_the_sensitivity_within_2_percent() {
+    for (s_true, seed) in CASES {
+        let r = run(
+            s_true,
+            seed,
+            Target {
+                zero_velocity: true,
+                ..Default::default()
+            },
+        );
+        for rate in &r.rates {
+            let s = rate.sensitivity.unwrap();
+            assert!(
+                (s / s_true - 1.0).abs() < 0.02,
+                "{} Hz: {s} vs {s_true}",
+                rate.rate_hz
+            );
+        }
+    }
+}
+
+#[test]
+fn distance_alone_is_well_conditioned() {
+    let (s_true, seed) = CASES[1];
+    let r = run(
+        s_true,
+        seed,
+        Target {
+            distance_m: Some(0.30),
+            ..Default::default()
+        },
+    );
+    let rate = &r.rates[0];
+    assert!((rate.sensitivity.unwrap() / s_true - 1.0).abs() < 0.01);
+    // A 1 % change of S moves the distance by millimetres: the slope says so.
+    for t in &rate.trials {
+        assert!(
+            t.slope_m_per_unit.unwrap().abs() * 0.01 * t.sensitivity > 0.001,
+            "{t:?}"
+        );
+    }
+}
+
+#[test]
+fn the_papers_early_stop_ends_all_searches_together_under_the_tolerance() {
+    let sensor = SimSensor {
+        gyro_sensitivity_mv_per_dps: 0.74,
+        ..SimSensor::default()
+    };
+    let trials: Vec<_> = simulate_stepups(&StepUpConfig::default(), &sensor, 6, 5)
+        .unwrap()
+        .into_iter()
+        .map(|s| s.trial)
+        .collect();
+    let file = lab_sensor_file(&sensor, 0.68, 5).unwrap();
+    let target = Target {
+        height_m: Some(0.202),
+        ..Default::default()
+    };
+    let full = fit(
+        &trials,
+        &file,
+        &FitOptions {
+            target,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let early = fit(
+        &trials,
+        &file,
+        &FitOptions {
+            target,
+            stop_at_error_m: Some(0.02),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let (f, e) = (&full.rates[0], &early.rates[0]);
+    assert!(e.stopped_early && !f.stopped_early);
+    assert!(e.trials.iter().all(|t| t.status == "stopped_early"));
+    let evals =
+        |r: &gaitcal::calibrate::RateFit| r.trials.iter().map(|t| t.evaluations).sum::<usize>();
+    assert!(evals(e) < evals(f), "{} vs {}", evals(e), evals(f));
+    let mean_abs = e.trials.iter().map(|t| t.residual).sum::<f64>() / 6.0;
+    assert!(mean_abs < 0.02, "{mean_abs}");
+}
+
+#[test]
+fn a_bracket_without_the_optimum_is_reported_not_converged() {
+    let sensor = SimSensor {
+        gyro_sensitivity_mv_per_dps: 0.74,
+        ..SimSensor::default()
+    };
+    let trials: Vec<_> = simulate_stepups(&StepUpConfig::default(), &sensor, 3, 5)
+        .unwrap()
+        .into_iter()
+        .map(|s| s.trial)
+        .collect();
+    let file = lab_sensor_file(&sensor, 0.68, 5).unwrap();
+    let options = FitOptions {
+        target: Target {
+            height_m: Some(0.202),
+            distance_m: Some(0.30),
+            ..Default::default()
+        },
+        bracket: Some((0.40, 0.55)),
+        ..Default::default()
+    };
+    let r = fit(&trials, &file, &options).unwrap();
+    let rate = &r.rates[0];
+    assert_eq!(rate.n_converged, 0);
+    assert!(rate.sensitivity.is_none());
+    assert!(
+        rate.trials
+            .iter()
+            .all(|t| t.status == "on_boundary" && !t.converged)
+    );
+    let e = r.ensure_converged().unwrap_err();
+    assert!(
+        e.is_fit_failure() && e.to_string().contains("outside the bracket"),
+        "{e}"
+    );
+}
+
+#[test]
+fn the_five_step_stair_is_reconstructed_within_5_percent() {
+    let sensor = SimSensor::default();
+    let sim = simulate_stairs(&StairsConfig::default(), &sensor, 3).unwrap();
+    let file = lab_sensor_file(&sensor, 0.68, 3).unwrap();
+    let p = PreparedTrial::new(&sim.trial, &file, None, &PrepareOptions::default()).unwrap();
+    let geometry = StairGeometry::Steps {
+        steps: 5,
+        rise_m: 0.16,
+        run_m: 0.30,
+    };
+    let r = reconstruct_stairs(&p, 0.68, Drift::Linear, STANDARD_GRAVITY, Some(&geometry)).unwrap();
+    assert_eq!(r.strides.len(), 3, "{:?}", r.strides);
+    assert!(r.error.unwrap().vertical_pct.abs() < 5.0, "{r:?}");
+    assert!((r.horizontal_m - 1.5).abs() < 0.075, "{}", r.horizontal_m);
+    assert!(r.error.unwrap().inclination_pct.unwrap().abs() < 5.0);
+    for (s, m) in r.strides.iter().zip(&sim.truth.movements) {
+        assert!(
+            (s.dz_m - m.delta_m[1]).abs() < 0.02 && (s.dx_m - m.delta_m[0]).abs() < 0.03,
+            "{s:?} vs {m:?}"
+        );
+    }
+}

@@ -277,37 +277,78 @@ fn stairs_climb_is_within_5_percent_of_0_80_m() {
     assert!(svg.contains("real steps"));
 }
 
+/// fixtures/generate.sh's three commands, run again: every fixture file comes back byte for byte.
 #[test]
 fn simulate_regenerates_the_fixtures_bit_for_bit() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("stepup");
-    gaitcal()
-        .args(["simulate", "--out"])
-        .arg(&out)
-        .args([
-            "--trials",
-            "6",
-            "--height",
-            "0.202",
-            "--distance",
-            "0.30",
-            "--sensitivity",
-            "0.64",
-        ])
-        .args([
-            "--lab-sensitivity",
-            "0.68",
-            "--rate",
-            "1000",
-            "--seed",
-            "101",
-        ])
-        .assert()
-        .success();
-    for name in ["trial_01.csv", "trial_06.csv", "sensor.json", "truth.json"] {
-        let a = std::fs::read(out.join(name)).unwrap();
-        let b = std::fs::read(root().join("fixtures/stepup").join(name)).unwrap();
-        assert!(a == b, "{name} differs: run bash fixtures/generate.sh");
+    let runs: [(&str, &[&str]); 3] = [
+        (
+            "stepup",
+            &[
+                "--trials",
+                "6",
+                "--height",
+                "0.202",
+                "--distance",
+                "0.30",
+                "--sensitivity",
+                "0.64",
+                "--lab-sensitivity",
+                "0.68",
+                "--rate",
+                "1000",
+                "--seed",
+                "101",
+            ],
+        ),
+        (
+            "stairs",
+            &[
+                "--stairs",
+                "5",
+                "--rise",
+                "0.16",
+                "--run",
+                "0.30",
+                "--sensitivity",
+                "0.64",
+                "--lab-sensitivity",
+                "0.68",
+                "--rate",
+                "1000",
+                "--seed",
+                "202",
+            ],
+        ),
+        ("lab", &["--lab", "--sensitivity", "0.68", "--seed", "303"]),
+    ];
+    let script = std::fs::read_to_string(root().join("fixtures/generate.sh")).unwrap();
+    for (name, args) in runs {
+        assert!(
+            script.contains(&args.join(" ")),
+            "generate.sh no longer runs {name} with {args:?}"
+        );
+        let out = dir.path().join(name);
+        gaitcal()
+            .args(["simulate", "--out"])
+            .arg(&out)
+            .args(args)
+            .assert()
+            .success();
+        let mut files: Vec<_> = std::fs::read_dir(root().join("fixtures").join(name))
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        files.sort();
+        assert!(files.len() >= 3);
+        for f in files {
+            let a = std::fs::read(out.join(&f)).unwrap();
+            let b = std::fs::read(root().join("fixtures").join(name).join(&f)).unwrap();
+            assert!(
+                a == b,
+                "{name}/{f:?} differs: run bash fixtures/generate.sh"
+            );
+        }
     }
 }
 

@@ -1,0 +1,198 @@
+"""Type stubs of the compiled extension (hand-written; checked by `python -m mypy.stubtest gaitcal`)."""
+
+import os
+from typing import Any, Optional, Sequence, Tuple, Union, final
+
+import numpy as np
+import numpy.typing as npt
+from typing_extensions import TypeAlias
+
+__version__: str
+__all__ = [
+    "FileError",
+    "FitError",
+    "FitReport",
+    "GaitcalError",
+    "ParameterError",
+    "ParseError",
+    "SegmentationError",
+    "Sensor",
+    "SensorFileError",
+    "SignalError",
+    "Trajectory",
+    "Trial",
+    "__version__",
+    "butter_lowpass",
+    "calibrate_accel",
+    "calibrate_gyro",
+    "decimate",
+    "filtfilt",
+    "fit",
+    "fit_temperature",
+    "read_trial",
+    "simulate_stepup",
+    "strapdown",
+]
+
+_ArrayLike: TypeAlias = npt.ArrayLike
+_FloatArray: TypeAlias = npt.NDArray[np.float64]
+_PathLike: TypeAlias = Union[str, os.PathLike[str]]
+_SensorLike: TypeAlias = Union[None, "Sensor", _PathLike, dict[str, Any]]
+
+class GaitcalError(ValueError):
+    """Base class of every error gaitcal raises (a ValueError)."""
+
+    path: Optional[str]
+    line: Optional[int]
+    column: Optional[int]
+    column_name: Optional[str]
+
+class FileError(GaitcalError): ...
+class ParseError(GaitcalError): ...
+class SensorFileError(GaitcalError): ...
+class SignalError(GaitcalError): ...
+class ParameterError(GaitcalError): ...
+class SegmentationError(GaitcalError): ...
+class FitError(GaitcalError): ...
+
+@final
+class Sensor:
+    """A sensor file, gaitcal.sensor.v1."""
+
+    @staticmethod
+    def read(path: _PathLike) -> Sensor: ...
+    @staticmethod
+    def from_json(text: str) -> Sensor: ...
+    def to_json(self) -> str: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def __eq__(self, value: object, /) -> bool: ...
+
+@final
+class Trial:
+    """One recording: sagittal gyroscope, accelerometer x and z, optional temperature."""
+
+    @staticmethod
+    def from_arrays(
+        gyro: _ArrayLike,
+        acc_x: _ArrayLike,
+        acc_z: _ArrayLike,
+        rate_hz: float,
+        *,
+        gyro_unit: str = "mV",
+        acc_unit: str = "mV",
+        temp_c: Optional[_ArrayLike] = None,
+        name: str = "array",
+        sensor: _SensorLike = None,
+    ) -> Trial: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def rate_hz(self) -> float: ...
+    @property
+    def time_s(self) -> _FloatArray: ...
+    @property
+    def gyro(self) -> _FloatArray: ...
+    @property
+    def acc_x(self) -> _FloatArray: ...
+    @property
+    def acc_z(self) -> _FloatArray: ...
+    @property
+    def temp_c(self) -> Optional[_FloatArray]: ...
+    @property
+    def gyro_unit(self) -> str: ...
+    @property
+    def acc_x_unit(self) -> str: ...
+    @property
+    def acc_z_unit(self) -> str: ...
+    @property
+    def sensor(self) -> Optional[Sensor]: ...
+    def to_csv(self, path: _PathLike) -> None: ...
+    def __len__(self) -> int: ...
+
+@final
+class Trajectory:
+    """A sagittal trajectory (SI units)."""
+
+    @property
+    def time(self) -> _FloatArray: ...
+    @property
+    def theta(self) -> _FloatArray: ...
+    @property
+    def vx(self) -> _FloatArray: ...
+    @property
+    def vz(self) -> _FloatArray: ...
+    @property
+    def x(self) -> _FloatArray: ...
+    @property
+    def z(self) -> _FloatArray: ...
+    @property
+    def displacement(self) -> Tuple[float, float]: ...
+    @property
+    def terminal_velocity(self) -> Tuple[float, float]: ...
+    def __len__(self) -> int: ...
+
+@final
+class FitReport:
+    """The in-use calibration report, gaitcal.fit.v1."""
+
+    def to_dict(self) -> dict[str, Any]: ...
+    def to_json(self) -> str: ...
+    @property
+    def sensitivity(self) -> Optional[float]: ...
+    @property
+    def sensitivity_unit(self) -> str: ...
+    @property
+    def rates_hz(self) -> list[float]: ...
+    @property
+    def converged(self) -> bool: ...
+    def raise_for_status(self) -> None: ...
+
+def read_trial(path: _PathLike, sensor: _SensorLike = None, rate_hz: Optional[float] = None) -> Trial: ...
+def strapdown(
+    omega_radps: _ArrayLike,
+    fx_mps2: _ArrayLike,
+    fz_mps2: _ArrayLike,
+    fs: float,
+    theta0: float = 0.0,
+    drift: str = "linear",
+    g0: float = ...,
+) -> Trajectory: ...
+def butter_lowpass(cutoff_hz: float, fs: float, order: int = 2) -> Tuple[_FloatArray, _FloatArray]: ...
+def filtfilt(x: _ArrayLike, fs: float, cutoff_hz: float = 15.0, order: int = 2, padding: str = "scipy") -> _FloatArray: ...
+def decimate(x: _ArrayLike, q: int) -> _FloatArray: ...
+def fit(
+    trials: Sequence[Union[Trial, _PathLike]],
+    height: Optional[float] = None,
+    distance: Optional[float] = None,
+    zero_velocity: bool = False,
+    rates: Optional[Sequence[float]] = None,
+    bracket: Optional[Tuple[float, float]] = None,
+    sensor: _SensorLike = None,
+    *,
+    stop_at_error: Optional[float] = None,
+    cutoff_hz: float = 15.0,
+    padding: str = "scipy",
+    drift: str = "linear",
+    rate_hz: Optional[float] = None,
+) -> FitReport: ...
+def simulate_stepup(
+    seed: int = 1,
+    *,
+    sensitivity: float = 0.68,
+    lab_sensitivity: float = 0.68,
+    height_m: float = 0.202,
+    distance_m: float = 0.30,
+    rate_hz: float = 1000.0,
+    ideal: bool = False,
+    lab_seed: int = 0,
+) -> Tuple[Trial, dict[str, Any]]: ...
+def calibrate_accel(up: _ArrayLike, down: _ArrayLike, unit: str = "mV") -> dict[str, Any]: ...
+def calibrate_gyro(
+    gyro: _ArrayLike,
+    rate_hz: float,
+    angle_deg: float = 90.0,
+    *,
+    unit: str = "mV",
+    nominal_per_dps: Optional[float] = None,
+) -> dict[str, Any]: ...
+def fit_temperature(temp_c: _ArrayLike, output: _ArrayLike) -> dict[str, Any]: ...

@@ -1,0 +1,40 @@
+"""The lab calibrations on the shipped lab fixtures recover the simulated sensor (truth.json)."""
+
+import json
+
+import numpy as np
+
+import gaitcal
+from conftest import FIXTURES
+
+LAB = FIXTURES / "lab"
+TRUTH = json.loads((LAB / "truth.json").read_text())["sensor"]
+
+
+def column(path, name):
+    data = np.genfromtxt(path, delimiter=",", names=True)
+    return data[name]
+
+
+def test_calibrate_accel_recovers_offset_and_sensitivity():
+    for i, axis in enumerate("xz"):
+        c = gaitcal.calibrate_accel(column(LAB / f"accel_{axis}_up.csv", f"acc_{axis}_mV"),
+                                    column(LAB / f"accel_{axis}_down.csv", f"acc_{axis}_mV"))
+        assert abs(c["offset"] - TRUTH["accel_offset_mv"][i]) < 1.0
+        assert abs(c["sensitivity_per_g"] / TRUTH["accel_sensitivity_mv_per_g"][i] - 1) < 0.003
+        assert c["unit"] == "mV"
+
+
+def test_calibrate_gyro_recovers_the_sensitivity():
+    path = LAB / "gyro_turn_90.csv"
+    t = column(path, "time_s")
+    c = gaitcal.calibrate_gyro(column(path, "gyro_mV"), 1.0 / (t[1] - t[0]), 90.0)
+    assert abs(c["sensitivity_per_dps"] / TRUTH["gyro_sensitivity_mv_per_dps"] - 1) < 0.005
+    assert abs(c["offset"] - TRUTH["gyro_offset_mv"]) < 0.5
+
+
+def test_fit_temperature_recovers_beta1_within_its_standard_error():
+    path = LAB / "temperature.csv"
+    f = gaitcal.fit_temperature(column(path, "temp_C"), column(path, "gyro_mV"))
+    assert abs(f["beta1_per_c"] - TRUTH["gyro_temp_coeff_mv_per_c"]) < 3 * f["beta1_se_per_c"]
+    assert f["n"] == 2341 and 21.9 < f["t_min_c"] < 22.1 and 23.9 < f["t_max_c"] < 24.1

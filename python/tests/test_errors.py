@@ -1,0 +1,116 @@
+"""Bad input raises GaitcalError (a ValueError) or TypeError with a clear message; never a panic."""
+
+import numpy as np
+import pytest
+
+import gaitcal
+
+FS = 1000.0
+
+
+def test_the_hierarchy_is_value_errors():
+    for cls in [gaitcal.FileError, gaitcal.ParseError, gaitcal.SensorFileError, gaitcal.SignalError,
+                gaitcal.ParameterError, gaitcal.SegmentationError, gaitcal.FitError]:
+        assert issubclass(cls, gaitcal.GaitcalError) and issubclass(cls, ValueError)
+
+
+def test_wrong_shapes_are_type_errors():
+    with pytest.raises(TypeError):
+        gaitcal.filtfilt(np.ones((10, 2)), FS)
+    with pytest.raises(TypeError):
+        gaitcal.strapdown(np.ones((3, 3)), np.ones(3), np.ones(3), FS)
+    with pytest.raises(TypeError):
+        gaitcal.filtfilt("not numbers", FS)
+
+
+def test_mismatched_lengths():
+    with pytest.raises(gaitcal.SignalError, match="length mismatch"):
+        gaitcal.strapdown(np.zeros(10), np.zeros(9), np.zeros(10), FS)
+    with pytest.raises(gaitcal.SignalError, match="length mismatch"):
+        gaitcal.Trial.from_arrays(np.zeros(10), np.zeros(10), np.zeros(11), FS)
+
+
+def test_nan_and_inf():
+    x = np.ones(100)
+    x[42] = np.nan
+    with pytest.raises(gaitcal.SignalError, match="sample 42"):
+        gaitcal.filtfilt(x, FS)
+    with pytest.raises(gaitcal.SignalError, match="non-finite"):
+        gaitcal.strapdown(np.full(5, np.inf), np.zeros(5), np.zeros(5), FS)
+    with pytest.raises(gaitcal.ParameterError, match="height"):
+        gaitcal.fit([gaitcal.simulate_stepup(1)[0]], height=float("nan"))
+
+
+def test_too_short():
+    with pytest.raises(gaitcal.SignalError, match="at least 10"):
+        gaitcal.filtfilt(np.ones(9), FS)
+    with pytest.raises(gaitcal.SignalError):
+        gaitcal.decimate([], 2)
+    with pytest.raises(gaitcal.SignalError):
+        gaitcal.strapdown([0.0], [0.0], [9.8], FS)
+
+
+def test_bad_parameters():
+    with pytest.raises(gaitcal.ParameterError, match="Nyquist"):
+        gaitcal.filtfilt(np.ones(100), 100.0, cutoff_hz=50.0)
+    with pytest.raises(gaitcal.ParameterError, match="padding"):
+        gaitcal.filtfilt(np.ones(100), FS, padding="sideways")
+    with pytest.raises(gaitcal.ParameterError, match="drift"):
+        gaitcal.strapdown(np.zeros(5), np.zeros(5), np.zeros(5), FS, drift="quadratic")
+    trial = gaitcal.simulate_stepup(1)[0]
+    with pytest.raises(gaitcal.ParameterError, match="whole number"):
+        gaitcal.fit([trial], height=0.202, rates=[300])
+    with pytest.raises(gaitcal.ParameterError, match="objective"):
+        gaitcal.fit([trial])
+    with pytest.raises(gaitcal.ParameterError, match="not a step height"):
+        gaitcal.fit([trial], height=5.0)
+
+
+def test_missing_file(tmp_path):
+    missing = tmp_path / "nope.csv"
+    with pytest.raises(gaitcal.FileError, match="nope.csv") as e:
+        gaitcal.read_trial(missing)
+    assert e.value.path == str(missing)
+    with pytest.raises(gaitcal.FileError):
+        gaitcal.fit([missing], height=0.2)
+
+
+def test_a_bad_cell_names_line_and_column(tmp_path):
+    p = tmp_path / "bad.csv"
+    p.write_text("time_s,gyro_mV,acc_x_mV,acc_z_mV\n0,1,2,3\n0.001,1,two,3\n")
+    with pytest.raises(gaitcal.ParseError, match="'two'") as e:
+        gaitcal.read_trial(p)
+    assert (e.value.path, e.value.line, e.value.column, e.value.column_name) == (str(p), 3, 3, "acc_x_mV")
+
+
+def test_bad_sensor_files(tmp_path):
+    trial = gaitcal.simulate_stepup(1)[0]
+    bad = tmp_path / "s.json"
+    for text, needle in [
+        ("{ not json", "not valid JSON"),
+        ('{"schema": "gaitcal.sensor.v9"}', "unsupported schema version"),
+        ('{"schema": "gaitcal.sensor.v1", "gyro": {"nominal_per_dps": 0.67}}', "missing field `unit`"),
+        ('{"schema": "gaitcal.sensor.v1", "gyro": {"unit": "V"}}', "does not match"),
+    ]:
+        bad.write_text(text)
+        with pytest.raises(gaitcal.SensorFileError, match=needle):
+            gaitcal.fit([trial], height=0.202, sensor=bad)
+    with pytest.raises(gaitcal.FileError):
+        gaitcal.Sensor.read(tmp_path / "missing.json")
+    with pytest.raises(TypeError):
+        gaitcal.fit([trial], height=0.202, sensor=42)
+
+
+def test_wrong_trial_types():
+    with pytest.raises(TypeError, match="paths or gaitcal.Trial"):
+        gaitcal.fit([1.5], height=0.2)
+    with pytest.raises(gaitcal.ParameterError, match="no trials"):
+        gaitcal.fit([], height=0.2)
+
+
+def test_no_rest_at_the_start_is_a_segmentation_error():
+    trial = gaitcal.simulate_stepup(2)[0]
+    start = int(1.2 * trial.rate_hz)
+    moving = gaitcal.Trial.from_arrays(trial.gyro[start:], trial.acc_x[start:], trial.acc_z[start:], trial.rate_hz, sensor=trial.sensor)
+    with pytest.raises(gaitcal.SegmentationError, match="no still period at the start"):
+        gaitcal.fit([moving], height=0.202)

@@ -1,0 +1,50 @@
+"""strapdown against a numpy / cumulative_trapezoid implementation of DESIGN.md §4."""
+
+import numpy as np
+import pytest
+from scipy.integrate import cumulative_trapezoid
+
+import gaitcal
+
+G0 = 9.80665
+
+
+def reference(omega, fx, fz, fs, theta0, drift):
+    """DESIGN.md §4, the way a careful numpy user writes it."""
+    dt = 1.0 / fs
+    theta = theta0 + cumulative_trapezoid(omega, dx=dt, initial=0)
+    ax = np.cos(theta) * fx - np.sin(theta) * fz
+    az = np.sin(theta) * fx + np.cos(theta) * fz - G0
+    vx = cumulative_trapezoid(ax, dx=dt, initial=0)
+    vz = cumulative_trapezoid(az, dx=dt, initial=0)
+    if drift == "linear":
+        ramp = np.linspace(0.0, 1.0, len(vx))
+        vx = vx - vx[-1] * ramp
+        vz = vz - vz[-1] * ramp
+    x = cumulative_trapezoid(vx, dx=dt, initial=0)
+    z = cumulative_trapezoid(vz, dx=dt, initial=0)
+    return theta, vx, vz, x, z
+
+
+@pytest.mark.parametrize("n,fs,drift", [(2, 100.0, "linear"), (50, 100.0, "none"), (3000, 1000.0, "linear"), (5000, 204.8, "none"), (20000, 500.0, "linear")])
+def test_matches_the_numpy_reference_to_1e10(n, fs, drift):
+    rng = np.random.default_rng(n)
+    t = np.arange(n) / fs
+    omega = 3.0 * np.sin(2 * np.pi * 0.7 * t) + 0.1 * rng.standard_normal(n)
+    fx = 2.0 * np.cos(2 * np.pi * 1.3 * t) + 0.05 * rng.standard_normal(n)
+    fz = G0 + np.sin(2 * np.pi * 0.9 * t)
+    theta0 = -0.6
+    traj = gaitcal.strapdown(omega, fx, fz, fs, theta0=theta0, drift=drift)
+    for got, want in zip((traj.theta, traj.vx, traj.vz, traj.x, traj.z), reference(omega, fx, fz, fs, theta0, drift)):
+        assert got.dtype == np.float64
+        assert np.max(np.abs(got - want)) <= 1e-10 * max(1.0, np.max(np.abs(want)))
+    assert traj.displacement == (traj.x[-1], traj.z[-1])
+    np.testing.assert_allclose(traj.time, np.arange(n) / fs, rtol=1e-14)
+    assert len(traj) == n
+
+
+def test_a_level_foot_at_rest_goes_nowhere():
+    n = 1000
+    traj = gaitcal.strapdown(np.zeros(n), np.zeros(n), np.full(n, G0), 1000.0)
+    assert traj.displacement == (0.0, 0.0)
+    assert np.all(traj.theta == 0.0)

@@ -164,7 +164,8 @@ pub fn still_periods(
     }
     ensure_finite("gyroscope", gyro_dps)?;
     let n = gyro_dps.len();
-    let w = ((config.window_s * rate_hz).round() as usize).max(3) | 1;
+    // A window longer than the signal is the whole signal (and keeps the sums in range).
+    let w = ((config.window_s * rate_hz).round() as usize).clamp(3, 2 * n + 1) | 1;
     let mut still: Vec<bool> = moving_sd(gyro_dps, w)
         .iter()
         .map(|&sd| sd < config.gyro_sd_dps)
@@ -247,7 +248,7 @@ pub fn motion_window(
         }
     };
     let last = match periods.last() {
-        Some(p) if p.end + slack >= n && p.start >= initial.end => *p,
+        Some(p) if p.end.saturating_add(slack) >= n && p.start >= initial.end => *p,
         _ => {
             return Err(Error::Segmentation {
                 what: what.to_string(),

@@ -425,7 +425,13 @@ fn record(
     rng: &mut ChaCha8Rng,
 ) -> Result<SimulatedTrial> {
     ensure_positive("sampling rate (Hz)", rate_hz)?;
-    let n = (duration_s * rate_hz).round() as usize + 1;
+    let samples = duration_s * rate_hz;
+    if !(samples.is_finite() && samples <= 1e8) {
+        return Err(Error::invalid(format!(
+            "a simulated recording of {duration_s} s at {rate_hz} Hz is too long (at most 10⁸ samples)"
+        )));
+    }
+    let n = samples.round() as usize + 1;
     let (gyro_noise, accel_noise) = (
         normal(sensor.gyro_noise_mv)?,
         normal(sensor.accel_noise_mv)?,
@@ -709,7 +715,13 @@ pub fn simulate_temperature_log(
         ));
     }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let n = (hours * 3600.0 * rate_hz).round() as usize + 1;
+    let samples = hours * 3600.0 * rate_hz;
+    if samples > 1e8 {
+        return Err(Error::invalid(
+            "a temperature log of more than 10⁸ samples is too long",
+        ));
+    }
+    let n = samples.round() as usize + 1;
     let period = hours * 3600.0;
     let (gyro_noise, temp_noise) = (normal(sensor.gyro_noise_mv)?, normal(0.01)?);
     let mid = 0.5 * (t_lo + t_hi);

@@ -471,6 +471,83 @@ fn strapdown(
     Ok(PyTrajectory { inner })
 }
 
+/// A strapdown integrator prepared for repeated evaluation over the gyroscope sensitivity S,
+/// as the in-use search uses it: `rate` is the offset-corrected pitch rate scaled so that
+/// ω [rad/s] = rate / S (rad/s itself at S = 1); fx_mps2, fz_mps2: specific force (m/s²);
+/// fs: rate (Hz); theta0: initial pitch (rad).
+#[pyclass(module = "gaitcal", name = "Strapdown", frozen)]
+struct PyStrapdown {
+    inner: gaitcal::strapdown::Strapdown,
+}
+
+#[pymethods]
+impl PyStrapdown {
+    #[new]
+    #[pyo3(signature = (rate, fx_mps2, fz_mps2, fs, theta0 = 0.0, drift = "linear", g0 = STANDARD_GRAVITY))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        rate: &Bound<'_, PyAny>,
+        fx_mps2: &Bound<'_, PyAny>,
+        fz_mps2: &Bound<'_, PyAny>,
+        fs: f64,
+        theta0: f64,
+        drift: &str,
+        g0: f64,
+    ) -> PyResult<Self> {
+        let drift: Drift = parse(py, drift)?;
+        let (w, fx, fz) = (
+            floats(rate, "rate")?,
+            floats(fx_mps2, "fx_mps2")?,
+            floats(fz_mps2, "fz_mps2")?,
+        );
+        let inner = py
+            .detach(|| {
+                gaitcal::strapdown::Strapdown::new(
+                    &w,
+                    &fx,
+                    &fz,
+                    fs,
+                    theta0,
+                    StrapdownOptions { g0, drift },
+                )
+            })
+            .py(py)?;
+        Ok(Self { inner })
+    }
+
+    /// The end point (dx, dz) in m at sensitivity S: the fused, allocation-free pass.
+    #[pyo3(signature = (sensitivity = 1.0))]
+    fn displacement(&self, sensitivity: f64) -> PyResult<(f64, f64)> {
+        check_sensitivity(sensitivity)?;
+        let d = self.inner.displacement(sensitivity);
+        Ok((d.dx_m, d.dz_m))
+    }
+
+    /// The whole trajectory at sensitivity S.
+    #[pyo3(signature = (sensitivity = 1.0))]
+    fn trajectory(&self, py: Python<'_>, sensitivity: f64) -> PyResult<PyTrajectory> {
+        check_sensitivity(sensitivity)?;
+        Ok(PyTrajectory {
+            inner: py.detach(|| self.inner.trajectory(sensitivity)),
+        })
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+}
+
+fn check_sensitivity(s: f64) -> PyResult<()> {
+    if s.is_finite() && s > 0.0 {
+        Ok(())
+    } else {
+        Err(ParameterError::new_err(format!(
+            "sensitivity must be a finite number > 0, got {s}"
+        )))
+    }
+}
+
 /// Butterworth low-pass coefficients (b, a), as scipy.signal.butter(order, cutoff_hz, fs=fs).
 /// Only order 2 (the paper's) is supported.
 #[pyfunction]
@@ -586,13 +663,41 @@ impl PyFitReport {
     }
 }
 
+/// A trial given to `fit`: already loaded, or a path read when the fit reaches it.
+enum Item {
+    Loaded(Py<PyTrial>),
+    Path(PathBuf),
+}
+
+struct Items {
+    items: Vec<Item>,
+    read: ReadOptions,
+}
+
+impl gaitcal::calibrate::TrialSource for Items {
+    fn len(&self) -> usize {
+        self.items.len()
+    }
+    fn load(&self, index: usize) -> gaitcal::Result<std::borrow::Cow<'_, Trial>> {
+        match self.items.get(index) {
+            Some(Item::Loaded(t)) => Ok(std::borrow::Cow::Borrowed(&t.get().inner)),
+            Some(Item::Path(p)) => Ok(std::borrow::Cow::Owned(gaitcal::trial::read_trial(
+                p, &self.read,
+            )?)),
+            None => Err(gaitcal::Error::invalid(format!("no trial {index}"))),
+        }
+    }
+}
+
 /// In-use calibration (paper §3.2) of `trials` (paths or Trials): the gyroscope sensitivity at
 /// which the reconstructed displacement matches `height` and/or `distance` (m), or, with
 /// `zero_velocity`, at which the foot's terminal velocity vanishes. `rates` (Hz) are reached by
 /// decimation; `bracket` is (lo, hi) in the sensor's unit; `stop_at_error` (m) is the paper's
-/// early stop. `sensor` (path, dict or Sensor) overrides the trials' own.
+/// early stop. `sensor` (path, dict or Sensor) overrides the trials' own. `jobs` worker threads
+/// (None: all cores); the default 1 leaves parallelism to the caller's threads, since the fit
+/// releases the GIL.
 #[pyfunction]
-#[pyo3(signature = (trials, height = None, distance = None, zero_velocity = false, rates = None, bracket = None, sensor = None, *, stop_at_error = None, cutoff_hz = 15.0, padding = "scipy", drift = "linear", rate_hz = None))]
+#[pyo3(signature = (trials, height = None, distance = None, zero_velocity = false, rates = None, bracket = None, sensor = None, *, stop_at_error = None, cutoff_hz = 15.0, padding = "scipy", drift = "linear", rate_hz = None, jobs = 1))]
 #[allow(clippy::too_many_arguments)]
 fn fit(
     py: Python<'_>,
@@ -608,11 +713,8 @@ fn fit(
     padding: &str,
     drift: &str,
     rate_hz: Option<f64>,
+    jobs: Option<usize>,
 ) -> PyResult<PyFitReport> {
-    enum Item {
-        Loaded(Trial),
-        Path(PathBuf),
-    }
     let mut items = Vec::new();
     let mut attached: Option<SensorFile> = None;
     let list: Vec<Bound<'_, PyAny>> =
@@ -624,16 +726,18 @@ fn fit(
             ));
         };
     for obj in &list {
-        if let Ok(t) = obj.extract::<PyTrial>() {
-            if let Some(s) = t.sensor {
-                if attached.as_ref().is_some_and(|a| *a != s) {
+        if let Ok(t) = obj.cast::<PyTrial>() {
+            // A reference, not a copy: the trial is frozen, so the fit can read it without the GIL.
+            let t = t.clone().unbind();
+            if let Some(s) = &t.get().sensor {
+                if attached.as_ref().is_some_and(|a| a != s) {
                     return Err(SensorFileError::new_err(
                         "the trials carry different sensor files: pass one with sensor=",
                     ));
                 }
-                attached = Some(s);
+                attached = Some(s.clone());
             }
-            items.push(Item::Loaded(t.inner));
+            items.push(Item::Loaded(t));
         } else if let Ok(p) = obj.extract::<PathBuf>() {
             items.push(Item::Path(p));
         } else {
@@ -659,19 +763,15 @@ fn fit(
             padding: parse(py, padding)?,
             ..PrepareOptions::default()
         },
+        jobs,
         ..FitOptions::default()
     };
+    let source = Items {
+        items,
+        read: ReadOptions { rate_hz },
+    };
     let report = py
-        .detach(|| {
-            let trials = items
-                .into_iter()
-                .map(|i| match i {
-                    Item::Loaded(t) => Ok(t),
-                    Item::Path(p) => gaitcal::trial::read_trial(&p, &ReadOptions { rate_hz }),
-                })
-                .collect::<gaitcal::Result<Vec<_>>>()?;
-            gaitcal::calibrate::fit(&trials, &sensor, &options)
-        })
+        .detach(|| gaitcal::calibrate::fit(&source, &sensor, &options))
         .py(py)?;
     Ok(PyFitReport { inner: report })
 }
@@ -825,6 +925,7 @@ fn _gaitcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySensor>()?;
     m.add_class::<PyTrial>()?;
     m.add_class::<PyTrajectory>()?;
+    m.add_class::<PyStrapdown>()?;
     m.add_class::<PyFitReport>()?;
     m.add_function(wrap_pyfunction!(read_trial, m)?)?;
     m.add_function(wrap_pyfunction!(strapdown, m)?)?;

@@ -48,3 +48,20 @@ def test_a_level_foot_at_rest_goes_nowhere():
     traj = gaitcal.strapdown(np.zeros(n), np.zeros(n), np.full(n, G0), 1000.0)
     assert traj.displacement == (0.0, 0.0)
     assert np.all(traj.theta == 0.0)
+
+
+def test_the_prepared_strapdown_is_the_search_pass():
+    rng = np.random.default_rng(7)
+    n, fs = 1500, 1000.0
+    rate = 0.5 * np.sin(np.linspace(0, 6, n)) + 0.01 * rng.standard_normal(n)
+    fx = rng.standard_normal(n)
+    fz = G0 + rng.standard_normal(n)
+    sd = gaitcal.Strapdown(rate, fx, fz, fs, theta0=-0.4)
+    assert len(sd) == n
+    for s in [0.6, 1.0, 1.3]:
+        _, _, _, x, z = reference(rate / s, fx, fz, fs, -0.4, "linear")
+        dx, dz = sd.displacement(s)
+        assert abs(dx - x[-1]) < 1e-12 and abs(dz - z[-1]) < 1e-12
+        assert sd.trajectory(s).displacement == pytest.approx((dx, dz), abs=1e-12)
+    with pytest.raises(gaitcal.ParameterError):
+        sd.displacement(0.0)

@@ -25,7 +25,7 @@ def test_two_threads_match_serial_results_and_run_in_parallel(batches):
     assert (os.cpu_count() or 1) >= 2, "the parallel speed-up needs two cores"
     run(batches[0])  # warm up
     best_serial = best_threaded = float("inf")
-    for _ in range(3):
+    for _ in range(5):
         t0 = time.perf_counter()
         serial = [run(b) for b in batches]
         best_serial = min(best_serial, time.perf_counter() - t0)

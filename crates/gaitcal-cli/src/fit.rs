@@ -3,7 +3,11 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use gaitcal::calibrate::{FitOptions, FitReport, Target, fit};
+use std::io::IsTerminal;
+
+use gaitcal::calibrate::{FitOptions, FitReport, Target, fit_with_progress};
+use gaitcal::trial::{CsvFiles, ReadOptions};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::util::{PipelineArgs, Rates, check_output, parse_pair, parse_rates, print_json, write};
 use crate::{Failure, plot};
@@ -45,6 +49,9 @@ pub struct FitArgs {
     /// Draw displacement against S for every trial (first rate), with target and solution.
     #[arg(long, value_name = "OUT.svg")]
     plot: Option<PathBuf>,
+    /// Worker threads (default: all cores). Trials are read as they are processed.
+    #[arg(long, value_name = "N")]
+    jobs: Option<usize>,
     #[command(flatten)]
     pipeline: PipelineArgs,
     /// Trial CSV files.
@@ -63,11 +70,12 @@ pub fn run(a: FitArgs) -> Result<(), Failure> {
         check_output(p, &inputs)?;
     }
     let sensor = a.pipeline.sensor_file()?;
-    let trials = a
-        .files
-        .iter()
-        .map(|p| a.pipeline.read(p))
-        .collect::<Result<Vec<_>, _>>()?;
+    let source = CsvFiles {
+        paths: a.files.clone(),
+        options: ReadOptions {
+            rate_hz: a.pipeline.rate,
+        },
+    };
     let options = FitOptions {
         target: Target {
             height_m: a.height,
@@ -80,9 +88,31 @@ pub fn run(a: FitArgs) -> Result<(), Failure> {
         drift: a.pipeline.drift,
         prepare: a.pipeline.prepare_options(),
         curve_points: if a.plot.is_some() { 41 } else { 0 },
+        jobs: a.jobs,
         ..FitOptions::default()
     };
-    let report = fit(&trials, &sensor, &options)?;
+    // A progress bar for long batches, on stderr, only when it is a terminal, never with --json.
+    let bar = (!a.json && a.files.len() >= 50 && std::io::stderr().is_terminal()).then(|| {
+        let bar = ProgressBar::with_draw_target(
+            Some(2 * a.files.len() as u64),
+            ProgressDrawTarget::stderr(),
+        );
+        if let Ok(style) =
+            ProgressStyle::with_template("{bar:40} {pos}/{len} trial passes ({eta} left)")
+        {
+            bar.set_style(style);
+        }
+        bar
+    });
+    let report = fit_with_progress(&source, &sensor, &options, &|done, _| {
+        if let Some(b) = &bar {
+            b.set_position(done as u64);
+        }
+    });
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let report = report?;
     if a.json {
         print_json(&report.to_json());
     } else {

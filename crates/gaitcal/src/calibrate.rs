@@ -30,6 +30,10 @@
 //! rate advance in lockstep and stop together once the mean |error| at their current best
 //! points is below the tolerance.
 
+use std::borrow::Cow;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rayon::prelude::*;
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, StudentsT};
 
@@ -38,8 +42,8 @@ use crate::optimize::{
     Ask, BoundedMinimizer, BrentqOptions, FminboundOptions, RootFinder, Solution, Status,
 };
 use crate::prepare::{FilteredTrial, PrepareOptions, PreparedTrial};
-use crate::sensor::{ENC03J_TOLERANCE, SensorFile};
-use crate::strapdown::{Displacement, Drift, Strapdown};
+use crate::sensor::{ENC03J_TOLERANCE, SensorFile, Unit};
+use crate::strapdown::{Displacement, Drift, EndPosition, Kernel, Strapdown};
 use crate::trial::Trial;
 
 /// The schema tag of the fit report.
@@ -163,6 +167,15 @@ pub struct FitOptions {
     /// Sample each trial's displacement at this many sensitivities across the bracket, for
     /// plots ([`RateFit::curves`]); 0 for none.
     pub curve_points: usize,
+    /// The strapdown pass the search calls: the fused one (default) or the reference one (for
+    /// tests and benchmarks: both give the same sensitivities to 1e-9).
+    pub kernel: Kernel,
+    /// Worker threads: None for all cores, Some(1) for the calling thread only.
+    pub jobs: Option<usize>,
+    /// Prepared data kept between the search and the errors at the mean sensitivity, at most
+    /// (bytes); trials beyond it are prepared again. Default 32 MiB: the end positions of about
+    /// a thousand step-ups at 1 kHz (24 bytes a sample of the motion window).
+    pub memory_budget_bytes: usize,
 }
 
 impl Default for FitOptions {
@@ -176,6 +189,9 @@ impl Default for FitOptions {
             prepare: PrepareOptions::default(),
             xatol_relative: 1e-5,
             curve_points: 0,
+            kernel: Kernel::Fused,
+            jobs: None,
+            memory_budget_bytes: 32 << 20,
         }
     }
 }
@@ -401,42 +417,79 @@ fn check_bracket(bracket: (f64, f64)) -> Result<()> {
     Ok(())
 }
 
+/// Where the trials of a fit come from. A fit reads each trial when it processes it, and reads
+/// it again for the errors at the mean sensitivity unless its prepared data fit in
+/// [`FitOptions::memory_budget_bytes`]: memory stays bounded however many trials there are.
+pub trait TrialSource: Sync {
+    /// Number of trials.
+    fn len(&self) -> usize;
+    /// Trial `index` (0-based).
+    fn load(&self, index: usize) -> Result<Cow<'_, Trial>>;
+    /// True when there are no trials.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+impl TrialSource for [Trial] {
+    fn len(&self) -> usize {
+        <[Trial]>::len(self)
+    }
+    fn load(&self, index: usize) -> Result<Cow<'_, Trial>> {
+        self.get(index)
+            .map(Cow::Borrowed)
+            .ok_or_else(|| Error::invalid(format!("no trial {index}")))
+    }
+}
+
+impl TrialSource for Vec<Trial> {
+    fn len(&self) -> usize {
+        self.as_slice().len()
+    }
+    fn load(&self, index: usize) -> Result<Cow<'_, Trial>> {
+        self.as_slice().load(index)
+    }
+}
+
 /// The in-use calibration of a set of trials, at every requested rate.
-pub fn fit(trials: &[Trial], sensor: &SensorFile, options: &FitOptions) -> Result<FitReport> {
-    if trials.is_empty() {
+pub fn fit<S: TrialSource + ?Sized>(
+    source: &S,
+    sensor: &SensorFile,
+    options: &FitOptions,
+) -> Result<FitReport> {
+    fit_with_progress(source, sensor, options, &|_, _| {})
+}
+
+/// [`fit`], calling `progress(done, total)` as trials are processed (twice each: the search,
+/// then the errors at the mean sensitivity), from worker threads.
+pub fn fit_with_progress<S: TrialSource + ?Sized>(
+    source: &S,
+    sensor: &SensorFile,
+    options: &FitOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<FitReport> {
+    let n = source.len();
+    if n == 0 {
         return Err(Error::invalid("no trials to fit"));
     }
-    options.target.objective()?;
-    let filtered = trials
-        .iter()
-        .map(|t| FilteredTrial::new(t, sensor, &options.prepare))
-        .collect::<Result<Vec<_>>>()?;
-    let unit = filtered[0].gyro_unit();
-    let nominal = filtered[0].nominal_sensitivity();
-    if let Some(other) = filtered.iter().find(|f| f.gyro_unit() != unit) {
-        return Err(Error::invalid(format!(
-            "all trials must share one gyroscope unit: {} is in {} but {} is in {unit}",
-            other.name(),
-            other.gyro_unit(),
-            filtered[0].name()
-        )));
+    let objective = options.target.objective()?;
+    check_stop(options, objective)?;
+    if let Some(b) = options.bracket {
+        check_bracket(b)?;
     }
-    let bracket = options
-        .bracket
-        .unwrap_or_else(|| default_bracket(nominal, sensor));
+    if options.jobs == Some(0) {
+        return Err(Error::invalid("jobs must be at least 1"));
+    }
     let rates: Vec<Option<f64>> = if options.rates_hz.is_empty() {
         vec![None]
     } else {
         options.rates_hz.iter().map(|r| Some(*r)).collect()
     };
-    let mut fits = Vec::with_capacity(rates.len());
-    for rate in rates {
-        let prepared = filtered
-            .iter()
-            .map(|f| f.at_rate(rate, &options.prepare))
-            .collect::<Result<Vec<_>>>()?;
-        fits.push(fit_prepared(&prepared, bracket, options)?);
-    }
+    let (unit, nominal, bracket, fits) = if options.stop_at_error_m.is_some() {
+        fit_lockstep(source, sensor, options, &rates, progress)?
+    } else {
+        fit_parallel(source, sensor, options, objective, &rates, progress)?
+    };
     Ok(FitReport {
         schema: FIT_SCHEMA,
         sensitivity_unit: unit.sensitivity_unit(),
@@ -453,6 +506,263 @@ pub fn fit(trials: &[Trial], sensor: &SensorFile, options: &FitOptions) -> Resul
         rates: fits,
         warnings: Vec::new(),
     })
+}
+
+type FitParts = (Unit, f64, (f64, f64), Vec<RateFit>);
+
+/// The searches of one trial at one rate, before the statistics over trials.
+struct RatePass {
+    fit: TrialFit,
+    rate_hz: f64,
+    decimation: usize,
+    kept: Option<EndPosition>,
+    curve: Option<SensitivityCurve>,
+}
+
+struct TrialPass {
+    name: String,
+    unit: Unit,
+    nominal: f64,
+    rates: Vec<RatePass>,
+}
+
+/// Maps `f` over `0..n` on `jobs` threads (None: all cores), keeping the order.
+fn par_map<T: Send>(
+    jobs: Option<usize>,
+    n: usize,
+    f: impl Fn(usize) -> T + Sync + Send,
+) -> Result<Vec<T>> {
+    match jobs {
+        Some(1) => Ok((0..n).map(f).collect()),
+        Some(k) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(k)
+                .build()
+                .map_err(|e| Error::invalid(format!("cannot start {k} worker threads: {e}")))?;
+            Ok(pool.install(|| (0..n).into_par_iter().map(&f).collect()))
+        }
+        None => Ok((0..n).into_par_iter().map(f).collect()),
+    }
+}
+
+/// The first error in trial order, so that a parallel run fails as a serial one would.
+fn first_error<T>(results: Vec<Result<T>>) -> Result<Vec<T>> {
+    results.into_iter().collect()
+}
+
+/// Each trial on its own, in parallel: load, prepare, search; then the errors at the mean.
+fn fit_parallel<S: TrialSource + ?Sized>(
+    source: &S,
+    sensor: &SensorFile,
+    options: &FitOptions,
+    objective: Objective,
+    rates: &[Option<f64>],
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<FitParts> {
+    let n = source.len();
+    let done = AtomicUsize::new(0);
+    let tick = || progress(done.fetch_add(1, Ordering::Relaxed) + 1, 2 * n);
+    let retained = AtomicUsize::new(0);
+    let budget = options.memory_budget_bytes;
+    let pass1 = par_map(options.jobs, n, |i| -> Result<TrialPass> {
+        let trial = source.load(i)?;
+        let filtered = FilteredTrial::new(&trial, sensor, &options.prepare)?;
+        drop(trial);
+        let nominal = filtered.nominal_sensitivity();
+        let bracket = options
+            .bracket
+            .unwrap_or_else(|| default_bracket(nominal, sensor));
+        check_bracket(bracket)?;
+        let mut out = Vec::with_capacity(rates.len());
+        for rate in rates {
+            let p = filtered.at_rate(*rate, &options.prepare)?;
+            let sd = p.strapdown(options.drift, options.prepare.g0)?;
+            let solution = search_alone(&sd, objective, bracket, nominal, options)?;
+            let fit = trial_fit(&p, &sd, objective, solution, bracket, options.kernel);
+            let curve = (options.curve_points > 0)
+                .then(|| sensitivity_curve(&p.name, &sd, bracket, options.curve_points));
+            // Keep the end position for the errors at the mean S while the budget lasts.
+            let bytes = 3 * sd.len() * std::mem::size_of::<f64>();
+            let keep = options.kernel == Kernel::Fused
+                && retained.fetch_add(bytes, Ordering::Relaxed) + bytes <= budget;
+            if !keep && options.kernel == Kernel::Fused {
+                retained.fetch_sub(bytes, Ordering::Relaxed);
+            }
+            out.push(RatePass {
+                fit,
+                rate_hz: p.rate_hz,
+                decimation: p.decimation,
+                kept: keep.then(|| sd.into_end_position()),
+                curve,
+            });
+        }
+        tick();
+        Ok(TrialPass {
+            name: filtered.name().to_string(),
+            unit: filtered.gyro_unit(),
+            nominal,
+            rates: out,
+        })
+    })?;
+    let mut pass1 = first_error(pass1)?;
+    let (unit, nominal) = (pass1[0].unit, pass1[0].nominal);
+    if let Some(other) = pass1.iter().find(|t| t.unit != unit) {
+        return Err(Error::invalid(format!(
+            "all trials must share one gyroscope unit: {} is in {} but {} is in {unit}",
+            other.name, other.unit, pass1[0].name
+        )));
+    }
+    let bracket = options
+        .bracket
+        .unwrap_or_else(|| default_bracket(nominal, sensor));
+    let means: Vec<Option<f64>> = (0..rates.len())
+        .map(|r| mean_sensitivity(pass1.iter().map(|t| &t.rates[r].fit)))
+        .collect();
+    // The errors at each rate's mean S: from the kept data, or by preparing the trial again.
+    let at_mean = par_map(options.jobs, n, |i| -> Result<Vec<Option<(f64, f64)>>> {
+        let t = &pass1[i];
+        let mut reloaded: Option<FilteredTrial> = None;
+        let mut out = Vec::with_capacity(rates.len());
+        for (r, rate) in rates.iter().enumerate() {
+            let Some(m) = means[r] else {
+                out.push(None);
+                continue;
+            };
+            let d = match &t.rates[r].kept {
+                Some(kept) => kept.at(m),
+                None => {
+                    if reloaded.is_none() {
+                        reloaded = Some(FilteredTrial::new(
+                            &*source.load(i)?,
+                            sensor,
+                            &options.prepare,
+                        )?);
+                    }
+                    let f = reloaded
+                        .as_ref()
+                        .ok_or_else(|| Error::invalid("internal: trial not reloaded"))?;
+                    let d = f
+                        .at_rate(*rate, &options.prepare)?
+                        .strapdown(options.drift, options.prepare.g0)?
+                        .end_point(m, options.kernel);
+                    (d.dx_m, d.dz_m)
+                }
+            };
+            out.push(Some(d));
+        }
+        tick();
+        Ok(out)
+    })?;
+    let at_mean = first_error(at_mean)?;
+    let mut fits = Vec::with_capacity(rates.len());
+    for r in 0..rates.len() {
+        let (rate_hz, decimation) = (pass1[0].rates[r].rate_hz, pass1[0].rates[r].decimation);
+        let mut trials = Vec::with_capacity(n);
+        let mut curves = Vec::new();
+        let mut displacements = Vec::with_capacity(n);
+        for (t, d) in pass1.iter_mut().zip(&at_mean) {
+            let pass = &mut t.rates[r];
+            trials.push(pass.fit.clone());
+            curves.extend(pass.curve.take());
+            displacements.extend(d[r]);
+        }
+        let at_mean = means[r].map(|_| displacements);
+        fits.push(summarize(
+            rate_hz, decimation, objective, trials, at_mean, false, curves,
+        ));
+    }
+    Ok((unit, nominal, bracket, fits))
+}
+
+/// The paper's early stop needs every trial's search alive at once: load and prepare them all,
+/// then advance the searches in lockstep ([`fit_prepared`]).
+fn fit_lockstep<S: TrialSource + ?Sized>(
+    source: &S,
+    sensor: &SensorFile,
+    options: &FitOptions,
+    rates: &[Option<f64>],
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<FitParts> {
+    let n = source.len();
+    let filtered = (0..n)
+        .map(|i| {
+            let f = FilteredTrial::new(&*source.load(i)?, sensor, &options.prepare);
+            progress(i + 1, 2 * n);
+            f
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let unit = filtered[0].gyro_unit();
+    let nominal = filtered[0].nominal_sensitivity();
+    if let Some(other) = filtered.iter().find(|f| f.gyro_unit() != unit) {
+        return Err(Error::invalid(format!(
+            "all trials must share one gyroscope unit: {} is in {} but {} is in {unit}",
+            other.name(),
+            other.gyro_unit(),
+            filtered[0].name()
+        )));
+    }
+    let bracket = options
+        .bracket
+        .unwrap_or_else(|| default_bracket(nominal, sensor));
+    let mut fits = Vec::with_capacity(rates.len());
+    for rate in rates {
+        let prepared = filtered
+            .iter()
+            .map(|f| f.at_rate(*rate, &options.prepare))
+            .collect::<Result<Vec<_>>>()?;
+        fits.push(fit_prepared(&prepared, bracket, options)?);
+    }
+    progress(2 * n, 2 * n);
+    Ok((unit, nominal, bracket, fits))
+}
+
+fn check_stop(options: &FitOptions, objective: Objective) -> Result<()> {
+    if let Some(tol) = options.stop_at_error_m {
+        if !(tol.is_finite() && tol > 0.0) {
+            return Err(Error::invalid(format!(
+                "the early-stop tolerance must be > 0 m, got {tol}"
+            )));
+        }
+        if objective == Objective::ZeroVelocity {
+            return Err(Error::invalid(
+                "the early stop needs a displacement target, not zero velocity",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The solver tolerances for a nominal sensitivity.
+fn tolerances(nominal: f64, options: &FitOptions) -> (FminboundOptions, BrentqOptions) {
+    (
+        FminboundOptions {
+            xatol: options.xatol_relative * nominal,
+            ..FminboundOptions::default()
+        },
+        BrentqOptions {
+            xtol: 2e-12 * nominal,
+            ..BrentqOptions::default()
+        },
+    )
+}
+
+/// One trial's search to the end.
+fn search_alone(
+    sd: &Strapdown,
+    objective: Objective,
+    bracket: (f64, f64),
+    nominal: f64,
+    options: &FitOptions,
+) -> Result<Solution> {
+    let (fmin, root) = tolerances(nominal, options);
+    let mut search = Search::new(objective, bracket, fmin)?;
+    loop {
+        if let Some(s) = search.done() {
+            return Ok(s);
+        }
+        let d = sd.end_point(search.next, options.kernel);
+        search.tell(objective, &d, bracket, fmin, root)?;
+    }
 }
 
 /// Where one trial's search stands.
@@ -592,7 +902,9 @@ fn t975(dof: usize) -> Option<f64> {
         .map(|t| t.inverse_cdf(0.975))
 }
 
-/// Fits already prepared trials (one rate) in the given bracket.
+/// Fits already prepared trials (one rate) in the given bracket, advancing all searches in
+/// lockstep: with [`FitOptions::stop_at_error_m`] they stop together once the mean |error| at
+/// their current best points is below the tolerance (the paper's early stop, §3.2).
 pub fn fit_prepared(
     prepared: &[PreparedTrial],
     bracket: (f64, f64),
@@ -603,34 +915,13 @@ pub fn fit_prepared(
     }
     check_bracket(bracket)?;
     let objective = options.target.objective()?;
-    if let Some(tol) = options.stop_at_error_m {
-        if !(tol.is_finite() && tol > 0.0) {
-            return Err(Error::invalid(format!(
-                "the early-stop tolerance must be > 0 m, got {tol}"
-            )));
-        }
-        if objective == Objective::ZeroVelocity {
-            return Err(Error::invalid(
-                "the early stop needs a displacement target, not zero velocity",
-            ));
-        }
-    }
-    let rate_hz = prepared[0].rate_hz;
-    let nominal = prepared[0].nominal_sensitivity;
-    let fmin = FminboundOptions {
-        xatol: options.xatol_relative * nominal,
-        ..FminboundOptions::default()
-    };
-    let root = BrentqOptions {
-        xtol: 2e-12 * nominal,
-        ..BrentqOptions::default()
-    };
+    check_stop(options, objective)?;
+    let (fmin, root) = tolerances(prepared[0].nominal_sensitivity, options);
     let g0 = options.prepare.g0;
     let strapdowns = prepared
         .iter()
         .map(|p| p.strapdown(options.drift, g0))
         .collect::<Result<Vec<_>>>()?;
-
     let mut searches = strapdowns
         .iter()
         .map(|_| Search::new(objective, bracket, fmin))
@@ -641,7 +932,7 @@ pub fn fit_prepared(
         for (search, sd) in searches.iter_mut().zip(&strapdowns) {
             if search.done().is_none() {
                 active = true;
-                let d = sd.displacement(search.next);
+                let d = sd.end_point(search.next, options.kernel);
                 search.tell(objective, &d, bracket, fmin, root)?;
             }
         }
@@ -658,14 +949,69 @@ pub fn fit_prepared(
             }
         }
     }
-
     let mut trials = Vec::with_capacity(prepared.len());
     for ((p, sd), search) in prepared.iter().zip(&strapdowns).zip(&searches) {
         let solution = search
             .done()
             .ok_or_else(|| Error::FitFailed("a search did not finish".into()))?;
-        trials.push(trial_fit(p, sd, objective, solution, bracket));
+        trials.push(trial_fit(
+            p,
+            sd,
+            objective,
+            solution,
+            bracket,
+            options.kernel,
+        ));
     }
+    let at_mean = mean_sensitivity(trials.iter()).map(|m| {
+        strapdowns
+            .iter()
+            .map(|sd| {
+                let d = sd.end_point(m, options.kernel);
+                (d.dx_m, d.dz_m)
+            })
+            .collect()
+    });
+    let curves = if options.curve_points > 0 {
+        prepared
+            .iter()
+            .zip(&strapdowns)
+            .map(|(p, sd)| sensitivity_curve(&p.name, sd, bracket, options.curve_points))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    Ok(summarize(
+        prepared[0].rate_hz,
+        prepared[0].decimation,
+        objective,
+        trials,
+        at_mean,
+        stopped_early,
+        curves,
+    ))
+}
+
+/// The mean sensitivity over the converged trials.
+fn mean_sensitivity<'a>(trials: impl Iterator<Item = &'a TrialFit>) -> Option<f64> {
+    let used: Vec<f64> = trials
+        .filter(|t| t.converged)
+        .map(|t| t.sensitivity)
+        .collect();
+    mean_sd(&used).0
+}
+
+/// The statistics over trials of one rate (Table 2), given each trial's displacement at the
+/// mean sensitivity (None when no trial converged).
+fn summarize(
+    rate_hz: f64,
+    decimation: usize,
+    objective: Objective,
+    mut trials: Vec<TrialFit>,
+    at_mean: Option<Vec<(f64, f64)>>,
+    stopped_early: bool,
+    curves: Vec<SensitivityCurve>,
+) -> RateFit {
     let used: Vec<f64> = trials
         .iter()
         .filter(|t| t.converged)
@@ -680,24 +1026,23 @@ pub fn fit_prepared(
         _ => None,
     };
     let mut warnings = Vec::new();
-    if used.len() < prepared.len() {
+    if used.len() < trials.len() {
         warnings.push(format!(
             "{} of {} trials did not converge and are left out of the mean",
-            prepared.len() - used.len(),
-            prepared.len()
+            trials.len() - used.len(),
+            trials.len()
         ));
     }
     if used.len() == 1 {
         warnings.push("only one trial converged: no SD or confidence interval".into());
     }
     let (mut dz_err, mut dx_err) = (Vec::new(), Vec::new());
-    if let Some(m) = mean_s {
-        for (t, sd) in trials.iter_mut().zip(&strapdowns) {
-            let d = sd.displacement(m);
+    if let Some(at_mean) = at_mean {
+        for (t, (dx, dz)) in trials.iter_mut().zip(at_mean) {
             let (ez, ex) = match objective {
-                Objective::Height(h) => (Some(d.dz_m - h), None),
-                Objective::Distance(x) => (None, Some(d.dx_m - x)),
-                Objective::HeightDistance(h, x) => (Some(d.dz_m - h), Some(d.dx_m - x)),
+                Objective::Height(h) => (Some(dz - h), None),
+                Objective::Distance(x) => (None, Some(dx - x)),
+                Objective::HeightDistance(h, x) => (Some(dz - h), Some(dx - x)),
                 Objective::ZeroVelocity => (None, None),
             };
             t.error_dz_m = ez;
@@ -725,10 +1070,10 @@ pub fn fit_prepared(
         }
         _ => None,
     };
-    Ok(RateFit {
+    RateFit {
         rate_hz,
-        decimation: prepared[0].decimation,
-        n_trials: prepared.len(),
+        decimation,
+        n_trials: trials.len(),
         n_converged: used.len(),
         sensitivity: mean_s,
         sensitivity_sd: sd_s,
@@ -739,18 +1084,10 @@ pub fn fit_prepared(
         error_dx_mean_m: error_dx_mean,
         error_dx_sd_m: error_dx_sd,
         stopped_early,
-        curves: if options.curve_points > 0 {
-            prepared
-                .iter()
-                .zip(&strapdowns)
-                .map(|(p, sd)| sensitivity_curve(&p.name, sd, bracket, options.curve_points))
-                .collect()
-        } else {
-            Vec::new()
-        },
+        curves,
         trials,
         warnings,
-    })
+    }
 }
 
 fn trial_fit(
@@ -759,9 +1096,10 @@ fn trial_fit(
     objective: Objective,
     solution: Solution,
     bracket: (f64, f64),
+    kernel: Kernel,
 ) -> TrialFit {
     let s = solution.x;
-    let d = sd.displacement(s);
+    let d = sd.end_point(s, kernel);
     let r = objective.residual(&d);
     let residual = if objective.is_scalar() {
         r[0].abs()
@@ -770,8 +1108,8 @@ fn trial_fit(
     };
     let h = 1e-3 * s;
     let (up, down) = (
-        objective.tracked(&sd.displacement(s + h)),
-        objective.tracked(&sd.displacement(s - h)),
+        objective.tracked(&sd.end_point(s + h, kernel)),
+        objective.tracked(&sd.end_point(s - h, kernel)),
     );
     let grad = [(up[0] - down[0]) / (2.0 * h), (up[1] - down[1]) / (2.0 * h)];
     let magnitude = grad[0].hypot(grad[1]);

@@ -150,39 +150,68 @@ pub fn lfilter_zi(c: &Coefficients<f64>) -> [f64; 2] {
 /// `zi·x_ext[0]`, reversed, filtered again from `zi·y[-1]`, reversed, and the pads removed.
 /// A signal of length ≤ the pad length is an error, never a silent pass-through.
 pub fn filtfilt(x: &[f64], coefficients: &Coefficients<f64>, padding: Padding) -> Result<Vec<f64>> {
+    let [y] = filtfilt_many([x], coefficients, padding)?;
+    Ok(y)
+}
+
+/// [`filtfilt`] of `N` signals of one length at once. Each signal gets exactly the operations
+/// [`filtfilt`] would give it (so the same bits); running the `N` recursions in lockstep hides
+/// the latency of each one's feedback loop.
+pub fn filtfilt_many<const N: usize>(
+    xs: [&[f64]; N],
+    coefficients: &Coefficients<f64>,
+    padding: Padding,
+) -> Result<[Vec<f64>; N]> {
     let pad = padding.pad_len();
-    if x.len() <= pad {
+    let n = xs.first().map_or(0, |x| x.len());
+    for x in xs {
+        if x.len() != n {
+            return Err(Error::LengthMismatch {
+                what: "signal".into(),
+                expected: n,
+                found: x.len(),
+            });
+        }
+        ensure_finite("signal", x)?;
+    }
+    if n <= pad {
         return Err(Error::TooShort {
             what: format!("signal for zero-phase filtering ({padding:?} padding)"),
-            len: x.len(),
+            len: n,
             min: pad + 1,
         });
     }
-    ensure_finite("signal", x)?;
-    let n = x.len();
-    let (first, last) = (x[0], x[n - 1]);
-    let mut ext = Vec::with_capacity(n + 2 * pad);
-    ext.extend((1..=pad).rev().map(|i| 2.0 * first - x[i]));
-    ext.extend_from_slice(x);
-    ext.extend((1..=pad).map(|i| 2.0 * last - x[n - 1 - i]));
+    let mut ext: Vec<[f64; N]> = Vec::with_capacity(n + 2 * pad);
+    ext.extend((1..=pad).rev().map(|i| xs.map(|x| 2.0 * x[0] - x[i])));
+    ext.extend((0..n).map(|i| xs.map(|x| x[i])));
+    ext.extend((1..=pad).map(|i| xs.map(|x| 2.0 * x[n - 1] - x[n - 1 - i])));
 
     let zi = lfilter_zi(coefficients);
-    let mut stage = DirectForm2Transposed::<f64>::new(*coefficients);
+    let mut stages = [DirectForm2Transposed::<f64>::new(*coefficients); N];
     let start = ext[0];
-    stage.s1 = zi[0] * start;
-    stage.s2 = zi[1] * start;
-    for v in ext.iter_mut() {
-        *v = stage.run(*v);
+    for (stage, x0) in stages.iter_mut().zip(start) {
+        stage.s1 = zi[0] * x0;
+        stage.s2 = zi[1] * x0;
+    }
+    for row in ext.iter_mut() {
+        for (v, stage) in row.iter_mut().zip(stages.iter_mut()) {
+            *v = stage.run(*v);
+        }
     }
     let end = ext[ext.len() - 1];
-    stage.s1 = zi[0] * end;
-    stage.s2 = zi[1] * end;
-    for v in ext.iter_mut().rev() {
-        *v = stage.run(*v);
+    for (stage, y0) in stages.iter_mut().zip(end) {
+        stage.s1 = zi[0] * y0;
+        stage.s2 = zi[1] * y0;
     }
-    ext.truncate(pad + n);
-    ext.drain(..pad);
-    Ok(ext)
+    for row in ext.iter_mut().rev() {
+        for (v, stage) in row.iter_mut().zip(stages.iter_mut()) {
+            *v = stage.run(*v);
+        }
+    }
+    let kept = &ext[pad..pad + n];
+    Ok(std::array::from_fn(|c| {
+        kept.iter().map(|row| row[c]).collect()
+    }))
 }
 
 /// The paper's zero-phase low-pass: second-order Butterworth at `cutoff_hz`, forward and
@@ -388,6 +417,20 @@ mod tests {
         assert!(decimate(&[], 2).is_err());
         assert!(decimate(&[1.0], 0).is_err());
         assert!("nope".parse::<Padding>().is_err());
+    }
+
+    #[test]
+    fn filtering_together_gives_the_same_bits_as_one_by_one() {
+        let c = butter_lowpass(15.0, 1000.0).unwrap();
+        let a: Vec<f64> = (0..300).map(|i| (i as f64 * 0.1).sin() + 1310.0).collect();
+        let b: Vec<f64> = (0..300).map(|i| (i % 17) as f64).collect();
+        let [ya, yb] = filtfilt_many([&a, &b], &c, Padding::Scipy).unwrap();
+        assert_eq!(ya, filtfilt(&a, &c, Padding::Scipy).unwrap());
+        assert_eq!(yb, filtfilt(&b, &c, Padding::Scipy).unwrap());
+        assert!(matches!(
+            filtfilt_many([&a[..], &b[..10]], &c, Padding::Scipy),
+            Err(Error::LengthMismatch { .. })
+        ));
     }
 
     #[test]

@@ -4,10 +4,12 @@
 //! strapdown runs inside the search.
 
 use crate::error::{Error, Location, Result};
-use crate::filter::{PAPER_CUTOFF_HZ, Padding, decimate, decimation_factor, zero_phase_lowpass};
+use crate::filter::{
+    PAPER_CUTOFF_HZ, Padding, butter_lowpass, decimate, decimation_factor, filtfilt_many,
+};
 use crate::segment::{
     MotionWindow, StillConfig, StillPeriod, motion_window, period_mean, pitch_from_gravity,
-    still_periods,
+    still_periods_scaled,
 };
 use crate::sensor::{SensorFile, Unit, accel_to_mps2};
 use crate::strapdown::{Drift, STANDARD_GRAVITY, Strapdown, StrapdownOptions};
@@ -113,15 +115,16 @@ impl FilteredTrial {
             _ => (trial.gyro().values.clone(), false),
         };
         let rate = trial.rate_hz();
-        let lowpass = |x: &[f64]| zero_phase_lowpass(x, rate, options.cutoff_hz, options.padding);
+        let coefficients = butter_lowpass(options.cutoff_hz, rate)?;
+        let [gyro, fx, fz] = filtfilt_many([&gyro, &fx, &fz], &coefficients, options.padding)?;
         Ok(Self {
             name: trial.name().to_string(),
             rate_hz: rate,
             gyro_unit,
             nominal,
-            gyro: lowpass(&gyro)?,
-            fx: lowpass(&fx)?,
-            fz: lowpass(&fz)?,
+            gyro,
+            fx,
+            fz,
             temperature_compensated,
         })
     }
@@ -164,12 +167,11 @@ impl FilteredTrial {
             )
         };
         let to_rad = self.gyro_unit.gyro_to_radps();
-        let approx_dps: Vec<f64> = gyro
-            .iter()
-            .map(|v| v * to_rad / self.nominal * 180.0 / std::f64::consts::PI)
-            .collect();
-        let still = still_periods(
-            &approx_dps,
+        // Still detection at the nominal sensitivity: it must not depend on the S searched.
+        let to_dps = to_rad / self.nominal * 180.0 / std::f64::consts::PI;
+        let still = still_periods_scaled(
+            &gyro,
+            to_dps,
             Some((&fx, &fz)),
             rate,
             options.g0,

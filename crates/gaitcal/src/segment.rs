@@ -97,49 +97,6 @@ impl StillPeriod {
     }
 }
 
-/// Standard deviation over a centred window of `w` samples (truncated at the ends), in O(n).
-///
-/// Sums are taken about the signal's first value, so that a large constant (a 1.3 V offset)
-/// does not cost precision.
-fn moving_sd(x: &[f64], w: usize) -> Vec<f64> {
-    let n = x.len();
-    let half = w / 2;
-    let reference = x.first().copied().unwrap_or(0.0);
-    let mut s1 = vec![0.0; n + 1];
-    let mut s2 = vec![0.0; n + 1];
-    for (i, &v) in x.iter().enumerate() {
-        let d = v - reference;
-        s1[i + 1] = s1[i] + d;
-        s2[i + 1] = s2[i] + d * d;
-    }
-    (0..n)
-        .map(|i| {
-            let lo = i.saturating_sub(half);
-            let hi = (i + half + 1).min(n);
-            let m = (hi - lo) as f64;
-            let mean = (s1[hi] - s1[lo]) / m;
-            ((s2[hi] - s2[lo]) / m - mean * mean).max(0.0).sqrt()
-        })
-        .collect()
-}
-
-/// Moving mean over the same centred window.
-fn moving_mean(x: &[f64], w: usize) -> Vec<f64> {
-    let n = x.len();
-    let half = w / 2;
-    let mut s = vec![0.0; n + 1];
-    for (i, &v) in x.iter().enumerate() {
-        s[i + 1] = s[i] + v;
-    }
-    (0..n)
-        .map(|i| {
-            let lo = i.saturating_sub(half);
-            let hi = (i + half + 1).min(n);
-            (s[hi] - s[lo]) / (hi - lo) as f64
-        })
-        .collect()
-}
-
 /// The still periods of a recording.
 ///
 /// `gyro_dps` is the gyroscope in deg/s, or raw output divided by the nominal sensitivity (the
@@ -152,24 +109,30 @@ pub fn still_periods(
     g0: f64,
     config: &StillConfig,
 ) -> Result<Vec<StillPeriod>> {
+    still_periods_scaled(gyro_dps, 1.0, accel, rate_hz, g0, config)
+}
+
+/// [`still_periods`] of `gyro · to_dps` without materialising the product.
+pub(crate) fn still_periods_scaled(
+    gyro: &[f64],
+    to_dps: f64,
+    accel: Option<(&[f64], &[f64])>,
+    rate_hz: f64,
+    g0: f64,
+    config: &StillConfig,
+) -> Result<Vec<StillPeriod>> {
     config.validate()?;
     ensure_positive("sampling rate (Hz)", rate_hz)?;
     ensure_positive("g0", g0)?;
-    if gyro_dps.is_empty() {
+    if gyro.is_empty() {
         return Err(Error::TooShort {
             what: "gyroscope signal".into(),
             len: 0,
             min: 1,
         });
     }
-    ensure_finite("gyroscope", gyro_dps)?;
-    let n = gyro_dps.len();
-    // A window longer than the signal is the whole signal (and keeps the sums in range).
-    let w = ((config.window_s * rate_hz).round() as usize).clamp(3, 2 * n + 1) | 1;
-    let mut still: Vec<bool> = moving_sd(gyro_dps, w)
-        .iter()
-        .map(|&sd| sd < config.gyro_sd_dps)
-        .collect();
+    ensure_finite("gyroscope", gyro)?;
+    let n = gyro.len();
     if let Some((fx, fz)) = accel {
         for (what, v) in [("fx", fx), ("fz", fz)] {
             if v.len() != n {
@@ -181,29 +144,77 @@ pub fn still_periods(
             }
             ensure_finite(what, v)?;
         }
-        let (sdx, sdz) = (moving_sd(fx, w), moving_sd(fz, w));
-        let norm: Vec<f64> = fx.iter().zip(fz).map(|(x, z)| x.hypot(*z)).collect();
-        let norm = moving_mean(&norm, w);
-        for i in 0..n {
-            still[i] &= sdx[i] < config.accel_sd_mps2
-                && sdz[i] < config.accel_sd_mps2
-                && (norm[i] - g0).abs() < config.accel_norm_tol_mps2;
+    }
+    // A window longer than the signal is the whole signal (and keeps the sums in range).
+    let w = ((config.window_s * rate_hz).round() as usize).clamp(3, 2 * n + 1) | 1;
+    let half = w / 2;
+    // Running sums of x and x² for the gyroscope and both axes, and of |f|, over the sliding
+    // window [i − half, i + half]. Sums are taken about each signal's first value, so that a
+    // large constant (a 1.3 V offset) costs no precision; no per-sample array is allocated.
+    let reference = [
+        gyro[0],
+        accel.map_or(0.0, |a| a.0[0]),
+        accel.map_or(0.0, |a| a.1[0]),
+    ];
+    let terms = |i: usize| -> [f64; 7] {
+        let g = (gyro[i] - reference[0]) * to_dps;
+        match accel {
+            Some((fx, fz)) => {
+                let (x, z) = (fx[i] - reference[1], fz[i] - reference[2]);
+                [
+                    g,
+                    g * g,
+                    x,
+                    x * x,
+                    z,
+                    z * z,
+                    (fx[i] * fx[i] + fz[i] * fz[i]).sqrt(),
+                ]
+            }
+            None => [g, g * g, 0.0, 0.0, 0.0, 0.0, 0.0],
         }
+    };
+    let mut sums = [0.0_f64; 7];
+    let (mut lo, mut hi) = (0usize, 0usize);
+    // var < t² ⇔ m·Σx² − (Σx)² < t²·m²: no division or square root per sample.
+    let below = |s: &[f64; 7], k: usize, m: f64, t: f64| m * s[k + 1] - s[k] * s[k] < t * t * m * m;
+    // The terms of the samples in the window, so that each is computed once and removed exactly.
+    let mut ring = vec![[0.0_f64; 7]; w];
+    let mut still = Vec::with_capacity(n);
+    for i in 0..n {
+        // Remove before adding: the ring holds at most w samples.
+        while lo < i.saturating_sub(half) {
+            sums.iter_mut().zip(ring[lo % w]).for_each(|(a, b)| *a -= b);
+            lo += 1;
+        }
+        while hi < (i + half + 1).min(n) {
+            let t = terms(hi);
+            sums.iter_mut().zip(t).for_each(|(a, b)| *a += b);
+            ring[hi % w] = t;
+            hi += 1;
+        }
+        let m = (hi - lo) as f64;
+        still.push(
+            below(&sums, 0, m, config.gyro_sd_dps)
+                && (accel.is_none()
+                    || (below(&sums, 2, m, config.accel_sd_mps2)
+                        && below(&sums, 4, m, config.accel_sd_mps2)
+                        && (sums[6] - g0 * m).abs() < config.accel_norm_tol_mps2 * m)),
+        );
     }
     let min_len = ((config.min_duration_s * rate_hz).round() as usize).max(1);
     let mut periods = Vec::new();
-    let mut i = 0;
-    while i < n {
-        if still[i] {
-            let start = i;
-            while i < n && still[i] {
-                i += 1;
+    let mut start = None;
+    for (i, &is_still) in still.iter().chain(std::iter::once(&false)).enumerate() {
+        match (is_still, start) {
+            (true, None) => start = Some(i),
+            (false, Some(s)) => {
+                if i - s >= min_len {
+                    periods.push(StillPeriod { start: s, end: i });
+                }
+                start = None;
             }
-            if i - start >= min_len {
-                periods.push(StillPeriod { start, end: i });
-            }
-        } else {
-            i += 1;
+            _ => {}
         }
     }
     Ok(periods)

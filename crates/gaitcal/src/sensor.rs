@@ -17,7 +17,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Location, Result, ensure_finite, ensure_positive};
-use crate::segment::{StillConfig, motion_window, period_mean, still_periods};
+use crate::segment::{StillConfig, motion_window, period_mean, still_periods_scaled};
 use crate::strapdown::cumulative_trapezoid;
 
 /// The schema tag of the sensor file.
@@ -594,8 +594,7 @@ pub fn calibrate_turn(
 ) -> Result<TurnCalibration> {
     ensure_positive("nominal sensitivity", nominal_per_dps)?;
     let to_dps = unit.gyro_to_radps().to_degrees() / nominal_per_dps;
-    let approx: Vec<f64> = gyro.iter().map(|v| v * to_dps).collect();
-    let periods = still_periods(&approx, None, rate_hz, 1.0, still)?;
+    let periods = still_periods_scaled(gyro, to_dps, None, rate_hz, 1.0, still)?;
     let motion = motion_window(&periods, gyro.len(), rate_hz, still, "gyroscope turn")?;
     let offset = period_mean(gyro, motion.initial);
     let mut cal = sensitivity_from_turn(&gyro[motion.window.clone()], rate_hz, offset, angle_deg)?;

@@ -15,10 +15,21 @@
 //! `scipy.integrate.cumulative_trapezoid(x, dx=Δt, initial=0)`, which the paper names as one
 //! source of its small systematic error (§4).
 //!
-//! [`Strapdown`] does the S-independent work once (the cumulative integral of the raw rate) and
-//! then offers two passes: [`Strapdown::trajectory`] returns θ, v and p as arrays, and
-//! [`Strapdown::displacement`] returns only the end point with no allocation. Both run the same
-//! generic loop, so the end point of the first equals the result of the second bit for bit.
+//! [`Strapdown`] does the S-independent work once and then offers two passes:
+//!
+//! * [`Strapdown::trajectory`], the reference: θ, v and p sample by sample, each integral the
+//!   cumulative trapezoid above (checked against numpy/scipy in the tests);
+//! * [`Strapdown::displacement`], the pass the sensitivity search calls: the end point only, in
+//!   one fused, allocation-free, vectorised loop.
+//!
+//! The fused pass uses that every step after θ is *linear* in the acceleration: the end
+//! velocity and the end position of the chained trapezoids (and of the linear de-drift) are
+//! fixed weighted sums `v_end = Σ u_k a_k`, `p_end = Σ w_k a_k`, with weights that depend only
+//! on the number of samples and Δt. The weights are computed once; each pass is then one sine
+//! and cosine and eight multiply-adds per sample, with no serial dependency between samples, so
+//! it vectorises (AVX-512, AVX2 or NEON, chosen at run time). It is the same number as the
+//! reference's end point up to rounding (≤ 1e-12 m, `tests/properties.rs`), and the fitted
+//! sensitivities of both agree to 1e-9 (`tests/simulator.rs`).
 
 use crate::error::{Error, Result, ensure_finite, ensure_positive};
 
@@ -78,6 +89,16 @@ pub fn cumulative_trapezoid(y: &[f64], dx: f64) -> Vec<f64> {
 #[inline(always)]
 fn trapezoid(dt: f64, a: f64, b: f64) -> f64 {
     dt * (a + b) / 2.0
+}
+
+/// Which pass computes an end point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Kernel {
+    /// [`Strapdown::displacement`]: fused, vectorised (the default).
+    #[default]
+    Fused,
+    /// [`Strapdown::displacement_reference`]: sample by sample, as the trajectory.
+    Reference,
 }
 
 /// The end point of a strapdown pass.
@@ -144,6 +165,85 @@ pub struct Strapdown {
     options: StrapdownOptions,
     /// ∫ of the unit ramp (t − t₀)/(t_end − t₀) over the window, for the linear drift term.
     ramp_integral: f64,
+    /// The fused pass's weighted forces: w·fx, w·fz (end position) and u·fx, u·fz (end
+    /// velocity), and the gravity terms g₀·Σw, g₀·Σu.
+    weighted: Weighted,
+}
+
+#[derive(Debug, Clone)]
+struct Weighted {
+    wfx: Vec<f64>,
+    wfz: Vec<f64>,
+    ufx: Vec<f64>,
+    ufz: Vec<f64>,
+    gravity_w: f64,
+    gravity_u: f64,
+    /// max |Φ|: the fused pass's sine and cosine are accurate for |θ| < 1e6.
+    max_abs_phi: f64,
+}
+
+impl Weighted {
+    /// The end-point weights of the chained trapezoids (module docs). With `β_i` the weights of
+    /// `p_end = Σ β_i v_i` and `α_ik` those of `v_i = Σ α_ik a_k`, `w_k = Σ_i β_i α_ik`, and the
+    /// linear de-drift subtracts `R·u_k` with R the ramp's integral.
+    fn new(
+        phi: &[f64],
+        fx: &[f64],
+        fz: &[f64],
+        dt: f64,
+        ramp_integral: f64,
+        options: StrapdownOptions,
+    ) -> Self {
+        let n = phi.len();
+        let half = dt / 2.0;
+        let u = |k: usize| if k == 0 || k == n - 1 { half } else { dt };
+        let beta = |i: usize| {
+            if i == 0 {
+                0.0
+            } else if i == n - 1 {
+                half
+            } else {
+                dt
+            }
+        };
+        let mut w = vec![0.0; n];
+        // suffix = Σ_{i>k} β_i
+        let mut suffix = 0.0;
+        for k in (1..n).rev() {
+            w[k] = beta(k) * half + dt * suffix;
+            suffix += beta(k);
+        }
+        w[0] = half * suffix;
+        if options.drift == Drift::Linear {
+            for (k, wk) in w.iter_mut().enumerate() {
+                *wk -= ramp_integral * u(k);
+            }
+        }
+        let (mut sum_w, mut sum_u) = (0.0, 0.0);
+        let (mut wfx, mut wfz, mut ufx, mut ufz) = (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        );
+        for k in 0..n {
+            sum_w += w[k];
+            sum_u += u(k);
+            wfx.push(w[k] * fx[k]);
+            wfz.push(w[k] * fz[k]);
+            ufx.push(u(k) * fx[k]);
+            ufz.push(u(k) * fz[k]);
+        }
+        Self {
+            wfx,
+            wfz,
+            ufx,
+            ufz,
+            gravity_w: options.g0 * sum_w,
+            gravity_u: options.g0 * sum_u,
+            max_abs_phi: phi.iter().fold(0.0_f64, |m, v| m.max(v.abs())),
+        }
+    }
 }
 
 impl Strapdown {
@@ -192,14 +292,17 @@ impl Strapdown {
         for i in 1..rate.len() {
             ramp_integral += trapezoid(dt, (i - 1) as f64 / last, i as f64 / last);
         }
+        let phi = cumulative_trapezoid(rate, dt);
+        let weighted = Weighted::new(&phi, fx, fz, dt, ramp_integral, options);
         Ok(Self {
-            phi: cumulative_trapezoid(rate, dt),
+            phi,
             fx: fx.to_vec(),
             fz: fz.to_vec(),
             dt,
             theta0: theta0_rad,
             options,
             ramp_integral,
+            weighted,
         })
     }
 
@@ -228,8 +331,8 @@ impl Strapdown {
         self.theta0 + self.phi[self.phi.len() - 1] * (1.0 / sensitivity)
     }
 
-    /// The one loop of both passes. `sink(i, θ, v_raw, p_raw)` sees every sample; the
-    /// displacement pass gives a no-op sink, which the compiler removes.
+    /// The reference integration, sample by sample: `sink(i, θ, v_raw, p_raw)` sees every
+    /// sample.
     #[inline(always)]
     fn integrate(
         &self,
@@ -281,11 +384,65 @@ impl Strapdown {
         }
     }
 
-    /// The end point for sensitivity S, with no allocation: the pass the search calls.
-    ///
-    /// With linear drift handling `p_end = ∫v_raw − v_end·∫r`, where `r` is the unit ramp;
-    /// that is the same number [`Strapdown::trajectory`] reaches at its last sample.
+    /// The end point for sensitivity S by the fused pass (module docs): allocation-free, one
+    /// loop, vectorised. This is the pass the sensitivity search calls.
     pub fn displacement(&self, sensitivity: f64) -> Displacement {
+        let inv_s = 1.0 / sensitivity;
+        let w = &self.weighted;
+        // Far outside any foot's pitch the fast sine loses accuracy: use libm's.
+        let bound = self.theta0.abs() + w.max_abs_phi * inv_s.abs();
+        let [px, pz, vx, vz] = if bound.is_nan() || bound >= 1e6 {
+            weighted_with_libm::<true>(
+                &self.phi,
+                self.theta0,
+                inv_s,
+                &w.wfx,
+                &w.wfz,
+                &w.ufx,
+                &w.ufz,
+            )
+        } else {
+            fused_end_point(
+                &self.phi,
+                self.theta0,
+                inv_s,
+                &w.wfx,
+                &w.wfz,
+                &w.ufx,
+                &w.ufz,
+            )
+        };
+        Displacement {
+            dx_m: px,
+            dz_m: pz - w.gravity_w,
+            vx_end_mps: vx,
+            vz_end_mps: vz - w.gravity_u,
+        }
+    }
+
+    /// Keeps only what the end position needs ([`EndPosition`]).
+    pub fn into_end_position(self) -> EndPosition {
+        EndPosition {
+            phi: self.phi,
+            wfx: self.weighted.wfx,
+            wfz: self.weighted.wfz,
+            theta0: self.theta0,
+            gravity_w: self.weighted.gravity_w,
+            max_abs_phi: self.weighted.max_abs_phi,
+        }
+    }
+
+    /// The end point by the chosen pass.
+    pub fn end_point(&self, sensitivity: f64, kernel: Kernel) -> Displacement {
+        match kernel {
+            Kernel::Fused => self.displacement(sensitivity),
+            Kernel::Reference => self.displacement_reference(sensitivity),
+        }
+    }
+
+    /// The end point by the reference integration, sample by sample, with no allocation: the
+    /// same number as [`Strapdown::trajectory`]'s last sample, bit for bit.
+    pub fn displacement_reference(&self, sensitivity: f64) -> Displacement {
         let (v_end, p_raw) = self.integrate(sensitivity, |_, _, _, _| {});
         self.corrected_end(v_end, p_raw)
     }
@@ -342,6 +499,211 @@ impl Strapdown {
     }
 }
 
+/// The fused end-point kernel: for every sample, `θ = θ₀ + Φ/S`, its sine and cosine, and the
+/// four weighted sums of the specific force rotated into the world frame. Eight independent
+/// lanes keep the loop free of serial dependencies; `multiversion` compiles it for AVX-512,
+/// AVX2+FMA and NEON and picks one at run time.
+#[allow(unsafe_code)] // only inside the multiversion expansion (target-feature dispatch)
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+fma",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
+fn fused_end_point(
+    phi: &[f64],
+    theta0: f64,
+    inv_s: f64,
+    wfx: &[f64],
+    wfz: &[f64],
+    ufx: &[f64],
+    ufz: &[f64],
+) -> [f64; 4] {
+    fused_body::<true>(phi, theta0, inv_s, wfx, wfz, ufx, ufz)
+}
+
+/// [`fused_end_point`] without the velocity sums: the same bits for the position.
+#[allow(unsafe_code)] // only inside the multiversion expansion (target-feature dispatch)
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+fma",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
+fn fused_end_position(phi: &[f64], theta0: f64, inv_s: f64, wfx: &[f64], wfz: &[f64]) -> [f64; 2] {
+    let [px, pz, _, _] = fused_body::<false>(phi, theta0, inv_s, wfx, wfz, wfx, wfz);
+    [px, pz]
+}
+
+#[inline(always)]
+fn fused_body<const VELOCITY: bool>(
+    phi: &[f64],
+    theta0: f64,
+    inv_s: f64,
+    wfx: &[f64],
+    wfz: &[f64],
+    ufx: &[f64],
+    ufz: &[f64],
+) -> [f64; 4] {
+    const LANES: usize = 8;
+    let n = phi
+        .len()
+        .min(wfx.len())
+        .min(wfz.len())
+        .min(ufx.len())
+        .min(ufz.len());
+    let (phi, wfx, wfz, ufx, ufz) = (&phi[..n], &wfx[..n], &wfz[..n], &ufx[..n], &ufz[..n]);
+    let mut acc = [[0.0_f64; LANES]; 4];
+    // Fused multiply-adds throughout: one rounding each, the same on every machine (f64::mul_add
+    // is exact fused arithmetic whether or not the CPU has FMA; every target above has it).
+    let add =
+        |acc: &mut [[f64; LANES]; 4], l: usize, p: f64, wx: f64, wz: f64, ux: f64, uz: f64| {
+            let (s, c) = sin_cos(p.mul_add(inv_s, theta0));
+            acc[0][l] = (-s).mul_add(wz, c.mul_add(wx, acc[0][l]));
+            acc[1][l] = c.mul_add(wz, s.mul_add(wx, acc[1][l]));
+            if VELOCITY {
+                acc[2][l] = (-s).mul_add(uz, c.mul_add(ux, acc[2][l]));
+                acc[3][l] = c.mul_add(uz, s.mul_add(ux, acc[3][l]));
+            }
+        };
+    let (p8, p_rest) = phi.as_chunks::<LANES>();
+    let (wx8, wx_rest) = wfx.as_chunks::<LANES>();
+    let (wz8, wz_rest) = wfz.as_chunks::<LANES>();
+    let (ux8, ux_rest) = ufx.as_chunks::<LANES>();
+    let (uz8, uz_rest) = ufz.as_chunks::<LANES>();
+    for ((((p, wx), wz), ux), uz) in p8.iter().zip(wx8).zip(wz8).zip(ux8).zip(uz8) {
+        for l in 0..LANES {
+            add(&mut acc, l, p[l], wx[l], wz[l], ux[l], uz[l]);
+        }
+    }
+    for (l, ((((p, wx), wz), ux), uz)) in p_rest
+        .iter()
+        .zip(wx_rest)
+        .zip(wz_rest)
+        .zip(ux_rest)
+        .zip(uz_rest)
+        .enumerate()
+    {
+        add(&mut acc, l, *p, *wx, *wz, *ux, *uz);
+    }
+    acc.map(|a| {
+        let (mut s0, mut s1) = (0.0, 0.0);
+        for pair in a.chunks_exact(2) {
+            s0 += pair[0];
+            s1 += pair[1];
+        }
+        s0 + s1
+    })
+}
+
+/// The fused pass's weighted sums with libm's sine and cosine, for pitches beyond the fast
+/// sine's range (|θ| ≥ 1e6 rad: no foot, but no wrong number either).
+fn weighted_with_libm<const VELOCITY: bool>(
+    phi: &[f64],
+    theta0: f64,
+    inv_s: f64,
+    wfx: &[f64],
+    wfz: &[f64],
+    ufx: &[f64],
+    ufz: &[f64],
+) -> [f64; 4] {
+    let mut acc = [0.0; 4];
+    for (i, p) in phi.iter().enumerate() {
+        let (s, c) = p.mul_add(inv_s, theta0).sin_cos();
+        acc[0] = (-s).mul_add(wfz[i], c.mul_add(wfx[i], acc[0]));
+        acc[1] = c.mul_add(wfz[i], s.mul_add(wfx[i], acc[1]));
+        if VELOCITY {
+            acc[2] = (-s).mul_add(ufz[i], c.mul_add(ufx[i], acc[2]));
+            acc[3] = c.mul_add(ufz[i], s.mul_add(ufx[i], acc[3]));
+        }
+    }
+    acc
+}
+
+/// Sine and cosine together, branch-free so that it vectorises: Cody–Waite reduction by π/2
+/// in three parts (fdlibm's constants), then Cephes' minimax polynomials (Horner, fused) on [−π/4, π/4] and a
+/// quadrant selection by bit operations. Accurate to about 1 ulp for |x| < 1e6; the caller
+/// checks the range.
+#[inline(always)]
+#[allow(clippy::excessive_precision)] // the constants as fdlibm and Cephes publish them
+fn sin_cos(x: f64) -> (f64, f64) {
+    const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5·2⁵²: adding it rounds to an integer
+    const PIO2_1: f64 = 1.570_796_326_734_125_614_17e0;
+    const PIO2_2: f64 = 6.077_100_506_303_965_976_60e-11;
+    const PIO2_2T: f64 = 2.022_266_248_795_950_631_54e-21;
+    let t = x.mul_add(std::f64::consts::FRAC_2_PI, MAGIC);
+    let quadrant = t.to_bits();
+    let k = t - MAGIC;
+    let r = (-k).mul_add(PIO2_2T, (-k).mul_add(PIO2_2, (-k).mul_add(PIO2_1, x)));
+    let z = r * r;
+    let horner = |c: &[f64]| c.iter().rev().fold(0.0_f64, |acc, &ci| acc.mul_add(z, ci));
+    const SIN: [f64; 6] = [
+        -1.666_666_666_666_663_072_95e-1,
+        8.333_333_333_322_118_588_78e-3,
+        -1.984_126_982_958_953_859_96e-4,
+        2.755_731_362_138_572_452_13e-6,
+        -2.505_074_776_285_780_728_66e-8,
+        1.589_623_015_765_465_680_60e-10,
+    ];
+    const COS: [f64; 6] = [
+        4.166_666_666_666_659_292_18e-2,
+        -1.388_888_888_887_305_641_16e-3,
+        2.480_158_728_885_170_453_48e-5,
+        -2.755_731_417_929_673_881_12e-7,
+        2.087_570_084_197_473_167_78e-9,
+        -1.135_853_652_138_768_173_00e-11,
+    ];
+    let sin_r = (r * z).mul_add(horner(&SIN), r);
+    let cos_r = (z * z).mul_add(horner(&COS), (-0.5_f64).mul_add(z, 1.0));
+    let swap = 0u64.wrapping_sub(quadrant & 1);
+    let (sb, cb) = (sin_r.to_bits(), cos_r.to_bits());
+    let s = (sb & !swap) | (cb & swap);
+    let c = (cb & !swap) | (sb & swap);
+    (
+        f64::from_bits(s ^ ((quadrant & 2) << 62)),
+        f64::from_bits(c ^ ((quadrant.wrapping_add(1) & 2) << 62)),
+    )
+}
+
+/// The end position of one window as a function of S, and nothing else: what a fit keeps of
+/// a trial to compute its error at the mean sensitivity (3 numbers per sample, not 7).
+#[derive(Debug, Clone)]
+pub struct EndPosition {
+    phi: Vec<f64>,
+    wfx: Vec<f64>,
+    wfz: Vec<f64>,
+    theta0: f64,
+    gravity_w: f64,
+    max_abs_phi: f64,
+}
+
+impl EndPosition {
+    /// The end position (dx, dz) in m at sensitivity S: the same bits as
+    /// [`Strapdown::displacement`] gives for it.
+    pub fn at(&self, sensitivity: f64) -> (f64, f64) {
+        let inv_s = 1.0 / sensitivity;
+        let bound = self.theta0.abs() + self.max_abs_phi * inv_s.abs();
+        let [px, pz] = if bound.is_nan() || bound >= 1e6 {
+            let [px, pz, _, _] = weighted_with_libm::<false>(
+                &self.phi,
+                self.theta0,
+                inv_s,
+                &self.wfx,
+                &self.wfz,
+                &[],
+                &[],
+            );
+            [px, pz]
+        } else {
+            fused_end_position(&self.phi, self.theta0, inv_s, &self.wfx, &self.wfz)
+        };
+        (px, pz - self.gravity_w)
+    }
+
+    /// Heap bytes held.
+    pub fn bytes(&self) -> usize {
+        (self.phi.len() + self.wfx.len() + self.wfz.len()) * std::mem::size_of::<f64>()
+    }
+}
+
 /// One-shot strapdown of a window with the rate already in rad/s (S = 1): the form the Python
 /// binding exposes as `gaitcal.strapdown`.
 pub fn strapdown(
@@ -389,10 +751,16 @@ mod tests {
                 },
             )
             .unwrap();
-            let d = sd.displacement(0.68);
+            let d = sd.displacement_reference(0.68);
             assert_eq!(
                 (d.dx_m, d.dz_m, d.vx_end_mps, d.vz_end_mps),
                 (0.0, 0.0, 0.0, 0.0)
+            );
+            // The fused pass sums g₀ once per sample and subtracts g₀·Σw once: rounding only.
+            let d = sd.displacement(0.68);
+            assert!(
+                d.dx_m.abs() < 1e-15 && d.dz_m.abs() < 1e-13 && d.vz_end_mps.abs() < 1e-13,
+                "{d:?}"
             );
         }
     }
@@ -441,8 +809,17 @@ mod tests {
             )
             .unwrap();
             for s in [0.5, 0.68, 1.3] {
-                let d = sd.displacement(s);
+                let d = sd.displacement_reference(s);
                 let tr = sd.trajectory(s);
+                let fast = sd.displacement(s);
+                for (a, b) in [
+                    (fast.dx_m, d.dx_m),
+                    (fast.dz_m, d.dz_m),
+                    (fast.vx_end_mps, d.vx_end_mps),
+                    (fast.vz_end_mps, d.vz_end_mps),
+                ] {
+                    assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+                }
                 assert_eq!(tr.x_m[n - 1].to_bits(), d.dx_m.to_bits());
                 assert_eq!(tr.z_m[n - 1].to_bits(), d.dz_m.to_bits());
                 assert_eq!(tr.displacement, d);
@@ -450,6 +827,59 @@ mod tests {
                     assert!(tr.vx_mps[n - 1].abs() < 1e-15 && tr.vz_mps[n - 1].abs() < 1e-15);
                 }
             }
+        }
+    }
+
+    #[test]
+    fn fast_sin_cos_is_accurate() {
+        let mut worst: f64 = 0.0;
+        for i in 0..200_001 {
+            let x = -50.0 + i as f64 * 5e-4;
+            let (s, c) = sin_cos(x);
+            worst = worst.max((s - x.sin()).abs()).max((c - x.cos()).abs());
+        }
+        assert!(worst < 4e-16, "{worst:e}");
+        for x in [1e5, -3e5, 999_999.0] {
+            let (s, c) = sin_cos(x);
+            assert!((s - x.sin()).abs() < 1e-12 && (c - x.cos()).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn an_absurd_pitch_is_still_the_right_number() {
+        let w = vec![1e9; 10];
+        let sd = Strapdown::new(
+            &w,
+            &[0.5; 10],
+            &[9.8; 10],
+            100.0,
+            0.0,
+            StrapdownOptions::default(),
+        )
+        .unwrap();
+        let (fast, reference) = (sd.displacement(1e-3), sd.displacement_reference(1e-3));
+        assert!(
+            (fast.dx_m - reference.dx_m).abs() < 1e-12
+                && (fast.dz_m - reference.dz_m).abs() < 1e-12
+        );
+        assert_eq!(
+            sd.clone().into_end_position().at(1e-3),
+            (fast.dx_m, fast.dz_m)
+        );
+    }
+
+    #[test]
+    fn the_kept_end_position_is_the_same_number() {
+        let n = 777;
+        let w: Vec<f64> = (0..n).map(|i| (i as f64 * 0.02).sin() * 3.0).collect();
+        let fx: Vec<f64> = (0..n).map(|i| (i as f64 * 0.013).cos() * 2.0).collect();
+        let fz: Vec<f64> = (0..n).map(|i| 9.8 + (i as f64 * 0.011).sin()).collect();
+        let sd = Strapdown::new(&w, &fx, &fz, 1000.0, -0.7, StrapdownOptions::default()).unwrap();
+        let kept = sd.clone().into_end_position();
+        assert_eq!(kept.bytes(), 3 * n * 8);
+        for s in [0.5, 0.68, 1.3] {
+            let d = sd.displacement(s);
+            assert_eq!(kept.at(s), (d.dx_m, d.dz_m));
         }
     }
 

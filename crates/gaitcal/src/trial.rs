@@ -13,8 +13,9 @@
 //!
 //! Every error names the file, and the line and column where they apply.
 
+use std::borrow::Cow;
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Location, Result, ensure_finite, ensure_positive};
 use crate::output::write_atomic;
@@ -212,6 +213,29 @@ pub struct ReadOptions {
 /// The largest relative deviation of a time step from the median step.
 pub const MAX_TIME_STEP_DEVIATION: f64 = 0.01;
 
+/// Trial CSV files, read one at a time as a fit processes them (see
+/// [`crate::calibrate::TrialSource`]).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CsvFiles {
+    /// The files.
+    pub paths: Vec<PathBuf>,
+    /// How to read them.
+    pub options: ReadOptions,
+}
+
+impl crate::calibrate::TrialSource for CsvFiles {
+    fn len(&self) -> usize {
+        self.paths.len()
+    }
+    fn load(&self, index: usize) -> Result<Cow<'_, Trial>> {
+        let path = self
+            .paths
+            .get(index)
+            .ok_or_else(|| Error::invalid(format!("no trial {index}")))?;
+        Ok(Cow::Owned(read_trial(path, &self.options)?))
+    }
+}
+
 /// Reads a trial CSV.
 pub fn read_trial(path: &Path, options: &ReadOptions) -> Result<Trial> {
     let bytes = std::fs::read(path).map_err(|source| Error::Io {
@@ -349,14 +373,28 @@ fn parse_header(names: &[String], loc: &Location) -> Result<Header> {
     })
 }
 
-fn cell(record: &csv::ByteRecord, index: usize, name: &str, loc: &Location) -> Result<f64> {
-    let at = || loc.clone().at_named_column(index + 1, name.to_string());
+/// One numeric cell. The location is only built for an error: this runs for every cell.
+fn cell(
+    record: &csv::ByteRecord,
+    index: usize,
+    name: &str,
+    file: &Location,
+    line: u64,
+) -> Result<f64> {
+    let at = || {
+        file.clone()
+            .at_line(line)
+            .at_named_column(index + 1, name.to_string())
+    };
     let raw = record
         .get(index)
-        .ok_or_else(|| Error::parse(at(), "missing cell"))?;
+        .ok_or_else(|| Error::parse(at(), "missing cell"))?
+        .trim_ascii();
+    if let Some(v) = parse_simple_decimal(raw) {
+        return Ok(v);
+    }
     let text = std::str::from_utf8(raw)
-        .map_err(|_| Error::parse(at(), "the cell is not valid UTF-8 text"))?
-        .trim();
+        .map_err(|_| Error::parse(at(), "the cell is not valid UTF-8 text"))?;
     if text.is_empty() {
         return Err(Error::parse(at(), "empty cell"));
     }
@@ -370,6 +408,45 @@ fn cell(record: &csv::ByteRecord, index: usize, name: &str, loc: &Location) -> R
         ));
     }
     Ok(v)
+}
+
+/// Clinger's fast path (1990) for the plain decimals a recorder writes (`-1310.1343`): when
+/// the digits form an integer m < 2⁵³ and there are at most 22 decimals, `m / 10^k` is one
+/// correctly rounded division of two exact doubles, so it equals the correctly rounded value of
+/// the decimal, the same double `str::parse` gives. Anything else returns None and takes the
+/// general parser.
+fn parse_simple_decimal(s: &[u8]) -> Option<f64> {
+    const POW10: [f64; 23] = [
+        1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+        1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+    ];
+    let (negative, digits) = match s.split_first()? {
+        (b'-', rest) => (true, rest),
+        (b'+', rest) => (false, rest),
+        _ => (false, s),
+    };
+    let mut mantissa: u64 = 0;
+    let mut decimals: Option<usize> = None;
+    let mut count = 0usize;
+    for &b in digits {
+        match b {
+            b'0'..=b'9' => {
+                mantissa = mantissa.checked_mul(10)?.checked_add(u64::from(b - b'0'))?;
+                count += 1;
+                if let Some(d) = decimals.as_mut() {
+                    *d += 1;
+                }
+            }
+            b'.' if decimals.is_none() => decimals = Some(0),
+            _ => return None,
+        }
+    }
+    let k = decimals.unwrap_or(0);
+    if count == 0 || mantissa >= 1 << 53 || k >= POW10.len() {
+        return None;
+    }
+    let v = mantissa as f64 / POW10[k];
+    Some(if negative { -v } else { v })
 }
 
 /// Numeric columns picked out of a CSV file, with the file line of every row.
@@ -393,9 +470,7 @@ fn read_columns<T>(
         .has_headers(false)
         .comment(Some(b'#'))
         .flexible(false)
-        .trim(csv::Trim::All)
         .from_reader(bytes);
-    let mut records = reader.byte_records();
     let csv_error = |e: csv::Error| -> Error {
         let line = e.position().map(|p| p.line());
         let message = match e.kind() {
@@ -414,15 +489,16 @@ fn read_columns<T>(
             message,
         }
     };
-    let header_record = match records.next() {
-        Some(r) => r.map_err(csv_error)?,
-        None => {
-            return Err(Error::parse(
-                file.clone(),
-                "the file is empty: no header row",
-            ));
-        }
-    };
+    let mut header_record = csv::ByteRecord::new();
+    if !reader
+        .read_byte_record(&mut header_record)
+        .map_err(csv_error)?
+    {
+        return Err(Error::parse(
+            file.clone(),
+            "the file is empty: no header row",
+        ));
+    }
     let header = file
         .clone()
         .at_line(header_record.position().map_or(1, |p| p.line()));
@@ -458,12 +534,12 @@ fn read_columns<T>(
     let (picked, extra) = pick(&names, &header)?;
     let mut values = vec![Vec::new(); picked.len()];
     let mut lines = Vec::new();
-    for record in records {
-        let record = record.map_err(csv_error)?;
+    // One record, reused for every row.
+    let mut record = csv::ByteRecord::new();
+    while reader.read_byte_record(&mut record).map_err(csv_error)? {
         let line = record.position().map_or(0, |p| p.line());
-        let loc = file.clone().at_line(line);
         for ((index, name), column) in picked.iter().zip(values.iter_mut()) {
-            column.push(cell(&record, *index, name, &loc)?);
+            column.push(cell(&record, *index, name, &file, line)?);
         }
         lines.push(line);
     }
@@ -698,8 +774,8 @@ fn rate_from_time(time: &[f64], lines: &[u64], file: &Location) -> Result<f64> {
         steps.push(dt);
     }
     let mut sorted = steps.clone();
-    sorted.sort_by(f64::total_cmp);
-    let median = sorted[sorted.len() / 2];
+    let middle = sorted.len() / 2;
+    let median = *sorted.select_nth_unstable_by(middle, f64::total_cmp).1;
     for (i, dt) in steps.iter().enumerate() {
         if (dt - median).abs() > MAX_TIME_STEP_DEVIATION * median {
             return Err(Error::parse(
@@ -819,6 +895,55 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("t.csv:3:2") && e.contains("UTF-8"), "{e}");
+    }
+
+    #[test]
+    fn the_fast_decimal_path_gives_the_parsers_double() {
+        for text in [
+            "0",
+            "1310.1343",
+            "-2505.4945",
+            "+0.001",
+            "23.238",
+            "0.0048828125",
+            "9007199254740991",
+            "123456789012.3456",
+            "-0.0",
+            "5.",
+        ] {
+            assert_eq!(
+                parse_simple_decimal(text.as_bytes()).map(f64::to_bits),
+                Some(text.parse::<f64>().unwrap().to_bits()),
+                "{text}"
+            );
+        }
+        for text in [
+            "1e3",
+            "nan",
+            "inf",
+            "",
+            "-",
+            ".",
+            "1.2.3",
+            "9007199254740993",
+            "0.12345678901234567890123",
+            "1,5",
+            " 1",
+        ] {
+            assert_eq!(parse_simple_decimal(text.as_bytes()), None, "{text}");
+        }
+        // Every value of a fine grid round-trips through the fast path.
+        for i in 0..100_000u64 {
+            let v = (i as f64 - 50_000.0) * 0.0137;
+            let text = format!("{v}");
+            if let Some(fast) = parse_simple_decimal(text.as_bytes()) {
+                assert_eq!(
+                    fast.to_bits(),
+                    text.parse::<f64>().unwrap().to_bits(),
+                    "{text}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -223,7 +223,7 @@ fn prepare_calibrate_and_stairs() {
         ..Default::default()
     };
     assert!(matches!(
-        fit(&[], &file, &height),
+        fit(&Vec::<Trial>::new(), &file, &height),
         Err(Error::InvalidParameter(_))
     ));
     for target in [

@@ -92,16 +92,31 @@ proptest! {
         prop_assert!(d.dx_m.abs() < 1e-9 && d.dz_m.abs() < 1e-9, "{:?}", d);
     }
 
+    /// The reference end point is the trajectory's last sample bit for bit; the fused pass the
+    /// search uses is the same number up to rounding: within 1e-13 of the natural scale
+    /// T²·(max|f| + g₀) of a displacement (a millimetre-scale trial: under a femtometre).
     #[test]
-    fn displacement_pass_equals_the_trajectory_end_bitwise(seed in 0u64..10_000, s in 0.3..1.5f64, n in 2usize..800) {
+    fn the_fused_pass_is_the_reference_end_point(seed in 0u64..10_000, s in 0.3..1.5f64, n in 2usize..3000, linear in any::<bool>()) {
         let w: Vec<f64> = (0..n).map(|i| ((i as u64).wrapping_mul(seed + 7) % 97) as f64 / 30.0 - 1.6).collect();
         let fx: Vec<f64> = (0..n).map(|i| ((i as u64 * 31 + seed) % 53) as f64 / 5.0 - 5.0).collect();
         let fz: Vec<f64> = (0..n).map(|i| 9.8 + ((i as u64 * 17 + seed) % 41) as f64 / 10.0 - 2.0).collect();
-        let sd = Strapdown::new(&w, &fx, &fz, 500.0, 0.4, StrapdownOptions::default()).unwrap();
-        let (d, tr) = (sd.displacement(s), sd.trajectory(s));
-        prop_assert_eq!(d, tr.displacement);
-        prop_assert_eq!(tr.x_m[n - 1].to_bits(), d.dx_m.to_bits());
-        prop_assert_eq!(tr.z_m[n - 1].to_bits(), d.dz_m.to_bits());
+        let drift = if linear { Drift::Linear } else { Drift::None };
+        let fs = 500.0;
+        let sd = Strapdown::new(&w, &fx, &fz, fs, 0.4, StrapdownOptions { drift, g0: STANDARD_GRAVITY }).unwrap();
+        let (reference, tr, fused) = (sd.displacement_reference(s), sd.trajectory(s), sd.displacement(s));
+        prop_assert_eq!(reference, tr.displacement);
+        prop_assert_eq!(tr.x_m[n - 1].to_bits(), reference.dx_m.to_bits());
+        prop_assert_eq!(tr.z_m[n - 1].to_bits(), reference.dz_m.to_bits());
+        let t = (n - 1) as f64 / fs;
+        let scale = t * t * (7.0 + STANDARD_GRAVITY);
+        for (a, b, what) in [
+            (fused.dx_m, reference.dx_m, "dx"),
+            (fused.dz_m, reference.dz_m, "dz"),
+            (fused.vx_end_mps * t, reference.vx_end_mps * t, "vx·T"),
+            (fused.vz_end_mps * t, reference.vz_end_mps * t, "vz·T"),
+        ] {
+            prop_assert!((a - b).abs() <= 1e-13 * scale.max(1e-3), "{}: {} vs {} (scale {})", what, a, b, scale);
+        }
     }
 
     #[test]

@@ -243,3 +243,85 @@ fn the_five_step_stair_is_reconstructed_within_5_percent() {
         );
     }
 }
+
+/// The fused strapdown pass the search uses gives the sensitivities of the reference pass, and
+/// the parallel fit, the serial one and the one that prepares trials again (no memory budget)
+/// all give the same report.
+#[test]
+fn fused_pass_threads_and_memory_budget_do_not_change_the_results() {
+    use gaitcal::strapdown::Kernel;
+    let (s_true, seed) = CASES[0];
+    let sensor = SimSensor {
+        gyro_sensitivity_mv_per_dps: s_true,
+        ..SimSensor::default()
+    };
+    let trials: Vec<_> = simulate_stepups(&StepUpConfig::default(), &sensor, 6, seed)
+        .unwrap()
+        .into_iter()
+        .map(|s| s.trial)
+        .collect();
+    let file = lab_sensor_file(&sensor, 0.68, seed + 1000).unwrap();
+    for target in [
+        Target {
+            height_m: Some(0.202),
+            ..Default::default()
+        },
+        Target {
+            height_m: Some(0.202),
+            distance_m: Some(0.30),
+            ..Default::default()
+        },
+        Target {
+            zero_velocity: true,
+            ..Default::default()
+        },
+    ] {
+        let base = FitOptions {
+            target,
+            rates_hz: RATES.to_vec(),
+            ..FitOptions::default()
+        };
+        let fused = fit(&trials, &file, &base).unwrap();
+        let reference = fit(
+            &trials,
+            &file,
+            &FitOptions {
+                kernel: Kernel::Reference,
+                ..base.clone()
+            },
+        )
+        .unwrap();
+        for (a, b) in fused.rates.iter().zip(&reference.rates) {
+            for (ta, tb) in a.trials.iter().zip(&b.trials) {
+                assert_eq!(ta.status, tb.status);
+                assert!(
+                    (ta.sensitivity / tb.sensitivity - 1.0).abs() < 1e-9,
+                    "{target:?}: {} vs {}",
+                    ta.sensitivity,
+                    tb.sensitivity
+                );
+            }
+        }
+        let serial = fit(
+            &trials,
+            &file,
+            &FitOptions {
+                jobs: Some(1),
+                ..base.clone()
+            },
+        )
+        .unwrap();
+        let reread = fit(
+            &trials,
+            &file,
+            &FitOptions {
+                memory_budget_bytes: 0,
+                jobs: Some(2),
+                ..base.clone()
+            },
+        )
+        .unwrap();
+        assert_eq!(fused, serial);
+        assert_eq!(fused, reread);
+    }
+}

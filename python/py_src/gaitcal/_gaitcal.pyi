@@ -19,6 +19,7 @@ __all__ = [
     "Sensor",
     "SensorFileError",
     "SignalError",
+    "Strapdown",
     "Trajectory",
     "Trial",
     "__version__",
@@ -132,6 +133,24 @@ class Trajectory:
     def __len__(self) -> int: ...
 
 @final
+class Strapdown:
+    """A strapdown integrator prepared for repeated evaluation over the sensitivity S."""
+
+    def __new__(
+        cls,
+        rate: _ArrayLike,
+        fx_mps2: _ArrayLike,
+        fz_mps2: _ArrayLike,
+        fs: float,
+        theta0: float = 0.0,
+        drift: str = "linear",
+        g0: float = ...,
+    ) -> Strapdown: ...
+    def displacement(self, sensitivity: float = 1.0) -> Tuple[float, float]: ...
+    def trajectory(self, sensitivity: float = 1.0) -> Trajectory: ...
+    def __len__(self) -> int: ...
+
+@final
 class FitReport:
     """The in-use calibration report, gaitcal.fit.v1."""
 
@@ -174,6 +193,7 @@ def fit(
     padding: str = "scipy",
     drift: str = "linear",
     rate_hz: Optional[float] = None,
+    jobs: Optional[int] = 1,
 ) -> FitReport: ...
 def simulate_stepup(
     seed: int = 1,

@@ -1,0 +1,126 @@
+//! Criterion benches of the pipeline at 1000/500/200/100 Hz on simulated 5 s trials, with
+//! throughput in samples/s: `cargo bench -p gaitcal --bench pipeline`.
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+
+use std::hint::black_box;
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use gaitcal::calibrate::{FitOptions, Target, fit};
+use gaitcal::filter::{Padding, butter_lowpass, decimate, decimation_factor, filtfilt};
+use gaitcal::prepare::{PrepareOptions, PreparedTrial};
+use gaitcal::simulate::{SimSensor, StepUpConfig, lab_sensor_file, simulate_stepups};
+use gaitcal::strapdown::{Strapdown, StrapdownOptions};
+use gaitcal::trial::Trial;
+
+const RATES: [f64; 4] = [1000.0, 500.0, 200.0, 100.0];
+
+/// Six 5 s step-ups at 1 kHz (1.8 s rest, 1.4 s movement, 1.8 s rest), true S = 0.64.
+fn trials() -> (Vec<Trial>, gaitcal::sensor::SensorFile) {
+    let mut config = StepUpConfig {
+        rest_before_s: (1.8, 1.8),
+        rest_after_s: (1.8, 1.8),
+        ..StepUpConfig::default()
+    };
+    config.style.movement_s = (1.4, 1.4);
+    let sensor = SimSensor {
+        gyro_sensitivity_mv_per_dps: 0.64,
+        ..SimSensor::default()
+    };
+    let sims = simulate_stepups(&config, &sensor, 6, 1).unwrap();
+    (
+        sims.into_iter().map(|s| s.trial).collect(),
+        lab_sensor_file(&sensor, 0.68, 1).unwrap(),
+    )
+}
+
+/// The whole 5 s of one trial, prepared at `rate`, as one strapdown window.
+fn whole_trial_strapdown(
+    trial: &Trial,
+    file: &gaitcal::sensor::SensorFile,
+    rate: f64,
+) -> Strapdown {
+    let p = PreparedTrial::new(trial, file, Some(rate), &PrepareOptions::default()).unwrap();
+    Strapdown::new(
+        &p.gyro_rate,
+        &p.fx_mps2,
+        &p.fz_mps2,
+        p.rate_hz,
+        p.theta0_rad,
+        StrapdownOptions::default(),
+    )
+    .unwrap()
+}
+
+fn strapdown(c: &mut Criterion) {
+    let (trials, file) = trials();
+    let mut g = c.benchmark_group("strapdown");
+    for rate in RATES {
+        let sd = whole_trial_strapdown(&trials[0], &file, rate);
+        g.throughput(Throughput::Elements(sd.len() as u64));
+        g.bench_with_input(
+            BenchmarkId::new("displacement_fused", rate),
+            &sd,
+            |b, sd| b.iter(|| black_box(sd.displacement(black_box(0.64)))),
+        );
+        g.bench_with_input(
+            BenchmarkId::new("displacement_reference", rate),
+            &sd,
+            |b, sd| b.iter(|| black_box(sd.displacement_reference(black_box(0.64)))),
+        );
+        g.bench_with_input(BenchmarkId::new("trajectory", rate), &sd, |b, sd| {
+            b.iter(|| black_box(sd.trajectory(black_box(0.64))))
+        });
+    }
+    g.finish();
+}
+
+fn filtering(c: &mut Criterion) {
+    let (trials, _) = trials();
+    let raw = &trials[0].gyro().values;
+    let mut g = c.benchmark_group("filtfilt");
+    for rate in RATES {
+        let x = decimate(raw, decimation_factor(1000.0, rate).unwrap()).unwrap();
+        let coeffs = butter_lowpass(15.0, rate).unwrap();
+        g.throughput(Throughput::Elements(x.len() as u64));
+        g.bench_with_input(BenchmarkId::from_parameter(rate), &x, |b, x| {
+            b.iter(|| black_box(filtfilt(black_box(x), &coeffs, Padding::Scipy).unwrap()))
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("decimate");
+    g.throughput(Throughput::Elements(raw.len() as u64));
+    for rate in RATES {
+        let q = decimation_factor(1000.0, rate).unwrap();
+        g.bench_with_input(BenchmarkId::from_parameter(rate), &q, |b, &q| {
+            b.iter(|| black_box(decimate(black_box(raw), q).unwrap()))
+        });
+    }
+    g.finish();
+}
+
+fn in_use_fit(c: &mut Criterion) {
+    let (trials, file) = trials();
+    let samples: u64 = trials.iter().map(|t| t.len() as u64).sum();
+    let mut g = c.benchmark_group("fit_six_trials");
+    g.throughput(Throughput::Elements(samples));
+    for rate in RATES {
+        for (label, jobs) in [("1 thread", Some(1)), ("all cores", None)] {
+            let options = FitOptions {
+                target: Target {
+                    height_m: Some(0.202),
+                    ..Default::default()
+                },
+                rates_hz: vec![rate],
+                jobs,
+                ..FitOptions::default()
+            };
+            g.bench_with_input(BenchmarkId::new(label, rate), &options, |b, o| {
+                b.iter(|| black_box(fit(&trials, &file, o).unwrap()))
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, strapdown, filtering, in_use_fit);
+criterion_main!(benches);

@@ -52,6 +52,10 @@ pub struct FitArgs {
     /// Worker threads (default: all cores). Trials are read as they are processed.
     #[arg(long, value_name = "N")]
     jobs: Option<usize>,
+    /// Memory kept between the search and the errors at the mean S (MiB); trials beyond it are
+    /// read again, so memory stays bounded however many files there are.
+    #[arg(long, value_name = "MIB", default_value_t = 32)]
+    memory_mib: usize,
     #[command(flatten)]
     pipeline: PipelineArgs,
     /// Trial CSV files.
@@ -89,6 +93,7 @@ pub fn run(a: FitArgs) -> Result<(), Failure> {
         prepare: a.pipeline.prepare_options(),
         curve_points: if a.plot.is_some() { 41 } else { 0 },
         jobs: a.jobs,
+        memory_budget_bytes: a.memory_mib.saturating_mul(1 << 20),
         ..FitOptions::default()
     };
     // A progress bar for long batches, on stderr, only when it is a terminal, never with --json.

@@ -651,3 +651,51 @@ fn outputs_never_overwrite_inputs_and_failed_runs_leave_no_files() {
         "inputs unchanged, no new or temporary files"
     );
 }
+
+#[test]
+fn a_long_batch_in_parallel_matches_one_thread_and_never_draws_a_progress_bar_when_piped() {
+    let dir = tempfile::tempdir().unwrap();
+    gaitcal()
+        .args(["simulate", "--out"])
+        .arg(dir.path())
+        .args(["--trials", "60", "--sensitivity", "0.66", "--seed", "9"])
+        .assert()
+        .success();
+    let mut files: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "csv"))
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), 60);
+    let sensor = dir.path().join("sensor.json");
+    let run = |extra: &[&str]| {
+        let out = gaitcal()
+            .args(["fit", "--height", "0.202", "--distance", "0.3", "--sensor"])
+            .arg(&sensor)
+            .args(extra)
+            .args(&files)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            out.stderr.is_empty(),
+            "nothing on a piped stderr: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let parallel = run(&["--json"]);
+    let serial = run(&["--json", "--jobs", "1"]);
+    let reread = run(&["--json", "--jobs", "2", "--memory-mib", "0"]);
+    assert_eq!(parallel, serial);
+    assert_eq!(parallel, reread);
+    let j: Value = serde_json::from_str(&parallel).unwrap();
+    assert_eq!(j["rates"][0]["n_trials"], 60);
+    assert!((j["rates"][0]["sensitivity"].as_f64().unwrap() / 0.66 - 1.0).abs() < 0.01);
+    assert!(!run(&[]).contains("trial passes"));
+}

@@ -716,11 +716,10 @@ fn the_readme_worked_example_prints_what_the_readme_shows() {
         } else if in_console {
             if let Some(cmd) = line.strip_prefix("$ ") {
                 steps.push((cmd.to_string(), Vec::new()));
-            } else if let Some(last) = steps.last_mut() {
-                if line.trim() != "..." {
+            } else if let Some(last) = steps.last_mut()
+                && line.trim() != "..." {
                     last.1.push(line.trim_end().to_string());
                 }
-            }
         }
     }
     assert!(

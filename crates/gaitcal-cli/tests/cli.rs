@@ -717,9 +717,10 @@ fn the_readme_worked_example_prints_what_the_readme_shows() {
             if let Some(cmd) = line.strip_prefix("$ ") {
                 steps.push((cmd.to_string(), Vec::new()));
             } else if let Some(last) = steps.last_mut()
-                && line.trim() != "..." {
-                    last.1.push(line.trim_end().to_string());
-                }
+                && line.trim() != "..."
+            {
+                last.1.push(line.trim_end().to_string());
+            }
         }
     }
     assert!(

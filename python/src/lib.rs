@@ -776,6 +776,274 @@ fn fit(
     Ok(PyFitReport { inner: report })
 }
 
+/// A six-axis recording in SI units (gyroscope rad/s, accelerometer m/s²), sensor frame x
+/// forward, y left, z up.
+#[pyclass(module = "gaitcal", name = "Recording", frozen)]
+struct PyRecording {
+    inner: gaitcal::recording::Recording,
+}
+
+#[pymethods]
+impl PyRecording {
+    /// A recording from arrays: gyro_radps and acc_mps2 of shape (3, n) (or three sequences).
+    #[staticmethod]
+    #[pyo3(signature = (gyro_radps, acc_mps2, rate_hz, name = "array"))]
+    fn from_arrays(
+        py: Python<'_>,
+        gyro_radps: &Bound<'_, PyAny>,
+        acc_mps2: &Bound<'_, PyAny>,
+        rate_hz: f64,
+        name: &str,
+    ) -> PyResult<Self> {
+        let three = |obj: &Bound<'_, PyAny>, what: &str| -> PyResult<[Vec<f64>; 3]> {
+            let rows: Vec<Bound<'_, PyAny>> = obj.try_iter()?.collect::<PyResult<_>>()?;
+            if rows.len() != 3 {
+                return Err(PyTypeError::new_err(format!(
+                    "{what} must have 3 rows (x, y, z), got {}",
+                    rows.len()
+                )));
+            }
+            Ok([
+                floats(&rows[0], what)?,
+                floats(&rows[1], what)?,
+                floats(&rows[2], what)?,
+            ])
+        };
+        let inner = gaitcal::recording::Recording::new(
+            name,
+            rate_hz,
+            three(gyro_radps, "gyro_radps")?,
+            three(acc_mps2, "acc_mps2")?,
+        )
+        .py(py)?;
+        Ok(Self { inner })
+    }
+
+    /// The recording's name (its path when read from a file).
+    #[getter]
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+    /// The sampling rate (Hz).
+    #[getter]
+    fn rate_hz(&self) -> f64 {
+        self.inner.rate_hz()
+    }
+    /// The gyroscope (rad/s), shape (3, n).
+    #[getter]
+    fn gyro<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let rows: Vec<Array<'py>> = self.inner.gyro().iter().map(|v| array(py, v)).collect();
+        py.import("numpy")?.call_method1("vstack", (rows,))
+    }
+    /// The accelerometer (m/s²), shape (3, n).
+    #[getter]
+    fn acc<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let rows: Vec<Array<'py>> = self.inner.acc().iter().map(|v| array(py, v)).collect();
+        py.import("numpy")?.call_method1("vstack", (rows,))
+    }
+    /// The sagittal trial of the paper's method (−gyro_y, acc_x, acc_z).
+    fn sagittal(&self, py: Python<'_>) -> PyResult<PyTrial> {
+        Ok(PyTrial {
+            inner: self.inner.sagittal().py(py)?,
+            sensor: None,
+        })
+    }
+    /// The same recording with the gyroscope multiplied by `factor` (one number, or one per axis).
+    fn with_gyro_scaled(&self, factor: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let f = match factor.extract::<f64>() {
+            Ok(k) => [k; 3],
+            Err(_) => factor.extract::<[f64; 3]>()?,
+        };
+        Ok(Self {
+            inner: self.inner.with_gyro_scaled(f),
+        })
+    }
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Recording('{}', {} samples at {} Hz)",
+            self.inner.name(),
+            self.inner.len(),
+            self.inner.rate_hz()
+        )
+    }
+}
+
+/// Reads a six-axis recording: `format` is "six-axis" (the project's schema), "gaitmap-left",
+/// "gaitmap-right" or "imucal"; `map` entries (QUANTITY=COLUMN[:UNIT[:SCALE]], e.g.
+/// "gyro_y=gyr_y:dps:-1") replace or add columns; `rate_hz` replaces the time column.
+#[pyfunction]
+#[pyo3(signature = (path, format = "six-axis", map = None, rate_hz = None, header_rows = None))]
+fn read_recording(
+    py: Python<'_>,
+    path: PathBuf,
+    format: &str,
+    map: Option<Vec<String>>,
+    rate_hz: Option<f64>,
+    header_rows: Option<usize>,
+) -> PyResult<PyRecording> {
+    let mut m = gaitcal::recording::ColumnMap::of(parse(py, format)?);
+    if let Some(h) = header_rows {
+        m.header_rows = h;
+    }
+    for spec in map.unwrap_or_default() {
+        m.set(&spec).py(py)?;
+    }
+    let inner = py
+        .detach(|| gaitcal::recording::read_recording(&path, &m, rate_hz))
+        .py(py)?;
+    Ok(PyRecording { inner })
+}
+
+fn gait_options(
+    py: Python<'_>,
+    cutoff_hz: Option<f64>,
+    stance_dps: f64,
+    axes: &str,
+    tilt_correction: bool,
+) -> PyResult<gaitcal::gait::GaitOptions> {
+    let scaled_axes = match axes {
+        "pitch" => gaitcal::gait::ScaledAxes::Pitch,
+        "all" => gaitcal::gait::ScaledAxes::All,
+        other => {
+            return Err(ParameterError::new_err(format!(
+                "axes must be 'pitch' or 'all', not '{other}'"
+            )));
+        }
+    };
+    let _ = py;
+    Ok(gaitcal::gait::GaitOptions {
+        cutoff_hz,
+        stance: gaitcal::gait::StanceConfig {
+            gyro_dps: stance_dps,
+            ..Default::default()
+        },
+        scaled_axes,
+        tilt_correction,
+        ..Default::default()
+    })
+}
+
+/// Reconstructs a recording stride by stride at `sensitivity` (recorded/true rate), in 3-D and
+/// in the sagittal plane: a dict with the strides and both totals, the accelerometer check in
+/// stance and, with `correct_accel`, the in-use accelerometer correction applied first.
+#[pyfunction]
+#[pyo3(signature = (recording, sensitivity = 1.0, *, rise_m = None, risers = None, correct_accel = false, cutoff_hz = None, stance_dps = 30.0, axes = "pitch", tilt_correction = true))]
+#[allow(clippy::too_many_arguments)]
+fn reconstruct_strides<'py>(
+    py: Python<'py>,
+    recording: &PyRecording,
+    sensitivity: f64,
+    rise_m: Option<f64>,
+    risers: Option<usize>,
+    correct_accel: bool,
+    cutoff_hz: Option<f64>,
+    stance_dps: f64,
+    axes: &str,
+    tilt_correction: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let options = gait_options(py, cutoff_hz, stance_dps, axes, tilt_correction)?;
+    let geometry = match (rise_m, risers) {
+        (Some(rise_m), Some(risers)) => {
+            Some(gaitcal::stairs::StairGeometry::Risers { rise_m, risers })
+        }
+        (None, None) => None,
+        _ => return Err(ParameterError::new_err("give rise_m and risers together")),
+    };
+    let rec = &recording.inner;
+    let report = py
+        .detach(|| -> gaitcal::Result<_> {
+            let mut gait = gaitcal::gait::Gait::new(rec, &options)?;
+            let mut correction = None;
+            if correct_accel {
+                let c = gait.accel_correction();
+                let before = gait.gravity_check();
+                gait = gaitcal::gait::Gait::new(
+                    &rec.with_acc_corrected(c.offset_mps2, c.gain),
+                    &options,
+                )?;
+                correction = Some((c, before));
+            }
+            gaitcal::stairs::recording_stairs(&gait, sensitivity, geometry.as_ref(), correction)
+        })
+        .py(py)?;
+    to_dict(py, &report)
+}
+
+/// The in-use fit of one recording: the sensitivity (recorded/true rate) minimising the squared
+/// error of every known displacement. `targets` is a targets-file path or a list of dicts with
+/// start_s, end_s and dx_m and/or dz_m; `total_height` / `total_distance` add one target over
+/// the whole recording. `method` is "3d" or "2d"; `axes` the gyroscope axes S scales.
+#[pyfunction]
+#[pyo3(signature = (recording, targets = None, *, total_height = None, total_distance = None, method = "3d", axes = "pitch", bracket = (0.8, 1.2), cutoff_hz = None, stance_dps = 30.0, tilt_correction = true))]
+#[allow(clippy::too_many_arguments)]
+fn fit_recording<'py>(
+    py: Python<'py>,
+    recording: &PyRecording,
+    targets: Option<&Bound<'py, PyAny>>,
+    total_height: Option<f64>,
+    total_distance: Option<f64>,
+    method: &str,
+    axes: &str,
+    bracket: (f64, f64),
+    cutoff_hz: Option<f64>,
+    stance_dps: f64,
+    tilt_correction: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let options = gait_options(py, cutoff_hz, stance_dps, axes, tilt_correction)?;
+    let method = match method {
+        "3d" => gaitcal::gait::Method::Spatial,
+        "2d" => gaitcal::gait::Method::Sagittal,
+        other => {
+            return Err(ParameterError::new_err(format!(
+                "method must be '3d' or '2d', not '{other}'"
+            )));
+        }
+    };
+    let mut list = Vec::new();
+    if let Some(t) = targets {
+        if let Ok(p) = t.extract::<PathBuf>() {
+            list = gaitcal::gait::read_targets(&p).py(py)?;
+        } else {
+            for row in t.try_iter()? {
+                let row = row?;
+                let get = |k: &str| -> PyResult<Option<f64>> {
+                    match row.get_item(k) {
+                        Ok(v) if !v.is_none() => Ok(Some(v.extract::<f64>()?)),
+                        _ => Ok(None),
+                    }
+                };
+                let (Some(start_s), Some(end_s)) = (get("start_s")?, get("end_s")?) else {
+                    return Err(PyTypeError::new_err("each target needs start_s and end_s"));
+                };
+                list.push(gaitcal::gait::WindowTarget {
+                    start_s,
+                    end_s,
+                    dx_m: get("dx_m")?,
+                    dz_m: get("dz_m")?,
+                });
+            }
+        }
+    }
+    let rec = &recording.inner;
+    let fit = py
+        .detach(|| -> gaitcal::Result<_> {
+            let gait = gaitcal::gait::Gait::new(rec, &options)?;
+            if total_height.is_some() || total_distance.is_some() {
+                list.push(gaitcal::gait::whole_recording_target(
+                    &gait,
+                    total_distance,
+                    total_height,
+                ));
+            }
+            gaitcal::gait::fit_recording(&gait, &list, method, bracket)
+        })
+        .py(py)?;
+    to_dict(py, &fit)
+}
+
 fn to_dict<'py, T: serde::Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyAny>> {
     let text = serde_json::to_string(value).map_err(|e| PyValueError::new_err(e.to_string()))?;
     py.import("json")?.call_method1("loads", (text,))
@@ -861,28 +1129,39 @@ fn calibrate_accel<'py>(
 
 /// Gyroscope sensitivity from a known rotation (paper §3.1): a recording of still, one turn of
 /// `angle_deg`, still, in `unit` at `rate_hz`. The offset is the mean of the first still
-/// period; S = ∫(V − V₀) dt / angle.
+/// period; S = ∫(V − V₀) dt / angle. With `window=(start, end)` (samples) the turn is that range
+/// and the offset the mean over the `still` ranges (a Ferraris session's static poses).
 #[pyfunction]
-#[pyo3(signature = (gyro, rate_hz, angle_deg = 90.0, *, unit = "mV", nominal_per_dps = None))]
+#[pyo3(signature = (gyro, rate_hz, angle_deg = 90.0, *, unit = "mV", nominal_per_dps = None, window = None, still = None))]
+#[allow(clippy::too_many_arguments)]
 fn calibrate_gyro<'py>(
     py: Python<'py>,
-    gyro: &Bound<'_, PyAny>,
+    gyro: &Bound<'py, PyAny>,
     rate_hz: f64,
     angle_deg: f64,
     unit: &str,
     nominal_per_dps: Option<f64>,
+    window: Option<(usize, usize)>,
+    still: Option<Vec<(usize, usize)>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let unit: Unit = parse(py, unit)?;
-    let nominal = nominal_per_dps
-        .or_else(|| unit.default_gyro_nominal())
-        .ok_or_else(|| {
-            ParameterError::new_err(format!(
-                "{unit} has no default sensitivity: give nominal_per_dps"
-            ))
-        })?;
     let g = floats(gyro, "gyro")?;
-    let cal = py
-        .detach(|| {
+    let cal = if let Some((a, b)) = window {
+        let still: Vec<std::ops::Range<usize>> = still
+            .unwrap_or_default()
+            .into_iter()
+            .map(|(a, b)| a..b)
+            .collect();
+        sensor::calibrate_turn_window(&g, rate_hz, a..b, &still, angle_deg).py(py)?
+    } else {
+        let nominal = nominal_per_dps
+            .or_else(|| unit.default_gyro_nominal())
+            .ok_or_else(|| {
+                ParameterError::new_err(format!(
+                    "{unit} has no default sensitivity: give nominal_per_dps"
+                ))
+            })?;
+        py.detach(|| {
             sensor::calibrate_turn(
                 &g,
                 unit,
@@ -892,8 +1171,14 @@ fn calibrate_gyro<'py>(
                 &StillConfig::default(),
             )
         })
-        .py(py)?;
-    to_dict(py, &cal)
+        .py(py)?
+    };
+    let d = to_dict(py, &cal)?;
+    d.set_item(
+        "angle_at_nominal_deg",
+        nominal_per_dps.map_or(cal.angle_at(1.0), |n| cal.angle_at(n)),
+    )?;
+    Ok(d)
 }
 
 /// Least-squares fit of the offset-vs-temperature model V = β₁·T + β₀ (paper Eq. 1).
@@ -926,6 +1211,10 @@ fn _gaitcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyTrial>()?;
     m.add_class::<PyTrajectory>()?;
     m.add_class::<PyStrapdown>()?;
+    m.add_class::<PyRecording>()?;
+    m.add_function(wrap_pyfunction!(read_recording, m)?)?;
+    m.add_function(wrap_pyfunction!(reconstruct_strides, m)?)?;
+    m.add_function(wrap_pyfunction!(fit_recording, m)?)?;
     m.add_class::<PyFitReport>()?;
     m.add_function(wrap_pyfunction!(read_trial, m)?)?;
     m.add_function(wrap_pyfunction!(strapdown, m)?)?;

@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 use clap::{Args, Subcommand};
 use gaitcal::segment::StillConfig;
 use gaitcal::sensor::{
-    GyroCalibration, SensorFile, Unit, calibrate_poses, calibrate_turn, fit_temperature,
+    GyroCalibration, SensorFile, Unit, calibrate_poses, calibrate_turn, calibrate_turn_window,
+    fit_temperature, read_sections,
 };
 use gaitcal::trial::{read_channel, read_temperature_log};
 
@@ -46,8 +47,10 @@ pub struct AccelArgs {
 
 /// Gyroscope sensitivity from a known rotation: still, turn, still.
 #[derive(Debug, Args)]
-#[command(after_help = "Example:\n  \
-    gaitcal calibrate gyro fixtures/lab/gyro_turn_90.csv --angle 90 --sensor sensor.json")]
+#[command(after_help = "Examples:\n  \
+    gaitcal calibrate gyro fixtures/lab/gyro_turn_90.csv --angle 90 --sensor sensor.json\n  \
+    gaitcal calibrate gyro fixtures/real/imucal/ferraris_session.csv --format imucal --rate 102.4 \\\n      \
+    --axis x --sections fixtures/real/imucal/ferraris_sections.json --turn x_rot --angle -360")]
 pub struct GyroArgs {
     /// The recording.
     #[arg(value_name = "FILE")]
@@ -61,6 +64,19 @@ pub struct GyroArgs {
     /// Sampling rate (Hz) for files without time_s.
     #[arg(long, value_name = "HZ")]
     rate: Option<f64>,
+    /// A six-axis recording (six-axis, gaitmap-left, gaitmap-right, imucal): calibrate one of its axes.
+    #[arg(long, value_name = "FORMAT")]
+    format: Option<String>,
+    /// The gyroscope axis of a six-axis recording.
+    #[arg(long, value_parser = ["x", "y", "z"], requires = "format")]
+    axis: Option<String>,
+    /// Sections of a calibration session (imucal's ferraris_sections.json): the turn is
+    /// --turn NAME, the still sections (names without `_rot`) give the offset.
+    #[arg(long, value_name = "FILE", requires = "turn")]
+    sections: Option<PathBuf>,
+    /// The turn's name in --sections (x_rot, y_rot, z_rot).
+    #[arg(long, value_name = "NAME")]
+    turn: Option<String>,
 }
 
 /// Gyroscope offset against temperature: V = β₁·T + β₀ by least squares.
@@ -144,6 +160,9 @@ fn accel(a: AccelArgs) -> Result<(), Failure> {
 }
 
 fn gyro(a: GyroArgs) -> Result<(), Failure> {
+    if let Some(format) = &a.format {
+        return gyro_axis(&a, format);
+    }
     let (channel, rate) = read_channel(&a.file, "gyro_", a.rate)?;
     let mut file = load(a.sensor.as_deref())?;
     let previous = file.gyro;
@@ -259,4 +278,53 @@ fn temperature(a: TemperatureArgs) -> Result<(), Failure> {
     g.temp_ref_c = Some(t_mean);
     file.gyro = Some(g);
     save(a.sensor.as_deref(), &file, &[&a.file])
+}
+
+/// One gyroscope axis of a six-axis session: the known angle over a named turn, the offset from
+/// the still sections. The sensitivity is dimensionless (recorded/true rate).
+fn gyro_axis(a: &GyroArgs, format: &str) -> Result<(), Failure> {
+    let axis = match a.axis.as_deref() {
+        Some("x") => 0,
+        Some("y") => 1,
+        Some("z") => 2,
+        _ => {
+            return Err(Failure::Usage(
+                "give --axis x|y|z for a six-axis recording".into(),
+            ));
+        }
+    };
+    let (Some(path), Some(turn)) = (&a.sections, &a.turn) else {
+        return Err(Failure::Usage(
+            "give --sections FILE --turn NAME for a six-axis session".into(),
+        ));
+    };
+    let map = gaitcal::recording::ColumnMap::of(format.parse::<gaitcal::recording::Format>()?);
+    let rec = gaitcal::recording::read_recording(&a.file, &map, a.rate)?;
+    let sections = read_sections(path)?;
+    let window = sections
+        .iter()
+        .find(|(n, _)| n == turn)
+        .map(|(_, r)| r.clone())
+        .ok_or_else(|| Failure::Usage(format!("{}: no section '{turn}'", path.display())))?;
+    let still: Vec<_> = sections
+        .iter()
+        .filter(|(n, _)| !n.ends_with("_rot"))
+        .map(|(_, r)| r.clone())
+        .collect();
+    let dps: Vec<f64> = rec.gyro()[axis].iter().map(|v| v.to_degrees()).collect();
+    let cal = calibrate_turn_window(&dps, rec.rate_hz(), window, &still, a.angle)?;
+    println!(
+        "gyro_{}: sensitivity {:.4} × nominal (recorded/true rate); offset {:.3} deg/s from {} still sections",
+        ["x", "y", "z"][axis],
+        cal.sensitivity_per_dps,
+        cal.offset,
+        still.len()
+    );
+    println!(
+        "  the turn '{turn}' integrates to {:.1}° at the nominal sensitivity and {:.1}° at the calibrated one (known: {}°)",
+        cal.angle_at(1.0),
+        cal.angle_at(cal.sensitivity_per_dps),
+        a.angle
+    );
+    Ok(())
 }

@@ -6,6 +6,7 @@ use clap::Args;
 use std::io::IsTerminal;
 
 use gaitcal::calibrate::{FitOptions, FitReport, Target, fit_with_progress};
+use gaitcal::gait::{Gait, Method, fit_recording, read_targets, whole_recording_target};
 use gaitcal::trial::{CsvFiles, ReadOptions};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -56,14 +57,31 @@ pub struct FitArgs {
     /// read again, so memory stays bounded however many files there are.
     #[arg(long, value_name = "MIB", default_value_t = 32)]
     memory_mib: usize,
+    /// Six-axis recording: the known total vertical displacement from its first stance to its
+    /// last, through every stance between (a staircase's rise), in m.
+    #[arg(long, value_name = "M")]
+    total_height: Option<f64>,
+    /// Six-axis recording: the known total horizontal distance (summed over strides), in m.
+    #[arg(long, value_name = "M")]
+    total_distance: Option<f64>,
+    /// Six-axis recording: a targets file (CSV: start_s, end_s, dx_m and/or dz_m per row, e.g.
+    /// from motion capture); each row's strides are chained between the stances nearest its ends.
+    #[arg(long, value_name = "FILE")]
+    targets: Option<PathBuf>,
+    /// Six-axis recording: the stride reconstruction, 3d or 2d (the paper's sagittal method).
+    #[arg(long, value_name = "METHOD", default_value = "3d", value_parser = ["3d", "2d"])]
+    method: String,
     #[command(flatten)]
     pipeline: PipelineArgs,
-    /// Trial CSV files.
+    /// Trial CSV files (or one six-axis recording, with --format or --map).
     #[arg(required = true, value_name = "FILES")]
     files: Vec<PathBuf>,
 }
 
 pub fn run(a: FitArgs) -> Result<(), Failure> {
+    if let Some(map) = a.pipeline.recording_map()? {
+        return recording(&a, &map);
+    }
     if a.height.is_none() && a.distance.is_none() && !a.zero_velocity {
         return Err(Failure::Usage(
             "give at least one objective: --height M, --distance M or --zero-velocity".into(),
@@ -223,4 +241,90 @@ pub fn table(r: &FitReport) -> String {
         }
     }
     out
+}
+
+/// The in-use fit of one six-axis recording over its targets.
+fn recording(a: &FitArgs, map: &gaitcal::recording::ColumnMap) -> Result<(), Failure> {
+    let [file] = a.files.as_slice() else {
+        return Err(Failure::Usage("give one six-axis recording to fit".into()));
+    };
+    let rec = a.pipeline.read_recording(file, map)?;
+    let gait = Gait::new(&rec, &a.pipeline.gait_options())?;
+    let mut targets = match &a.targets {
+        Some(p) => read_targets(p)?,
+        None => Vec::new(),
+    };
+    if a.total_height.is_some() || a.total_distance.is_some() {
+        targets.push(whole_recording_target(
+            &gait,
+            a.total_distance,
+            a.total_height,
+        ));
+    }
+    if targets.is_empty() {
+        return Err(Failure::Usage(
+            "a six-axis recording needs --targets FILE, --total-height M or --total-distance M"
+                .into(),
+        ));
+    }
+    let method = if a.method == "2d" {
+        Method::Sagittal
+    } else {
+        Method::Spatial
+    };
+    let r = fit_recording(&gait, &targets, method, a.bracket.unwrap_or((0.8, 1.2)))?;
+    if a.json {
+        print_json(&serde_json::to_string_pretty(&r).unwrap_or_default());
+    } else {
+        println!(
+            "gaitcal fit: {} ({:?}, sensitivity on {:?} axes), {} targets, bracket [{}, {}]",
+            r.path,
+            r.method,
+            r.scaled_axes,
+            r.targets.len(),
+            r.bracket[0],
+            r.bracket[1]
+        );
+        println!(
+            "  S = {:.4} (recorded/true rate), {}; slope {:.4} m per unit; RMS error {:.2} cm",
+            r.sensitivity,
+            r.status,
+            r.slope_m_per_unit,
+            r.rms_error_m * 100.0
+        );
+        if let (Some(m), Some(sd), Some(mae)) =
+            (r.error_dx_mean_m, r.error_dx_sd_m, r.error_dx_mae_m)
+        {
+            println!(
+                "  horizontal error {:+.2} ± {:.2} cm, mean absolute {:.2} cm",
+                m * 100.0,
+                sd * 100.0,
+                mae * 100.0
+            );
+        }
+        for t in &r.targets {
+            let known = [
+                t.target.dx_m.map(|v| format!("dx {v:.3}")),
+                t.target.dz_m.map(|v| format!("dz {v:.3}")),
+            ]
+            .into_iter()
+            .flatten()
+            .collect::<Vec<_>>()
+            .join(", ");
+            println!(
+                "  {:>8.3}–{:<8.3} s  {} strides  known {known}  estimated dx {:.3}, dz {:.3} m",
+                t.window_s[0], t.window_s[1], t.strides, t.dx_m, t.dz_m
+            );
+        }
+        for w in &r.warnings {
+            println!("  warning: {w}");
+        }
+    }
+    if r.converged {
+        Ok(())
+    } else {
+        Err(Failure::Core(gaitcal::Error::FitFailed(
+            r.warnings.join("; "),
+        )))
+    }
 }

@@ -3,8 +3,10 @@
 use std::path::PathBuf;
 
 use clap::Args;
+use gaitcal::gait::Gait;
 use gaitcal::prepare::PreparedTrial;
-use gaitcal::stairs::{StairGeometry, reconstruct_stairs};
+use gaitcal::recording::ColumnMap;
+use gaitcal::stairs::{StairGeometry, reconstruct_stairs, recording_stairs};
 
 use crate::util::{PipelineArgs, check_output, print_json, write};
 use crate::{Failure, plot};
@@ -15,14 +17,18 @@ use crate::{Failure, plot};
 #[command(after_help = "Examples:\n  \
     gaitcal stairs fixtures/stairs/stairs.csv --sensitivity 0.68 --sensor fixtures/stairs/sensor.json \\\n      \
     --steps 5 --rise 0.16 --run 0.30 --plot stairs.svg\n  \
-    gaitcal stairs climb.csv --sensitivity 1.0 --rise 0.145 --risers 29 --json")]
+    gaitcal stairs fixtures/real/gaitmap/stair_up_instep.csv --format gaitmap-left --rise 0.145 --risers 29")]
 pub struct StairsArgs {
     /// Trial CSV file.
     #[arg(value_name = "FILE")]
     file: PathBuf,
-    /// Gyroscope sensitivity, in the sensor's unit.
+    /// Gyroscope sensitivity, in the sensor's unit (six-axis recordings: recorded/true rate,
+    /// default 1).
     #[arg(long, value_name = "S")]
-    sensitivity: f64,
+    sensitivity: Option<f64>,
+    /// Six-axis: apply the in-use accelerometer correction (|f| = g in every stance).
+    #[arg(long)]
+    correct_accel: bool,
     /// Rise of one step or riser (m).
     #[arg(long, value_name = "M")]
     rise: Option<f64>,
@@ -66,6 +72,12 @@ pub fn run(a: StairsArgs) -> Result<(), Failure> {
             ));
         }
     };
+    if let Some(map) = a.pipeline.recording_map()? {
+        return recording(&a, &map, geometry.as_ref());
+    }
+    let sensitivity = a
+        .sensitivity
+        .ok_or_else(|| Failure::Usage("--sensitivity S is required for a trial".into()))?;
     let sensor = a.pipeline.sensor_file()?;
     let trial = a.pipeline.read(&a.file)?;
     let p = PreparedTrial::new(
@@ -76,7 +88,7 @@ pub fn run(a: StairsArgs) -> Result<(), Failure> {
     )?;
     let r = reconstruct_stairs(
         &p,
-        a.sensitivity,
+        sensitivity,
         a.pipeline.drift,
         a.pipeline.g0,
         geometry.as_ref(),
@@ -133,6 +145,100 @@ pub fn run(a: StairsArgs) -> Result<(), Failure> {
             out,
             &plot::sagittal_path(&r.path, &x, &z, geometry.as_ref()),
         )?;
+    }
+    Ok(())
+}
+
+/// A six-axis recording: stride by stride in 3-D and in the sagittal plane.
+fn recording(
+    a: &StairsArgs,
+    map: &ColumnMap,
+    geometry: Option<&StairGeometry>,
+) -> Result<(), Failure> {
+    let sensitivity = a.sensitivity.unwrap_or(1.0);
+    let options = a.pipeline.gait_options();
+    let mut rec = a.pipeline.read_recording(&a.file, map)?;
+    let mut gait = Gait::new(&rec, &options)?;
+    let mut correction = None;
+    if a.correct_accel {
+        let c = gait.accel_correction();
+        let before = gait.gravity_check();
+        rec = rec.with_acc_corrected(c.offset_mps2, c.gain);
+        gait = Gait::new(&rec, &options)?;
+        correction = Some((c, before));
+    }
+    let r = recording_stairs(&gait, sensitivity, geometry, correction)?;
+    if a.json {
+        print_json(&r.to_json());
+    } else {
+        println!(
+            "{}: {} strides at S = {sensitivity} (six-axis, {} stances)",
+            r.path,
+            r.spatial.strides.len(),
+            gait.stances().len()
+        );
+        println!(
+            "  {:>6} {:>9} {:>9} {:>12} {:>9} {:>12} {:>9}",
+            "stride", "start (s)", "end (s)", "3-D dx (m)", "dz (m)", "2-D dx (m)", "dz (m)"
+        );
+        for (i, (s3, s2)) in r
+            .spatial
+            .strides
+            .iter()
+            .zip(&r.sagittal.strides)
+            .enumerate()
+        {
+            println!(
+                "  {:>6} {:>9.3} {:>9.3} {:>12.3} {:>9.3} {:>12.3} {:>9.3}",
+                i + 1,
+                s3.start_s,
+                s3.end_s,
+                s3.dx_m,
+                s3.dz_m,
+                s2.dx_m,
+                s2.dz_m
+            );
+        }
+        for (label, c) in [("3-D", &r.spatial), ("2-D (sagittal)", &r.sagittal)] {
+            let mut line = format!(
+                "  {label}: vertical {:.3} m, horizontal {:.3} m, inclination {:.2}°",
+                c.vertical_m, c.horizontal_m, c.inclination_deg
+            );
+            if let Some(e) = &c.error {
+                line += &format!(" (vertical {:+.1} % against the reference)", e.vertical_pct);
+            }
+            println!("{line}");
+        }
+        if let Some(reference) = &r.reference {
+            println!("  reference: vertical {:.3} m", reference.vertical_m);
+        }
+        println!(
+            "  accelerometer in stance: {:.3} m/s² ({:+.1} % from g)",
+            r.gravity.median_mps2, r.gravity.error_pct
+        );
+        if let Some(c) = &r.accel_correction {
+            println!(
+                "  corrected: {} model, gain {:.4} {:.4} {:.4}, offset {:.3} {:.3} {:.3} m/s²",
+                c.model,
+                c.gain[0],
+                c.gain[1],
+                c.gain[2],
+                c.offset_mps2[0],
+                c.offset_mps2[1],
+                c.offset_mps2[2]
+            );
+        }
+        for w in &r.warnings {
+            println!("  warning: {w}");
+        }
+    }
+    if let Some(out) = &a.plot {
+        let (mut x, mut z) = (vec![0.0], vec![0.0]);
+        for s in &r.spatial.strides {
+            x.push(x[x.len() - 1] + s.dx_m);
+            z.push(z[z.len() - 1] + s.dz_m);
+        }
+        write(out, &plot::sagittal_path(&r.path, &x, &z, geometry))?;
     }
     Ok(())
 }

@@ -3,8 +3,10 @@
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use gaitcal::filter::Padding;
+use gaitcal::filter::{PAPER_CUTOFF_HZ, Padding};
+use gaitcal::gait::{GaitOptions, ScaledAxes, StanceConfig};
 use gaitcal::prepare::PrepareOptions;
+use gaitcal::recording::{ColumnMap, Format, Recording, read_recording};
 use gaitcal::sensor::SensorFile;
 use gaitcal::strapdown::{Drift, STANDARD_GRAVITY};
 use gaitcal::trial::{ReadOptions, Trial, read_trial};
@@ -18,9 +20,10 @@ pub struct PipelineArgs {
     /// unit and nominal sensitivity. Without it, accelerometer columns must be in g or mps2.
     #[arg(long, value_name = "FILE")]
     pub sensor: Option<PathBuf>,
-    /// Low-pass cut-off (Hz) of the zero-phase Butterworth filter (the paper: 15 Hz).
-    #[arg(long, value_name = "HZ", default_value_t = 15.0)]
-    pub cutoff: f64,
+    /// Low-pass cut-off (Hz) of the zero-phase Butterworth filter: 15 Hz for trials (the
+    /// paper's); none by default for six-axis recordings (impacts would be smeared).
+    #[arg(long, value_name = "HZ")]
+    pub cutoff: Option<f64>,
     /// filtfilt padding: scipy (9 samples) or matlab (6, the paper's tool).
     #[arg(long, value_name = "KIND", default_value = "scipy", value_parser = parse_padding)]
     pub padding: Padding,
@@ -33,15 +36,71 @@ pub struct PipelineArgs {
     /// Gravity (m/s²).
     #[arg(long, value_name = "M/S2", default_value_t = STANDARD_GRAVITY)]
     pub g0: f64,
+    /// Input layout: `trial` (the sagittal CSV schema, default), or a six-axis recording:
+    /// `six-axis` (gyro_x_dps ... acc_z_mps2), `gaitmap-left`, `gaitmap-right`, `imucal`.
+    #[arg(long, value_name = "FORMAT", default_value = "trial")]
+    pub format: String,
+    /// A six-axis column mapping, QUANTITY=COLUMN[:UNIT[:SCALE]], e.g. gyro_y=gyr_y:dps:-1
+    /// (quantities: time, gyro_x/y/z, acc_x/y/z; `#N` names the N-th column). Repeatable.
+    #[arg(long = "map", value_name = "SPEC")]
+    pub maps: Vec<String>,
+    /// Header rows of a mapped file (names joined by '/').
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub header_rows: usize,
+    /// Six-axis: stance when the gyroscope norm stays below this over 0.05 s (deg/s).
+    #[arg(long, value_name = "DPS", default_value_t = 30.0)]
+    pub stance_dps: f64,
+    /// Six-axis: the gyroscope axes a sensitivity scales, pitch (y) or all.
+    #[arg(long, value_name = "AXES", default_value = "pitch", value_parser = ["pitch", "all"])]
+    pub axes: String,
 }
 
 impl PipelineArgs {
     pub fn prepare_options(&self) -> PrepareOptions {
         PrepareOptions {
-            cutoff_hz: self.cutoff,
+            cutoff_hz: self.cutoff.unwrap_or(PAPER_CUTOFF_HZ),
             padding: self.padding,
             g0: self.g0,
             ..PrepareOptions::default()
+        }
+    }
+
+    /// The column map of a six-axis input, or None for a sagittal trial.
+    pub fn recording_map(&self) -> Result<Option<ColumnMap>, Failure> {
+        let mut map = match self.format.as_str() {
+            "trial" if self.maps.is_empty() => return Ok(None),
+            "trial" => ColumnMap {
+                header_rows: self.header_rows,
+                entries: Vec::new(),
+            },
+            f => ColumnMap::of(f.parse::<Format>()?),
+        };
+        for spec in &self.maps {
+            map.set(spec)?;
+        }
+        Ok(Some(map))
+    }
+
+    /// Reads a six-axis recording with `map`.
+    pub fn read_recording(&self, path: &Path, map: &ColumnMap) -> Result<Recording, Failure> {
+        Ok(read_recording(path, map, self.rate)?)
+    }
+
+    pub fn gait_options(&self) -> GaitOptions {
+        GaitOptions {
+            cutoff_hz: self.cutoff,
+            stance: StanceConfig {
+                gyro_dps: self.stance_dps,
+                ..StanceConfig::default()
+            },
+            g0: self.g0,
+            drift: self.drift,
+            scaled_axes: if self.axes == "all" {
+                ScaledAxes::All
+            } else {
+                ScaledAxes::Pitch
+            },
+            ..GaitOptions::default()
         }
     }
 

@@ -772,3 +772,151 @@ fn the_readme_worked_example_prints_what_the_readme_shows() {
         }
     }
 }
+
+fn real(p: &str) -> String {
+    root().join("fixtures/real").join(p).display().to_string()
+}
+
+#[test]
+fn real_stairs_fit_and_gyro_calibration_from_the_command_line() {
+    let stairs = real("gaitmap/stair_up_instep.csv");
+    let out = gaitcal()
+        .args([
+            "stairs",
+            &stairs,
+            "--format",
+            "gaitmap-left",
+            "--rise",
+            "0.145",
+            "--risers",
+            "29",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(j["schema"], "gaitcal.stairs.v1");
+    assert_eq!(j["method"], "3d");
+    assert!(j["error"]["vertical_pct"].as_f64().unwrap().abs() < 3.0);
+    assert!(j["sagittal"]["vertical_m"].as_f64().unwrap() > 4.0);
+    assert!(j["strides"].as_array().unwrap().len() > 15);
+
+    let out = gaitcal()
+        .args([
+            "stairs",
+            &stairs,
+            "--format",
+            "gaitmap-right",
+            "--rise",
+            "0.145",
+            "--risers",
+            "29",
+            "--correct-accel",
+        ])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("warning: the accelerometer reads") && text.contains("corrected: gain model"),
+        "{text}"
+    );
+
+    let out = gaitcal()
+        .args([
+            "fit",
+            "--format",
+            "gaitmap-left",
+            "--total-height",
+            "4.205",
+            "--axes",
+            "all",
+            "--json",
+            &stairs,
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(j["converged"], true);
+    assert!((j["targets"][0]["dz_m"].as_f64().unwrap() - 4.205).abs() < 1e-3);
+
+    let out = gaitcal()
+        .args([
+            "fit",
+            "--format",
+            "gaitmap-left",
+            "--rate",
+            "204.8",
+            "--axes",
+            "all",
+            "--targets",
+        ])
+        .arg(real("gaitmap/level_walk_targets_left.csv"))
+        .arg(real("gaitmap/level_walk_lateral.csv"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("28 targets"));
+
+    let (code, err) = fails(&["fit", "--format", "gaitmap-left", &stairs]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--total-height"), "{err}");
+    let (code, err) = fails(&[
+        "fit",
+        "--format",
+        "gaitmap-left",
+        "--total-height",
+        "4.2",
+        &real("gaitmap/level_walk_lateral.csv"),
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("counts samples"), "{err}");
+
+    let out = gaitcal()
+        .args([
+            "calibrate",
+            "gyro",
+            &real("imucal/ferraris_session.csv"),
+            "--format",
+            "imucal",
+            "--rate",
+            "102.4",
+        ])
+        .args([
+            "--axis",
+            "y",
+            "--sections",
+            &real("imucal/ferraris_sections.json"),
+            "--turn",
+            "y_rot",
+            "--angle",
+            "-360",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("gyro_y: sensitivity 0.98")
+            && text.contains("-353.7°")
+            && text.contains("-360.0°"),
+        "{text}"
+    );
+}

@@ -44,14 +44,17 @@
 pub mod calibrate;
 pub mod error;
 pub mod filter;
+pub mod gait;
 pub mod optimize;
 pub mod output;
 pub mod prepare;
+pub mod recording;
 pub mod segment;
 pub mod sensor;
 pub mod simulate;
 pub mod stairs;
 pub mod strapdown;
+pub mod strapdown3d;
 pub mod trial;
 
 pub use error::{Error, Location, Result};

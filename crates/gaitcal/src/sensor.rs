@@ -606,6 +606,69 @@ pub fn calibrate_turn(
     Ok(cal)
 }
 
+/// Named sample ranges of a calibration session, as imucal's `ferraris_sections.json`:
+/// `{"x_p": {"start": 540, "end": 1271}, ...}` (end exclusive), in file order.
+pub fn read_sections(path: &Path) -> Result<Vec<(String, std::ops::Range<usize>)>> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let loc = |e: &serde_json::Error| {
+        Location::file(path)
+            .at_line(e.line() as u64)
+            .at_column(e.column())
+    };
+    let value: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&text)
+        .map_err(|e| Error::parse(loc(&e), format!("not a JSON object of sections: {e}")))?;
+    value
+        .into_iter()
+        .map(|(name, v)| {
+            let get = |k: &str| {
+                v.get(k)
+                    .and_then(serde_json::Value::as_u64)
+                    .map(|x| x as usize)
+            };
+            match (get("start"), get("end")) {
+                (Some(a), Some(b)) if b > a => Ok((name, a..b)),
+                _ => Err(Error::parse(
+                    Location::file(path),
+                    format!("section '{name}' needs integer start < end"),
+                )),
+            }
+        })
+        .collect()
+}
+
+/// The known-angle calibration of a turn given by its sample range, with the offset from
+/// still sample ranges (the static poses of a Ferraris session): `S = ∫(ω − ω̄_still) dt / angle`.
+pub fn calibrate_turn_window(
+    gyro: &[f64],
+    rate_hz: f64,
+    turn: std::ops::Range<usize>,
+    still: &[std::ops::Range<usize>],
+    angle_deg: f64,
+) -> Result<TurnCalibration> {
+    let n = gyro.len();
+    if turn.end > n || still.iter().any(|r| r.end > n || r.start >= r.end) || turn.start >= turn.end
+    {
+        return Err(Error::invalid(format!(
+            "a sample range lies outside the recording of {n} samples"
+        )));
+    }
+    let still_samples: Vec<f64> = still
+        .iter()
+        .flat_map(|r| gyro[r.clone()].iter().copied())
+        .collect();
+    let offset = if still_samples.is_empty() {
+        0.0
+    } else {
+        mean(&still_samples)
+    };
+    let mut cal = sensitivity_from_turn(&gyro[turn.clone()], rate_hz, offset, angle_deg)?;
+    cal.window_s = Some([turn.start as f64 / rate_hz, (turn.end - 1) as f64 / rate_hz]);
+    Ok(cal)
+}
+
 /// The ±1 g two-point calibration of one accelerometer axis from two recordings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PoseCalibration {

@@ -146,6 +146,122 @@ pub struct StairsReport {
     pub path_xz: Vec<[f64; 3]>,
 }
 
+/// One method's climb of a six-axis recording.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Climb {
+    /// Total vertical displacement (m).
+    pub vertical_m: f64,
+    /// Total horizontal distance (m), summed over strides.
+    pub horizontal_m: f64,
+    /// atan2(vertical, horizontal) (deg).
+    pub inclination_deg: f64,
+    /// The strides: `dx_m` is the horizontal distance (the 3-D norm, or the sagittal dx).
+    pub strides: Vec<Stride>,
+    /// The errors against the reference, when given.
+    pub error: Option<StairError>,
+}
+
+/// A stair climb of a six-axis recording, both ways: `gaitcal.stairs.v1` with the 3-D figures
+/// at the top level, the paper's sagittal ones under `sagittal`, and the accelerometer check.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RecordingStairsReport {
+    /// Always [`STAIRS_SCHEMA`].
+    pub schema: &'static str,
+    /// The recording.
+    pub path: String,
+    /// `3d`.
+    pub method: &'static str,
+    /// The gyroscope sensitivity used (recorded/true rate).
+    pub sensitivity: f64,
+    /// The 3-D climb, flattened to the top level.
+    #[serde(flatten)]
+    pub spatial: Climb,
+    /// The sagittal (2-D) climb.
+    pub sagittal: Climb,
+    /// The reference geometry, when given.
+    pub reference: Option<StairReference>,
+    /// The accelerometer in stance.
+    pub gravity: crate::gait::GravityCheck,
+    /// The in-use accelerometer correction, when applied.
+    pub accel_correction: Option<crate::gait::AccCorrection>,
+    /// The accelerometer in stance before the correction, when one was applied.
+    pub gravity_uncorrected: Option<crate::gait::GravityCheck>,
+    /// Anything to know.
+    pub warnings: Vec<String>,
+}
+
+impl RecordingStairsReport {
+    /// The report as JSON text.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+}
+
+/// The stair climb of a prepared six-axis recording, stride by stride, in 3-D and in the
+/// sagittal plane.
+pub fn recording_stairs(
+    gait: &crate::gait::Gait,
+    sensitivity: f64,
+    geometry: Option<&StairGeometry>,
+    correction: Option<(crate::gait::AccCorrection, crate::gait::GravityCheck)>,
+) -> Result<RecordingStairsReport> {
+    let reference = geometry.map(StairGeometry::reference).transpose()?;
+    let r = gait.reconstruct(sensitivity)?;
+    let climb =
+        |t: &crate::gait::Totals, pick: &dyn Fn(&crate::gait::StrideRow) -> (f64, f64)| Climb {
+            vertical_m: t.vertical_m,
+            horizontal_m: t.horizontal_m,
+            inclination_deg: t.inclination_deg,
+            strides: r
+                .strides
+                .iter()
+                .map(|s| {
+                    let (dx, dz) = pick(s);
+                    Stride {
+                        start_s: s.start_s,
+                        end_s: s.end_s,
+                        dx_m: dx,
+                        dz_m: dz,
+                    }
+                })
+                .collect(),
+            error: reference
+                .map(|rf| error_against(&rf, t.vertical_m, t.horizontal_m, t.inclination_deg)),
+        };
+    let gravity = gait.gravity_check();
+    Ok(RecordingStairsReport {
+        schema: STAIRS_SCHEMA,
+        path: gait.name().to_string(),
+        method: "3d",
+        sensitivity,
+        spatial: climb(&r.spatial, &|s| (s.spatial.horizontal_m, s.spatial.dz_m)),
+        sagittal: climb(&r.sagittal, &|s| (s.sagittal.dx_m, s.sagittal.dz_m)),
+        reference,
+        warnings: correction
+            .as_ref()
+            .and_then(|(_, before)| before.warning.clone())
+            .into_iter()
+            .chain(gravity.warning.iter().cloned())
+            .collect(),
+        gravity,
+        accel_correction: correction.as_ref().map(|(c, _)| *c),
+        gravity_uncorrected: correction.map(|(_, before)| before),
+    })
+}
+
+fn error_against(
+    r: &StairReference,
+    vertical: f64,
+    horizontal: f64,
+    inclination: f64,
+) -> StairError {
+    StairError {
+        vertical_pct: (vertical - r.vertical_m) / r.vertical_m * 100.0,
+        horizontal_pct: r.horizontal_m.map(|h| (horizontal - h) / h * 100.0),
+        inclination_pct: r.inclination_deg.map(|i| (inclination - i) / i * 100.0),
+    }
+}
+
 impl StairsReport {
     /// The report as JSON text.
     pub fn to_json(&self) -> String {
@@ -211,11 +327,7 @@ pub fn reconstruct_stairs(
     }
     let (horizontal, vertical) = (origin[0], origin[1]);
     let inclination = vertical.atan2(horizontal).to_degrees();
-    let error = reference.map(|r| StairError {
-        vertical_pct: (vertical - r.vertical_m) / r.vertical_m * 100.0,
-        horizontal_pct: r.horizontal_m.map(|h| (horizontal - h) / h * 100.0),
-        inclination_pct: r.inclination_deg.map(|i| (inclination - i) / i * 100.0),
-    });
+    let error = reference.map(|r| error_against(&r, vertical, horizontal, inclination));
     Ok(StairsReport {
         schema: STAIRS_SCHEMA,
         path: prepared.name.clone(),

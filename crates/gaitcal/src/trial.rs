@@ -130,6 +130,12 @@ impl Trial {
         self.start_s
     }
 
+    /// The same trial starting at another time (s).
+    pub fn with_start_s(mut self, start_s: f64) -> Self {
+        self.start_s = start_s;
+        self
+    }
+
     /// The sampling rate (Hz).
     pub fn rate_hz(&self) -> f64 {
         self.rate_hz
@@ -450,10 +456,10 @@ fn parse_simple_decimal(s: &[u8]) -> Option<f64> {
 }
 
 /// Numeric columns picked out of a CSV file, with the file line of every row.
-struct Columns {
-    values: Vec<Vec<f64>>,
-    lines: Vec<u64>,
-    header: Location,
+pub(crate) struct Columns {
+    pub(crate) values: Vec<Vec<f64>>,
+    pub(crate) lines: Vec<u64>,
+    pub(crate) header: Location,
 }
 
 /// Reads the CSV framing shared by every gaitcal input: an optional UTF-8 BOM, `#` comments, a
@@ -462,6 +468,17 @@ struct Columns {
 fn read_columns<T>(
     bytes: &[u8],
     path: &Path,
+    pick: impl FnOnce(&[String], &Location) -> Result<(Vec<(usize, String)>, T)>,
+) -> Result<(Columns, T)> {
+    read_columns_with_header(bytes, path, 1, pick)
+}
+
+/// [`read_columns`] for files whose header spans `header_rows` rows (gaitmap's two): a column's
+/// name is its non-empty header cells joined by `/` (`left_sensor/gyr_y`).
+pub(crate) fn read_columns_with_header<T>(
+    bytes: &[u8],
+    path: &Path,
+    header_rows: usize,
     pick: impl FnOnce(&[String], &Location) -> Result<(Vec<(usize, String)>, T)>,
 ) -> Result<(Columns, T)> {
     let file = Location::file(path);
@@ -502,10 +519,31 @@ fn read_columns<T>(
     let header = file
         .clone()
         .at_line(header_record.position().map_or(1, |p| p.line()));
-    let names: Vec<String> = header_record
+    let mut names: Vec<String> = header_record
         .iter()
         .map(|f| String::from_utf8_lossy(f).trim().to_string())
         .collect();
+    for _ in 1..header_rows.max(1) {
+        if !reader
+            .read_byte_record(&mut header_record)
+            .map_err(csv_error)?
+        {
+            return Err(Error::parse(
+                header.clone(),
+                format!("the file has fewer than {header_rows} header rows"),
+            ));
+        }
+        for (name, more) in names.iter_mut().zip(header_record.iter()) {
+            let more = String::from_utf8_lossy(more).trim().to_string();
+            if !more.is_empty() {
+                *name = if name.is_empty() {
+                    more
+                } else {
+                    format!("{name}/{more}")
+                };
+            }
+        }
+    }
     if names.len() == 1 {
         for (delim, label) in [(';', "';'"), ('\t', "a tab")] {
             if names[0].contains(delim) {
@@ -756,7 +794,7 @@ impl TemperatureLog {
 }
 
 /// The sampling rate from a time column: it must increase strictly and be uniform within 1 %.
-fn rate_from_time(time: &[f64], lines: &[u64], file: &Location) -> Result<f64> {
+pub(crate) fn rate_from_time(time: &[f64], lines: &[u64], file: &Location) -> Result<f64> {
     let mut steps = Vec::with_capacity(time.len() - 1);
     for i in 1..time.len() {
         let dt = time[i] - time[i - 1];

@@ -15,6 +15,7 @@ __all__ = [
     "GaitcalError",
     "ParameterError",
     "ParseError",
+    "Recording",
     "SegmentationError",
     "Sensor",
     "SensorFileError",
@@ -29,8 +30,11 @@ __all__ = [
     "decimate",
     "filtfilt",
     "fit",
+    "fit_recording",
     "fit_temperature",
+    "read_recording",
     "read_trial",
+    "reconstruct_strides",
     "simulate_stepup",
     "strapdown",
 ]
@@ -166,6 +170,56 @@ class FitReport:
     def converged(self) -> bool: ...
     def raise_for_status(self) -> None: ...
 
+@final
+class Recording:
+    """A six-axis recording in SI units, sensor frame x forward, y left, z up."""
+
+    @staticmethod
+    def from_arrays(gyro_radps: _ArrayLike, acc_mps2: _ArrayLike, rate_hz: float, name: str = "array") -> Recording: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def rate_hz(self) -> float: ...
+    @property
+    def gyro(self) -> _FloatArray: ...
+    @property
+    def acc(self) -> _FloatArray: ...
+    def sagittal(self) -> Trial: ...
+    def with_gyro_scaled(self, factor: Union[float, Sequence[float]]) -> Recording: ...
+    def __len__(self) -> int: ...
+
+def read_recording(
+    path: _PathLike,
+    format: str = "six-axis",
+    map: Optional[Sequence[str]] = None,
+    rate_hz: Optional[float] = None,
+    header_rows: Optional[int] = None,
+) -> Recording: ...
+def reconstruct_strides(
+    recording: Recording,
+    sensitivity: float = 1.0,
+    *,
+    rise_m: Optional[float] = None,
+    risers: Optional[int] = None,
+    correct_accel: bool = False,
+    cutoff_hz: Optional[float] = None,
+    stance_dps: float = 30.0,
+    axes: str = "pitch",
+    tilt_correction: bool = True,
+) -> dict[str, Any]: ...
+def fit_recording(
+    recording: Recording,
+    targets: Union[None, _PathLike, Sequence[dict[str, Any]]] = None,
+    *,
+    total_height: Optional[float] = None,
+    total_distance: Optional[float] = None,
+    method: str = "3d",
+    axes: str = "pitch",
+    bracket: Tuple[float, float] = ...,
+    cutoff_hz: Optional[float] = None,
+    stance_dps: float = 30.0,
+    tilt_correction: bool = True,
+) -> dict[str, Any]: ...
 def read_trial(path: _PathLike, sensor: _SensorLike = None, rate_hz: Optional[float] = None) -> Trial: ...
 def strapdown(
     omega_radps: _ArrayLike,
@@ -214,5 +268,7 @@ def calibrate_gyro(
     *,
     unit: str = "mV",
     nominal_per_dps: Optional[float] = None,
+    window: Optional[Tuple[int, int]] = None,
+    still: Optional[Sequence[Tuple[int, int]]] = None,
 ) -> dict[str, Any]: ...
 def fit_temperature(temp_c: _ArrayLike, output: _ArrayLike) -> dict[str, Any]: ...

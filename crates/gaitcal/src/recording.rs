@@ -1,0 +1,693 @@
+//! Six-axis recordings (DESIGN.md §8): three gyroscope and three accelerometer axes in a
+//! right-handed sensor frame, x forward, y left, z up (gaitmap's foot sensor frame), in
+//! physical units. The sagittal (2-D) method uses −gyro_y, acc_x and acc_z
+//! ([`Recording::sagittal`]); the 3-D strapdown uses all six.
+//!
+//! Files are read through a [`ColumnMap`]: which column holds which quantity, in which unit,
+//! with which sign or scale. Three are built in ([`Format`]): the project's schema
+//! (`gyro_x_dps` ... `acc_z_mps2`, `time_s`), gaitmap's two-row header (`left_sensor` /
+//! `right_sensor`), and imucal's session files; `--map gyro_y=gyr_y:dps:-1` style entries
+//! describe any other CSV.
+
+use std::path::Path;
+use std::str::FromStr;
+
+use crate::error::{Error, Location, Result, ensure_finite, ensure_positive};
+use crate::sensor::Unit;
+use crate::strapdown::STANDARD_GRAVITY;
+use crate::trial::{Channel, Trial, rate_from_time, read_columns_with_header};
+
+/// A quantity a column can hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Quantity {
+    /// Time (s), or a sample counter.
+    Time,
+    /// Gyroscope about sensor x, y, z.
+    Gyro(usize),
+    /// Accelerometer along sensor x, y, z.
+    Acc(usize),
+}
+
+impl FromStr for Quantity {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        Ok(match s {
+            "time" | "time_s" => Self::Time,
+            "gyro_x" => Self::Gyro(0),
+            "gyro_y" => Self::Gyro(1),
+            "gyro_z" => Self::Gyro(2),
+            "acc_x" => Self::Acc(0),
+            "acc_y" => Self::Acc(1),
+            "acc_z" => Self::Acc(2),
+            other => {
+                return Err(Error::invalid(format!(
+                    "unknown quantity '{other}': expected time, gyro_x, gyro_y, gyro_z, acc_x, acc_y or acc_z"
+                )));
+            }
+        })
+    }
+}
+
+/// How time is given.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TimeUnit {
+    /// Seconds.
+    Seconds,
+    /// A sample counter: the rate must be given.
+    Samples,
+    /// Seconds, unless the values count samples (0, 1, 2, ...): then the rate must be given.
+    Auto,
+}
+
+/// Where one quantity comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ColumnSource {
+    /// The column: its header name (`a/b` for two header rows) or `#N` for the N-th column
+    /// (0-based).
+    pub column: String,
+    /// Its unit (None for time).
+    pub unit: Option<Unit>,
+    /// For time, the unit of the time column.
+    pub time_unit: TimeUnit,
+    /// A factor applied to the values (−1 flips a sign).
+    pub scale: f64,
+}
+
+/// Which columns hold the six axes and time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ColumnMap {
+    /// Header rows (gaitmap has two).
+    pub header_rows: usize,
+    /// The sources; gyroscope and accelerometer x, y, z are required.
+    pub entries: Vec<(Quantity, ColumnSource)>,
+}
+
+/// A built-in column layout.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// The project's schema: `time_s`, `gyro_<axis>_<unit>`, `acc_<axis>_<unit>`.
+    Gaitcal,
+    /// gaitmap's CSV: two header rows, `<foot>_sensor` then `acc_x` ... `gyr_z`, the index first;
+    /// acc in m/s², gyr in deg/s.
+    Gaitmap(Foot),
+    /// imucal's session CSV: `n_samples`, `gyr_x` ... `acc_z` (deg/s, m/s²); no time column.
+    Imucal,
+}
+
+/// Which foot of a two-foot recording.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Foot {
+    /// `left_sensor`.
+    Left,
+    /// `right_sensor`.
+    Right,
+}
+
+impl FromStr for Foot {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "left" => Ok(Self::Left),
+            "right" => Ok(Self::Right),
+            other => Err(Error::invalid(format!(
+                "unknown foot '{other}': expected left or right"
+            ))),
+        }
+    }
+}
+
+impl FromStr for Format {
+    type Err = Error;
+    /// `six-axis` (the project's schema), `gaitmap-left`, `gaitmap-right`, `imucal`.
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "six-axis" | "gaitcal" => Ok(Self::Gaitcal),
+            "gaitmap-left" | "gaitmap" => Ok(Self::Gaitmap(Foot::Left)),
+            "gaitmap-right" => Ok(Self::Gaitmap(Foot::Right)),
+            "imucal" => Ok(Self::Imucal),
+            other => Err(Error::invalid(format!(
+                "unknown format '{other}': expected six-axis, gaitmap-left, gaitmap-right or imucal"
+            ))),
+        }
+    }
+}
+
+fn source(column: &str, unit: Unit) -> ColumnSource {
+    ColumnSource {
+        column: column.to_string(),
+        unit: Some(unit),
+        time_unit: TimeUnit::Seconds,
+        scale: 1.0,
+    }
+}
+
+impl ColumnMap {
+    /// The built-in map of a format (for [`Format::Gaitcal`], the unit suffixes are found in
+    /// the header when the file is read).
+    pub fn of(format: Format) -> Self {
+        let axes = ["x", "y", "z"];
+        match format {
+            Format::Gaitcal => Self {
+                header_rows: 1,
+                entries: Vec::new(),
+            },
+            Format::Gaitmap(foot) => {
+                let prefix = match foot {
+                    Foot::Left => "left_sensor",
+                    Foot::Right => "right_sensor",
+                };
+                let mut entries = vec![(
+                    Quantity::Time,
+                    ColumnSource {
+                        column: "#0".into(),
+                        unit: None,
+                        time_unit: TimeUnit::Auto,
+                        scale: 1.0,
+                    },
+                )];
+                for (i, a) in axes.iter().enumerate() {
+                    entries.push((
+                        Quantity::Gyro(i),
+                        source(&format!("{prefix}/gyr_{a}"), Unit::DegPerSec),
+                    ));
+                    entries.push((
+                        Quantity::Acc(i),
+                        source(&format!("{prefix}/acc_{a}"), Unit::MetersPerSec2),
+                    ));
+                }
+                Self {
+                    header_rows: 2,
+                    entries,
+                }
+            }
+            Format::Imucal => {
+                let mut entries = Vec::new();
+                for (i, a) in axes.iter().enumerate() {
+                    entries.push((
+                        Quantity::Gyro(i),
+                        source(&format!("gyr_{a}"), Unit::DegPerSec),
+                    ));
+                    entries.push((
+                        Quantity::Acc(i),
+                        source(&format!("acc_{a}"), Unit::MetersPerSec2),
+                    ));
+                }
+                Self {
+                    header_rows: 1,
+                    entries,
+                }
+            }
+        }
+    }
+
+    /// One entry, `QUANTITY=COLUMN[:UNIT[:SCALE]]`, for example `gyro_y=gyr_y:dps:-1` or
+    /// `time=t:s` (`samples` for a counter). Replaces an entry for the same quantity.
+    pub fn set(&mut self, spec: &str) -> Result<()> {
+        let (quantity, rest) = spec.split_once('=').ok_or_else(|| {
+            Error::invalid(format!(
+                "column mapping '{spec}': expected QUANTITY=COLUMN[:UNIT[:SCALE]]"
+            ))
+        })?;
+        let quantity: Quantity = quantity.trim().parse()?;
+        let mut parts = rest.split(':');
+        let column = parts.next().unwrap_or("").trim().to_string();
+        if column.is_empty() {
+            return Err(Error::invalid(format!(
+                "column mapping '{spec}': no column named"
+            )));
+        }
+        let unit_text = parts.next().map(str::trim);
+        let scale = match parts.next() {
+            Some(v) => v
+                .trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite() && *v != 0.0)
+                .ok_or_else(|| {
+                    Error::invalid(format!(
+                        "column mapping '{spec}': the scale must be a non-zero number"
+                    ))
+                })?,
+            None => 1.0,
+        };
+        if parts.next().is_some() {
+            return Err(Error::invalid(format!(
+                "column mapping '{spec}': too many ':' parts"
+            )));
+        }
+        let src = match quantity {
+            Quantity::Time => ColumnSource {
+                column,
+                unit: None,
+                time_unit: match unit_text {
+                    None | Some("s") => TimeUnit::Seconds,
+                    Some("samples") => TimeUnit::Samples,
+                    Some(other) => {
+                        return Err(Error::invalid(format!(
+                            "time unit '{other}': expected s or samples"
+                        )));
+                    }
+                },
+                scale,
+            },
+            Quantity::Gyro(_) | Quantity::Acc(_) => {
+                let unit: Unit = unit_text
+                    .ok_or_else(|| {
+                        Error::invalid(format!(
+                            "column mapping '{spec}': give the unit, e.g. {rest}:dps"
+                        ))
+                    })?
+                    .parse()?;
+                let ok = match quantity {
+                    Quantity::Gyro(_) => matches!(unit, Unit::DegPerSec | Unit::RadPerSec),
+                    _ => matches!(unit, Unit::G | Unit::MetersPerSec2),
+                };
+                if !ok {
+                    return Err(Error::invalid(format!(
+                        "column mapping '{spec}': six-axis recordings must be in physical units (dps, radps; mps2, g)"
+                    )));
+                }
+                ColumnSource {
+                    column,
+                    unit: Some(unit),
+                    time_unit: TimeUnit::Seconds,
+                    scale,
+                }
+            }
+        };
+        self.entries.retain(|(q, _)| *q != quantity);
+        self.entries.push((quantity, src));
+        Ok(())
+    }
+
+    /// The project schema's entries, from a header.
+    fn gaitcal_from_header(
+        names: &[String],
+        loc: &Location,
+    ) -> Result<Vec<(Quantity, ColumnSource)>> {
+        let mut entries = Vec::new();
+        if names.iter().any(|n| n == "time_s") {
+            entries.push((
+                Quantity::Time,
+                ColumnSource {
+                    column: "time_s".into(),
+                    unit: None,
+                    time_unit: TimeUnit::Seconds,
+                    scale: 1.0,
+                },
+            ));
+        }
+        for (prefix, make) in [
+            ("gyro", Quantity::Gyro as fn(usize) -> Quantity),
+            ("acc", Quantity::Acc),
+        ] {
+            for (i, axis) in ["x", "y", "z"].iter().enumerate() {
+                let stem = format!("{prefix}_{axis}_");
+                let found: Vec<&String> = names.iter().filter(|n| n.starts_with(&stem)).collect();
+                let name = match found.as_slice() {
+                    [one] => *one,
+                    [] => {
+                        return Err(Error::parse(
+                            loc.clone(),
+                            format!("missing column: {stem}<unit>"),
+                        ));
+                    }
+                    _ => {
+                        return Err(Error::parse(
+                            loc.clone(),
+                            format!("more than one {stem}<unit> column"),
+                        ));
+                    }
+                };
+                let unit: Unit = name[stem.len()..]
+                    .parse()
+                    .map_err(|e: Error| Error::parse(loc.clone(), e.to_string()))?;
+                entries.push((make(i), source(name, unit)));
+            }
+        }
+        Ok(entries)
+    }
+}
+
+/// A six-axis recording in SI units: gyroscope in rad/s, accelerometer in m/s².
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recording {
+    name: String,
+    rate_hz: f64,
+    start_s: f64,
+    gyro: [Vec<f64>; 3],
+    acc: [Vec<f64>; 3],
+}
+
+impl Recording {
+    /// A recording from arrays already in rad/s and m/s².
+    pub fn new(
+        name: impl Into<String>,
+        rate_hz: f64,
+        gyro_radps: [Vec<f64>; 3],
+        acc_mps2: [Vec<f64>; 3],
+    ) -> Result<Self> {
+        ensure_positive("sampling rate (Hz)", rate_hz)?;
+        let n = gyro_radps[0].len();
+        if n < 2 {
+            return Err(Error::TooShort {
+                what: "recording".into(),
+                len: n,
+                min: 2,
+            });
+        }
+        for (what, v) in ["gyro_x", "gyro_y", "gyro_z"]
+            .iter()
+            .zip(&gyro_radps)
+            .chain(["acc_x", "acc_y", "acc_z"].iter().zip(&acc_mps2))
+        {
+            if v.len() != n {
+                return Err(Error::LengthMismatch {
+                    what: what.to_string(),
+                    expected: n,
+                    found: v.len(),
+                });
+            }
+            ensure_finite(what, v)?;
+        }
+        Ok(Self {
+            name: name.into(),
+            rate_hz,
+            start_s: 0.0,
+            gyro: gyro_radps,
+            acc: acc_mps2,
+        })
+    }
+
+    /// The recording's name (its path when read from a file).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// The sampling rate (Hz).
+    pub fn rate_hz(&self) -> f64 {
+        self.rate_hz
+    }
+    /// The time of the first sample (s).
+    pub fn start_s(&self) -> f64 {
+        self.start_s
+    }
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.gyro[0].len()
+    }
+    /// Always false: a recording has at least two samples.
+    pub fn is_empty(&self) -> bool {
+        self.gyro[0].is_empty()
+    }
+    /// Gyroscope x, y, z (rad/s).
+    pub fn gyro(&self) -> &[Vec<f64>; 3] {
+        &self.gyro
+    }
+    /// Accelerometer x, y, z (m/s²).
+    pub fn acc(&self) -> &[Vec<f64>; 3] {
+        &self.acc
+    }
+
+    /// The sagittal trial the paper's method uses: toe-up rate −gyro_y (rad/s), acc_x, acc_z.
+    pub fn sagittal(&self) -> Result<Trial> {
+        let mut t = Trial::new(
+            self.name.clone(),
+            self.rate_hz,
+            Channel::new(Unit::RadPerSec, self.gyro[1].iter().map(|v| -v).collect()),
+            Channel::new(Unit::MetersPerSec2, self.acc[0].clone()),
+            Channel::new(Unit::MetersPerSec2, self.acc[2].clone()),
+            None,
+        )?;
+        t = t.with_start_s(self.start_s);
+        Ok(t)
+    }
+
+    /// The same recording with the gyroscope multiplied by `factor` per axis: a drifted
+    /// sensitivity with a known truth.
+    pub fn with_gyro_scaled(&self, factor: [f64; 3]) -> Self {
+        let mut r = self.clone();
+        for (axis, k) in r.gyro.iter_mut().zip(factor) {
+            axis.iter_mut().for_each(|v| *v *= k);
+        }
+        r
+    }
+
+    /// The same recording with the accelerometer corrected by per-axis offset and gain:
+    /// `f = gain·(f_recorded − offset)`.
+    pub fn with_acc_corrected(&self, offset: [f64; 3], gain: [f64; 3]) -> Self {
+        let mut r = self.clone();
+        for ((axis, o), k) in r.acc.iter_mut().zip(offset).zip(gain) {
+            axis.iter_mut().for_each(|v| *v = k * (*v - o));
+        }
+        r
+    }
+
+    /// The time (s) of sample `i`.
+    pub fn time_s(&self, i: usize) -> f64 {
+        self.start_s + i as f64 / self.rate_hz
+    }
+}
+
+/// Reads a six-axis recording. `rate_hz` replaces (or supplies) the time column.
+pub fn read_recording(path: &Path, map: &ColumnMap, rate_hz: Option<f64>) -> Result<Recording> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse_recording(&bytes, path, map, rate_hz)
+}
+
+/// Parses a six-axis recording from CSV text; `path` names it in messages.
+pub fn parse_recording(
+    bytes: &[u8],
+    path: &Path,
+    map: &ColumnMap,
+    rate_hz: Option<f64>,
+) -> Result<Recording> {
+    if let Some(r) = rate_hz {
+        ensure_positive("sampling rate (Hz)", r)?;
+    }
+    let (columns, plan) = read_columns_with_header(bytes, path, map.header_rows, |names, loc| {
+        let entries = if map.entries.is_empty() {
+            ColumnMap::gaitcal_from_header(names, loc)?
+        } else {
+            map.entries.clone()
+        };
+        let mut picked = Vec::new();
+        let mut plan = Vec::new();
+        for (quantity, src) in &entries {
+            if *quantity == Quantity::Time && rate_hz.is_some() {
+                continue;
+            }
+            let index = match src
+                .column
+                .strip_prefix('#')
+                .and_then(|n| n.parse::<usize>().ok())
+            {
+                Some(i) if i < names.len() => i,
+                Some(i) => {
+                    return Err(Error::parse(
+                        loc.clone(),
+                        format!("there is no column #{i}: the file has {}", names.len()),
+                    ));
+                }
+                None => names.iter().position(|n| *n == src.column).ok_or_else(|| {
+                    Error::parse(
+                        loc.clone(),
+                        format!("missing column '{}' (for {quantity:?})", src.column),
+                    )
+                })?,
+            };
+            picked.push((index, src.column.clone()));
+            plan.push((*quantity, src.clone()));
+        }
+        for required in (0..3).map(Quantity::Gyro).chain((0..3).map(Quantity::Acc)) {
+            if !plan.iter().any(|(q, _)| *q == required) {
+                return Err(Error::parse(
+                    loc.clone(),
+                    format!("no column mapped to {required:?}"),
+                ));
+            }
+        }
+        Ok((picked, plan))
+    })?;
+    let file = Location::file(path);
+    let (mut gyro, mut acc): ([Vec<f64>; 3], [Vec<f64>; 3]) = Default::default();
+    let mut time: Option<(Vec<f64>, TimeUnit)> = None;
+    for ((quantity, src), values) in plan.into_iter().zip(columns.values) {
+        let scaled: Vec<f64> = values.iter().map(|v| v * src.scale).collect();
+        match quantity {
+            Quantity::Time => time = Some((scaled, src.time_unit)),
+            Quantity::Gyro(i) => {
+                let k = if src.unit == Some(Unit::DegPerSec) {
+                    std::f64::consts::PI / 180.0
+                } else {
+                    1.0
+                };
+                gyro[i] = scaled.iter().map(|v| v * k).collect();
+            }
+            Quantity::Acc(i) => {
+                let k = if src.unit == Some(Unit::G) {
+                    STANDARD_GRAVITY
+                } else {
+                    1.0
+                };
+                acc[i] = scaled.iter().map(|v| v * k).collect();
+            }
+        }
+    }
+    if columns.lines.len() < 2 {
+        return Err(Error::parse(
+            columns.header,
+            "the file has fewer than two data rows",
+        ));
+    }
+    let (rate, start) = match (rate_hz, time) {
+        (Some(r), _) => (r, 0.0),
+        (None, Some((t, unit))) => {
+            let counts = t.windows(2).all(|w| w[1] - w[0] == 1.0);
+            match unit {
+                TimeUnit::Samples => {
+                    return Err(Error::invalid(format!(
+                        "{}: the time column counts samples: give the sampling rate",
+                        path.display()
+                    )));
+                }
+                TimeUnit::Auto if counts => {
+                    return Err(Error::invalid(format!(
+                        "{}: the index counts samples (0, 1, 2, ...): give the sampling rate (gaitmap's NilsPods record at 204.8 Hz)",
+                        path.display()
+                    )));
+                }
+                _ => (rate_from_time(&t, &columns.lines, &file)?, t[0]),
+            }
+        }
+        (None, None) => {
+            return Err(Error::invalid(format!(
+                "{}: no time column: give the sampling rate",
+                path.display()
+            )));
+        }
+    };
+    let mut r = Recording::new(path.display().to_string(), rate, gyro, acc)?;
+    r.start_s = start;
+    Ok(r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn specs_parse_and_reject() {
+        let mut m = ColumnMap {
+            header_rows: 1,
+            entries: Vec::new(),
+        };
+        m.set("gyro_y=gyr_y:dps:-1").unwrap();
+        assert_eq!(m.entries[0].1.scale, -1.0);
+        m.set("gyro_y=other:radps").unwrap();
+        assert_eq!(m.entries.len(), 1);
+        assert_eq!(m.entries[0].1.column, "other");
+        m.set("time=n:samples").unwrap();
+        for bad in [
+            "gyro_q=a:dps",
+            "gyro_x",
+            "gyro_x=:dps",
+            "gyro_x=a",
+            "gyro_x=a:mV",
+            "acc_x=a:dps",
+            "gyro_x=a:dps:0",
+            "gyro_x=a:dps:x",
+            "time=t:h",
+            "acc_x=a:g:1:2",
+        ] {
+            assert!(m.clone().set(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn reads_gaitmap_two_row_headers_and_the_project_schema() {
+        let text = ",left_sensor,left_sensor,left_sensor,left_sensor,left_sensor,left_sensor,right_sensor\n,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z,acc_x\n0.0,1,2,9.8,10,20,30,5\n0.005,1,2,9.8,10,20,30,5\n0.01,1,2,9.8,10,20,30,5\n";
+        let r = parse_recording(
+            text.as_bytes(),
+            Path::new("g.csv"),
+            &ColumnMap::of(Format::Gaitmap(Foot::Left)),
+            None,
+        )
+        .unwrap();
+        assert!((r.rate_hz() - 200.0).abs() < 1e-9);
+        assert!((r.gyro()[1][0] - 20f64.to_radians()).abs() < 1e-15);
+        assert_eq!(r.acc()[2][0], 9.8);
+        let t = r.sagittal().unwrap();
+        assert!(
+            (t.gyro().values[0] + 20f64.to_radians()).abs() < 1e-15,
+            "toe-up is -gyro_y"
+        );
+        let e = parse_recording(
+            text.as_bytes(),
+            Path::new("g.csv"),
+            &ColumnMap::of(Format::Gaitmap(Foot::Right)),
+            None,
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("right_sensor/gyr_x"), "{e}");
+        let counted = text
+            .replace("0.005,", "1,")
+            .replace("0.01,", "2,")
+            .replace("0.0,", "0,");
+        let e = parse_recording(
+            counted.as_bytes(),
+            Path::new("g.csv"),
+            &ColumnMap::of(Format::Gaitmap(Foot::Left)),
+            None,
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("counts samples"), "{e}");
+        assert!(
+            parse_recording(
+                counted.as_bytes(),
+                Path::new("g.csv"),
+                &ColumnMap::of(Format::Gaitmap(Foot::Left)),
+                Some(204.8)
+            )
+            .is_ok()
+        );
+        let own = "time_s,gyro_x_dps,gyro_y_dps,gyro_z_dps,acc_x_g,acc_y_g,acc_z_g\n0,1,2,3,0,0,1\n0.01,1,2,3,0,0,1\n";
+        let r = parse_recording(
+            own.as_bytes(),
+            Path::new("o.csv"),
+            &ColumnMap::of(Format::Gaitcal),
+            None,
+        )
+        .unwrap();
+        assert!((r.acc()[2][1] - STANDARD_GRAVITY).abs() < 1e-12);
+        let e = parse_recording(
+            b"time_s,gyro_x_dps\n0,1\n",
+            Path::new("o.csv"),
+            &ColumnMap::of(Format::Gaitcal),
+            None,
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("missing column"), "{e}");
+    }
+
+    #[test]
+    fn bad_arrays_are_errors() {
+        let v = || vec![0.0; 3];
+        assert!(Recording::new("r", 100.0, [v(), v(), v()], [v(), v(), vec![0.0; 2]]).is_err());
+        assert!(
+            Recording::new("r", 100.0, [v(), v(), vec![f64::NAN; 3]], [v(), v(), v()]).is_err()
+        );
+        assert!(Recording::new("r", 0.0, [v(), v(), v()], [v(), v(), v()]).is_err());
+        assert!(
+            Recording::new(
+                "r",
+                100.0,
+                [vec![0.0], vec![0.0], vec![0.0]],
+                [vec![0.0], vec![0.0], vec![0.0]]
+            )
+            .is_err()
+        );
+    }
+}

@@ -1,0 +1,261 @@
+//! The real recordings of `fixtures/real` (gaitmap, imucal; MIT): stairs, a level walk with
+//! motion capture, and a lab calibration session. The figures they print are the README's
+//! (`cargo test -p gaitcal --test real -- --nocapture`).
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::path::PathBuf;
+
+use gaitcal::gait::{
+    Gait, GaitOptions, Method, ScaledAxes, WindowTarget, fit_recording, read_targets,
+    whole_recording_target,
+};
+use gaitcal::recording::{ColumnMap, Foot, Format, Recording, read_recording};
+use gaitcal::sensor::{calibrate_turn_window, read_sections};
+
+const CLIMB_M: f64 = 4.205;
+
+fn real(p: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/real")
+        .join(p)
+}
+
+fn stairs(foot: Foot) -> Recording {
+    read_recording(
+        &real("gaitmap/stair_up_instep.csv"),
+        &ColumnMap::of(Format::Gaitmap(foot)),
+        None,
+    )
+    .unwrap()
+}
+
+fn walk(foot: Foot) -> Recording {
+    read_recording(
+        &real("gaitmap/level_walk_lateral.csv"),
+        &ColumnMap::of(Format::Gaitmap(foot)),
+        Some(204.8),
+    )
+    .unwrap()
+}
+
+fn walk_targets(foot: &str) -> Vec<WindowTarget> {
+    read_targets(&real(&format!("gaitmap/level_walk_targets_{foot}.csv"))).unwrap()
+}
+
+#[test]
+fn left_foot_climbs_within_3_percent_in_3d_with_29_cm_strides() {
+    let g = Gait::new(&stairs(Foot::Left), &GaitOptions::default()).unwrap();
+    assert!(
+        g.gravity_check().warning.is_none(),
+        "the left accelerometer is fine"
+    );
+    let r = g.reconstruct(1.0).unwrap();
+    let err3 = r.spatial.vertical_m / CLIMB_M - 1.0;
+    let err2 = r.sagittal.vertical_m / CLIMB_M - 1.0;
+    eprintln!(
+        "stairs left: 3-D climb {:.3} m ({:+.1} %), 2-D {:.3} m ({:+.1} %), {} strides, inclination 3-D {:.1}°",
+        r.spatial.vertical_m,
+        err3 * 100.0,
+        r.sagittal.vertical_m,
+        err2 * 100.0,
+        r.strides.len(),
+        r.spatial.inclination_deg
+    );
+    assert!(err3.abs() < 0.03, "{err3}");
+    // The climbing strides (two risers of 14.5 cm each).
+    let climbing: Vec<f64> = r
+        .strides
+        .iter()
+        .map(|s| s.spatial.dz_m)
+        .filter(|dz| *dz > 0.2)
+        .collect();
+    let mean = climbing.iter().sum::<f64>() / climbing.len() as f64;
+    eprintln!(
+        "stairs left: {} climbing strides, dz {:.3} m on average: {:?}",
+        climbing.len(),
+        mean,
+        climbing
+            .iter()
+            .map(|v| (v * 1000.0).round() / 1000.0)
+            .collect::<Vec<_>>()
+    );
+    assert!(climbing.len() >= 12 && (mean - 0.29).abs() < 0.02, "{mean}");
+}
+
+#[test]
+fn right_foot_gravity_warning_fires_and_the_correction_is_reported() {
+    let rec = stairs(Foot::Right);
+    let g = Gait::new(&rec, &GaitOptions::default()).unwrap();
+    let check = g.gravity_check();
+    assert!(
+        check.error_pct < -1.0 && check.warning.is_some(),
+        "{check:?}"
+    );
+    let before = g.reconstruct(1.0).unwrap().spatial.vertical_m;
+    let c = g.accel_correction();
+    let corrected = rec.with_acc_corrected(c.offset_mps2, c.gain);
+    let g2 = Gait::new(&corrected, &GaitOptions::default()).unwrap();
+    let after = g2.reconstruct(1.0).unwrap().spatial.vertical_m;
+    eprintln!(
+        "stairs right: stance |f| median {:.3} m/s² ({:+.1} %); correction {} gain {:.4} (condition {:.1e}); climb {:.3} m ({:+.1} %) → {:.3} m ({:+.1} %)",
+        check.median_mps2,
+        check.error_pct,
+        c.model,
+        c.gain[0],
+        c.condition,
+        before,
+        (before / CLIMB_M - 1.0) * 100.0,
+        after,
+        (after / CLIMB_M - 1.0) * 100.0
+    );
+    // The stance postures of a staircase span a few degrees: only a common gain is identified,
+    // and it brings |f| in stance to g₀.
+    assert_eq!(c.model, "gain");
+    assert!(
+        (g2.gravity_check().error_pct).abs() < 0.5,
+        "{:?}",
+        g2.gravity_check()
+    );
+}
+
+#[test]
+fn level_walk_stride_lengths_against_motion_capture() {
+    for (foot, name) in [(Foot::Left, "left"), (Foot::Right, "right")] {
+        let targets = walk_targets(name);
+        for method in [Method::Spatial, Method::Sagittal] {
+            let g = Gait::new(&walk(foot), &GaitOptions::default()).unwrap();
+            // A bracket of one point: the stride lengths at the recorded sensitivity, S = 1.
+            let r = fit_recording(&g, &targets, method, (1.0 - 1e-9, 1.0 + 1e-9)).unwrap();
+            let straight: Vec<f64> = r
+                .targets
+                .iter()
+                .filter(|t| t.target.dx_m.unwrap() > 1.0)
+                .filter_map(|t| t.error_dx_m)
+                .collect();
+            let mae_straight =
+                straight.iter().map(|e| e.abs()).sum::<f64>() / straight.len() as f64;
+            eprintln!(
+                "level walk {name} {method:?}: {} strides, error {:+.1} ± {:.1} cm, MAE {:.1} cm ({:.1} cm over the {} straight strides)",
+                r.targets.len(),
+                r.error_dx_mean_m.unwrap() * 100.0,
+                r.error_dx_sd_m.unwrap() * 100.0,
+                r.error_dx_mae_m.unwrap() * 100.0,
+                mae_straight * 100.0,
+                straight.len()
+            );
+            if method == Method::Spatial {
+                // Regression bounds at the figures measured; the 3 cm is not reached.
+                assert!(mae_straight < 0.06, "{name}: {mae_straight}");
+            }
+        }
+    }
+}
+
+/// Scale a real gyroscope by a known factor: the in-use fit on the scaled recording, divided by
+/// the fit on the original, must give the factor back within 1 %.
+#[test]
+fn a_known_gyroscope_scale_is_recovered_within_1_percent() {
+    let all = GaitOptions {
+        scaled_axes: ScaledAxes::All,
+        ..GaitOptions::default()
+    };
+    // The staircase's total rise.
+    let rec = stairs(Foot::Left);
+    let ratio = |rec: &Recording,
+                 factor: f64,
+                 targets: &dyn Fn(&Gait) -> Vec<WindowTarget>,
+                 method: Method| {
+        let g0 = Gait::new(rec, &all).unwrap();
+        let g1 = Gait::new(&rec.with_gyro_scaled([factor; 3]), &all).unwrap();
+        let f0 = fit_recording(&g0, &targets(&g0), method, (0.7, 1.4)).unwrap();
+        let f1 = fit_recording(&g1, &targets(&g1), method, (0.7, 1.4)).unwrap();
+        (
+            f0.sensitivity,
+            f1.sensitivity,
+            f1.sensitivity / f0.sensitivity,
+            f0.converged && f1.converged,
+        )
+    };
+    let rise = |g: &Gait| vec![whole_recording_target(g, None, Some(CLIMB_M))];
+    for factor in [0.93, 1.06] {
+        let (s0, s1, r, ok) = ratio(&rec, factor, &rise, Method::Spatial);
+        eprintln!(
+            "stairs left, total rise, 3-D: S {s0:.4} → scaled ×{factor}: {s1:.4}, ratio {r:.4}"
+        );
+        assert!(ok && (r / factor - 1.0).abs() < 0.01, "{r}");
+    }
+    // The motion-capture stride lengths of the level walk.
+    let w = walk(Foot::Left);
+    let strides = |_: &Gait| walk_targets("left");
+    for factor in [0.93, 1.06] {
+        let (s0, s1, r, ok) = ratio(&w, factor, &strides, Method::Spatial);
+        eprintln!(
+            "level walk left, mocap strides, 3-D: S {s0:.4} → scaled ×{factor}: {s1:.4}, ratio {r:.4}"
+        );
+        assert!(ok && (r / factor - 1.0).abs() < 0.01, "{r}");
+    }
+    // The height-only objective on the same walk: each stride's mocap height change (±3 mm).
+    let heights: Vec<WindowTarget> = {
+        let text = std::fs::read_to_string(real("gaitmap/level_walk_targets_left.csv")).unwrap();
+        text.lines()
+            .filter(|l| !l.starts_with('#') && !l.starts_with("start_s"))
+            .map(|l| {
+                let c: Vec<f64> = l.split(',').take(4).map(|v| v.parse().unwrap()).collect();
+                WindowTarget {
+                    start_s: c[0],
+                    end_s: c[1],
+                    dx_m: None,
+                    dz_m: Some(c[3]),
+                }
+            })
+            .collect()
+    };
+    let g0 = Gait::new(&w, &all).unwrap();
+    let g1 = Gait::new(&w.with_gyro_scaled([0.93; 3]), &all).unwrap();
+    let h0 = fit_recording(&g0, &heights, Method::Spatial, (0.7, 1.4)).unwrap();
+    let h1 = fit_recording(&g1, &heights, Method::Spatial, (0.7, 1.4)).unwrap();
+    eprintln!(
+        "level walk left, height only (mocap dz), 3-D: S {:.4} ({}), scaled ×0.93: {:.4} ({}), ratio {:.4}; slope {:.3} m/unit; warnings {:?}",
+        h0.sensitivity,
+        h0.status,
+        h1.sensitivity,
+        h1.status,
+        h1.sensitivity / h0.sensitivity,
+        h0.slope_m_per_unit,
+        h0.warnings
+    );
+}
+
+#[test]
+fn imucal_turns_give_the_sensitivity_per_axis() {
+    let rec = read_recording(
+        &real("imucal/ferraris_session.csv"),
+        &ColumnMap::of(Format::Imucal),
+        Some(102.4),
+    )
+    .unwrap();
+    let sections = read_sections(&real("imucal/ferraris_sections.json")).unwrap();
+    let still: Vec<_> = sections
+        .iter()
+        .filter(|(n, _)| !n.ends_with("_rot"))
+        .map(|(_, r)| r.clone())
+        .collect();
+    assert_eq!(still.len(), 6);
+    for (axis, name) in ["x_rot", "y_rot", "z_rot"].iter().enumerate() {
+        let turn = sections.iter().find(|(n, _)| n == name).unwrap().1.clone();
+        let dps: Vec<f64> = rec.gyro()[axis].iter().map(|v| v.to_degrees()).collect();
+        let cal = calibrate_turn_window(&dps, 102.4, turn, &still, -360.0).unwrap();
+        let before = cal.angle_at(1.0);
+        eprintln!(
+            "imucal {name}: sensitivity {:.4} × nominal; the turn integrates to {before:.1}° at the nominal, {:.1}° after",
+            cal.sensitivity_per_dps,
+            cal.angle_at(cal.sensitivity_per_dps)
+        );
+        // The README of the data: about −372°, −355° and −359°.
+        assert!(
+            (before - [-372.0, -355.0, -359.0][axis]).abs() < 2.0,
+            "{before}"
+        );
+        assert!((cal.angle_at(cal.sensitivity_per_dps) + 360.0).abs() < 1e-9);
+    }
+}

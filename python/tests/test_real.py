@@ -1,0 +1,79 @@
+"""The real recordings of fixtures/real from Python: gaitmap stairs and level walk, imucal turns."""
+
+import json
+
+import numpy as np
+import pytest
+
+import gaitcal
+from conftest import FIXTURES
+
+REAL = FIXTURES / "real"
+STAIRS = REAL / "gaitmap" / "stair_up_instep.csv"
+WALK = REAL / "gaitmap" / "level_walk_lateral.csv"
+
+
+def test_left_foot_climb_within_3_percent_and_both_methods_reported():
+    rec = gaitcal.read_recording(STAIRS, format="gaitmap-left")
+    assert rec.gyro.shape == (3, len(rec)) and rec.rate_hz == pytest.approx(204.8)
+    r = gaitcal.reconstruct_strides(rec, rise_m=0.145, risers=29)
+    assert r["schema"] == "gaitcal.stairs.v1"
+    assert abs(r["error"]["vertical_pct"]) < 3.0
+    assert r["sagittal"]["vertical_m"] > 0
+    assert r["gravity"]["warning"] is None
+
+
+def test_a_generic_map_reads_the_same_recording():
+    spec = [f"time=#0:s"] + [f"{q}_{a}=left_sensor/{g}_{a}:{u}" for q, g, u in [("gyro", "gyr", "dps"), ("acc", "acc", "mps2")] for a in "xyz"]
+    by_map = gaitcal.read_recording(STAIRS, format="six-axis", map=spec, header_rows=2)
+    preset = gaitcal.read_recording(STAIRS, format="gaitmap-left")
+    np.testing.assert_array_equal(by_map.gyro, preset.gyro)
+    flipped = gaitcal.read_recording(STAIRS, format="gaitmap-left", map=["gyro_y=left_sensor/gyr_y:dps:-1"])
+    np.testing.assert_array_equal(flipped.gyro[1], -preset.gyro[1])
+
+
+def test_right_foot_gravity_warning_and_correction():
+    rec = gaitcal.read_recording(STAIRS, format="gaitmap-right")
+    plain = gaitcal.reconstruct_strides(rec, rise_m=0.145, risers=29)
+    assert plain["gravity"]["warning"] and plain["gravity"]["error_pct"] < -1.0
+    corrected = gaitcal.reconstruct_strides(rec, rise_m=0.145, risers=29, correct_accel=True)
+    assert corrected["accel_correction"]["model"] == "gain"
+    assert abs(corrected["gravity"]["error_pct"]) < 0.5
+
+
+def test_known_gyroscope_scale_is_recovered_from_the_total_rise_and_from_mocap_strides():
+    rec = gaitcal.read_recording(STAIRS, format="gaitmap-left")
+    s0 = gaitcal.fit_recording(rec, total_height=4.205, axes="all", bracket=(0.7, 1.4))["sensitivity"]
+    s1 = gaitcal.fit_recording(rec.with_gyro_scaled(0.93), total_height=4.205, axes="all", bracket=(0.7, 1.4))["sensitivity"]
+    assert abs(s1 / s0 / 0.93 - 1) < 0.01
+    walk = gaitcal.read_recording(WALK, format="gaitmap-left", rate_hz=204.8)
+    targets = REAL / "gaitmap" / "level_walk_targets_left.csv"
+    w0 = gaitcal.fit_recording(walk, targets, axes="all", bracket=(0.7, 1.4))
+    w1 = gaitcal.fit_recording(walk.with_gyro_scaled(1.06), targets, axes="all", bracket=(0.7, 1.4))
+    assert w0["converged"] and abs(w1["sensitivity"] / w0["sensitivity"] / 1.06 - 1) < 0.01
+    as_dicts = [{"start_s": t["target"]["start_s"], "end_s": t["target"]["end_s"], "dx_m": t["target"]["dx_m"]} for t in w0["targets"]]
+    assert gaitcal.fit_recording(walk, as_dicts, axes="all", bracket=(0.7, 1.4))["sensitivity"] == w0["sensitivity"]
+
+
+def test_imucal_turns():
+    rec = gaitcal.read_recording(REAL / "imucal" / "ferraris_session.csv", format="imucal", rate_hz=102.4)
+    sections = json.loads((REAL / "imucal" / "ferraris_sections.json").read_text())
+    still = [(v["start"], v["end"]) for k, v in sections.items() if not k.endswith("_rot")]
+    for axis, name in enumerate(["x_rot", "y_rot", "z_rot"]):
+        turn = (sections[name]["start"], sections[name]["end"])
+        c = gaitcal.calibrate_gyro(np.degrees(rec.gyro[axis]), 102.4, -360.0, unit="dps", window=turn, still=still)
+        assert 0.95 < c["sensitivity_per_dps"] < 1.05
+        assert c["angle_at_nominal_deg"] == pytest.approx([-370.0, -353.7, -359.4][axis], abs=0.2)
+
+
+def test_recording_errors():
+    with pytest.raises(gaitcal.ParseError, match="right_sensor/gyr_x|missing column"):
+        gaitcal.read_recording(REAL / "imucal" / "ferraris_session.csv", format="gaitmap-right", rate_hz=100)
+    with pytest.raises(gaitcal.ParameterError, match="counts samples"):
+        gaitcal.read_recording(WALK, format="gaitmap-left")
+    with pytest.raises(gaitcal.ParameterError, match="unknown format"):
+        gaitcal.read_recording(WALK, format="nope")
+    with pytest.raises(gaitcal.ParameterError, match="QUANTITY=COLUMN"):
+        gaitcal.read_recording(WALK, format="gaitmap-left", map=["nonsense"], rate_hz=204.8)
+    with pytest.raises(TypeError):
+        gaitcal.Recording.from_arrays([[0.0] * 5] * 2, [[0.0] * 5] * 3, 100.0)

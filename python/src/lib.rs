@@ -974,8 +974,11 @@ fn reconstruct_strides<'py>(
 
 /// The in-use fit of one recording: the sensitivity (recorded/true rate) minimising the squared
 /// error of every known displacement. `targets` is a targets-file path or a list of dicts with
-/// start_s, end_s and dx_m and/or dz_m; `total_height` / `total_distance` add one target over
-/// the whole recording. `method` is "3d" or "2d"; `axes` the gyroscope axes S scales.
+/// start_s, end_s and dx_m (the straight-line horizontal distance between the window's ends)
+/// and/or dz_m; `total_height` / `total_distance` (the distance walked, summed over strides)
+/// add one target over the whole recording. `method` is "3d" or "2d"; `axes` the gyroscope
+/// axes S scales. The dict has `sensitivity_se` and `sensitivity_ci95` (from the targets'
+/// scatter) besides the slope and the errors.
 #[pyfunction]
 #[pyo3(signature = (recording, targets = None, *, total_height = None, total_distance = None, method = "3d", axes = "pitch", bracket = (0.8, 1.2), cutoff_hz = None, stance_dps = 30.0, tilt_correction = true))]
 #[allow(clippy::too_many_arguments)]
@@ -1023,6 +1026,7 @@ fn fit_recording<'py>(
                     end_s,
                     dx_m: get("dx_m")?,
                     dz_m: get("dz_m")?,
+                    horizontal: gaitcal::gait::Horizontal::Net,
                 });
             }
         }

@@ -896,7 +896,7 @@ fn mean_sd(x: &[f64]) -> (Option<f64>, Option<f64>) {
 }
 
 /// The two-sided 95 % Student-t quantile for `dof` degrees of freedom.
-fn t975(dof: usize) -> Option<f64> {
+pub(crate) fn t975(dof: usize) -> Option<f64> {
     StudentsT::new(0.0, 1.0, dof as f64)
         .ok()
         .map(|t| t.inverse_cdf(0.975))

@@ -25,6 +25,7 @@
 
 use serde::Serialize;
 
+use crate::calibrate::t975;
 use crate::error::{Error, Location, Result, ensure_positive};
 use crate::filter::{Padding, butter_lowpass, filtfilt_many};
 use crate::optimize::{FminboundOptions, Status, fminbound};
@@ -187,9 +188,12 @@ impl Gait {
                 ),
             });
         }
-        let first = stances[0];
-        let gyro_offset = if first.len() as f64 >= 0.5 * rate {
-            [0, 1, 2].map(|k| mean(&gyro[k][first.range()]))
+        // The offset from the first stance when it is a standing period, less 0.1 s at each
+        // edge: the detector's threshold lets the start of the motion into a stance.
+        let trim = (0.1 * rate).round() as usize;
+        let first = stances[0].start + trim..stances[0].end.saturating_sub(trim);
+        let gyro_offset = if first.len() as f64 >= 0.3 * rate {
+            [0, 1, 2].map(|k| mean(&gyro[k][first.clone()]))
         } else {
             [0.0; 3]
         };
@@ -592,6 +596,19 @@ pub struct GaitReconstruction {
     pub spatial: Totals,
 }
 
+/// What a target's horizontal component measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Horizontal {
+    /// The straight-line horizontal distance from the window's start to its end (motion
+    /// capture: a stride length, or the net displacement of a turn). A targets file's `dx_m`.
+    #[default]
+    Net,
+    /// The distance walked: the horizontal distances of the strides, summed (a walkway's
+    /// length walked there and back). A whole-recording `total_distance`.
+    Path,
+}
+
 /// A known displacement over part of a recording (a targets-file row).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct WindowTarget {
@@ -599,10 +616,12 @@ pub struct WindowTarget {
     pub start_s: f64,
     /// End (s): the nearest stance anchor is used.
     pub end_s: f64,
-    /// Known horizontal displacement (m).
+    /// Known horizontal displacement (m), measured as `horizontal` says.
     pub dx_m: Option<f64>,
-    /// Known vertical displacement (m).
+    /// Known vertical displacement (m): the sum over the window's strides.
     pub dz_m: Option<f64>,
+    /// Net or path horizontal distance.
+    pub horizontal: Horizontal,
 }
 
 /// Reads a targets file: a CSV with `start_s`, `end_s` and at least one of `dx_m`, `dz_m`
@@ -662,6 +681,7 @@ pub fn read_targets(path: &std::path::Path) -> Result<Vec<WindowTarget>> {
             end_s,
             dx_m: dx.map(num).transpose()?.flatten(),
             dz_m: dz.map(num).transpose()?.flatten(),
+            horizontal: Horizontal::Net,
         };
         if t.dx_m.is_none() && t.dz_m.is_none() {
             return Err(Error::parse(at(s), "the row gives neither dx_m nor dz_m"));
@@ -715,6 +735,11 @@ pub struct RecordingFit {
     pub status: &'static str,
     /// True when converged inside the bracket.
     pub converged: bool,
+    /// The standard error of S from the scatter of the targets (linearised least squares);
+    /// None with a single known component.
+    pub sensitivity_se: Option<f64>,
+    /// The Student-t 95 % interval of S from that standard error.
+    pub sensitivity_ci95: Option<[f64; 2]>,
     /// d(Σ known components of the displacement)/dS at the solution (m per unit).
     pub slope_m_per_unit: f64,
     /// The RMS error over all known components at the solution (m).
@@ -754,12 +779,14 @@ fn target_windows(gait: &Gait, targets: &[WindowTarget]) -> Result<TargetWindows
                 t.start_s, t.end_s
             )));
         }
-        // The stances in between are zero-velocity updates of a multi-stride target.
+        // The stances in between are zero-velocity updates of a multi-stride target, at their
+        // middles: the first and last stances' own anchors are at their edges (the foot may
+        // already be moving there), which is right only where a recording starts or ends.
         let mut anchors = vec![a];
         anchors.extend(
-            gait.anchors
+            gait.stances
                 .iter()
-                .copied()
+                .map(|p| (p.start + p.end) / 2)
                 .filter(|&k| k > a + margin && k + margin < b),
         );
         anchors.push(b);
@@ -781,23 +808,45 @@ fn target_windows(gait: &Gait, targets: &[WindowTarget]) -> Result<TargetWindows
     Ok(TargetWindows { strides, windows })
 }
 
-/// (horizontal, vertical) of a chain of strides at S.
+/// (horizontal, vertical) of a chain of strides at S. The vertical is the sum over strides.
+/// The horizontal is as the target says ([`Horizontal`]): in 3-D the net distance links the
+/// strides' world frames at each stance, turning stride k + 1 by the heading of
+/// `q_end(k)·q0(k + 1)⁻¹` (both attitudes are the same body at the same instant); the 2-D
+/// method knows no heading, so its strides add along the direction of progression.
 fn chain_displacement(
     chain: &[StrideModel],
     method: Method,
     s: f64,
     scale: [f64; 3],
+    horizontal: Horizontal,
 ) -> (f64, f64) {
-    chain.iter().fold((0.0, 0.0), |(h, v), m| match method {
-        Method::Sagittal => {
+    match method {
+        Method::Sagittal => chain.iter().fold((0.0, 0.0), |(h, v), m| {
             let d = m.sagittal.displacement(s);
             (h + d.dx_m, v + d.dz_m)
-        }
+        }),
         Method::Spatial => {
-            let d: Displacement3 = m.spatial.displacement(scale);
-            (h + d.horizontal_m(), v + d.d_m[2])
+            let (mut path, mut net, mut dz) = (0.0, [0.0, 0.0], 0.0);
+            let mut heading = 0.0_f64;
+            for (k, m) in chain.iter().enumerate() {
+                let d: Displacement3 = m.spatial.displacement(scale);
+                let (sin, cos) = heading.sin_cos();
+                net[0] += cos * d.d_m[0] - sin * d.d_m[1];
+                net[1] += sin * d.d_m[0] + cos * d.d_m[1];
+                path += d.horizontal_m();
+                dz += d.d_m[2];
+                if let Some(next) = chain.get(k + 1) {
+                    let x = (d.attitude_end * next.spatial.initial_attitude().inverse())
+                        * nalgebra::Vector3::x();
+                    heading += x.y.atan2(x.x);
+                }
+            }
+            match horizontal {
+                Horizontal::Net => (net[0].hypot(net[1]), dz),
+                Horizontal::Path => (path, dz),
+            }
         }
-    })
+    }
 }
 
 /// The in-use fit of a recording: the sensitivity S (recorded/true rate) that minimises the
@@ -825,7 +874,7 @@ pub fn fit_recording(
             .iter()
             .zip(targets)
             .map(|(chain, t)| {
-                let (h, v) = chain_displacement(chain, method, s, scale);
+                let (h, v) = chain_displacement(chain, method, s, scale, t.horizontal);
                 t.dx_m.map_or(0.0, |x| (h - x).powi(2)) + t.dz_m.map_or(0.0, |z| (v - z).powi(2))
             })
             .sum::<f64>()
@@ -840,24 +889,29 @@ pub fn fit_recording(
         },
     )?;
     let s = solution.x;
-    let summed = |s: f64| {
+    // Every known component at S, in target order: the slope and the standard error.
+    let components = |s: f64| {
         let scale = gait.scale(s);
-        tw.strides
-            .iter()
-            .zip(targets)
-            .map(|(chain, t)| {
-                let (h, v) = chain_displacement(chain, method, s, scale);
-                t.dx_m.map_or(0.0, |_| h) + t.dz_m.map_or(0.0, |_| v)
-            })
-            .sum::<f64>()
+        let mut out = Vec::with_capacity(2 * targets.len());
+        for (chain, t) in tw.strides.iter().zip(targets) {
+            let (h, v) = chain_displacement(chain, method, s, scale, t.horizontal);
+            out.extend(t.dx_m.map(|_| h));
+            out.extend(t.dz_m.map(|_| v));
+        }
+        out
     };
     let hstep = 1e-3 * s;
-    let slope = (summed(s + hstep) - summed(s - hstep)) / (2.0 * hstep);
+    let jacobian: Vec<f64> = components(s + hstep)
+        .iter()
+        .zip(components(s - hstep))
+        .map(|(a, b)| (a - b) / (2.0 * hstep))
+        .collect();
+    let slope: f64 = jacobian.iter().sum();
     let scale = gait.scale(s);
     let mut results = Vec::with_capacity(targets.len());
     let (mut ex, mut ez, mut count) = (Vec::new(), Vec::new(), 0usize);
     for ((chain, t), w) in tw.strides.iter().zip(targets).zip(&tw.windows) {
-        let (h, v) = chain_displacement(chain, method, s, scale);
+        let (h, v) = chain_displacement(chain, method, s, scale, t.horizontal);
         let (e_x, e_z) = (t.dx_m.map(|x| h - x), t.dz_m.map(|z| v - z));
         ex.extend(e_x);
         ez.extend(e_z);
@@ -886,6 +940,15 @@ pub fn fit_recording(
             Some(e.iter().map(|v| v.abs()).sum::<f64>() / e.len() as f64),
         )
     };
+    // One parameter, linearised least squares: SE² = (Σr²/(m − 1)) / ΣJ², m the number of
+    // known components. It reflects the scatter of the targets about the model only.
+    let jj: f64 = jacobian.iter().map(|j| j * j).sum();
+    let sensitivity_se = (count > 1 && jj > 0.0)
+        .then(|| (solution.fx / (count - 1) as f64 / jj).sqrt())
+        .filter(|v| v.is_finite());
+    let sensitivity_ci95 = sensitivity_se
+        .zip(t975(count.saturating_sub(1)))
+        .map(|(se, t)| [s - t * se, s + t * se]);
     let (mx, sx, ax) = stats(&ex);
     let (mz, sz, _) = stats(&ez);
     let converged = solution.status == Status::Converged;
@@ -912,6 +975,8 @@ pub fn fit_recording(
         sensitivity: s,
         status: solution.status.as_str(),
         converged,
+        sensitivity_se,
+        sensitivity_ci95,
         slope_m_per_unit: slope,
         rms_error_m: (solution.fx / count.max(1) as f64).sqrt(),
         error_dx_mean_m: mx,
@@ -925,7 +990,8 @@ pub fn fit_recording(
 }
 
 /// A single target spanning the whole recording, from the first stance to the last, through
-/// every stance between: a staircase's total rise, a walkway's length.
+/// every stance between: a staircase's total rise, the distance walked (summed over strides,
+/// [`Horizontal::Path`]).
 pub fn whole_recording_target(gait: &Gait, dx_m: Option<f64>, dz_m: Option<f64>) -> WindowTarget {
     let (a, b) = (gait.anchors[0], gait.anchors[gait.anchors.len() - 1]);
     WindowTarget {
@@ -933,12 +999,90 @@ pub fn whole_recording_target(gait: &Gait, dx_m: Option<f64>, dz_m: Option<f64>)
         end_s: gait.time_s(b),
         dx_m,
         dz_m,
+        horizontal: Horizontal::Path,
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::{UnitQuaternion, Vector3};
+
+    /// Two strides of 1 m with a 90° turn during the first: body rates and specific force
+    /// from a known path. The net distance is √2 m and the path 2 m; only linking the strides'
+    /// headings at the stance between tells them apart.
+    #[test]
+    fn a_turn_between_strides_gives_the_net_distance() {
+        let fs = 200.0;
+        let (still, swing) = (0.6, 1.2);
+        let smooth = |u: f64| {
+            let u = u.clamp(0.0, 1.0);
+            10.0 * u.powi(3) - 15.0 * u.powi(4) + 6.0 * u.powi(5)
+        };
+        // Phase: 0 → 1 over the first swing, 1 → 2 over the second.
+        let phase = |t: f64| {
+            let s1 = still;
+            let s2 = s1 + swing + still;
+            smooth((t - s1) / swing) + smooth((t - s2) / swing)
+        };
+        let path = |t: f64| {
+            let u = phase(t);
+            let lift = 0.08 * (std::f64::consts::PI * u).sin().powi(2);
+            Vector3::new(u.min(1.0), (u - 1.0).max(0.0), lift)
+        };
+        // The foot pitches through each swing and yaws 90° in the first.
+        let attitude = |t: f64| {
+            let u = phase(t);
+            let yaw = std::f64::consts::FRAC_PI_2 * u.min(1.0);
+            let pitch = -0.5 + 0.5 * (std::f64::consts::TAU * u).sin();
+            UnitQuaternion::from_euler_angles(0.0, 0.0, yaw)
+                * UnitQuaternion::from_euler_angles(0.1, pitch, 0.0)
+        };
+        let total = 3.0 * still + 2.0 * swing;
+        let n = (total * fs) as usize + 1;
+        let (h, g) = (1e-5, Vector3::new(0.0, 0.0, STANDARD_GRAVITY));
+        let (mut gyro, mut acc): ([Vec<f64>; 3], [Vec<f64>; 3]) = Default::default();
+        for i in 0..n {
+            let t = i as f64 / fs;
+            let a = (path(t + h) - 2.0 * path(t) + path(t - h)) / (h * h);
+            let f = attitude(t).inverse() * (a + g);
+            let w = (attitude(t - h).inverse() * attitude(t + h)).scaled_axis() / (2.0 * h);
+            for k in 0..3 {
+                gyro[k].push(w[k]);
+                acc[k].push(f[k]);
+            }
+        }
+        let rec = Recording::new("turn", fs, gyro, acc).unwrap();
+        let gait = Gait::new(&rec, &GaitOptions::default()).unwrap();
+        assert_eq!(gait.stances().len(), 3);
+        // From the middle of the first stance to the middle of the last (the detector's
+        // stance edges are where the smooth motion is already under way).
+        let path_target = WindowTarget {
+            start_s: 0.5 * still,
+            end_s: total - 0.5 * still,
+            dx_m: Some(2.0),
+            dz_m: Some(0.0),
+            horizontal: Horizontal::Path,
+        };
+        let net_target = WindowTarget {
+            horizontal: Horizontal::Net,
+            dx_m: Some(std::f64::consts::SQRT_2),
+            ..path_target
+        };
+        let fit = fit_recording(
+            &gait,
+            &[path_target, net_target],
+            Method::Spatial,
+            (1.0 - 1e-9, 1.0 + 1e-9),
+        )
+        .unwrap();
+        let (path_m, net_m) = (fit.targets[0].dx_m, fit.targets[1].dx_m);
+        assert!((path_m - 2.0).abs() < 0.01, "path {path_m}");
+        assert!(
+            (net_m - std::f64::consts::SQRT_2).abs() < 0.01,
+            "net {net_m}"
+        );
+    }
 
     #[test]
     fn stances_need_the_whole_window_quiet() {

@@ -59,6 +59,9 @@ pub struct Displacement3 {
     pub v_end_mps: [f64; 3],
     /// The estimated tilt error (rad), when corrected.
     pub tilt_rad: [f64; 2],
+    /// The attitude (body → world) at the window's last sample; with the next window's
+    /// [`Strapdown3d::initial_attitude`] it links the two windows' world frames.
+    pub attitude_end: UnitQuaternion<f64>,
 }
 
 impl Displacement3 {
@@ -136,6 +139,12 @@ impl Strapdown3d {
         })
     }
 
+    /// The attitude (body → world) at the first sample, from the gravity reference; its
+    /// heading is arbitrary.
+    pub fn initial_attitude(&self) -> UnitQuaternion<f64> {
+        self.q0
+    }
+
     /// Number of samples.
     pub fn len(&self) -> usize {
         self.gyro.len()
@@ -197,6 +206,7 @@ impl Strapdown3d {
                 d_m: [d.x, d.y, d.z],
                 v_end_mps: [v_end.x, v_end.y, v_end.z],
                 tilt_rad: tilt,
+                attitude_end: q,
             },
             positions,
         )

@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 
 use gaitcal::gait::{
-    Gait, GaitOptions, Method, ScaledAxes, WindowTarget, fit_recording, read_targets,
+    Gait, GaitOptions, Horizontal, Method, ScaledAxes, WindowTarget, fit_recording, read_targets,
     whole_recording_target,
 };
 use gaitcal::recording::{ColumnMap, Foot, Format, Recording, read_recording};
@@ -144,8 +144,13 @@ fn level_walk_stride_lengths_against_motion_capture() {
                 straight.len()
             );
             if method == Method::Spatial {
-                // Regression bounds at the figures measured; the 3 cm is not reached.
-                assert!(mae_straight < 0.06, "{name}: {mae_straight}");
+                // Regression bounds at the figures measured (5.3 and 4.9 cm over all strides,
+                // the turn included); the 3 cm is not reached.
+                let mae = r.error_dx_mae_m.unwrap();
+                assert!(
+                    mae < 0.06 && mae_straight < 0.06,
+                    "{name}: {mae} {mae_straight}"
+                );
             }
         }
     }
@@ -187,6 +192,22 @@ fn a_known_gyroscope_scale_is_recovered_within_1_percent() {
     // The motion-capture stride lengths of the level walk.
     let w = walk(Foot::Left);
     let strides = |_: &Gait| walk_targets("left");
+    // They carry little information on S: the interval is wide, and must hold the recorded
+    // sensitivity of a calibrated sensor.
+    let fit = fit_recording(
+        &Gait::new(&w, &all).unwrap(),
+        &walk_targets("left"),
+        Method::Spatial,
+        (0.7, 1.4),
+    )
+    .unwrap();
+    let [lo, hi] = fit.sensitivity_ci95.unwrap();
+    eprintln!(
+        "level walk left, mocap strides, 3-D: S {:.4}, SE {:.4}, 95 % CI {lo:.4}–{hi:.4}",
+        fit.sensitivity,
+        fit.sensitivity_se.unwrap()
+    );
+    assert!(lo < 1.0 && 1.0 < hi && hi - lo < 0.3, "{lo}–{hi}");
     for factor in [0.93, 1.06] {
         let (s0, s1, r, ok) = ratio(&w, factor, &strides, Method::Spatial);
         eprintln!(
@@ -206,6 +227,7 @@ fn a_known_gyroscope_scale_is_recovered_within_1_percent() {
                     end_s: c[1],
                     dx_m: None,
                     dz_m: Some(c[3]),
+                    horizontal: Horizontal::Net,
                 }
             })
             .collect()

@@ -6,7 +6,9 @@ use clap::Args;
 use std::io::IsTerminal;
 
 use gaitcal::calibrate::{FitOptions, FitReport, Target, fit_with_progress};
-use gaitcal::gait::{Gait, Method, fit_recording, read_targets, whole_recording_target};
+use gaitcal::gait::{
+    Gait, Method, ScaledAxes, fit_recording, read_targets, whole_recording_target,
+};
 use gaitcal::trial::{CsvFiles, ReadOptions};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -61,11 +63,13 @@ pub struct FitArgs {
     /// last, through every stance between (a staircase's rise), in m.
     #[arg(long, value_name = "M")]
     total_height: Option<f64>,
-    /// Six-axis recording: the known total horizontal distance (summed over strides), in m.
+    /// Six-axis recording: the known distance walked, in m: the strides' horizontal distances
+    /// summed (a 20 m walkway walked there and back is 40 m).
     #[arg(long, value_name = "M")]
     total_distance: Option<f64>,
     /// Six-axis recording: a targets file (CSV: start_s, end_s, dx_m and/or dz_m per row, e.g.
-    /// from motion capture); each row's strides are chained between the stances nearest its ends.
+    /// from motion capture); each row's strides are chained between the stances nearest its
+    /// ends. dx_m is the straight-line horizontal distance between the window's ends.
     #[arg(long, value_name = "FILE")]
     targets: Option<PathBuf>,
     /// Six-axis recording: the stride reconstruction, 3d or 2d (the paper's sagittal method).
@@ -276,17 +280,28 @@ fn recording(a: &FitArgs, map: &gaitcal::recording::ColumnMap) -> Result<(), Fai
     if a.json {
         print_json(&serde_json::to_string_pretty(&r).unwrap_or_default());
     } else {
+        let method = match r.method {
+            Method::Spatial => "3-D strapdown",
+            Method::Sagittal => "2-D sagittal strapdown",
+        };
+        let axes = match (r.method, r.scaled_axes) {
+            (Method::Sagittal, _) | (_, ScaledAxes::Pitch) => "the pitch axis",
+            (_, ScaledAxes::All) => "all three axes",
+        };
+        let plural = |n: usize, one: &str| format!("{n} {one}{}", if n == 1 { "" } else { "s" });
         println!(
-            "gaitcal fit: {} ({:?}, sensitivity on {:?} axes), {} targets, bracket [{}, {}]",
+            "gaitcal fit: {} ({method}, S on {axes}), {}, bracket [{}, {}]",
             r.path,
-            r.method,
-            r.scaled_axes,
-            r.targets.len(),
+            plural(r.targets.len(), "target"),
             r.bracket[0],
             r.bracket[1]
         );
+        let ci = r
+            .sensitivity_ci95
+            .map(|[lo, hi]| format!(" (95 % CI {lo:.4}–{hi:.4})"))
+            .unwrap_or_default();
         println!(
-            "  S = {:.4} (recorded/true rate), {}; slope {:.4} m per unit; RMS error {:.2} cm",
+            "  S = {:.4}{ci} (recorded/true rate), {}; slope {:.4} m per unit; RMS error {:.2} cm",
             r.sensitivity,
             r.status,
             r.slope_m_per_unit,
@@ -312,8 +327,12 @@ fn recording(a: &FitArgs, map: &gaitcal::recording::ColumnMap) -> Result<(), Fai
             .collect::<Vec<_>>()
             .join(", ");
             println!(
-                "  {:>8.3}–{:<8.3} s  {} strides  known {known}  estimated dx {:.3}, dz {:.3} m",
-                t.window_s[0], t.window_s[1], t.strides, t.dx_m, t.dz_m
+                "  {:>8.3}–{:<8.3} s  {:<10}  known {known}  estimated dx {:.3}, dz {:.3} m",
+                t.window_s[0],
+                t.window_s[1],
+                plural(t.strides, "stride"),
+                t.dx_m,
+                t.dz_m
             );
         }
         for w in &r.warnings {

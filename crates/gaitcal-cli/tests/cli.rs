@@ -714,7 +714,14 @@ fn the_readme_worked_example_prints_what_the_readme_shows() {
         } else if line.starts_with("```") {
             in_console = false;
         } else if in_console {
-            if let Some(cmd) = line.strip_prefix("$ ") {
+            if let Some((cmd, _)) = steps
+                .last_mut()
+                .filter(|(c, o)| o.is_empty() && c.ends_with('\\'))
+            {
+                cmd.pop();
+                cmd.push(' ');
+                cmd.push_str(line.trim());
+            } else if let Some(cmd) = line.strip_prefix("$ ") {
                 steps.push((cmd.to_string(), Vec::new()));
             } else if let Some(last) = steps.last_mut()
                 && line.trim() != "..."

@@ -802,10 +802,40 @@ fn target_windows(gait: &Gait, targets: &[WindowTarget]) -> Result<TargetWindows
                 })
             })
             .collect::<Result<Vec<_>>>()?;
+        check_target(t, chain.len())?;
         strides.push(chain);
         windows.push([a, b]);
     }
     Ok(TargetWindows { strides, windows })
+}
+
+/// The largest horizontal displacement of one stride taken as possible (m).
+pub const MAX_STRIDE_DX_M: f64 = 3.0;
+/// The largest vertical displacement of one stride taken as possible (m): two high risers.
+pub const MAX_STRIDE_DZ_M: f64 = 1.0;
+
+/// A target must be finite, a distance must not be negative, and neither may exceed what
+/// `strides` strides can do.
+fn check_target(t: &WindowTarget, strides: usize) -> Result<()> {
+    let window = format!("the target {:.3}–{:.3} s", t.start_s, t.end_s);
+    let n = strides as f64;
+    if let Some(dx) = t.dx_m
+        && !(dx.is_finite() && dx >= 0.0 && dx <= MAX_STRIDE_DX_M * n)
+    {
+        return Err(Error::invalid(format!(
+            "{window}: dx {dx} m must be a distance, at least 0 and at most {MAX_STRIDE_DX_M} m \
+             per stride ({strides} strides)"
+        )));
+    }
+    if let Some(dz) = t.dz_m
+        && !(dz.is_finite() && dz.abs() <= MAX_STRIDE_DZ_M * n)
+    {
+        return Err(Error::invalid(format!(
+            "{window}: dz {dz} m is not a climb: at most {MAX_STRIDE_DZ_M} m per stride up or \
+             down ({strides} strides)"
+        )));
+    }
+    Ok(())
 }
 
 /// (horizontal, vertical) of a chain of strides at S. The vertical is the sum over strides.

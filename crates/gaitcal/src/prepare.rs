@@ -52,6 +52,8 @@ pub struct FilteredTrial {
     fx: Vec<f64>,
     fz: Vec<f64>,
     temperature_compensated: bool,
+    /// Saturation found in the raw channels.
+    warnings: Vec<String>,
 }
 
 impl FilteredTrial {
@@ -60,7 +62,11 @@ impl FilteredTrial {
     pub fn new(trial: &Trial, sensor: &SensorFile, options: &PrepareOptions) -> Result<Self> {
         let gyro_unit = trial.gyro().unit;
         let sensor_err = |message: String| Error::Sensor {
-            location: Location::default(),
+            location: sensor
+                .source
+                .as_deref()
+                .map(Location::file)
+                .unwrap_or_default(),
             message,
         };
         if let Some(g) = &sensor.gyro
@@ -114,9 +120,36 @@ impl FilteredTrial {
             ),
             _ => (trial.gyro().values.clone(), false),
         };
+        let warnings = [
+            ("gyro", trial.gyro()),
+            ("acc_x", trial.acc_x()),
+            ("acc_z", trial.acc_z()),
+        ]
+        .into_iter()
+        .filter_map(|(what, c)| {
+            saturated(&c.values, c.unit).map(|(value, count)| {
+                format!(
+                    "{what} is held at {value}, a rail of its unit, for {count} samples: \
+                     a clipped or saturated channel makes the displacement, and so the fit, wrong"
+                )
+            })
+        })
+        .collect();
         let rate = trial.rate_hz();
         let coefficients = butter_lowpass(options.cutoff_hz, rate)?;
-        let [gyro, fx, fz] = filtfilt_many([&gyro, &fx, &fz], &coefficients, options.padding)?;
+        // Name the trial when it is shorter than the filter's pad.
+        let [gyro, fx, fz] = filtfilt_many([&gyro, &fx, &fz], &coefficients, options.padding)
+            .map_err(|e| match e {
+                Error::TooShort { len, min, .. } => Error::TooShort {
+                    what: format!(
+                        "{}: the trial (for the zero-phase filter's pad)",
+                        trial.name()
+                    ),
+                    len,
+                    min,
+                },
+                e => e,
+            })?;
         Ok(Self {
             name: trial.name().to_string(),
             rate_hz: rate,
@@ -126,6 +159,7 @@ impl FilteredTrial {
             fx,
             fz,
             temperature_compensated,
+            warnings,
         })
     }
 
@@ -184,7 +218,7 @@ impl FilteredTrial {
             period_mean(&fz, motion.initial),
         );
         let theta0 = pitch_from_gravity(fx0, fz0);
-        let mut warnings = Vec::new();
+        let mut warnings = self.warnings.clone();
         let gravity = fx0.hypot(fz0);
         if (gravity / options.g0 - 1.0).abs() > 0.01 {
             warnings.push(format!(
@@ -274,5 +308,122 @@ impl PreparedTrial {
     /// The time (s from the trial's first sample) of sample `i`.
     pub fn time_s(&self, i: usize) -> f64 {
         i as f64 / self.rate_hz
+    }
+}
+
+/// A channel held at a rail: `(value, samples)` when its largest or smallest value lies at a
+/// rail of its unit and is held for runs of at least [`SATURATION_RUN`] samples. The rails
+/// (where a sensor's output stops while its input goes on) are the ends of an n-bit ADC
+/// (`counts`: 0 and 2ⁿ − 1, n = 8…16), the ends of a 3.3 or 5 V ADC (`mV`, `V`, within 1.5
+/// codes of the paper's 12-bit converter), and the common full-scale ranges of calibrated
+/// sensors within 1 % (±125 … ±4000 deg/s; ±2 … ±32 g). A smooth peak that merely touches its
+/// extreme is not at a rail, which is why the extreme alone is not enough.
+pub fn saturated(values: &[f64], unit: Unit) -> Option<(f64, usize)> {
+    let (lo, hi) = values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    if hi <= lo {
+        return None;
+    }
+    let near = |v: f64, rail: f64, tol: f64| (v - rail).abs() <= tol;
+    let at_rail = |v: f64| match unit {
+        Unit::Counts => v == 0.0 || (8..=16).any(|n| v == f64::from((1u32 << n) - 1)),
+        Unit::MilliVolt | Unit::Volt => {
+            let k = if unit == Unit::Volt { 1e-3 } else { 1.0 };
+            let tol = 1.5 * 5000.0 / 4096.0 * k;
+            [0.0, 3300.0 * k, 5000.0 * k]
+                .iter()
+                .any(|&r| near(v, r, tol))
+        }
+        Unit::DegPerSec | Unit::RadPerSec => {
+            let dps = if unit == Unit::RadPerSec {
+                v.to_degrees()
+            } else {
+                v
+            };
+            [125.0, 250.0, 500.0, 1000.0, 2000.0, 4000.0]
+                .iter()
+                .any(|&r| near(dps.abs(), r, 0.01 * r))
+        }
+        Unit::G | Unit::MetersPerSec2 => {
+            let g = if unit == Unit::MetersPerSec2 {
+                v / STANDARD_GRAVITY
+            } else {
+                v
+            };
+            [2.0, 4.0, 8.0, 16.0, 32.0]
+                .iter()
+                .any(|&r| near(g.abs(), r, 0.01 * r))
+        }
+    };
+    [hi, lo]
+        .into_iter()
+        .filter(|&extreme| at_rail(extreme))
+        .map(|extreme| {
+            let (mut count, mut run) = (0, 0);
+            for &v in values.iter().chain(std::iter::once(&f64::NAN)) {
+                if v == extreme {
+                    run += 1;
+                } else {
+                    if run >= SATURATION_RUN {
+                        count += run;
+                    }
+                    run = 0;
+                }
+            }
+            (extreme, count)
+        })
+        .filter(|&(_, count)| count > 0)
+        .max_by_key(|&(_, count)| count)
+}
+
+/// The shortest run at a rail that counts as saturation.
+pub const SATURATION_RUN: usize = 3;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A half sine of `amplitude` around `offset`, optionally clamped at `rail`, quantised to
+    /// `lsb`.
+    fn pulse(offset: f64, amplitude: f64, rail: Option<f64>, lsb: f64) -> Vec<f64> {
+        (0..400)
+            .map(|i| {
+                let v = offset + amplitude * (std::f64::consts::PI * i as f64 / 399.0).sin();
+                let v = rail.map_or(v, |r| v.min(r));
+                (v / lsb).round() * lsb
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_channel_held_at_a_rail_is_saturated_and_a_smooth_peak_is_not() {
+        // 12-bit counts clamped at 4095: saturated, with the samples held there.
+        let (v, n) = saturated(&pulse(2000.0, 3000.0, Some(4095.0), 1.0), Unit::Counts).unwrap();
+        assert_eq!(v, 4095.0);
+        assert!(n > 100, "{n}");
+        // The same pulse below the rail: a quantised peak repeats its top code, but it is no rail.
+        assert_eq!(
+            saturated(&pulse(2000.0, 1500.0, None, 1.0), Unit::Counts),
+            None
+        );
+        assert_eq!(
+            saturated(&pulse(1310.0, 100.0, None, 1.22), Unit::MilliVolt),
+            None
+        );
+        // A ±2000 deg/s gyroscope clipped; a 5 V ADC in mV; a ±16 g accelerometer in m/s².
+        assert!(saturated(&pulse(0.0, 2500.0, Some(2000.0), 0.01), Unit::DegPerSec).is_some());
+        assert!(saturated(&pulse(2500.0, 3000.0, Some(4999.0), 1.0), Unit::MilliVolt).is_some());
+        let g16 = 16.0 * STANDARD_GRAVITY;
+        assert!(saturated(&pulse(0.0, 200.0, Some(g16), 1e-3), Unit::MetersPerSec2).is_some());
+        // Two samples at the rail are a peak that touched it, not a run.
+        let mut touch = pulse(0.0, 1500.0, None, 0.01);
+        touch[200] = 2000.0;
+        touch[201] = 2000.0;
+        assert_eq!(saturated(&touch, Unit::DegPerSec), None);
+        assert_eq!(saturated(&[], Unit::Counts), None);
+        assert_eq!(saturated(&[4095.0; 10], Unit::Counts), None);
     }
 }

@@ -450,11 +450,7 @@ impl Recording {
 
 /// Reads a six-axis recording. `rate_hz` replaces (or supplies) the time column.
 pub fn read_recording(path: &Path, map: &ColumnMap, rate_hz: Option<f64>) -> Result<Recording> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    parse_recording(&bytes, path, map, rate_hz)
+    parse_recording(&crate::trial::read_input(path)?, path, map, rate_hz)
 }
 
 /// Parses a six-axis recording from CSV text; `path` names it in messages.

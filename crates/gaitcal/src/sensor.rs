@@ -329,7 +329,7 @@ impl GyroCalibration {
 }
 
 /// The sensor file, `gaitcal.sensor.v1` (DESIGN.md §8).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SensorFile {
     /// Always [`SENSOR_SCHEMA`].
@@ -340,6 +340,15 @@ pub struct SensorFile {
     /// The gyroscope.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gyro: Option<GyroCalibration>,
+    /// The file it was read from, to name in messages (not part of the file, nor of equality).
+    #[serde(skip)]
+    pub source: Option<std::path::PathBuf>,
+}
+
+impl PartialEq for SensorFile {
+    fn eq(&self, other: &Self) -> bool {
+        (&self.schema, &self.accel, &self.gyro) == (&other.schema, &other.accel, &other.gyro)
+    }
 }
 
 impl Default for SensorFile {
@@ -348,6 +357,7 @@ impl Default for SensorFile {
             schema: SENSOR_SCHEMA.to_string(),
             accel: None,
             gyro: None,
+            source: None,
         }
     }
 }
@@ -398,9 +408,10 @@ impl SensorFile {
                 ));
             }
         }
-        let file: SensorFile = serde_json::from_str(text)
+        let mut file: SensorFile = serde_json::from_str(text)
             .map_err(|e| sensor_err(Some(e.line() as u64), Some(e.column()), e.to_string()))?;
         file.validate().map_err(|m| sensor_err(None, None, m))?;
+        file.source = Some(path.to_path_buf());
         Ok(file)
     }
 

@@ -242,13 +242,32 @@ impl crate::calibrate::TrialSource for CsvFiles {
     }
 }
 
-/// Reads a trial CSV.
-pub fn read_trial(path: &Path, options: &ReadOptions) -> Result<Trial> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+/// The largest input file read (bytes): a file is read whole, and its samples take about as
+/// much memory again, so this bounds a run's memory near 1.5 GiB. An hour of a six-axis IMU at
+/// 200 Hz is some 200 MB of CSV.
+pub const MAX_INPUT_BYTES: u64 = 512 << 20;
+
+/// A whole input file, refused before it is read when it is over [`MAX_INPUT_BYTES`].
+pub fn read_input(path: &Path) -> Result<Vec<u8>> {
+    let io = |source| Error::Io {
         path: path.to_path_buf(),
         source,
-    })?;
-    parse_trial(&bytes, path, options)
+    };
+    let size = std::fs::metadata(path).map_err(io)?.len();
+    if size > MAX_INPUT_BYTES {
+        return Err(io(std::io::Error::other(format!(
+            "the file is {:.1} MiB, over the {} MiB gaitcal reads (it reads a file whole): split \
+             the recording into trials",
+            size as f64 / f64::from(1u32 << 20),
+            MAX_INPUT_BYTES >> 20
+        ))));
+    }
+    std::fs::read(path).map_err(io)
+}
+
+/// Reads a trial CSV.
+pub fn read_trial(path: &Path, options: &ReadOptions) -> Result<Trial> {
+    parse_trial(&read_input(path)?, path, options)
 }
 
 #[derive(Debug)]

@@ -114,3 +114,60 @@ def test_no_rest_at_the_start_is_a_segmentation_error():
     moving = gaitcal.Trial.from_arrays(trial.gyro[start:], trial.acc_x[start:], trial.acc_z[start:], trial.rate_hz, sensor=trial.sensor)
     with pytest.raises(gaitcal.SegmentationError, match="no still period at the start"):
         gaitcal.fit([moving], height=0.202)
+
+
+def _trial_lines():
+    from conftest import FIXTURES
+
+    return (FIXTURES / "stepup" / "trial_01.csv").read_text().splitlines()
+
+
+def _cell(lines, row, col, value):
+    out = list(lines)
+    cells = out[row + 1].split(",")
+    cells[col] = value
+    out[row + 1] = ",".join(cells)
+    return out
+
+
+def _join(lines):
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize(
+    "case, make, error, needle",
+    [
+        ("empty-file", lambda l: "", gaitcal.ParseError, "the file is empty"),
+        ("header-only", lambda l: l[0] + "\n", gaitcal.ParseError, "no data rows"),
+        ("semicolon", lambda l: _join(x.replace(",", ";") for x in l), gaitcal.ParseError, "';' as its delimiter"),
+        ("non-utf8", lambda l: _join(l[:100]).encode() + b"0.1,\xff\xfe,1,2,3\n", gaitcal.ParseError, "not valid UTF-8"),
+        ("duplicate-column", lambda l: _join(x + "," + x.split(",")[1] for x in l), gaitcal.ParseError, "duplicate column"),
+        ("unknown-unit", lambda l: _join(l).replace("gyro_mV", "gyro_furlongs", 1), gaitcal.ParseError, "unknown unit suffix"),
+        ("nan-cell", lambda l: _join(_cell(l, 10, 2, "NaN")), gaitcal.ParseError, "'NaN' is not a finite number"),
+        ("time-repeats", lambda l: _join(l[:22] + [l[21].split(",")[0] + "," + l[22].split(",", 1)[1]] + l[23:]), gaitcal.ParseError, "does not increase"),
+        ("dropped-packets", lambda l: _join(l[:501] + l[521:]), gaitcal.ParseError, "non-uniform sampling"),
+        ("shorter-than-pad", lambda l: _join(l[:6]), gaitcal.SignalError, "filter's pad"),
+        ("no-still-start", lambda l: _join(l[:1] + l[1081:]), gaitcal.SegmentationError, "no still period at the start"),
+        ("never-stops", lambda l: _join(l[:2400]), gaitcal.SegmentationError, "never stops"),
+    ],
+)
+def test_bad_trial_files_raise_the_cli_message(tmp_path, case, make, error, needle):
+    """The README's bad-input table, from Python: the exception type and the CLI's message."""
+    from conftest import FIXTURES
+
+    data = make(_trial_lines())
+    p = tmp_path / "t.csv"
+    p.write_bytes(data if isinstance(data, bytes) else data.encode())
+    before = p.read_bytes()
+    with pytest.raises(error, match=needle.replace("(", r"\(").replace("?", r"\?")) as e:
+        gaitcal.fit([p], height=0.202, sensor=FIXTURES / "stepup" / "sensor.json")
+    assert "t.csv" in str(e.value), str(e.value)
+    assert p.read_bytes() == before
+
+
+def test_a_huge_file_is_refused_before_it_is_read(tmp_path):
+    p = tmp_path / "huge.csv"
+    with open(p, "wb") as f:
+        f.truncate(1 << 30)
+    with pytest.raises(gaitcal.FileError, match="over the 512 MiB"):
+        gaitcal.read_trial(p)

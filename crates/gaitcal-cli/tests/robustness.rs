@@ -1,0 +1,718 @@
+//! Bad input, case by case: the exit code, the message, and that nothing panics, nothing is
+//! overwritten and nothing is left half-written. Each case is a row of the README's table
+//! "Bad input and what gaitcal does", and the test checks that the two lists are the same.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn fixture(p: &str) -> String {
+    root().join("fixtures").join(p).display().to_string()
+}
+
+/// The rows of a clean trial (header first).
+fn trial_lines() -> Vec<String> {
+    std::fs::read_to_string(fixture("stepup/trial_01.csv"))
+        .unwrap()
+        .lines()
+        .map(str::to_string)
+        .collect()
+}
+
+/// The trial with cell (row, column) of the data rows replaced.
+fn with_cell(row: usize, col: usize, value: &str) -> String {
+    let mut l = trial_lines();
+    let mut cells: Vec<String> = l[row + 1].split(',').map(str::to_string).collect();
+    cells[col] = value.to_string();
+    l[row + 1] = cells.join(",");
+    l.join("\n") + "\n"
+}
+
+fn joined(l: &[String]) -> String {
+    l.join("\n") + "\n"
+}
+
+/// What a case writes into its folder before it runs.
+enum Input {
+    Text(&'static str, String),
+    Bytes(&'static str, Vec<u8>),
+    Sparse(&'static str, u64),
+}
+
+struct Case {
+    id: &'static str,
+    inputs: Vec<Input>,
+    /// Arguments; `@name` is a file of the case's folder, `%name` a fixture.
+    args: Vec<&'static str>,
+    code: i32,
+    /// Each must appear in stderr (for code 0, in stdout or stderr).
+    says: Vec<&'static str>,
+}
+
+fn case(
+    id: &'static str,
+    inputs: Vec<Input>,
+    args: &[&'static str],
+    code: i32,
+    says: &[&'static str],
+) -> Case {
+    Case {
+        id,
+        inputs,
+        args: args.to_vec(),
+        code,
+        says: says.to_vec(),
+    }
+}
+
+const FIT: [&str; 5] = [
+    "fit",
+    "--height",
+    "0.202",
+    "--sensor",
+    "%stepup/sensor.json",
+];
+
+fn fit(file: &'static str) -> Vec<&'static str> {
+    let mut a = FIT.to_vec();
+    a.push(file);
+    a
+}
+
+fn cases() -> Vec<Case> {
+    use Input::*;
+    let lines = trial_lines();
+    let header = lines[0].clone();
+    let mut swapped = lines.clone();
+    swapped.swap(21, 22);
+    let mut repeated = lines.clone();
+    let t20 = repeated[21].split(',').next().unwrap().to_string();
+    repeated[22] = format!("{t20},{}", repeated[22].split_once(',').unwrap().1);
+    let mut dropped = lines.clone();
+    dropped.drain(501..521);
+    let sensor: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fixture("stepup/sensor.json")).unwrap())
+            .unwrap();
+    let edited = |f: &dyn Fn(&mut serde_json::Value)| {
+        let mut s = sensor.clone();
+        f(&mut s);
+        s.to_string()
+    };
+    let clipped = {
+        let mut l = lines.clone();
+        for row in l.iter_mut().skip(1) {
+            let mut c: Vec<String> = row.split(',').map(str::to_string).collect();
+            if c[2].parse::<f64>().unwrap() > 2515.0 {
+                c[2] = "4999.0".into();
+            }
+            *row = c.join(",");
+        }
+        joined(&l)
+    };
+    let stairs = "%real/gaitmap/stair_up_instep.csv";
+    let mut v = vec![
+        case(
+            "missing-file",
+            vec![],
+            &fit("@nosuch.csv"),
+            2,
+            &["nosuch.csv", "No such file"],
+        ),
+        case(
+            "empty-file",
+            vec![Text("t.csv", String::new())],
+            &fit("@t.csv"),
+            2,
+            &["t.csv", "empty"],
+        ),
+        case(
+            "header-only",
+            vec![Text("t.csv", format!("{header}\n"))],
+            &fit("@t.csv"),
+            2,
+            &["t.csv:1", "no data rows"],
+        ),
+        case(
+            "utf8-bom",
+            vec![Text("t.csv", format!("\u{feff}{}", joined(&lines)))],
+            &fit("@t.csv"),
+            0,
+            &["0.6"],
+        ),
+        case(
+            "crlf",
+            vec![Text("t.csv", lines.join("\r\n") + "\r\n")],
+            &fit("@t.csv"),
+            0,
+            &["0.6"],
+        ),
+        case(
+            "semicolon",
+            vec![Text(
+                "t.csv",
+                joined(
+                    &lines
+                        .iter()
+                        .map(|l| l.replace(',', ";"))
+                        .collect::<Vec<_>>(),
+                ),
+            )],
+            &fit("@t.csv"),
+            2,
+            &["t.csv:1", "';' as its delimiter"],
+        ),
+        case(
+            "non-utf8",
+            vec![Bytes("t.csv", {
+                let mut b = joined(&lines[..100]).into_bytes();
+                b.extend(b"0.1,\xff\xfe,1,2,3\n");
+                b
+            })],
+            &fit("@t.csv"),
+            2,
+            &["t.csv:101:2", "not valid UTF-8"],
+        ),
+        case(
+            "missing-column",
+            vec![Text(
+                "t.csv",
+                joined(
+                    &lines
+                        .iter()
+                        .map(|l| {
+                            let c: Vec<&str> = l.split(',').collect();
+                            [&c[..1], &c[2..]].concat().join(",")
+                        })
+                        .collect::<Vec<_>>(),
+                ),
+            )],
+            &fit("@t.csv"),
+            2,
+            &["t.csv:1", "missing column", "gyro"],
+        ),
+        case(
+            "duplicate-column",
+            vec![Text(
+                "t.csv",
+                joined(
+                    &lines
+                        .iter()
+                        .map(|l| format!("{l},{}", l.split(',').nth(1).unwrap()))
+                        .collect::<Vec<_>>(),
+                ),
+            )],
+            &fit("@t.csv"),
+            2,
+            &["t.csv:1:6", "duplicate column 'gyro_mV'"],
+        ),
+        case(
+            "unknown-unit",
+            vec![Text(
+                "t.csv",
+                joined(&lines).replacen("gyro_mV", "gyro_furlongs", 1),
+            )],
+            &fit("@t.csv"),
+            2,
+            &["t.csv:1:2", "unknown unit suffix 'furlongs'"],
+        ),
+        case(
+            "non-numeric",
+            vec![Text("t.csv", with_cell(10, 2, "abc"))],
+            &fit("@t.csv"),
+            2,
+            &["t.csv:12:3", "acc_x_mV", "'abc'"],
+        ),
+        case(
+            "nan-cell",
+            vec![Text("t.csv", with_cell(10, 2, "NaN"))],
+            &fit("@t.csv"),
+            2,
+            &["t.csv:12:3", "'NaN' is not a finite number"],
+        ),
+        case(
+            "inf-cell",
+            vec![Text("t.csv", with_cell(10, 3, "-inf"))],
+            &fit("@t.csv"),
+            2,
+            &["t.csv:12:4", "'-inf' is not a finite number"],
+        ),
+        case(
+            "time-not-increasing",
+            vec![Text("t.csv", joined(&swapped))],
+            &fit("@t.csv"),
+            2,
+            &["t.csv:23", "time_s does not increase"],
+        ),
+        case(
+            "time-repeats",
+            vec![Text("t.csv", joined(&repeated))],
+            &fit("@t.csv"),
+            2,
+            &["t.csv:23", "does not increase"],
+        ),
+        case(
+            "dropped-packets",
+            vec![Text("t.csv", joined(&dropped))],
+            &fit("@t.csv"),
+            2,
+            &["t.csv:502", "non-uniform sampling", "dropped samples"],
+        ),
+        case(
+            "rate-not-divisible",
+            vec![],
+            &[
+                "fit",
+                "--height",
+                "0.202",
+                "--sensor",
+                "%stepup/sensor.json",
+                "--rates",
+                "300",
+                "%stepup/trial_01.csv",
+            ],
+            2,
+            &["cannot decimate 1000 Hz to 300 Hz"],
+        ),
+        case(
+            "shorter-than-pad",
+            vec![Text("t.csv", joined(&lines[..6]))],
+            &fit("@t.csv"),
+            2,
+            &["t.csv", "filter's pad", "at least 10"],
+        ),
+        case(
+            "no-still-start",
+            vec![Text(
+                "t.csv",
+                joined(&[&lines[..1], &lines[1081..]].concat()),
+            )],
+            &fit("@t.csv"),
+            2,
+            &["t.csv", "no still period at the start"],
+        ),
+        case(
+            "never-stops",
+            vec![Text("t.csv", joined(&lines[..2400]))],
+            &fit("@t.csv"),
+            2,
+            &["t.csv", "the motion never stops"],
+        ),
+        case(
+            "clipped-channel",
+            vec![Text("t.csv", clipped)],
+            &fit("@t.csv"),
+            1,
+            &["acc_x is held at 4999, a rail of its unit"],
+        ),
+        case(
+            "sensor-missing",
+            vec![],
+            &[
+                "fit",
+                "--height",
+                "0.2",
+                "--sensor",
+                "@nosuch.json",
+                "%stepup/trial_01.csv",
+            ],
+            2,
+            &["nosuch.json", "No such file"],
+        ),
+        case(
+            "sensor-not-json",
+            vec![Text("s.json", "{ nope".into())],
+            &[
+                "fit",
+                "--height",
+                "0.2",
+                "--sensor",
+                "@s.json",
+                "%stepup/trial_01.csv",
+            ],
+            2,
+            &["s.json:1:", "not valid JSON"],
+        ),
+        case(
+            "sensor-wrong-schema",
+            vec![Text("s.json", edited(&|s| s["schema"] = "other.v1".into()))],
+            &[
+                "fit",
+                "--height",
+                "0.2",
+                "--sensor",
+                "@s.json",
+                "%stepup/trial_01.csv",
+            ],
+            2,
+            &["s.json", "expected 'gaitcal.sensor.v1'"],
+        ),
+        case(
+            "sensor-wrong-version",
+            vec![Text(
+                "s.json",
+                edited(&|s| s["schema"] = "gaitcal.sensor.v2".into()),
+            )],
+            &[
+                "fit",
+                "--height",
+                "0.2",
+                "--sensor",
+                "@s.json",
+                "%stepup/trial_01.csv",
+            ],
+            2,
+            &["s.json", "unsupported schema version"],
+        ),
+        case(
+            "sensor-missing-key",
+            vec![Text(
+                "s.json",
+                edited(&|s| {
+                    s["gyro"].as_object_mut().unwrap().remove("unit");
+                }),
+            )],
+            &[
+                "fit",
+                "--height",
+                "0.2",
+                "--sensor",
+                "@s.json",
+                "%stepup/trial_01.csv",
+            ],
+            2,
+            &["s.json:1:", "missing field `unit`"],
+        ),
+        case(
+            "sensor-unknown-key",
+            vec![Text(
+                "s.json",
+                edited(&|s| s["gyro"]["sensitivity"] = 0.7.into()),
+            )],
+            &[
+                "fit",
+                "--height",
+                "0.2",
+                "--sensor",
+                "@s.json",
+                "%stepup/trial_01.csv",
+            ],
+            2,
+            &["s.json:1:", "unknown field `sensitivity`"],
+        ),
+        case(
+            "sensor-unit-mismatch",
+            vec![Text(
+                "s.json",
+                edited(&|s| s["gyro"]["unit"] = "dps".into()),
+            )],
+            &[
+                "fit",
+                "--height",
+                "0.2",
+                "--sensor",
+                "@s.json",
+                "%stepup/trial_01.csv",
+            ],
+            2,
+            &[
+                "s.json",
+                "gyroscope unit (dps) does not match the trial's gyro column (mV)",
+            ],
+        ),
+        case(
+            "bracket-without-optimum",
+            vec![],
+            &[
+                "fit",
+                "--height",
+                "0.202",
+                "--sensor",
+                "%stepup/sensor.json",
+                "--bracket",
+                "0.3,0.4",
+                "%stepup/trial_01.csv",
+            ],
+            1,
+            &["no trial converged", "bracket"],
+        ),
+        case(
+            "target-negative",
+            vec![],
+            &[
+                "fit",
+                "--height=-0.2",
+                "--sensor",
+                "%stepup/sensor.json",
+                "%stepup/trial_01.csv",
+            ],
+            2,
+            &["height target -0.2 m is not a step height"],
+        ),
+        case(
+            "target-zero",
+            vec![],
+            &[
+                "fit",
+                "--distance",
+                "0",
+                "--sensor",
+                "%stepup/sensor.json",
+                "%stepup/trial_01.csv",
+            ],
+            2,
+            &["distance target 0 m must be > 0"],
+        ),
+        case(
+            "target-nan",
+            vec![],
+            &[
+                "fit",
+                "--height",
+                "NaN",
+                "--sensor",
+                "%stepup/sensor.json",
+                "%stepup/trial_01.csv",
+            ],
+            2,
+            &["height target NaN m"],
+        ),
+        case(
+            "target-absurd",
+            vec![],
+            &[
+                "fit",
+                "--height",
+                "5",
+                "--sensor",
+                "%stepup/sensor.json",
+                "%stepup/trial_01.csv",
+            ],
+            2,
+            &["height target 5 m is not a step height"],
+        ),
+        case(
+            "recording-target-absurd",
+            vec![],
+            &[
+                "fit",
+                stairs,
+                "--format",
+                "gaitmap-left",
+                "--total-height",
+                "30",
+            ],
+            2,
+            &["dz 30 m is not a climb", "21 strides"],
+        ),
+        case(
+            "targets-file-negative",
+            vec![Text("t.csv", "start_s,end_s,dx_m\n1,5,-2\n".into())],
+            &[
+                "fit",
+                stairs,
+                "--format",
+                "gaitmap-left",
+                "--targets",
+                "@t.csv",
+            ],
+            2,
+            &["dx -2 m must be a distance"],
+        ),
+        case(
+            "huge-file",
+            vec![Sparse("t.csv", 1 << 30)],
+            &fit("@t.csv"),
+            2,
+            &["t.csv", "1024.0 MiB", "over the 512 MiB"],
+        ),
+        case(
+            "output-folder-missing",
+            vec![],
+            &[
+                "fit",
+                "--height",
+                "0.202",
+                "--sensor",
+                "%stepup/sensor.json",
+                "--plot",
+                "@no/such/folder/fit.svg",
+                "%stepup/trial_01.csv",
+            ],
+            2,
+            &["fit.svg", "the output folder does not exist"],
+        ),
+        case(
+            "output-no-permission",
+            vec![],
+            &[
+                "fit",
+                "--height",
+                "0.202",
+                "--sensor",
+                "%stepup/sensor.json",
+                "--plot",
+                "/sys/gaitcal-fit.svg",
+                "%stepup/trial_01.csv",
+            ],
+            2,
+            &["/sys/gaitcal-fit.svg", "Permission denied"],
+        ),
+        case(
+            "output-is-input",
+            vec![Text("t.csv", joined(&lines))],
+            &[
+                "track",
+                "--sensitivity",
+                "0.68",
+                "--sensor",
+                "%stepup/sensor.json",
+                "--csv",
+                "@t.csv",
+                "@t.csv",
+            ],
+            2,
+            &["t.csv", "would overwrite an input file"],
+        ),
+        case(
+            "unknown-option",
+            vec![],
+            &["fit", "--hieght", "0.2"],
+            2,
+            &["--hieght"],
+        ),
+    ];
+    v.sort_by_key(|c| c.id);
+    v
+}
+
+fn resolve(arg: &str, dir: &Path) -> String {
+    if let Some(name) = arg.strip_prefix('@') {
+        dir.join(name).display().to_string()
+    } else if let Some(name) = arg.strip_prefix('%') {
+        fixture(name)
+    } else {
+        arg.to_string()
+    }
+}
+
+/// Every file under `dir` with its bytes.
+fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_file() && std::fs::metadata(&p).unwrap().len() < (1 << 20) {
+            out.push((p.clone(), std::fs::read(&p).unwrap()));
+        } else if p.is_file() {
+            out.push((p, Vec::new()));
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn every_bad_input_gets_its_exit_code_and_a_message_and_nothing_panics_or_is_lost() {
+    let fixtures_before = snapshot(&root().join("fixtures/stepup"));
+    for c in cases() {
+        let dir = tempfile::tempdir().unwrap();
+        for input in &c.inputs {
+            match input {
+                Input::Text(name, text) => std::fs::write(dir.path().join(name), text).unwrap(),
+                Input::Bytes(name, bytes) => std::fs::write(dir.path().join(name), bytes).unwrap(),
+                Input::Sparse(name, len) => std::fs::File::create(dir.path().join(name))
+                    .unwrap()
+                    .set_len(*len)
+                    .unwrap(),
+            }
+        }
+        let before = snapshot(dir.path());
+        let args: Vec<String> = c.args.iter().map(|a| resolve(a, dir.path())).collect();
+        let out = Command::new(env!("CARGO_BIN_EXE_gaitcal"))
+            .current_dir(root())
+            .env("RUST_BACKTRACE", "1")
+            .args(&args)
+            .output()
+            .unwrap();
+        let (stdout, stderr) = (
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr),
+        );
+        assert_eq!(
+            out.status.code(),
+            Some(c.code),
+            "{}: {args:?}\n{stderr}",
+            c.id
+        );
+        for s in &c.says {
+            let text = if c.code == 0 {
+                format!("{stdout}{stderr}")
+            } else {
+                format!("{stderr}{stdout}")
+            };
+            assert!(text.contains(s), "{}: missing `{s}` in\n{text}", c.id);
+        }
+        assert!(
+            !stderr.contains("panicked")
+                && !stderr.contains("RUST_BACKTRACE")
+                && !stderr.contains("stack backtrace"),
+            "{}: {stderr}",
+            c.id
+        );
+        if c.code == 2 {
+            assert!(
+                stderr.starts_with("gaitcal: error: ") || stderr.starts_with("error: "),
+                "{}: {stderr}",
+                c.id
+            );
+        }
+        // Inputs are never changed and a failed run leaves no file behind.
+        assert_eq!(snapshot(dir.path()), before, "{}", c.id);
+    }
+    assert_eq!(snapshot(&root().join("fixtures/stepup")), fixtures_before);
+}
+
+#[test]
+fn the_readme_table_lists_exactly_these_cases() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let section = readme
+        .split("## Bad input and what gaitcal does")
+        .nth(1)
+        .expect("the README's bad-input section")
+        .split("\n## ")
+        .next()
+        .unwrap();
+    let rows: BTreeSet<&str> = section
+        .lines()
+        .filter_map(|l| l.strip_prefix("| `"))
+        .filter_map(|l| l.split('`').next())
+        .collect();
+    let tested: BTreeSet<&str> = cases().iter().map(|c| c.id).collect();
+    assert_eq!(rows, tested);
+}
+
+#[test]
+fn a_reader_that_stops_reading_ends_the_run_quietly() {
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_gaitcal"))
+        .current_dir(root())
+        .args(["fit", "--height", "0.202", "--sensor"])
+        .arg(fixture("stepup/sensor.json"))
+        .args((1..=6).map(|i| fixture(&format!("stepup/trial_{i:02}.csv"))))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(
+        !stderr.contains("internal error") && !stderr.contains("panicked"),
+        "{stderr}"
+    );
+}

@@ -85,6 +85,26 @@ fn fit(file: &'static str) -> Vec<&'static str> {
     a
 }
 
+/// `fit --height 0.2 --sensor SENSOR` on the first step-up trial.
+fn with_sensor(sensor: &'static str) -> Vec<&'static str> {
+    vec![
+        "fit",
+        "--height",
+        "0.2",
+        "--sensor",
+        sensor,
+        "%stepup/trial_01.csv",
+    ]
+}
+
+/// `fit ARGS --sensor …` on the first step-up trial, with the fixtures' sensor file.
+fn fit_with(args: &[&'static str]) -> Vec<&'static str> {
+    let mut a = vec!["fit"];
+    a.extend(args);
+    a.extend(["--sensor", "%stepup/sensor.json", "%stepup/trial_01.csv"]);
+    a
+}
+
 fn cases() -> Vec<Case> {
     use Input::*;
     let lines = trial_lines();
@@ -266,16 +286,7 @@ fn cases() -> Vec<Case> {
         case(
             "rate-not-divisible",
             vec![],
-            &[
-                "fit",
-                "--height",
-                "0.202",
-                "--sensor",
-                "%stepup/sensor.json",
-                "--rates",
-                "300",
-                "%stepup/trial_01.csv",
-            ],
+            &fit_with(&["--height", "0.202", "--rates", "300"]),
             2,
             &["cannot decimate 1000 Hz to 300 Hz"],
         ),
@@ -313,42 +324,21 @@ fn cases() -> Vec<Case> {
         case(
             "sensor-missing",
             vec![],
-            &[
-                "fit",
-                "--height",
-                "0.2",
-                "--sensor",
-                "@nosuch.json",
-                "%stepup/trial_01.csv",
-            ],
+            &with_sensor("@nosuch.json"),
             2,
             &["nosuch.json", "No such file"],
         ),
         case(
             "sensor-not-json",
             vec![Text("s.json", "{ nope".into())],
-            &[
-                "fit",
-                "--height",
-                "0.2",
-                "--sensor",
-                "@s.json",
-                "%stepup/trial_01.csv",
-            ],
+            &with_sensor("@s.json"),
             2,
             &["s.json:1:", "not valid JSON"],
         ),
         case(
             "sensor-wrong-schema",
             vec![Text("s.json", edited(&|s| s["schema"] = "other.v1".into()))],
-            &[
-                "fit",
-                "--height",
-                "0.2",
-                "--sensor",
-                "@s.json",
-                "%stepup/trial_01.csv",
-            ],
+            &with_sensor("@s.json"),
             2,
             &["s.json", "expected 'gaitcal.sensor.v1'"],
         ),
@@ -358,14 +348,7 @@ fn cases() -> Vec<Case> {
                 "s.json",
                 edited(&|s| s["schema"] = "gaitcal.sensor.v2".into()),
             )],
-            &[
-                "fit",
-                "--height",
-                "0.2",
-                "--sensor",
-                "@s.json",
-                "%stepup/trial_01.csv",
-            ],
+            &with_sensor("@s.json"),
             2,
             &["s.json", "unsupported schema version"],
         ),
@@ -377,14 +360,7 @@ fn cases() -> Vec<Case> {
                     s["gyro"].as_object_mut().unwrap().remove("unit");
                 }),
             )],
-            &[
-                "fit",
-                "--height",
-                "0.2",
-                "--sensor",
-                "@s.json",
-                "%stepup/trial_01.csv",
-            ],
+            &with_sensor("@s.json"),
             2,
             &["s.json:1:", "missing field `unit`"],
         ),
@@ -394,14 +370,7 @@ fn cases() -> Vec<Case> {
                 "s.json",
                 edited(&|s| s["gyro"]["sensitivity"] = 0.7.into()),
             )],
-            &[
-                "fit",
-                "--height",
-                "0.2",
-                "--sensor",
-                "@s.json",
-                "%stepup/trial_01.csv",
-            ],
+            &with_sensor("@s.json"),
             2,
             &["s.json:1:", "unknown field `sensitivity`"],
         ),
@@ -411,14 +380,7 @@ fn cases() -> Vec<Case> {
                 "s.json",
                 edited(&|s| s["gyro"]["unit"] = "dps".into()),
             )],
-            &[
-                "fit",
-                "--height",
-                "0.2",
-                "--sensor",
-                "@s.json",
-                "%stepup/trial_01.csv",
-            ],
+            &with_sensor("@s.json"),
             2,
             &[
                 "s.json",
@@ -428,71 +390,35 @@ fn cases() -> Vec<Case> {
         case(
             "bracket-without-optimum",
             vec![],
-            &[
-                "fit",
-                "--height",
-                "0.202",
-                "--sensor",
-                "%stepup/sensor.json",
-                "--bracket",
-                "0.3,0.4",
-                "%stepup/trial_01.csv",
-            ],
+            &fit_with(&["--height", "0.202", "--bracket", "0.3,0.4"]),
             1,
             &["no trial converged", "bracket"],
         ),
         case(
             "target-negative",
             vec![],
-            &[
-                "fit",
-                "--height=-0.2",
-                "--sensor",
-                "%stepup/sensor.json",
-                "%stepup/trial_01.csv",
-            ],
+            &fit_with(&["--height=-0.2"]),
             2,
             &["height target -0.2 m is not a step height"],
         ),
         case(
             "target-zero",
             vec![],
-            &[
-                "fit",
-                "--distance",
-                "0",
-                "--sensor",
-                "%stepup/sensor.json",
-                "%stepup/trial_01.csv",
-            ],
+            &fit_with(&["--distance", "0"]),
             2,
             &["distance target 0 m must be > 0"],
         ),
         case(
             "target-nan",
             vec![],
-            &[
-                "fit",
-                "--height",
-                "NaN",
-                "--sensor",
-                "%stepup/sensor.json",
-                "%stepup/trial_01.csv",
-            ],
+            &fit_with(&["--height", "NaN"]),
             2,
             &["height target NaN m"],
         ),
         case(
             "target-absurd",
             vec![],
-            &[
-                "fit",
-                "--height",
-                "5",
-                "--sensor",
-                "%stepup/sensor.json",
-                "%stepup/trial_01.csv",
-            ],
+            &fit_with(&["--height", "5"]),
             2,
             &["height target 5 m is not a step height"],
         ),
@@ -534,32 +460,14 @@ fn cases() -> Vec<Case> {
         case(
             "output-folder-missing",
             vec![],
-            &[
-                "fit",
-                "--height",
-                "0.202",
-                "--sensor",
-                "%stepup/sensor.json",
-                "--plot",
-                "@no/such/folder/fit.svg",
-                "%stepup/trial_01.csv",
-            ],
+            &fit_with(&["--height", "0.202", "--plot", "@no/such/folder/fit.svg"]),
             2,
             &["fit.svg", "the output folder does not exist"],
         ),
         case(
             "output-no-permission",
             vec![],
-            &[
-                "fit",
-                "--height",
-                "0.202",
-                "--sensor",
-                "%stepup/sensor.json",
-                "--plot",
-                "/sys/gaitcal-fit.svg",
-                "%stepup/trial_01.csv",
-            ],
+            &fit_with(&["--height", "0.202", "--plot", "/sys/gaitcal-fit.svg"]),
             2,
             &["/sys/gaitcal-fit.svg", "Permission denied"],
         ),

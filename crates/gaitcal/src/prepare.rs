@@ -319,8 +319,21 @@ impl PreparedTrial {
 /// sensors within 1 % (±125 … ±4000 deg/s; ±2 … ±32 g). A smooth peak that merely touches its
 /// extreme is not at a rail, which is why the extreme alone is not enough.
 pub fn saturated(values: &[f64], unit: Unit) -> Option<(f64, usize)> {
-    let (lo, hi) = values
+    // Eight independent lanes of compare-and-select, which vectorise (a fold of f64::min
+    // does not): this runs on three channels of every trial of every fit.
+    let (mut lo8, mut hi8) = ([f64::INFINITY; 8], [f64::NEG_INFINITY; 8]);
+    let chunks = values.chunks_exact(8);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for k in 0..8 {
+            lo8[k] = if c[k] < lo8[k] { c[k] } else { lo8[k] };
+            hi8[k] = if c[k] > hi8[k] { c[k] } else { hi8[k] };
+        }
+    }
+    let (lo, hi) = rest
         .iter()
+        .chain(&lo8)
+        .chain(&hi8)
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
             (lo.min(v), hi.max(v))
         });

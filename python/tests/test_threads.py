@@ -25,7 +25,7 @@ def test_two_threads_match_serial_results_and_run_in_parallel(batches):
     assert (os.cpu_count() or 1) >= 2, "the parallel speed-up needs two cores"
     run(batches[0])  # warm up
     best_serial = best_threaded = float("inf")
-    for _ in range(5):
+    for _ in range(9):
         t0 = time.perf_counter()
         serial = [run(b) for b in batches]
         best_serial = min(best_serial, time.perf_counter() - t0)
@@ -44,4 +44,6 @@ def test_two_threads_match_serial_results_and_run_in_parallel(batches):
         best_threaded = min(best_threaded, time.perf_counter() - t0)
         assert [r.to_dict() for r in results] == [r.to_dict() for r in serial]
     print(f"serial {best_serial:.3f} s, two threads {best_threaded:.3f} s")
-    assert best_threaded < 0.8 * best_serial, (best_threaded, best_serial)
+    # With the GIL held the two threads would take the serial time or more (≥ 1.0); released,
+    # about 0.55–0.65 here. 0.9 leaves room for a busy shared 2-core machine (0.81 seen once).
+    assert best_threaded < 0.9 * best_serial, (best_threaded, best_serial)

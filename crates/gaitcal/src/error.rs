@@ -200,6 +200,31 @@ pub(crate) fn ensure_finite(what: &str, values: &[f64]) -> Result<()> {
     }
 }
 
+/// Checks six-axis samples (gyroscope x, y, z, then accelerometer x, y, z): at least two, all of
+/// one length, all finite. `what` names them in the too-short message.
+pub(crate) fn ensure_six_axis(what: &str, gyro: [&[f64]; 3], acc: [&[f64]; 3]) -> Result<()> {
+    let n = gyro[0].len();
+    if n < 2 {
+        return Err(Error::TooShort {
+            what: what.to_string(),
+            len: n,
+            min: 2,
+        });
+    }
+    let names = ["gyro_x", "gyro_y", "gyro_z", "acc_x", "acc_y", "acc_z"];
+    for (name, v) in names.iter().zip(gyro.iter().chain(&acc)) {
+        if v.len() != n {
+            return Err(Error::LengthMismatch {
+                what: name.to_string(),
+                expected: n,
+                found: v.len(),
+            });
+        }
+        ensure_finite(name, v)?;
+    }
+    Ok(())
+}
+
 /// Checks that a scalar parameter is finite and strictly positive.
 pub(crate) fn ensure_positive(what: &str, value: f64) -> Result<()> {
     if value.is_finite() && value > 0.0 {

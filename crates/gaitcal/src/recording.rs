@@ -12,7 +12,7 @@
 use std::path::Path;
 use std::str::FromStr;
 
-use crate::error::{Error, Location, Result, ensure_finite, ensure_positive};
+use crate::error::{Error, Location, Result, ensure_positive, ensure_six_axis};
 use crate::sensor::Unit;
 use crate::strapdown::STANDARD_GRAVITY;
 use crate::trial::{Channel, Trial, rate_from_time, read_columns_with_header};
@@ -348,28 +348,11 @@ impl Recording {
         acc_mps2: [Vec<f64>; 3],
     ) -> Result<Self> {
         ensure_positive("sampling rate (Hz)", rate_hz)?;
-        let n = gyro_radps[0].len();
-        if n < 2 {
-            return Err(Error::TooShort {
-                what: "recording".into(),
-                len: n,
-                min: 2,
-            });
-        }
-        for (what, v) in ["gyro_x", "gyro_y", "gyro_z"]
-            .iter()
-            .zip(&gyro_radps)
-            .chain(["acc_x", "acc_y", "acc_z"].iter().zip(&acc_mps2))
-        {
-            if v.len() != n {
-                return Err(Error::LengthMismatch {
-                    what: what.to_string(),
-                    expected: n,
-                    found: v.len(),
-                });
-            }
-            ensure_finite(what, v)?;
-        }
+        ensure_six_axis(
+            "recording",
+            [&gyro_radps[0], &gyro_radps[1], &gyro_radps[2]],
+            [&acc_mps2[0], &acc_mps2[1], &acc_mps2[2]],
+        )?;
         Ok(Self {
             name: name.into(),
             rate_hz,

@@ -25,7 +25,7 @@
 
 use nalgebra::{UnitQuaternion, Vector3};
 
-use crate::error::{Error, Result, ensure_finite, ensure_positive};
+use crate::error::{Error, Result, ensure_finite, ensure_positive, ensure_six_axis};
 use crate::strapdown::{Drift, STANDARD_GRAVITY};
 
 /// Options of the 3-D strapdown.
@@ -93,28 +93,8 @@ impl Strapdown3d {
     ) -> Result<Self> {
         ensure_positive("sampling rate (Hz)", rate_hz)?;
         ensure_positive("g0", options.g0)?;
+        ensure_six_axis("3-D strapdown window", gyro_radps, acc_mps2)?;
         let n = gyro_radps[0].len();
-        if n < 2 {
-            return Err(Error::TooShort {
-                what: "3-D strapdown window".into(),
-                len: n,
-                min: 2,
-            });
-        }
-        for (what, v) in ["gyro_x", "gyro_y", "gyro_z"]
-            .iter()
-            .zip(gyro_radps)
-            .chain(["acc_x", "acc_y", "acc_z"].iter().zip(acc_mps2))
-        {
-            if v.len() != n {
-                return Err(Error::LengthMismatch {
-                    what: what.to_string(),
-                    expected: n,
-                    found: v.len(),
-                });
-            }
-            ensure_finite(what, v)?;
-        }
         ensure_finite("gravity reference", &gravity_body)?;
         let up = Vector3::from(gravity_body);
         if up.norm() < 1e-6 {

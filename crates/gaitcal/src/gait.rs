@@ -30,7 +30,7 @@ use crate::error::{Error, Location, Result, ensure_positive};
 use crate::filter::{Padding, butter_lowpass, filtfilt_many};
 use crate::optimize::{FminboundOptions, Status, fminbound};
 use crate::recording::Recording;
-use crate::segment::StillPeriod;
+use crate::segment::{StillPeriod, runs_of_at_least};
 use crate::sensor::mean;
 use crate::strapdown::{Drift, STANDARD_GRAVITY, Strapdown, StrapdownOptions};
 use crate::strapdown3d::{Displacement3, Strapdown3d, Strapdown3dOptions};
@@ -521,22 +521,11 @@ fn detect_stances(norm: &[f64], rate_hz: f64, config: &StanceConfig) -> Vec<Stil
             spoiled[lo..hi].iter_mut().for_each(|s| *s = true);
         }
     }
-    let min_len = ((config.min_duration_s * rate_hz).round() as usize).max(1);
-    let mut periods = Vec::new();
-    let mut start = None;
-    for (i, &bad) in spoiled.iter().chain(std::iter::once(&true)).enumerate() {
-        match (bad, start) {
-            (false, None) => start = Some(i),
-            (true, Some(s)) => {
-                if i - s >= min_len {
-                    periods.push(StillPeriod { start: s, end: i });
-                }
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    periods
+    runs_of_at_least(
+        spoiled.iter().map(|bad| !bad),
+        config.min_duration_s,
+        rate_hz,
+    )
 }
 
 /// A stride's sagittal displacement.

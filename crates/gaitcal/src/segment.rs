@@ -202,22 +202,11 @@ pub(crate) fn still_periods_scaled(
                         && (sums[6] - g0 * m).abs() < config.accel_norm_tol_mps2 * m)),
         );
     }
-    let min_len = ((config.min_duration_s * rate_hz).round() as usize).max(1);
-    let mut periods = Vec::new();
-    let mut start = None;
-    for (i, &is_still) in still.iter().chain(std::iter::once(&false)).enumerate() {
-        match (is_still, start) {
-            (true, None) => start = Some(i),
-            (false, Some(s)) => {
-                if i - s >= min_len {
-                    periods.push(StillPeriod { start: s, end: i });
-                }
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    Ok(periods)
+    Ok(runs_of_at_least(
+        still.iter().copied(),
+        config.min_duration_s,
+        rate_hz,
+    ))
 }
 
 /// The rest–motion–rest structure of one trial.
@@ -286,6 +275,31 @@ pub fn period_mean(x: &[f64], period: StillPeriod) -> f64 {
 /// f = (0, +g₀), a toe-up pitch θ reads (g₀ sin θ, g₀ cos θ).
 pub fn pitch_from_gravity(fx_mean: f64, fz_mean: f64) -> f64 {
     fx_mean.atan2(fz_mean)
+}
+
+/// The runs of `true` in `mask` that last at least `min_duration_s` (at least one sample), as
+/// periods: the still periods here, the stances of a six-axis recording.
+pub(crate) fn runs_of_at_least(
+    mask: impl Iterator<Item = bool>,
+    min_duration_s: f64,
+    rate_hz: f64,
+) -> Vec<StillPeriod> {
+    let min_len = ((min_duration_s * rate_hz).round() as usize).max(1);
+    let mut periods = Vec::new();
+    let mut start = None;
+    for (i, on) in mask.chain(std::iter::once(false)).enumerate() {
+        match (on, start) {
+            (true, None) => start = Some(i),
+            (false, Some(s)) => {
+                if i - s >= min_len {
+                    periods.push(StillPeriod { start: s, end: i });
+                }
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    periods
 }
 
 #[cfg(test)]

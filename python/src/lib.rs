@@ -903,6 +903,7 @@ fn gait_options(
     stance_dps: f64,
     axes: &str,
     tilt_correction: bool,
+    impact_step: bool,
 ) -> PyResult<gaitcal::gait::GaitOptions> {
     let scaled_axes = match axes {
         "pitch" => gaitcal::gait::ScaledAxes::Pitch,
@@ -922,6 +923,7 @@ fn gait_options(
         },
         scaled_axes,
         tilt_correction,
+        impact_step,
         ..Default::default()
     })
 }
@@ -929,8 +931,10 @@ fn gait_options(
 /// Reconstructs a recording stride by stride at `sensitivity` (recorded/true rate), in 3-D and
 /// in the sagittal plane: a dict with the strides and both totals, the accelerometer check in
 /// stance and, with `correct_accel`, the in-use accelerometer correction applied first.
+/// `impact_step=False` removes each 3-D stride's velocity error as the paper's ramp alone,
+/// without the step at the landing (README: "The velocity error of a stride").
 #[pyfunction]
-#[pyo3(signature = (recording, sensitivity = 1.0, *, rise_m = None, risers = None, correct_accel = false, cutoff_hz = None, stance_dps = 30.0, axes = "pitch", tilt_correction = true))]
+#[pyo3(signature = (recording, sensitivity = 1.0, *, rise_m = None, risers = None, correct_accel = false, cutoff_hz = None, stance_dps = 30.0, axes = "pitch", tilt_correction = true, impact_step = true))]
 #[allow(clippy::too_many_arguments)]
 fn reconstruct_strides<'py>(
     py: Python<'py>,
@@ -943,8 +947,16 @@ fn reconstruct_strides<'py>(
     stance_dps: f64,
     axes: &str,
     tilt_correction: bool,
+    impact_step: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let options = gait_options(py, cutoff_hz, stance_dps, axes, tilt_correction)?;
+    let options = gait_options(
+        py,
+        cutoff_hz,
+        stance_dps,
+        axes,
+        tilt_correction,
+        impact_step,
+    )?;
     let geometry = match (rise_m, risers) {
         (Some(rise_m), Some(risers)) => {
             Some(gaitcal::stairs::StairGeometry::Risers { rise_m, risers })
@@ -978,9 +990,9 @@ fn reconstruct_strides<'py>(
 /// and/or dz_m; `total_height` / `total_distance` (the distance walked, summed over strides)
 /// add one target over the whole recording. `method` is "3d" or "2d"; `axes` the gyroscope
 /// axes S scales. The dict has `sensitivity_se` and `sensitivity_ci95` (from the targets'
-/// scatter) besides the slope and the errors.
+/// scatter) besides the slope and the errors; `impact_step` as for `reconstruct_strides`.
 #[pyfunction]
-#[pyo3(signature = (recording, targets = None, *, total_height = None, total_distance = None, method = "3d", axes = "pitch", bracket = (0.8, 1.2), cutoff_hz = None, stance_dps = 30.0, tilt_correction = true))]
+#[pyo3(signature = (recording, targets = None, *, total_height = None, total_distance = None, method = "3d", axes = "pitch", bracket = (0.8, 1.2), cutoff_hz = None, stance_dps = 30.0, tilt_correction = true, impact_step = true))]
 #[allow(clippy::too_many_arguments)]
 fn fit_recording<'py>(
     py: Python<'py>,
@@ -994,8 +1006,16 @@ fn fit_recording<'py>(
     cutoff_hz: Option<f64>,
     stance_dps: f64,
     tilt_correction: bool,
+    impact_step: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let options = gait_options(py, cutoff_hz, stance_dps, axes, tilt_correction)?;
+    let options = gait_options(
+        py,
+        cutoff_hz,
+        stance_dps,
+        axes,
+        tilt_correction,
+        impact_step,
+    )?;
     let method = match method {
         "3d" => gaitcal::gait::Method::Spatial,
         "2d" => gaitcal::gait::Method::Sagittal,

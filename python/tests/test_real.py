@@ -13,14 +13,25 @@ STAIRS = REAL / "gaitmap" / "stair_up_instep.csv"
 WALK = REAL / "gaitmap" / "level_walk_lateral.csv"
 
 
-def test_left_foot_climb_within_3_percent_and_both_methods_reported():
+def test_left_foot_climb_both_velocity_error_models_and_both_methods_reported():
     rec = gaitcal.read_recording(STAIRS, format="gaitmap-left")
     assert rec.gyro.shape == (3, len(rec)) and rec.rate_hz == pytest.approx(204.8)
     r = gaitcal.reconstruct_strides(rec, rise_m=0.145, risers=29)
-    assert r["schema"] == "gaitcal.stairs.v1"
-    assert abs(r["error"]["vertical_pct"]) < 3.0
-    assert r["sagittal"]["vertical_m"] > 0
+    assert r["schema"] == "gaitcal.stairs.v1" and r["velocity_error"] == "ramp+impact"
+    assert abs(r["error"]["vertical_pct"]) < 6.0  # 5.3 % (README)
+    ramp = gaitcal.reconstruct_strides(rec, rise_m=0.145, risers=29, impact_step=False)
+    assert ramp["velocity_error"] == "ramp" and abs(ramp["error"]["vertical_pct"]) < 3.0
+    assert r["sagittal"]["vertical_m"] == ramp["sagittal"]["vertical_m"] > 0  # 2-D keeps the ramp
     assert r["gravity"]["warning"] is None
+
+
+def test_level_walk_stride_lengths_within_3_cm_of_motion_capture():
+    walk = gaitcal.read_recording(WALK, format="gaitmap-right", rate_hz=204.8)
+    targets = REAL / "gaitmap" / "level_walk_targets_right.csv"
+    at_1 = gaitcal.fit_recording(walk, targets, axes="all", bracket=(1 - 1e-9, 1 + 1e-9))
+    assert at_1["velocity_error"] == "ramp+impact" and at_1["error_dx_mae_m"] <= 0.03
+    ramp = gaitcal.fit_recording(walk, targets, axes="all", bracket=(1 - 1e-9, 1 + 1e-9), impact_step=False)
+    assert ramp["error_dx_mae_m"] > 0.04
 
 
 def test_a_generic_map_reads_the_same_recording():
@@ -37,7 +48,8 @@ def test_right_foot_gravity_warning_and_correction():
     plain = gaitcal.reconstruct_strides(rec, rise_m=0.145, risers=29)
     assert plain["gravity"]["warning"] and plain["gravity"]["error_pct"] < -1.0
     corrected = gaitcal.reconstruct_strides(rec, rise_m=0.145, risers=29, correct_accel=True)
-    assert corrected["accel_correction"]["model"] == "gain"
+    assert corrected["accel_correction"]["model"] == "offset"
+    assert abs(corrected["error"]["vertical_pct"]) < abs(plain["error"]["vertical_pct"])
     assert abs(corrected["gravity"]["error_pct"]) < 0.5
 
 

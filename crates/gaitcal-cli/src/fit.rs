@@ -281,8 +281,8 @@ fn recording(a: &FitArgs, map: &gaitcal::recording::ColumnMap) -> Result<(), Fai
         print_json(&serde_json::to_string_pretty(&r).unwrap_or_default());
     } else {
         let method = match r.method {
-            Method::Spatial => "3-D strapdown",
-            Method::Sagittal => "2-D sagittal strapdown",
+            Method::Spatial => format!("3-D strapdown, velocity error {}", r.velocity_error),
+            Method::Sagittal => "2-D sagittal strapdown".to_string(),
         };
         let axes = match (r.method, r.scaled_axes) {
             (Method::Sagittal, _) | (_, ScaledAxes::Pitch) => "the pitch axis",

@@ -172,10 +172,11 @@ fn recording(
         print_json(&r.to_json());
     } else {
         println!(
-            "{}: {} strides at S = {sensitivity} (six-axis, {} stances)",
+            "{}: {} strides at S = {sensitivity} (six-axis, {} stances; 3-D velocity error {})",
             r.path,
             r.spatial.strides.len(),
-            gait.stances().len()
+            gait.stances().len(),
+            r.velocity_error
         );
         println!(
             "  {:>6} {:>9} {:>9} {:>12} {:>9} {:>12} {:>9}",

@@ -53,6 +53,10 @@ pub struct PipelineArgs {
     /// Six-axis: the gyroscope axes a sensitivity scales, pitch (y) or all.
     #[arg(long, value_name = "AXES", default_value = "pitch", value_parser = ["pitch", "all"])]
     pub axes: String,
+    /// Six-axis, 3-D: take the velocity error as the paper's ramp only, without the step at
+    /// the landing impact.
+    #[arg(long)]
+    pub no_impact_step: bool,
 }
 
 impl PipelineArgs {
@@ -100,6 +104,7 @@ impl PipelineArgs {
             } else {
                 ScaledAxes::Pitch
             },
+            impact_step: !self.no_impact_step,
             ..GaitOptions::default()
         }
     }

@@ -809,9 +809,32 @@ fn real_stairs_fit_and_gyro_calibration_from_the_command_line() {
     let j: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(j["schema"], "gaitcal.stairs.v1");
     assert_eq!(j["method"], "3d");
-    assert!(j["error"]["vertical_pct"].as_f64().unwrap().abs() < 3.0);
+    assert_eq!(j["velocity_error"], "ramp+impact");
+    // 5.3 % over with the impact step (README), 1.4 % with the ramp alone.
+    assert!(j["error"]["vertical_pct"].as_f64().unwrap().abs() < 6.0);
     assert!(j["sagittal"]["vertical_m"].as_f64().unwrap() > 4.0);
     assert!(j["strides"].as_array().unwrap().len() > 15);
+    let ramp_only: Value = serde_json::from_slice(
+        &gaitcal()
+            .args([
+                "stairs",
+                &stairs,
+                "--format",
+                "gaitmap-left",
+                "--rise",
+                "0.145",
+                "--risers",
+                "29",
+                "--json",
+                "--no-impact-step",
+            ])
+            .output()
+            .unwrap()
+            .stdout,
+    )
+    .unwrap();
+    assert_eq!(ramp_only["velocity_error"], "ramp");
+    assert!(ramp_only["error"]["vertical_pct"].as_f64().unwrap().abs() < 3.0);
 
     let out = gaitcal()
         .args([
@@ -829,7 +852,8 @@ fn real_stairs_fit_and_gyro_calibration_from_the_command_line() {
         .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
-        text.contains("warning: the accelerometer reads") && text.contains("corrected: gain model"),
+        text.contains("warning: the accelerometer reads")
+            && text.contains("corrected: offset model"),
         "{text}"
     );
 

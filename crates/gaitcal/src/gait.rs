@@ -92,6 +92,10 @@ pub struct GaitOptions {
     pub tilt_correction: bool,
     /// Which axes a 3-D sensitivity scales.
     pub scaled_axes: ScaledAxes,
+    /// The 3-D velocity error as a ramp plus a step at the landing impact, fitted to the
+    /// stance samples at both ends of a stride ([`crate::strapdown3d`]); the 2-D method keeps
+    /// the paper's ramp.
+    pub impact_step: bool,
 }
 
 impl Default for GaitOptions {
@@ -104,6 +108,7 @@ impl Default for GaitOptions {
             drift: Drift::Linear,
             tilt_correction: true,
             scaled_axes: ScaledAxes::Pitch,
+            impact_step: true,
         }
     }
 }
@@ -148,8 +153,8 @@ pub struct AccCorrection {
     pub offset_mps2: [f64; 3],
     /// Per-axis gain.
     pub gain: [f64; 3],
-    /// `full` (offset and gain per axis) or `gain` (one common gain: the postures did not span
-    /// enough orientations for the full model).
+    /// `full` (offset and gain per axis) or `offset` (one offset along the stances' gravity:
+    /// the postures did not span enough orientations for the full model).
     pub model: &'static str,
     /// Condition number of the full model's normal equations.
     pub condition: f64,
@@ -240,6 +245,16 @@ impl Gait {
     pub fn gyro_offset_radps(&self) -> [f64; 3] {
         self.gyro_offset
     }
+    /// The 3-D velocity error removed per stride: `ramp+impact` (a ramp and a step at the
+    /// landing, where the stride has rests at both ends; the ramp elsewhere), `ramp`, or `none`.
+    pub fn velocity_error(&self) -> &'static str {
+        match (self.options.drift, self.options.impact_step) {
+            (Drift::None, _) => "none",
+            (Drift::Linear, true) => "ramp+impact",
+            (Drift::Linear, false) => "ramp",
+        }
+    }
+
     /// The time (s) of sample `i`.
     pub fn time_s(&self, i: usize) -> f64 {
         self.start_s + i as f64 / self.rate_hz
@@ -251,6 +266,20 @@ impl Gait {
         let n = self.acc[0].len();
         let (lo, hi) = (i.saturating_sub(h), (i + h + 1).min(n));
         [0, 1, 2].map(|k| mean(&self.acc[k][lo..hi]))
+    }
+
+    /// The samples at rest from `i` on, `i` included (1 outside a stance), at most to `limit`.
+    fn rest_after(&self, i: usize, limit: usize) -> usize {
+        self.stance_at(i).map_or(1, |p| p.end.min(limit + 1) - i)
+    }
+
+    /// The samples at rest up to `i`, `i` included (1 outside a stance), at least from `limit`.
+    fn rest_before(&self, i: usize, limit: usize) -> usize {
+        self.stance_at(i).map_or(1, |p| i + 1 - p.start.max(limit))
+    }
+
+    fn stance_at(&self, i: usize) -> Option<&StillPeriod> {
+        self.stances.iter().find(|p| p.range().contains(&i))
     }
 
     /// The two models of the window `i0..=i1`.
@@ -283,10 +312,12 @@ impl Gait {
             ],
             self.rate_hz,
             f0,
+            [self.rest_after(i0, i1), self.rest_before(i1, i0)],
             Strapdown3dOptions {
                 g0: self.options.g0,
                 drift: self.options.drift,
                 tilt_correction: self.options.tilt_correction,
+                impact_step: self.options.impact_step,
             },
         )?;
         Ok((sagittal, spatial))
@@ -361,8 +392,15 @@ impl Gait {
 
     /// The in-use accelerometer correction from the stances (Lötters et al., 1998): offset and
     /// gain per axis by Gauss–Newton least squares on `|gain·(f̄ − offset)| = g₀`, when the
-    /// stance postures span enough orientations (condition number below 1e6); otherwise one
-    /// common gain, the only thing postures that barely differ can tell.
+    /// stance postures span enough orientations (condition number below 1e6).
+    ///
+    /// Otherwise postures that barely differ tell only the error along their gravity, which a
+    /// common gain or an offset along the mean stance direction `u` would explain equally well
+    /// in stance. gaitcal takes the offset, `f = f_recorded − c·u` with c by least squares on
+    /// `|f̄ − c·u| = g₀`: a MEMS accelerometer's zero-g offset drifts with temperature and
+    /// mounting by tens of mg, where its sensitivity drifts by hundredths of a per cent per
+    /// kelvin, so a few per cent of |f| is far likelier an offset than a gain (README:
+    /// "Accelerometer check").
     pub fn accel_correction(&self) -> AccCorrection {
         let g0 = self.options.g0;
         let means: Vec<[f64; 3]> = self
@@ -438,13 +476,13 @@ impl Gait {
                 residual_rms_mps2: residual(o, k),
             }
         } else {
-            let k = [common; 3];
+            let o = offset_along_gravity(&means, g0);
             AccCorrection {
-                offset_mps2: [0.0; 3],
-                gain: k,
-                model: "gain",
+                offset_mps2: o,
+                gain: [1.0; 3],
+                model: "offset",
                 condition,
-                residual_rms_mps2: residual([0.0; 3], k),
+                residual_rms_mps2: residual(o, [1.0; 3]),
             }
         }
     }
@@ -492,6 +530,41 @@ impl Gait {
             strides,
         })
     }
+}
+
+/// The offset `c·u` along the mean direction u of the stance means `m_j` that makes
+/// `|m_j − c·u| = g₀` in the least-squares sense (Gauss–Newton on c, from `|m̄| − g₀`).
+fn offset_along_gravity(means: &[[f64; 3]], g0: f64) -> [f64; 3] {
+    let sum = means.iter().fold(nalgebra::Vector3::zeros(), |a, m| {
+        a + nalgebra::Vector3::from(*m)
+    });
+    let Some(u) = sum.try_normalize(1e-12) else {
+        return [0.0; 3];
+    };
+    let mut c = sum.norm() / means.len() as f64 - g0;
+    for _ in 0..20 {
+        let (mut num, mut den) = (0.0, 0.0);
+        for m in means {
+            let d = nalgebra::Vector3::from(*m) - u * c;
+            let r = d.norm();
+            if r == 0.0 {
+                continue;
+            }
+            let j = -d.dot(&u) / r;
+            num += j * (r - g0);
+            den += j * j;
+        }
+        if den == 0.0 {
+            break;
+        }
+        let step = num / den;
+        c -= step;
+        if step.abs() < 1e-12 {
+            break;
+        }
+    }
+    let o = u * c;
+    [o.x, o.y, o.z]
 }
 
 /// The models of one stride.
@@ -716,6 +789,8 @@ pub struct RecordingFit {
     pub method: Method,
     /// The axes a 3-D sensitivity scales.
     pub scaled_axes: ScaledAxes,
+    /// The 3-D velocity error removed ([`Gait::velocity_error`]).
+    pub velocity_error: &'static str,
     /// The bracket searched.
     pub bracket: [f64; 2],
     /// The sensitivity (recorded/true rate) that minimises the summed squared error.
@@ -990,6 +1065,7 @@ pub fn fit_recording(
         path: gait.name.clone(),
         method,
         scaled_axes: gait.options.scaled_axes,
+        velocity_error: gait.velocity_error(),
         bracket: [lo, hi],
         sensitivity: s,
         status: solution.status.as_str(),
@@ -1028,10 +1104,9 @@ mod tests {
     use nalgebra::{UnitQuaternion, Vector3};
 
     /// Two strides of 1 m with a 90° turn during the first: body rates and specific force
-    /// from a known path. The net distance is √2 m and the path 2 m; only linking the strides'
-    /// headings at the stance between tells them apart.
-    #[test]
-    fn a_turn_between_strides_gives_the_net_distance() {
+    /// from a known path, the gyroscope recorded at sensitivity `s` and, with `lost_impact`, the
+    /// accelerometer missing 0.3 m/s of each landing (a spike at 85 % of the swing).
+    fn two_strides_with_a_turn(s: f64, lost_impact: bool) -> (Recording, f64, f64) {
         let fs = 200.0;
         let (still, swing) = (0.6, 1.2);
         let smooth = |u: f64| {
@@ -1059,23 +1134,29 @@ mod tests {
         };
         let total = 3.0 * still + 2.0 * swing;
         let n = (total * fs) as usize + 1;
+        let landings =
+            [still + 0.85 * swing, 2.0 * still + 1.85 * swing].map(|t| (t * fs) as usize);
         let (h, g) = (1e-5, Vector3::new(0.0, 0.0, STANDARD_GRAVITY));
         let (mut gyro, mut acc): ([Vec<f64>; 3], [Vec<f64>; 3]) = Default::default();
         for i in 0..n {
             let t = i as f64 / fs;
             let a = (path(t + h) - 2.0 * path(t) + path(t - h)) / (h * h);
-            let f = attitude(t).inverse() * (a + g);
+            let mut f = attitude(t).inverse() * (a + g);
+            if lost_impact && landings.contains(&i) {
+                f += attitude(t).inverse() * Vector3::new(0.0, 0.0, 0.3 * fs);
+            }
             let w = (attitude(t - h).inverse() * attitude(t + h)).scaled_axis() / (2.0 * h);
             for k in 0..3 {
-                gyro[k].push(w[k]);
+                gyro[k].push(w[k] * s);
                 acc[k].push(f[k]);
             }
         }
-        let rec = Recording::new("turn", fs, gyro, acc).unwrap();
-        let gait = Gait::new(&rec, &GaitOptions::default()).unwrap();
-        assert_eq!(gait.stances().len(), 3);
-        // From the middle of the first stance to the middle of the last (the detector's
-        // stance edges are where the smooth motion is already under way).
+        (Recording::new("turn", fs, gyro, acc).unwrap(), still, total)
+    }
+
+    /// From the middle of the first stance to the middle of the last (the detector's stance
+    /// edges are where the smooth motion is already under way): the path 2 m, the net √2 m.
+    fn turn_targets(still: f64, total: f64) -> [WindowTarget; 2] {
         let path_target = WindowTarget {
             start_s: 0.5 * still,
             end_s: total - 0.5 * still,
@@ -1088,9 +1169,19 @@ mod tests {
             dx_m: Some(std::f64::consts::SQRT_2),
             ..path_target
         };
+        [path_target, net_target]
+    }
+
+    /// Only linking the strides' headings at the stance between tells the net distance from
+    /// the path.
+    #[test]
+    fn a_turn_between_strides_gives_the_net_distance() {
+        let (rec, still, total) = two_strides_with_a_turn(1.0, false);
+        let gait = Gait::new(&rec, &GaitOptions::default()).unwrap();
+        assert_eq!(gait.stances().len(), 3);
         let fit = fit_recording(
             &gait,
-            &[path_target, net_target],
+            &turn_targets(still, total),
             Method::Spatial,
             (1.0 - 1e-9, 1.0 + 1e-9),
         )
@@ -1101,6 +1192,65 @@ mod tests {
             (net_m - std::f64::consts::SQRT_2).abs() < 0.01,
             "net {net_m}"
         );
+    }
+
+    /// A gyroscope recorded at S = 1.05 and an accelerometer that misses part of each landing:
+    /// with the impact step the in-use fit finds S; the ramp alone is misled by the landings.
+    #[test]
+    fn the_fit_recovers_a_known_sensitivity_through_lost_impacts() {
+        let (rec, still, total) = two_strides_with_a_turn(1.05, true);
+        let targets = turn_targets(still, total);
+        let fit = |impact_step: bool| {
+            // The synthetic foot creeps at the ends of its smooth swing: a strict detector
+            // keeps the rests still, as a real foot's are.
+            let options = GaitOptions {
+                scaled_axes: ScaledAxes::All,
+                impact_step,
+                stance: StanceConfig {
+                    gyro_dps: 2.0,
+                    ..StanceConfig::default()
+                },
+                ..GaitOptions::default()
+            };
+            let gait = Gait::new(&rec, &options).unwrap();
+            fit_recording(&gait, &targets, Method::Spatial, (0.8, 1.3)).unwrap()
+        };
+        let (step, ramp) = (fit(true), fit(false));
+        assert!(step.converged, "{:?}", step.status);
+        assert!(
+            (step.sensitivity / 1.05 - 1.0).abs() < 0.002,
+            "impact step: S = {}",
+            step.sensitivity
+        );
+        assert!(
+            (ramp.sensitivity / 1.05 - 1.0).abs() > 0.01,
+            "ramp: S = {}",
+            ramp.sensitivity
+        );
+    }
+
+    /// Stances of one posture (within a few degrees) read g₀ plus an offset of 30 mg along the
+    /// posture: the offset is found, and brings every stance to g₀.
+    #[test]
+    fn one_posture_gives_the_offset_along_gravity() {
+        let g0 = STANDARD_GRAVITY;
+        let u = Vector3::new(-0.7, 0.05, 0.7).normalize();
+        let offset = u * (-0.03 * g0);
+        let means: Vec<[f64; 3]> = (0..12)
+            .map(|k| {
+                let tilt =
+                    UnitQuaternion::from_euler_angles(0.02 * (k % 3) as f64, 0.01 * k as f64, 0.0);
+                let f = tilt * u * g0 + offset;
+                [f.x, f.y, f.z]
+            })
+            .collect();
+        let o = Vector3::from(offset_along_gravity(&means, g0));
+        assert!((o - offset).norm() < 2e-3 * g0, "{o:?} vs {offset:?}");
+        for m in &means {
+            let r = (Vector3::from(*m) - o).norm() - g0;
+            assert!(r.abs() < 2e-3, "{r}");
+        }
+        assert_eq!(offset_along_gravity(&[[0.0; 3]], g0), [0.0; 3]);
     }
 
     #[test]

@@ -171,6 +171,8 @@ pub struct RecordingStairsReport {
     pub path: String,
     /// `3d`.
     pub method: &'static str,
+    /// The 3-D velocity error removed per stride (`ramp+impact`, `ramp` or `none`).
+    pub velocity_error: &'static str,
     /// The gyroscope sensitivity used (recorded/true rate).
     pub sensitivity: f64,
     /// The 3-D climb, flattened to the top level.
@@ -233,6 +235,7 @@ pub fn recording_stairs(
         schema: STAIRS_SCHEMA,
         path: gait.name().to_string(),
         method: "3d",
+        velocity_error: gait.velocity_error(),
         sensitivity,
         spatial: climb(&r.spatial, &|s| (s.spatial.horizontal_m, s.spatial.dz_m)),
         sagittal: climb(&r.sagittal, &|s| (s.sagittal.dx_m, s.sagittal.dz_m)),

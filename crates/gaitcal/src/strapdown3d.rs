@@ -8,20 +8,40 @@
 //! q(0)      from gravity: the rotation that takes the stance's mean f̄ onto +Z
 //! q_{k+1}   = q_k ⊗ exp(½·(ω_k + ω_{k+1})·Δt)    the trapezoid (average-rate) rule
 //! a_k       = q_k·f_k − (0, 0, g₀)
-//! v, p      cumulative trapezoids; v de-drifted linearly to 0 at both ends (the foot is at rest)
+//! v, p      cumulative trapezoids; the velocity error e(t) removed (below), p = ∫(v − e)
 //! ```
 //!
 //! The average-rate rule is second-order accurate, as the trapezoid used for every other
 //! integral; it is exact for a rotation about a fixed axis at a linearly varying rate and
 //! errs by coning terms of order ω³Δt³ otherwise (a 200 Hz foot: below 1e-5 rad a stride).
 //!
+//! **The velocity error.** The foot is at rest at both ends of the window, so whatever velocity
+//! the integral shows there is error. [`Drift::Linear`] takes it as a ramp, `e(t) = v_end·t/T`
+//! (the paper's de-drift, §2.3): right for an accelerometer bias or a tilt error, which leak a
+//! constant acceleration. On real strides most of the error enters at once, at the landing:
+//! the specific force peaks at 10–17 g for a few milliseconds (the accelerometer's range, its
+//! bandwidth, the shoe's compliance), and the velocity that was smooth through the swing jumps
+//! and then stays flat through the stance (the `level_walk_lateral.csv` strides jump by up to
+//! 0.5 m/s). A ramp spreads that jump over the whole stride and misplaces the stride by up to
+//! half of `jump·T`. With the **impact step** (`impact_step`, on by default for strides) the
+//! error is a ramp plus a step at the impact `k_c`, the largest |f| between the two rests,
+//!
+//! ```text
+//! e(t) = β·t + Δ·H(t − t_c)        β, Δ per axis by least squares on the rest samples
+//! ```
+//!
+//! fitted to the velocity over the samples at rest at both ends of the window (the stance
+//! halves either side of the anchors: at least two at each end, else the ramp is used). The
+//! slope β comes from within the rests, Δ from the level between them. The fit's sums are
+//! gathered in the same pass, so the pass stays allocation-free.
+//!
 //! **Tilt correction** (on by default). A tilt error ε of the initial attitude (the foot is
-//! never quite still in stance) leaks gravity into the horizontal axes, a velocity ramp
-//! `v_end ≈ −g₀·(ε × Z)·T` that the linear de-drift removes; what it leaves is the motion
-//! rotated by ε, `p ≈ p_true − ε × p_true`. So ε is estimated from the terminal horizontal
-//! velocity before de-drift, `ε = (v_y, −v_x, 0)/(g₀T)`, and the displacement rotated back by
-//! it. This attributes all of the horizontal velocity error to tilt; an accelerometer bias in
-//! the horizontal plane is confounded with it, exactly as for the zero-velocity objective.
+//! never quite still in stance) leaks gravity into the horizontal axes, a velocity ramp of
+//! slope `β ≈ −g₀·(ε × Z)` that the de-drift removes; what it leaves is the motion rotated by
+//! ε, `p ≈ p_true − ε × p_true`. So ε is estimated from the horizontal ramp, `ε = (β_y, −β_x,
+//! 0)/g₀` (with the plain ramp `β = v_end/T`), and the displacement rotated back by it. This
+//! attributes all of the horizontal ramp to tilt; an accelerometer bias in the horizontal plane
+//! is confounded with it, exactly as for the zero-velocity objective.
 
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -38,6 +58,9 @@ pub struct Strapdown3dOptions {
     /// Estimate the initial tilt error from the terminal velocity and rotate the displacement
     /// back (module docs).
     pub tilt_correction: bool,
+    /// With [`Drift::Linear`], a ramp plus a step at the landing impact, fitted to the rest
+    /// samples (module docs); the plain ramp when the window has too few.
+    pub impact_step: bool,
 }
 
 impl Default for Strapdown3dOptions {
@@ -46,6 +69,7 @@ impl Default for Strapdown3dOptions {
             g0: STANDARD_GRAVITY,
             drift: Drift::Linear,
             tilt_correction: true,
+            impact_step: false,
         }
     }
 }
@@ -79,16 +103,37 @@ pub struct Strapdown3d {
     dt: f64,
     q0: UnitQuaternion<f64>,
     options: Strapdown3dOptions,
+    /// The velocity-error model, fixed by the window (S changes only β and Δ).
+    error_model: ErrorModel,
 }
+
+/// What [`Strapdown3d`] removes as velocity error (module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum ErrorModel {
+    None,
+    Ramp,
+    /// Samples `0..rest_start` and `n − rest_end..n` are at rest; the step is at `impact`.
+    RampAndStep {
+        rest_start: usize,
+        rest_end: usize,
+        impact: usize,
+    },
+}
+
+/// The fewest rest samples at each end for the impact step (a slope needs two).
+const MIN_REST_SAMPLES: usize = 2;
 
 impl Strapdown3d {
     /// A window: gyroscope (rad/s, offset-corrected) and accelerometer (m/s²) samples, and the
-    /// mean specific force of the stance it starts from (the gravity reference).
+    /// mean specific force of the stance it starts from (the gravity reference). `rest` counts
+    /// the samples at rest (zero velocity) at the window's start and end, the anchors included;
+    /// the impact step uses them.
     pub fn new(
         gyro_radps: [&[f64]; 3],
         acc_mps2: [&[f64]; 3],
         rate_hz: f64,
         gravity_body: [f64; 3],
+        rest: [usize; 2],
         options: Strapdown3dOptions,
     ) -> Result<Self> {
         ensure_positive("sampling rate (Hz)", rate_hz)?;
@@ -106,6 +151,30 @@ impl Strapdown3d {
         let q0 = UnitQuaternion::rotation_between(&up, &Vector3::z()).unwrap_or_else(|| {
             UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
         });
+        let [rest_start, rest_end] = rest;
+        let error_model = match options.drift {
+            Drift::None => ErrorModel::None,
+            Drift::Linear
+                if options.impact_step
+                    && rest_start >= MIN_REST_SAMPLES
+                    && rest_end >= MIN_REST_SAMPLES
+                    && rest_start + rest_end < n =>
+            {
+                // The landing: the largest specific force between the rests (S-independent).
+                let f2 = |i: usize| {
+                    acc_mps2[0][i].powi(2) + acc_mps2[1][i].powi(2) + acc_mps2[2][i].powi(2)
+                };
+                let impact = (rest_start..n - rest_end)
+                    .max_by(|&a, &b| f2(a).total_cmp(&f2(b)))
+                    .unwrap_or(rest_start);
+                ErrorModel::RampAndStep {
+                    rest_start,
+                    rest_end,
+                    impact,
+                }
+            }
+            Drift::Linear => ErrorModel::Ramp,
+        };
         Ok(Self {
             gyro: (0..n)
                 .map(|i| Vector3::new(gyro_radps[0][i], gyro_radps[1][i], gyro_radps[2][i]))
@@ -116,6 +185,7 @@ impl Strapdown3d {
             dt: 1.0 / rate_hz,
             q0,
             options,
+            error_model,
         })
     }
 
@@ -141,43 +211,94 @@ impl Strapdown3d {
         let inv = Vector3::new(1.0 / scale[0], 1.0 / scale[1], 1.0 / scale[2]);
         let (dt, n) = (self.dt, self.gyro.len());
         let gravity = Vector3::new(0.0, 0.0, self.options.g0);
-        let last = (n - 1) as f64;
         let mut q = self.q0;
         let mut a_prev = q * self.acc[0] - gravity;
         let (mut v, mut p) = (Vector3::zeros(), Vector3::zeros());
-        let mut ramp = 0.0;
-        let mut raw: Vec<(Vector3<f64>, Vector3<f64>, f64)> =
-            Vec::with_capacity(if path { n } else { 0 });
+        let mut raw: Vec<Vector3<f64>> = Vec::with_capacity(if path { n } else { 0 });
         if path {
-            raw.push((v, p, ramp));
+            raw.push(p);
         }
+        // Least-squares sums of e(t) = β·t + Δ·H over the rest samples (sample 0, where t = 0
+        // and v = 0, tells nothing).
+        let (rest_start, end_rest_from) = match self.error_model {
+            ErrorModel::RampAndStep {
+                rest_start,
+                rest_end,
+                ..
+            } => (rest_start, n - rest_end),
+            _ => (0, n),
+        };
+        let (mut stt, mut sth, mut shh) = (0.0, 0.0, 0.0);
+        let (mut stv, mut shv) = (Vector3::zeros(), Vector3::zeros());
         for i in 1..n {
             let w = (self.gyro[i - 1] + self.gyro[i]).component_mul(&inv) * 0.5;
             q *= UnitQuaternion::from_scaled_axis(w * dt);
             let a = q * self.acc[i] - gravity;
             let v_new = v + (a_prev + a) * dt / 2.0;
             p += (v + v_new) * dt / 2.0;
-            ramp += dt * ((i - 1) as f64 / last + i as f64 / last) / 2.0;
             v = v_new;
             a_prev = a;
+            if i < rest_start || i >= end_rest_from {
+                let t = i as f64 * dt;
+                stt += t * t;
+                stv += v * t;
+                if i >= end_rest_from {
+                    sth += t;
+                    shh += 1.0;
+                    shv += v;
+                }
+            }
             if path {
-                raw.push((v, p, ramp));
+                raw.push(p);
             }
         }
         let v_end = v;
-        let linear = self.options.drift == Drift::Linear;
-        let mut d = if linear { p - v_end * ramp } else { p };
+        let t_end = (n - 1) as f64 * dt;
+        let ramp = v_end / t_end;
+        // (β, Δ, impact sample) of the error model; its integral at sample k is
+        // β·t_k²/2 + Δ·E_k, E_k the trapezoid of the step: 0 before it, dt/2 + (k − k_c)·dt after.
+        let (beta, step, impact) = match self.error_model {
+            ErrorModel::None => (Vector3::zeros(), Vector3::zeros(), n),
+            ErrorModel::Ramp => (ramp, Vector3::zeros(), n),
+            ErrorModel::RampAndStep { impact, .. } => {
+                let det = stt * shh - sth * sth;
+                if det > 0.0 && det.is_finite() {
+                    (
+                        (stv * shh - shv * sth) / det,
+                        (shv * stt - stv * sth) / det,
+                        impact,
+                    )
+                } else {
+                    (ramp, Vector3::zeros(), n)
+                }
+            }
+        };
+        let error_integral = |k: usize| {
+            let t = k as f64 * dt;
+            let e_step = if k >= impact {
+                dt / 2.0 + (k - impact) as f64 * dt
+            } else {
+                0.0
+            };
+            beta * (t * t / 2.0) + step * e_step
+        };
+        let mut d = p - error_integral(n - 1);
         let mut tilt = [0.0, 0.0];
-        let t = last * dt;
-        if self.options.tilt_correction && t > 0.0 {
-            let eps = Vector3::new(v_end.y, -v_end.x, 0.0) / (self.options.g0 * t);
+        if self.options.tilt_correction && t_end > 0.0 {
+            let slope = if self.error_model == ErrorModel::None {
+                ramp
+            } else {
+                beta
+            };
+            let eps = Vector3::new(slope.y, -slope.x, 0.0) / self.options.g0;
             tilt = [eps.x, eps.y];
             d = UnitQuaternion::from_scaled_axis(eps) * d;
         }
         let positions = raw
             .into_iter()
-            .map(|(_, p, r)| {
-                let p = if linear { p - v_end * r } else { p };
+            .enumerate()
+            .map(|(k, p)| {
+                let p = p - error_integral(k);
                 [p.x, p.y, p.z]
             })
             .collect();
@@ -251,6 +372,7 @@ mod tests {
                 [&acc[0], &acc[1], &acc[2]],
                 fs,
                 f0,
+                [0, 0],
                 Strapdown3dOptions {
                     tilt_correction: tilt,
                     ..Default::default()
@@ -267,6 +389,101 @@ mod tests {
         }
     }
 
+    /// A rest, a smooth stride of 1.4 m forward and a rest; the recorded specific force loses
+    /// part of the landing (a 40 g spike at 80 % of the motion, as a clipped impact), and the
+    /// accelerometer reads `bias` (world frame, constant) on top.
+    fn stride_with_a_lost_impact(bias: [f64; 3]) -> ([Vec<f64>; 3], [Vec<f64>; 3], [usize; 2]) {
+        let fs = 200.0;
+        let (rest, motion): (usize, usize) = (40, 200);
+        let n = 2 * rest + motion + 1;
+        let (mut gyro, mut acc): ([Vec<f64>; 3], [Vec<f64>; 3]) = Default::default();
+        let g = Vector3::new(0.0, 0.0, STANDARD_GRAVITY);
+        let q = UnitQuaternion::from_euler_angles(0.1, -0.6, 0.0);
+        let t_m = motion as f64 / fs;
+        for i in 0..n {
+            let k = i.saturating_sub(rest).min(motion) as f64;
+            let u = k / motion as f64;
+            let moving = i > rest && i < rest + motion;
+            let ax = if moving {
+                1.4 * (60.0 * u - 180.0 * u * u + 120.0 * u * u * u) / (t_m * t_m)
+            } else {
+                0.0
+            };
+            let mut f = q.inverse() * (Vector3::new(ax, 0.0, 0.0) + g + Vector3::from(bias));
+            if i == rest + motion * 8 / 10 {
+                // The clipped landing: the recorded force misses 0.4 m/s of deceleration.
+                f += q.inverse() * Vector3::new(-0.4 * fs, 0.0, -0.3 * fs);
+            }
+            for a in 0..3 {
+                gyro[a].push(0.0);
+                acc[a].push(f[a]);
+            }
+        }
+        (gyro, acc, [rest + 1, rest + 1])
+    }
+
+    #[test]
+    fn the_impact_step_removes_a_velocity_jump_that_the_ramp_misplaces() {
+        for bias in [[0.0; 3], [0.05, -0.03, 0.2]] {
+            let (gyro, acc, rest) = stride_with_a_lost_impact(bias);
+            let f0 = [acc[0][0], acc[1][0], acc[2][0]];
+            let d = |impact_step: bool| {
+                Strapdown3d::new(
+                    [&gyro[0], &gyro[1], &gyro[2]],
+                    [&acc[0], &acc[1], &acc[2]],
+                    200.0,
+                    f0,
+                    rest,
+                    Strapdown3dOptions {
+                        impact_step,
+                        tilt_correction: false,
+                        ..Default::default()
+                    },
+                )
+                .unwrap()
+                .displacement([1.0; 3])
+            };
+            let (step, ramp) = (d(true), d(false));
+            // The bias also tilts the gravity reference; its leak is the ramp either model has.
+            let tilt = bias[0].hypot(bias[1]) / STANDARD_GRAVITY * 1.4;
+            assert!(
+                (step.horizontal_m() - 1.4).abs() < 2e-3 + tilt && step.d_m[2].abs() < 2e-3 + tilt,
+                "{bias:?}: {step:?}"
+            );
+            // The ramp spreads the 0.4 m/s jump over the window: about 0.4·(T/2 − 0.2·T_m) off.
+            assert!(
+                (ramp.horizontal_m() - 1.4).abs() > 0.05 && ramp.d_m[2].abs() > 0.05,
+                "{bias:?}: {ramp:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn without_rests_the_impact_step_falls_back_to_the_ramp() {
+        let (gyro, acc, _) = stride_with_a_lost_impact([0.0; 3]);
+        let f0 = [acc[0][0], acc[1][0], acc[2][0]];
+        let d = |rest: [usize; 2], impact_step: bool| {
+            Strapdown3d::new(
+                [&gyro[0], &gyro[1], &gyro[2]],
+                [&acc[0], &acc[1], &acc[2]],
+                200.0,
+                f0,
+                rest,
+                Strapdown3dOptions {
+                    impact_step,
+                    ..Default::default()
+                },
+            )
+            .unwrap()
+            .displacement([1.0; 3])
+        };
+        let ramp = d([41, 41], false);
+        assert_eq!(d([1, 41], true), ramp);
+        assert_eq!(d([41, 1], true), ramp);
+        assert_eq!(d([200, 200], true), ramp);
+        assert_ne!(d([41, 41], true), ramp);
+    }
+
     #[test]
     fn at_rest_it_goes_nowhere_and_bad_input_is_an_error() {
         let n = 50;
@@ -277,6 +494,7 @@ mod tests {
             [&f[0], &f[1], &f[2]],
             100.0,
             [1.0, 0.5, 9.7],
+            [0, 0],
             Strapdown3dOptions::default(),
         )
         .unwrap();
@@ -288,6 +506,7 @@ mod tests {
                 [&f[0], &f[1], &f[2]],
                 100.0,
                 [0.0, 0.0, 9.8],
+                [0, 0],
                 Strapdown3dOptions::default()
             )
             .is_err()
@@ -298,6 +517,7 @@ mod tests {
                 [&f[0], &f[1], &f[2]],
                 100.0,
                 [0.0, 0.0, 0.0],
+                [0, 0],
                 Strapdown3dOptions::default()
             )
             .is_err()
@@ -308,6 +528,7 @@ mod tests {
                 [&z[..1], &z[..1], &z[..1]],
                 100.0,
                 [0.0, 0.0, 9.8],
+                [0, 0],
                 Strapdown3dOptions::default()
             )
             .is_err()
@@ -317,6 +538,7 @@ mod tests {
             [&z, &z, &vec![-9.8; n]],
             100.0,
             [0.0, 0.0, -9.8],
+            [0, 0],
             Strapdown3dOptions::default(),
         )
         .unwrap();

@@ -206,6 +206,7 @@ def reconstruct_strides(
     stance_dps: float = 30.0,
     axes: str = "pitch",
     tilt_correction: bool = True,
+    impact_step: bool = True,
 ) -> dict[str, Any]: ...
 def fit_recording(
     recording: Recording,
@@ -219,6 +220,7 @@ def fit_recording(
     cutoff_hz: Optional[float] = None,
     stance_dps: float = 30.0,
     tilt_correction: bool = True,
+    impact_step: bool = True,
 ) -> dict[str, Any]: ...
 def read_trial(path: _PathLike, sensor: _SensorLike = None, rate_hz: Optional[float] = None) -> Trial: ...
 def strapdown(

@@ -787,35 +787,8 @@ fn real(p: &str) -> String {
 #[test]
 fn real_stairs_fit_and_gyro_calibration_from_the_command_line() {
     let stairs = real("gaitmap/stair_up_instep.csv");
-    let out = gaitcal()
-        .args([
-            "stairs",
-            &stairs,
-            "--format",
-            "gaitmap-left",
-            "--rise",
-            "0.145",
-            "--risers",
-            "29",
-            "--json",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let j: Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(j["schema"], "gaitcal.stairs.v1");
-    assert_eq!(j["method"], "3d");
-    assert_eq!(j["velocity_error"], "ramp+impact");
-    // 5.3 % over with the impact step (README), 1.4 % with the ramp alone.
-    assert!(j["error"]["vertical_pct"].as_f64().unwrap().abs() < 6.0);
-    assert!(j["sagittal"]["vertical_m"].as_f64().unwrap() > 4.0);
-    assert!(j["strides"].as_array().unwrap().len() > 15);
-    let ramp_only: Value = serde_json::from_slice(
-        &gaitcal()
+    let left_json = |extra: &[&str]| -> Value {
+        let out = gaitcal()
             .args([
                 "stairs",
                 &stairs,
@@ -826,13 +799,26 @@ fn real_stairs_fit_and_gyro_calibration_from_the_command_line() {
                 "--risers",
                 "29",
                 "--json",
-                "--no-impact-step",
             ])
+            .args(extra)
             .output()
-            .unwrap()
-            .stdout,
-    )
-    .unwrap();
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let j = left_json(&[]);
+    assert_eq!(j["schema"], "gaitcal.stairs.v1");
+    assert_eq!(j["method"], "3d");
+    assert_eq!(j["velocity_error"], "ramp+impact");
+    // 5.3 % over with the impact step (README), 1.4 % with the ramp alone.
+    assert!(j["error"]["vertical_pct"].as_f64().unwrap().abs() < 6.0);
+    assert!(j["sagittal"]["vertical_m"].as_f64().unwrap() > 4.0);
+    assert!(j["strides"].as_array().unwrap().len() > 15);
+    let ramp_only = left_json(&["--no-impact-step"]);
     assert_eq!(ramp_only["velocity_error"], "ramp");
     assert!(ramp_only["error"]["vertical_pct"].as_f64().unwrap().abs() < 3.0);
 

@@ -422,17 +422,33 @@ mod tests {
         (gyro, acc, [rest + 1, rest + 1])
     }
 
+    /// The pass over [`stride_with_a_lost_impact`] at S = 1, gravity from its first sample.
+    fn lost_impact_pass(
+        gyro: &[Vec<f64>; 3],
+        acc: &[Vec<f64>; 3],
+        rest: [usize; 2],
+        options: Strapdown3dOptions,
+    ) -> Displacement3 {
+        Strapdown3d::new(
+            [&gyro[0], &gyro[1], &gyro[2]],
+            [&acc[0], &acc[1], &acc[2]],
+            200.0,
+            [acc[0][0], acc[1][0], acc[2][0]],
+            rest,
+            options,
+        )
+        .unwrap()
+        .displacement([1.0; 3])
+    }
+
     #[test]
     fn the_impact_step_removes_a_velocity_jump_that_the_ramp_misplaces() {
         for bias in [[0.0; 3], [0.05, -0.03, 0.2]] {
             let (gyro, acc, rest) = stride_with_a_lost_impact(bias);
-            let f0 = [acc[0][0], acc[1][0], acc[2][0]];
             let d = |impact_step: bool| {
-                Strapdown3d::new(
-                    [&gyro[0], &gyro[1], &gyro[2]],
-                    [&acc[0], &acc[1], &acc[2]],
-                    200.0,
-                    f0,
+                lost_impact_pass(
+                    &gyro,
+                    &acc,
                     rest,
                     Strapdown3dOptions {
                         impact_step,
@@ -440,8 +456,6 @@ mod tests {
                         ..Default::default()
                     },
                 )
-                .unwrap()
-                .displacement([1.0; 3])
             };
             let (step, ramp) = (d(true), d(false));
             // The bias also tilts the gravity reference; its leak is the ramp either model has.
@@ -461,21 +475,16 @@ mod tests {
     #[test]
     fn without_rests_the_impact_step_falls_back_to_the_ramp() {
         let (gyro, acc, _) = stride_with_a_lost_impact([0.0; 3]);
-        let f0 = [acc[0][0], acc[1][0], acc[2][0]];
         let d = |rest: [usize; 2], impact_step: bool| {
-            Strapdown3d::new(
-                [&gyro[0], &gyro[1], &gyro[2]],
-                [&acc[0], &acc[1], &acc[2]],
-                200.0,
-                f0,
+            lost_impact_pass(
+                &gyro,
+                &acc,
                 rest,
                 Strapdown3dOptions {
                     impact_step,
                     ..Default::default()
                 },
             )
-            .unwrap()
-            .displacement([1.0; 3])
         };
         let ramp = d([41, 41], false);
         assert_eq!(d([1, 41], true), ramp);

@@ -17,14 +17,16 @@
 //!
 //! **The velocity error.** The foot is at rest at both ends of the window, so whatever velocity
 //! the integral shows there is error. [`Drift::Linear`] takes it as a ramp, `e(t) = v_end·t/T`
-//! (the paper's de-drift, §2.3): right for an accelerometer bias or a tilt error, which leak a
-//! constant acceleration. On real strides most of the error enters at once, at the landing:
-//! the specific force peaks at 10–17 g for a few milliseconds (the accelerometer's range, its
-//! bandwidth, the shoe's compliance), and the velocity that was smooth through the swing jumps
-//! and then stays flat through the stance (the `level_walk_lateral.csv` strides jump by up to
-//! 0.5 m/s). A ramp spreads that jump over the whole stride and misplaces the stride by up to
-//! half of `jump·T`. With the **impact step** (`impact_step`, on by default for strides) the
-//! error is a ramp plus a step at the impact `k_c`, the largest |f| between the two rests,
+//! (DESIGN.md §4's `linear` drift handling): right for an accelerometer bias or a tilt error,
+//! which leak a constant acceleration. On real strides most of the error enters at once, at
+//! the landing: the specific force peaks at 10–17 g for a few milliseconds (the
+//! accelerometer's range, its bandwidth, the shoe's compliance), and the velocity that was
+//! smooth through the swing jumps and then stays flat through the stance (the
+//! `level_walk_lateral.csv` strides jump by up to 0.5 m/s). A ramp spreads that jump over the
+//! whole stride and misplaces the stride by up to half of `jump·T`. With the **impact step**
+//! (`impact_step`: off in `Strapdown3dOptions::default()`, on in the stride pipeline's
+//! `GaitOptions`) the error is a ramp plus a step at the impact `k_c`, the largest |f| between
+//! the two rests,
 //!
 //! ```text
 //! e(t) = β·t + Δ·H(t − t_c)        β, Δ per axis by least squares on the rest samples
@@ -38,10 +40,10 @@
 //! **Tilt correction** (on by default). A tilt error ε of the initial attitude (the foot is
 //! never quite still in stance) leaks gravity into the horizontal axes, a velocity ramp of
 //! slope `β ≈ −g₀·(ε × Z)` that the de-drift removes; what it leaves is the motion rotated by
-//! ε, `p ≈ p_true − ε × p_true`. So ε is estimated from the horizontal ramp, `ε = (β_y, −β_x,
-//! 0)/g₀` (with the plain ramp `β = v_end/T`), and the displacement rotated back by it. This
-//! attributes all of the horizontal ramp to tilt; an accelerometer bias in the horizontal plane
-//! is confounded with it, exactly as for the zero-velocity objective.
+//! ε, `p ≈ p_true − ε × p_true`. So ε is estimated from the horizontal ramp,
+//! `ε = (β_y, −β_x, 0)/g₀` (with the plain ramp `β = v_end/T`), and the displacement rotated
+//! back by it. This attributes all of the horizontal ramp to tilt; an accelerometer bias in
+//! the horizontal plane is confounded with it, exactly as for the zero-velocity objective.
 
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -256,7 +258,8 @@ impl Strapdown3d {
         let t_end = (n - 1) as f64 * dt;
         let ramp = v_end / t_end;
         // (β, Δ, impact sample) of the error model; its integral at sample k is
-        // β·t_k²/2 + Δ·E_k, E_k the trapezoid of the step: 0 before it, dt/2 + (k − k_c)·dt after.
+        // β·t_k²/2 + Δ·E_k, E_k the trapezoid of the step: 0 before it, then
+        // dt/2 + (k − k_c)·dt.
         let (beta, step, impact) = match self.error_model {
             ErrorModel::None => (Vector3::zeros(), Vector3::zeros(), n),
             ErrorModel::Ramp => (ramp, Vector3::zeros(), n),

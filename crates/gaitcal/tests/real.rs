@@ -93,6 +93,32 @@ fn left_foot_climb_in_3d_and_its_29_cm_strides() {
     );
 }
 
+/// Stride by stride against two risers (0.29 m): the impact step keeps both feet's climbing
+/// strides within 3 cm RMS; the ramp alone leaves the right foot's 9 cm off.
+#[test]
+fn climbing_strides_against_two_risers_both_feet() {
+    let rms = |foot: Foot, impact_step: bool| {
+        let options = GaitOptions {
+            impact_step,
+            ..GaitOptions::default()
+        };
+        let (_, _, _, climbing) = climb(&Gait::new(&stairs(foot), &options).unwrap());
+        let ss = climbing.iter().map(|dz| (dz - 0.29).powi(2)).sum::<f64>();
+        (ss / climbing.len() as f64).sqrt()
+    };
+    let (left, right) = (rms(Foot::Left, true), rms(Foot::Right, true));
+    let (left_ramp, right_ramp) = (rms(Foot::Left, false), rms(Foot::Right, false));
+    eprintln!(
+        "stairs, climbing strides vs 0.29 m, RMS: left {:.1} cm (ramp {:.1}), right {:.1} cm (ramp {:.1})",
+        left * 100.0,
+        left_ramp * 100.0,
+        right * 100.0,
+        right_ramp * 100.0
+    );
+    assert!(left < 0.03 && right < 0.03, "{left} {right}");
+    assert!(right_ramp > 0.05, "{right_ramp}");
+}
+
 #[test]
 fn right_foot_gravity_warning_fires_and_the_correction_is_reported() {
     let rec = stairs(Foot::Right);

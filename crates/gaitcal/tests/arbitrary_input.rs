@@ -11,6 +11,7 @@ use gaitcal::recording::{ColumnMap, Foot, Format, Recording, parse_recording};
 use gaitcal::segment::{StillConfig, still_periods};
 use gaitcal::sensor::SensorFile;
 use gaitcal::strapdown::{STANDARD_GRAVITY, Strapdown, StrapdownOptions};
+use gaitcal::strapdown3d::{Strapdown3d, Strapdown3dOptions};
 use gaitcal::trial::{ReadOptions, parse_trial};
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
@@ -123,6 +124,25 @@ proptest! {
         let _ = still_periods(&w, Some((&fx, &fz)), fs, STANDARD_GRAVITY, &StillConfig::default());
         if let Ok(r) = Recording::new("any", fs, [w.clone(), fx.clone(), fz.clone()], [fx, fz, w]) {
             let _ = Gait::new(&r, &GaitOptions::default()).map(|g| g.reconstruct(1.0));
+        }
+    }
+
+    /// The 3-D pass with any rest counts (even past the window) and the impact step on: a
+    /// value or an error, and a finite end point for moderate samples.
+    #[test]
+    fn the_3d_pass_takes_any_rests(n in 0usize..120, seed in prop::collection::vec(-50.0..50.0f64, 6..13), rest in (0usize..130, 0usize..130), g in (-10.0..10.0f64, -10.0..10.0f64, -10.0..10.0f64)) {
+        let series = |k: usize| -> Vec<f64> { (0..n).map(|i| seed[(i * 5 + k) % seed.len()] * if k < 3 { 0.1 } else { 1.0 }).collect() };
+        let s: Vec<Vec<f64>> = (0..6).map(series).collect();
+        let options = Strapdown3dOptions { impact_step: true, ..Strapdown3dOptions::default() };
+        match Strapdown3d::new([&s[0], &s[1], &s[2]], [&s[3], &s[4], &s[5]], 200.0, [g.0, g.1, g.2], [rest.0, rest.1], options) {
+            Ok(sd) => {
+                for scale in [[1.0; 3], [0.9, 1.1, 1.0]] {
+                    let (path, d) = sd.trajectory(scale);
+                    prop_assert_eq!(path.len(), n);
+                    prop_assert!(d.d_m.iter().chain(&d.v_end_mps).all(|v| v.is_finite()), "{:?}", d);
+                }
+            }
+            Err(_) => prop_assert!(n < 2 || (g.0 * g.0 + g.1 * g.1 + g.2 * g.2).sqrt() < 1e-6),
         }
     }
 }

@@ -393,7 +393,7 @@ mod tests {
     }
 
     /// A rest, a smooth stride of 1.4 m forward and a rest; the recorded specific force loses
-    /// part of the landing (a 40 g spike at 80 % of the motion, as a clipped impact), and the
+    /// part of the landing (a 10 g spike at 80 % of the motion, as a clipped impact), and the
     /// accelerometer reads `bias` (world frame, constant) on top.
     fn stride_with_a_lost_impact(bias: [f64; 3]) -> ([Vec<f64>; 3], [Vec<f64>; 3], [usize; 2]) {
         let fs = 200.0;
@@ -414,7 +414,8 @@ mod tests {
             };
             let mut f = q.inverse() * (Vector3::new(ax, 0.0, 0.0) + g + Vector3::from(bias));
             if i == rest + motion * 8 / 10 {
-                // The clipped landing: the recorded force misses 0.4 m/s of deceleration.
+                // The clipped landing: the recorded force misses 0.4 m/s of the forward and
+                // 0.3 m/s of the vertical deceleration.
                 f += q.inverse() * Vector3::new(-0.4 * fs, 0.0, -0.3 * fs);
             }
             for a in 0..3 {

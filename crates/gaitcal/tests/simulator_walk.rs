@@ -1,0 +1,142 @@
+//! End-to-end recovery of a six-axis walk and stair climb on the simulator (known truth,
+//! `simulate::simulate_walk`): the in-use fit over the strides' true displacements must find
+//! the gyroscope's sensitivity, also when the accelerometer misses part of every landing. The
+//! figures are in ACCURACY.md (`cargo test -p gaitcal --release --test simulator_walk --
+//! --nocapture`).
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use gaitcal::gait::{Gait, GaitOptions, Method, ScaledAxes, StanceConfig, fit_recording};
+use gaitcal::simulate::{WalkConfig, simulate_walk};
+
+/// (name, config): a level walk that turns 10° a stride, and a stair climb of two risers.
+fn scenarios() -> [(&'static str, WalkConfig); 2] {
+    let noisy = WalkConfig {
+        gyro_noise_dps: 0.1,
+        acc_noise_mps2: 0.02,
+        ..WalkConfig::default()
+    };
+    [
+        (
+            "level walk",
+            WalkConfig {
+                turn_deg: 10.0,
+                ..noisy
+            },
+        ),
+        (
+            "stairs",
+            WalkConfig {
+                stride_m: 0.6,
+                rise_m: 0.29,
+                lift_m: 0.12,
+                ..noisy
+            },
+        ),
+    ]
+}
+
+/// The fitted S with and without the impact step.
+fn fit(config: &WalkConfig, seed: u64) -> (f64, f64) {
+    let walk = simulate_walk(config, seed).unwrap();
+    let s = |impact_step: bool| {
+        // The simulated foot creeps out of its stances by minimum jerk: a strict detector keeps
+        // the rests still (README, "The velocity error of a stride").
+        let options = GaitOptions {
+            scaled_axes: ScaledAxes::All,
+            impact_step,
+            stance: StanceConfig {
+                gyro_dps: 2.0,
+                ..StanceConfig::default()
+            },
+            ..GaitOptions::default()
+        };
+        let gait = Gait::new(&walk.recording, &options).unwrap();
+        assert_eq!(gait.stances().len(), config.strides + 1);
+        let r = fit_recording(&gait, &walk.strides, Method::Spatial, (0.7, 1.4)).unwrap();
+        // The ramp may be misled to the bracket's end; the impact step must converge.
+        assert!(r.converged || !impact_step, "{:?}", r.status);
+        r.sensitivity
+    };
+    (s(true), s(false))
+}
+
+#[test]
+fn the_sensitivity_is_recovered_through_lost_landings() {
+    let mut worst_ramp: f64 = 0.0;
+    for (name, base) in scenarios() {
+        for lost in [[0.0, 0.0], [0.3, 0.2]] {
+            for (k, s_true) in [0.93, 1.0, 1.06].into_iter().enumerate() {
+                let config = WalkConfig {
+                    sensitivity: s_true,
+                    lost_impact_mps: lost,
+                    ..base
+                };
+                let (step, ramp) = fit(&config, 40 + k as u64);
+                let (e_step, e_ramp) = (step / s_true - 1.0, ramp / s_true - 1.0);
+                eprintln!(
+                    "{name}, lost {lost:?} m/s, S {s_true}: impact step {step:.4} ({:+.2} %), ramp {ramp:.4} ({:+.2} %)",
+                    e_step * 100.0,
+                    e_ramp * 100.0
+                );
+                assert!(e_step.abs() < 0.005, "{name} {lost:?} {s_true}: {step}");
+                if lost[0] > 0.0 {
+                    worst_ramp = worst_ramp.max(e_ramp.abs());
+                }
+            }
+        }
+    }
+    // The ramp is misled by the lost landings somewhere on the grid.
+    assert!(worst_ramp > 0.01, "{worst_ramp}");
+}
+
+/// The simulator's truth is the strapdown's: a noise-free walk, fitted at its own S, leaves
+/// every stride within a millimetre; a bad configuration is an error.
+#[test]
+fn the_simulated_truth_is_consistent_and_bad_configs_are_errors() {
+    for (name, config) in scenarios() {
+        let config = WalkConfig {
+            gyro_noise_dps: 0.0,
+            acc_noise_mps2: 0.0,
+            sensitivity: 1.04,
+            ..config
+        };
+        let walk = simulate_walk(&config, 1).unwrap();
+        assert_eq!(walk.strides.len(), config.strides);
+        let options = GaitOptions {
+            scaled_axes: ScaledAxes::All,
+            stance: StanceConfig {
+                gyro_dps: 2.0,
+                ..StanceConfig::default()
+            },
+            ..GaitOptions::default()
+        };
+        let gait = Gait::new(&walk.recording, &options).unwrap();
+        let r = fit_recording(
+            &gait,
+            &walk.strides,
+            Method::Spatial,
+            (1.04 - 1e-9, 1.04 + 1e-9),
+        )
+        .unwrap();
+        for t in &r.targets {
+            let (ex, ez) = (t.error_dx_m.unwrap(), t.error_dz_m.unwrap());
+            assert!(ex.abs() < 1e-3 && ez.abs() < 1e-3, "{name}: {t:?}");
+        }
+    }
+    for bad in [
+        WalkConfig {
+            strides: 0,
+            ..WalkConfig::default()
+        },
+        WalkConfig {
+            rate_hz: -1.0,
+            ..WalkConfig::default()
+        },
+        WalkConfig {
+            gyro_noise_dps: -1.0,
+            ..WalkConfig::default()
+        },
+    ] {
+        assert!(simulate_walk(&bad, 1).is_err(), "{bad:?}");
+    }
+}

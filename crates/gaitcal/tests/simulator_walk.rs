@@ -140,3 +140,35 @@ fn the_simulated_truth_is_consistent_and_bad_configs_are_errors() {
         assert!(simulate_walk(&bad, 1).is_err(), "{bad:?}");
     }
 }
+
+/// What an accelerometer bias does to the in-use S: 15 mg on one body axis (0.147 m/s²),
+/// which the stance's gravity reference absorbs as a tilt but which turns with the foot
+/// through the swing. ACCURACY.md's second table.
+#[test]
+fn an_accelerometer_bias_moves_the_sensitivity_by_a_few_per_cent_at_most() {
+    let mg15 = 0.015 * gaitcal::strapdown::STANDARD_GRAVITY;
+    let mut largest: f64 = 0.0;
+    for (name, base) in scenarios() {
+        for (axis, bias) in [
+            ("x", [mg15, 0.0, 0.0]),
+            ("y", [0.0, mg15, 0.0]),
+            ("z", [0.0, 0.0, mg15]),
+        ] {
+            for lost in [[0.0, 0.0], [0.3, 0.2]] {
+                let config = WalkConfig {
+                    acc_bias_mps2: bias,
+                    lost_impact_mps: lost,
+                    ..base
+                };
+                let (step, _) = fit(&config, 7);
+                eprintln!(
+                    "{name}, bias 15 mg on {axis}, lost {lost:?} m/s: S {step:.4} ({:+.2} %)",
+                    (step - 1.0) * 100.0
+                );
+                largest = largest.max((step - 1.0).abs());
+            }
+        }
+    }
+    // Confounded, as every zero-velocity method is, but bounded.
+    assert!(largest > 0.005 && largest < 0.05, "{largest}");
+}

@@ -10,7 +10,8 @@ use gaitcal::prepare::PrepareOptions;
 use gaitcal::segment::StillConfig;
 use gaitcal::sensor::{self, SensorFile, Unit};
 use gaitcal::simulate::{
-    SimSensor, StepUpConfig, lab_sensor_file, simulate_stepup as simulate_stepup_core,
+    SimSensor, StepUpConfig, WalkConfig, lab_sensor_file, simulate_stepup as simulate_stepup_core,
+    simulate_walk as simulate_walk_core,
 };
 use gaitcal::strapdown::{Drift, STANDARD_GRAVITY, StrapdownOptions, Trajectory};
 use gaitcal::trial::{Channel, ReadOptions, Trial};
@@ -1127,6 +1128,50 @@ fn simulate_stepup<'py>(
     ))
 }
 
+/// A simulated six-axis walk or stair climb with known truth (seeded; `simulate_walk` of the
+/// core, documented there): the gyroscope recorded at `sensitivity`, and at each landing an
+/// accelerometer spike that misses `lost_impact_mps` (forward, up). Returns (recording,
+/// strides): one dict per stride with start_s, end_s, dx_m, dz_m, which `fit_recording` takes
+/// as targets.
+#[pyfunction]
+#[pyo3(signature = (seed = 1, *, strides = 6, stride_m = 1.3, rise_m = 0.0, turn_deg = 0.0, sensitivity = 1.0, lost_impact_mps = (0.0, 0.0), acc_bias_mps2 = (0.0, 0.0, 0.0), gyro_noise_dps = 0.0, acc_noise_mps2 = 0.0, rate_hz = 200.0))]
+#[allow(clippy::too_many_arguments)]
+fn simulate_walk<'py>(
+    py: Python<'py>,
+    seed: u64,
+    strides: usize,
+    stride_m: f64,
+    rise_m: f64,
+    turn_deg: f64,
+    sensitivity: f64,
+    lost_impact_mps: (f64, f64),
+    acc_bias_mps2: (f64, f64, f64),
+    gyro_noise_dps: f64,
+    acc_noise_mps2: f64,
+    rate_hz: f64,
+) -> PyResult<(PyRecording, Bound<'py, PyAny>)> {
+    let config = WalkConfig {
+        rate_hz,
+        strides,
+        stride_m,
+        rise_m,
+        turn_deg,
+        sensitivity,
+        lost_impact_mps: [lost_impact_mps.0, lost_impact_mps.1],
+        acc_bias_mps2: [acc_bias_mps2.0, acc_bias_mps2.1, acc_bias_mps2.2],
+        gyro_noise_dps,
+        acc_noise_mps2,
+        ..WalkConfig::default()
+    };
+    let walk = py.detach(|| simulate_walk_core(&config, seed)).py(py)?;
+    Ok((
+        PyRecording {
+            inner: walk.recording,
+        },
+        to_dict(py, &walk.strides)?,
+    ))
+}
+
 /// The ±1 g two-point calibration of one accelerometer axis (paper §3.1): samples with the axis
 /// up and down, in `unit`. Returns offset, sensitivity_per_g and the recordings' mean and SD.
 #[pyfunction]
@@ -1247,6 +1292,7 @@ fn _gaitcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(decimate, m)?)?;
     m.add_function(wrap_pyfunction!(fit, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_stepup, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_walk, m)?)?;
     m.add_function(wrap_pyfunction!(calibrate_accel, m)?)?;
     m.add_function(wrap_pyfunction!(calibrate_gyro, m)?)?;
     m.add_function(wrap_pyfunction!(fit_temperature, m)?)?;

@@ -45,6 +45,7 @@ from ._gaitcal import (
     read_trial,
     reconstruct_strides,
     simulate_stepup,
+    simulate_walk,
     strapdown,
 )
 
@@ -76,5 +77,6 @@ __all__ = [
     "read_trial",
     "reconstruct_strides",
     "simulate_stepup",
+    "simulate_walk",
     "strapdown",
 ]

@@ -36,6 +36,7 @@ __all__ = [
     "read_trial",
     "reconstruct_strides",
     "simulate_stepup",
+    "simulate_walk",
     "strapdown",
 ]
 
@@ -262,6 +263,20 @@ def simulate_stepup(
     ideal: bool = False,
     lab_seed: int = 0,
 ) -> Tuple[Trial, dict[str, Any]]: ...
+def simulate_walk(
+    seed: int = 1,
+    *,
+    strides: int = 6,
+    stride_m: float = 1.3,
+    rise_m: float = 0.0,
+    turn_deg: float = 0.0,
+    sensitivity: float = 1.0,
+    lost_impact_mps: Tuple[float, float] = ...,
+    acc_bias_mps2: Tuple[float, float, float] = ...,
+    gyro_noise_dps: float = 0.0,
+    acc_noise_mps2: float = 0.0,
+    rate_hz: float = 200.0,
+) -> Tuple[Recording, list[dict[str, Any]]]: ...
 def calibrate_accel(up: _ArrayLike, down: _ArrayLike, unit: str = "mV") -> dict[str, Any]: ...
 def calibrate_gyro(
     gyro: _ArrayLike,

@@ -129,6 +129,10 @@ pub struct Gait {
     options: GaitOptions,
 }
 
+/// How far inside the first and the last stance their anchors are (s): the rest the first and
+/// the last stride have for the impact step.
+const EDGE_REST_S: f64 = 0.1;
+
 /// How far from a target's time its anchor may be (s).
 const ANCHOR_SEARCH_S: f64 = 0.15;
 
@@ -205,14 +209,20 @@ impl Gait {
         for (axis, o) in gyro.iter_mut().zip(gyro_offset) {
             axis.iter_mut().for_each(|v| *v -= o);
         }
+        // The first and last stances are where the subject stands: their anchors sit near the
+        // motion, EDGE_REST_S inside, so that the first and last strides have rests too.
         let last = stances.len() - 1;
+        let edge = (EDGE_REST_S * rate).round() as usize;
         let anchors = stances
             .iter()
             .enumerate()
-            .map(|(k, p)| match k {
-                0 => p.end - 1,
-                k if k == last => p.start,
-                _ => (p.start + p.end) / 2,
+            .map(|(k, p)| {
+                let inset = edge.min((p.len() - 1) / 2);
+                match k {
+                    0 => p.end - 1 - inset,
+                    k if k == last => p.start + inset,
+                    _ => (p.start + p.end) / 2,
+                }
             })
             .collect();
         Ok(Self {

@@ -84,7 +84,7 @@ fn left_foot_climb_in_3d_and_its_29_cm_strides() {
             .collect::<Vec<_>>()
     );
     // The 3 % holds for the ramp only; with the impact step (the default, which the
-    // level walk's motion capture supports) the climb is 5.3 % over: a regression bound.
+    // level walk's motion capture supports) the climb is 5.8 % over: a regression bound.
     assert!(err(v3_ramp).abs() < 3.0, "{v3_ramp}");
     assert!(err(v3).abs() < 6.0, "{v3}");
     assert!(

@@ -5,7 +5,9 @@
 //! --nocapture`).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use gaitcal::gait::{Gait, GaitOptions, Method, ScaledAxes, StanceConfig, fit_recording};
+use gaitcal::gait::{
+    Gait, GaitOptions, Method, ScaledAxes, StanceConfig, fit_recording, whole_recording_target,
+};
 use gaitcal::simulate::{WalkConfig, simulate_walk};
 
 /// (name, config): a level walk that turns 10° a stride, and a stair climb of two risers.
@@ -171,4 +173,42 @@ fn an_accelerometer_bias_moves_the_sensitivity_by_a_few_per_cent_at_most() {
     }
     // Confounded, as every zero-velocity method is, but bounded.
     assert!(largest > 0.005 && largest < 0.05, "{largest}");
+}
+
+/// A staircase's total rise as the only target, through lost landings: the whole recording's
+/// window starts and ends in the standing stances, whose anchors sit 0.1 s inside them so that
+/// the first and last strides have rests as well (with the anchors at the stances' edges those
+/// two strides kept the ramp and the fit came out 11 % low).
+#[test]
+fn the_total_rise_of_a_climb_gives_the_sensitivity_through_lost_landings() {
+    let (_, stairs) = scenarios()[1];
+    for s_true in [0.93, 1.06] {
+        let config = WalkConfig {
+            sensitivity: s_true,
+            lost_impact_mps: [0.3, 0.2],
+            ..stairs
+        };
+        let walk = simulate_walk(&config, 7).unwrap();
+        let options = GaitOptions {
+            scaled_axes: ScaledAxes::All,
+            stance: StanceConfig {
+                gyro_dps: 2.0,
+                ..StanceConfig::default()
+            },
+            ..GaitOptions::default()
+        };
+        let gait = Gait::new(&walk.recording, &options).unwrap();
+        let rise = config.rise_m * config.strides as f64;
+        let target = whole_recording_target(&gait, None, Some(rise));
+        let r = fit_recording(&gait, &[target], Method::Spatial, (0.7, 1.4)).unwrap();
+        eprintln!(
+            "stairs, total rise {rise:.2} m, lost landings, S {s_true}: {:.4} ({:+.2} %)",
+            r.sensitivity,
+            (r.sensitivity / s_true - 1.0) * 100.0
+        );
+        assert!(
+            r.converged && (r.sensitivity / s_true - 1.0).abs() < 0.005,
+            "{r:?}"
+        );
+    }
 }

@@ -1113,63 +1113,23 @@ mod tests {
     use super::*;
     use nalgebra::{UnitQuaternion, Vector3};
 
-    /// Two strides of 1 m with a 90° turn during the first: body rates and specific force
-    /// from a known path, the gyroscope recorded at sensitivity `s` and, with `lost_impact`, the
-    /// accelerometer missing 0.3 m/s of each landing (a spike at 85 % of the swing).
-    fn two_strides_with_a_turn(s: f64, lost_impact: bool) -> (Recording, f64, f64) {
-        let fs = 200.0;
-        let (still, swing) = (0.6, 1.2);
-        let smooth = |u: f64| {
-            let u = u.clamp(0.0, 1.0);
-            10.0 * u.powi(3) - 15.0 * u.powi(4) + 6.0 * u.powi(5)
+    /// Two strides of 1 m that turn 90° each (`simulate_walk`): the net distance over both is
+    /// √2 m and the path 2 m; only linking the strides' headings at the stance between tells
+    /// them apart.
+    #[test]
+    fn a_turn_between_strides_gives_the_net_distance() {
+        let config = crate::simulate::WalkConfig {
+            strides: 2,
+            stride_m: 1.0,
+            turn_deg: 90.0,
+            ..Default::default()
         };
-        // Phase: 0 → 1 over the first swing, 1 → 2 over the second.
-        let phase = |t: f64| {
-            let s1 = still;
-            let s2 = s1 + swing + still;
-            smooth((t - s1) / swing) + smooth((t - s2) / swing)
-        };
-        let path = |t: f64| {
-            let u = phase(t);
-            let lift = 0.08 * (std::f64::consts::PI * u).sin().powi(2);
-            Vector3::new(u.min(1.0), (u - 1.0).max(0.0), lift)
-        };
-        // The foot pitches through each swing and yaws 90° in the first.
-        let attitude = |t: f64| {
-            let u = phase(t);
-            let yaw = std::f64::consts::FRAC_PI_2 * u.min(1.0);
-            let pitch = -0.5 + 0.5 * (std::f64::consts::TAU * u).sin();
-            UnitQuaternion::from_euler_angles(0.0, 0.0, yaw)
-                * UnitQuaternion::from_euler_angles(0.1, pitch, 0.0)
-        };
-        let total = 3.0 * still + 2.0 * swing;
-        let n = (total * fs) as usize + 1;
-        let landings =
-            [still + 0.85 * swing, 2.0 * still + 1.85 * swing].map(|t| (t * fs) as usize);
-        let (h, g) = (1e-5, Vector3::new(0.0, 0.0, STANDARD_GRAVITY));
-        let (mut gyro, mut acc): ([Vec<f64>; 3], [Vec<f64>; 3]) = Default::default();
-        for i in 0..n {
-            let t = i as f64 / fs;
-            let a = (path(t + h) - 2.0 * path(t) + path(t - h)) / (h * h);
-            let mut f = attitude(t).inverse() * (a + g);
-            if lost_impact && landings.contains(&i) {
-                f += attitude(t).inverse() * Vector3::new(0.0, 0.0, 0.3 * fs);
-            }
-            let w = (attitude(t - h).inverse() * attitude(t + h)).scaled_axis() / (2.0 * h);
-            for k in 0..3 {
-                gyro[k].push(w[k] * s);
-                acc[k].push(f[k]);
-            }
-        }
-        (Recording::new("turn", fs, gyro, acc).unwrap(), still, total)
-    }
-
-    /// From the middle of the first stance to the middle of the last (the detector's stance
-    /// edges are where the smooth motion is already under way): the path 2 m, the net √2 m.
-    fn turn_targets(still: f64, total: f64) -> [WindowTarget; 2] {
+        let walk = crate::simulate::simulate_walk(&config, 1).unwrap();
+        let gait = Gait::new(&walk.recording, &GaitOptions::default()).unwrap();
+        assert_eq!(gait.stances().len(), 3);
         let path_target = WindowTarget {
-            start_s: 0.5 * still,
-            end_s: total - 0.5 * still,
+            start_s: walk.strides[0].start_s,
+            end_s: walk.strides[1].end_s,
             dx_m: Some(2.0),
             dz_m: Some(0.0),
             horizontal: Horizontal::Path,
@@ -1179,19 +1139,9 @@ mod tests {
             dx_m: Some(std::f64::consts::SQRT_2),
             ..path_target
         };
-        [path_target, net_target]
-    }
-
-    /// Only linking the strides' headings at the stance between tells the net distance from
-    /// the path.
-    #[test]
-    fn a_turn_between_strides_gives_the_net_distance() {
-        let (rec, still, total) = two_strides_with_a_turn(1.0, false);
-        let gait = Gait::new(&rec, &GaitOptions::default()).unwrap();
-        assert_eq!(gait.stances().len(), 3);
         let fit = fit_recording(
             &gait,
-            &turn_targets(still, total),
+            &[path_target, net_target],
             Method::Spatial,
             (1.0 - 1e-9, 1.0 + 1e-9),
         )
@@ -1201,41 +1151,6 @@ mod tests {
         assert!(
             (net_m - std::f64::consts::SQRT_2).abs() < 0.01,
             "net {net_m}"
-        );
-    }
-
-    /// A gyroscope recorded at S = 1.05 and an accelerometer that misses part of each landing:
-    /// with the impact step the in-use fit finds S; the ramp alone is misled by the landings.
-    #[test]
-    fn the_fit_recovers_a_known_sensitivity_through_lost_impacts() {
-        let (rec, still, total) = two_strides_with_a_turn(1.05, true);
-        let targets = turn_targets(still, total);
-        let fit = |impact_step: bool| {
-            // The synthetic foot creeps at the ends of its smooth swing: a strict detector
-            // keeps the rests still, as a real foot's are.
-            let options = GaitOptions {
-                scaled_axes: ScaledAxes::All,
-                impact_step,
-                stance: StanceConfig {
-                    gyro_dps: 2.0,
-                    ..StanceConfig::default()
-                },
-                ..GaitOptions::default()
-            };
-            let gait = Gait::new(&rec, &options).unwrap();
-            fit_recording(&gait, &targets, Method::Spatial, (0.8, 1.3)).unwrap()
-        };
-        let (step, ramp) = (fit(true), fit(false));
-        assert!(step.converged, "{:?}", step.status);
-        assert!(
-            (step.sensitivity / 1.05 - 1.0).abs() < 0.002,
-            "impact step: S = {}",
-            step.sensitivity
-        );
-        assert!(
-            (ramp.sensitivity / 1.05 - 1.0).abs() > 0.01,
-            "ramp: S = {}",
-            ramp.sensitivity
         );
     }
 

@@ -37,22 +37,26 @@ fn scenarios() -> [(&'static str, WalkConfig); 2] {
     ]
 }
 
+/// All three axes scaled; a strict stance detector, because the simulated foot creeps out of
+/// its stances by minimum jerk and the rests must be still (README, "The velocity error of a
+/// stride"; `the_default_detector_lets_the_creeping_start_in` shows what 30 deg/s does).
+fn strict(impact_step: bool) -> GaitOptions {
+    GaitOptions {
+        scaled_axes: ScaledAxes::All,
+        impact_step,
+        stance: StanceConfig {
+            gyro_dps: 2.0,
+            ..StanceConfig::default()
+        },
+        ..GaitOptions::default()
+    }
+}
+
 /// The fitted S with and without the impact step.
 fn fit(config: &WalkConfig, seed: u64) -> (f64, f64) {
     let walk = simulate_walk(config, seed).unwrap();
     let s = |impact_step: bool| {
-        // The simulated foot creeps out of its stances by minimum jerk: a strict detector keeps
-        // the rests still (README, "The velocity error of a stride").
-        let options = GaitOptions {
-            scaled_axes: ScaledAxes::All,
-            impact_step,
-            stance: StanceConfig {
-                gyro_dps: 2.0,
-                ..StanceConfig::default()
-            },
-            ..GaitOptions::default()
-        };
-        let gait = Gait::new(&walk.recording, &options).unwrap();
+        let gait = Gait::new(&walk.recording, &strict(impact_step)).unwrap();
         assert_eq!(gait.stances().len(), config.strides + 1);
         let r = fit_recording(&gait, &walk.strides, Method::Spatial, (0.7, 1.4)).unwrap();
         // The ramp may be misled to the bracket's end; the impact step must converge.
@@ -104,15 +108,7 @@ fn the_simulated_truth_is_consistent_and_bad_configs_are_errors() {
         };
         let walk = simulate_walk(&config, 1).unwrap();
         assert_eq!(walk.strides.len(), config.strides);
-        let options = GaitOptions {
-            scaled_axes: ScaledAxes::All,
-            stance: StanceConfig {
-                gyro_dps: 2.0,
-                ..StanceConfig::default()
-            },
-            ..GaitOptions::default()
-        };
-        let gait = Gait::new(&walk.recording, &options).unwrap();
+        let gait = Gait::new(&walk.recording, &strict(true)).unwrap();
         let r = fit_recording(
             &gait,
             &walk.strides,
@@ -189,15 +185,7 @@ fn the_total_rise_of_a_climb_gives_the_sensitivity_through_lost_landings() {
             ..stairs
         };
         let walk = simulate_walk(&config, 7).unwrap();
-        let options = GaitOptions {
-            scaled_axes: ScaledAxes::All,
-            stance: StanceConfig {
-                gyro_dps: 2.0,
-                ..StanceConfig::default()
-            },
-            ..GaitOptions::default()
-        };
-        let gait = Gait::new(&walk.recording, &options).unwrap();
+        let gait = Gait::new(&walk.recording, &strict(true)).unwrap();
         let rise = config.rise_m * config.strides as f64;
         let target = whole_recording_target(&gait, None, Some(rise));
         let r = fit_recording(&gait, &[target], Method::Spatial, (0.7, 1.4)).unwrap();
@@ -211,4 +199,35 @@ fn the_total_rise_of_a_climb_gives_the_sensitivity_through_lost_landings() {
             "{r:?}"
         );
     }
+}
+
+/// The default detector (30 deg/s) counts the slow start and end of each minimum-jerk swing as
+/// rest: the impact step then takes real motion for error, and S comes out up to 1 % off.
+#[test]
+fn the_default_detector_lets_the_creeping_start_in() {
+    let mut worst: f64 = 0.0;
+    for (name, base) in scenarios() {
+        for lost in [[0.0, 0.0], [0.3, 0.2]] {
+            let config = WalkConfig {
+                sensitivity: 1.05,
+                lost_impact_mps: lost,
+                ..base
+            };
+            let walk = simulate_walk(&config, 3).unwrap();
+            let options = GaitOptions {
+                scaled_axes: ScaledAxes::All,
+                ..GaitOptions::default()
+            };
+            let gait = Gait::new(&walk.recording, &options).unwrap();
+            let r = fit_recording(&gait, &walk.strides, Method::Spatial, (0.7, 1.4)).unwrap();
+            let e = r.sensitivity / 1.05 - 1.0;
+            eprintln!(
+                "{name}, lost {lost:?} m/s, default 30 deg/s detector: S {:.4} ({:+.2} %)",
+                r.sensitivity,
+                e * 100.0
+            );
+            worst = worst.max(e.abs());
+        }
+    }
+    assert!(worst > 0.002 && worst < 0.015, "{worst}");
 }

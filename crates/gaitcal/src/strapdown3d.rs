@@ -57,8 +57,8 @@ pub struct Strapdown3dOptions {
     pub g0: f64,
     /// Velocity drift handling.
     pub drift: Drift,
-    /// Estimate the initial tilt error from the terminal velocity and rotate the displacement
-    /// back (module docs).
+    /// Estimate the initial tilt error from the horizontal velocity ramp and rotate the
+    /// displacement back (module docs).
     pub tilt_correction: bool,
     /// With [`Drift::Linear`], a ramp plus a step at the landing impact, fitted to the rest
     /// samples (module docs); the plain ramp when the window has too few.

@@ -57,6 +57,10 @@ pub struct PipelineArgs {
     /// the landing impact.
     #[arg(long)]
     pub no_impact_step: bool,
+    /// Six-axis, 3-D: keep each stride's displacement as integrated, without rotating it back
+    /// by the start tilt that its horizontal velocity ramp implies.
+    #[arg(long)]
+    pub no_tilt_correction: bool,
 }
 
 impl PipelineArgs {
@@ -105,6 +109,7 @@ impl PipelineArgs {
                 ScaledAxes::Pitch
             },
             impact_step: !self.no_impact_step,
+            tilt_correction: !self.no_tilt_correction,
             ..GaitOptions::default()
         }
     }

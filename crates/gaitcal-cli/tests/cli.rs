@@ -821,6 +821,10 @@ fn real_stairs_fit_and_gyro_calibration_from_the_command_line() {
     let ramp_only = left_json(&["--no-impact-step"]);
     assert_eq!(ramp_only["velocity_error"], "ramp");
     assert!(ramp_only["error"]["vertical_pct"].as_f64().unwrap().abs() < 3.0);
+    // Without the tilt correction the climb is within 3 % (README).
+    let no_tilt = left_json(&["--no-tilt-correction"]);
+    assert!(no_tilt["error"]["vertical_pct"].as_f64().unwrap().abs() < 3.0);
+    assert_ne!(no_tilt["vertical_m"], j["vertical_m"]);
 
     let out = gaitcal()
         .args([

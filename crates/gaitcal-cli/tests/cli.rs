@@ -814,8 +814,8 @@ fn real_stairs_fit_and_gyro_calibration_from_the_command_line() {
     assert_eq!(j["schema"], "gaitcal.stairs.v1");
     assert_eq!(j["method"], "3d");
     assert_eq!(j["velocity_error"], "ramp+impact");
-    // 5.8 % over with the impact step (README), 1.3 % with the ramp alone.
-    assert!(j["error"]["vertical_pct"].as_f64().unwrap().abs() < 6.0);
+    // 3.7 % over with the impact step (README), 1.3 % with the ramp alone.
+    assert!(j["error"]["vertical_pct"].as_f64().unwrap().abs() < 4.0);
     assert!(j["sagittal"]["vertical_m"].as_f64().unwrap() > 4.0);
     assert!(j["strides"].as_array().unwrap().len() > 15);
     let ramp_only = left_json(&["--no-impact-step"]);

@@ -19,7 +19,8 @@
 //!   filters, and a zero-phase low-pass smears landing impacts across the stride ends (on
 //!   `stair_up_instep.csv` a 15 Hz filter adds about 5 % to the climb). `cutoff_hz` adds it.
 //! * Sagittal strides use −gyro_y, acc_x, acc_z, θ₀ from gravity and the linear de-drift
-//!   ([`crate::strapdown`]); 3-D strides use all six axes ([`crate::strapdown3d`]). In 3-D each
+//!   ([`crate::strapdown`]); 3-D strides use all six axes ([`crate::strapdown3d`]) and take
+//!   gravity as the median |f̄| over the stances (the accelerometer check's figure). In 3-D each
 //!   stride starts with yaw 0, so horizontal distances are per-stride norms and totals are sums
 //!   of them (path length), while vertical displacements add directly.
 
@@ -92,9 +93,9 @@ pub struct GaitOptions {
     pub tilt_correction: bool,
     /// Which axes a 3-D sensitivity scales.
     pub scaled_axes: ScaledAxes,
-    /// The 3-D velocity error as a ramp plus a step at the landing impact, fitted to the
-    /// stance samples at both ends of a stride ([`crate::strapdown3d`]); the 2-D method keeps
-    /// the paper's ramp.
+    /// The 3-D velocity error as a step at the landing impact, with a ramp in the horizontal
+    /// axes, fitted to the stance samples at both ends of a stride ([`crate::strapdown3d`]);
+    /// the 2-D method keeps the paper's ramp.
     pub impact_step: bool,
 }
 
@@ -126,6 +127,10 @@ pub struct Gait {
     /// The gyroscope norm (rad/s), for anchors near a given time.
     norm: Vec<f64>,
     gyro_offset: [f64; 3],
+    /// |f̄| in each stance (m/s²).
+    stance_norms: Vec<f64>,
+    /// Their median: gravity as this accelerometer reads it (m/s²).
+    stance_gravity: f64,
     options: GaitOptions,
 }
 
@@ -225,6 +230,16 @@ impl Gait {
                 }
             })
             .collect();
+        let stance_norms: Vec<f64> = stances
+            .iter()
+            .map(|p| {
+                let m = [0, 1, 2].map(|k| mean(&acc[k][p.range()]));
+                (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt()
+            })
+            .collect();
+        let mut sorted = stance_norms.clone();
+        sorted.sort_by(f64::total_cmp);
+        let stance_gravity = sorted[sorted.len() / 2];
         Ok(Self {
             name: recording.name().to_string(),
             rate_hz: rate,
@@ -235,6 +250,8 @@ impl Gait {
             anchors,
             norm,
             gyro_offset,
+            stance_norms,
+            stance_gravity,
             options: *options,
         })
     }
@@ -255,8 +272,9 @@ impl Gait {
     pub fn gyro_offset_radps(&self) -> [f64; 3] {
         self.gyro_offset
     }
-    /// The 3-D velocity error removed per stride: `ramp+impact` (a ramp and a step at the
-    /// landing, where the stride has rests at both ends; the ramp elsewhere), `ramp`, or `none`.
+    /// The 3-D velocity error removed per stride: `ramp+impact` (a step at the landing, with a
+    /// ramp in the horizontal axes, where the stride has rests at both ends; the ramp
+    /// elsewhere), `ramp`, or `none`.
     pub fn velocity_error(&self) -> &'static str {
         match (self.options.drift, self.options.impact_step) {
             (Drift::None, _) => "none",
@@ -324,7 +342,9 @@ impl Gait {
             f0,
             [self.rest_after(i0, i1), self.rest_before(i1, i0)],
             Strapdown3dOptions {
-                g0: self.options.g0,
+                // Gravity as the stances read it: the impact step has no vertical ramp to take
+                // up an accelerometer error along gravity (crate::strapdown3d).
+                g0: self.stance_gravity,
                 drift: self.options.drift,
                 tilt_correction: self.options.tilt_correction,
                 impact_step: self.options.impact_step,
@@ -373,17 +393,7 @@ impl Gait {
 
     /// The accelerometer in stance against g₀.
     pub fn gravity_check(&self) -> GravityCheck {
-        let norms: Vec<f64> = self
-            .stances
-            .iter()
-            .map(|p| {
-                let m = [0, 1, 2].map(|k| mean(&self.acc[k][p.range()]));
-                (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt()
-            })
-            .collect();
-        let mut sorted = norms.clone();
-        sorted.sort_by(f64::total_cmp);
-        let median = sorted[sorted.len() / 2];
+        let median = self.stance_gravity;
         let error_pct = (median / self.options.g0 - 1.0) * 100.0;
         let warning = (error_pct.abs() > 1.0).then(|| {
             format!(
@@ -393,7 +403,7 @@ impl Gait {
             )
         });
         GravityCheck {
-            stance_norms_mps2: norms,
+            stance_norms_mps2: self.stance_norms.clone(),
             median_mps2: median,
             error_pct,
             warning,

@@ -25,17 +25,27 @@
 //! `level_walk_lateral.csv` strides jump by up to 0.5 m/s). A ramp spreads that jump over the
 //! whole stride and misplaces the stride by up to half of `jump·T`. With the **impact step**
 //! (`impact_step`: off in `Strapdown3dOptions::default()`, on in the stride pipeline's
-//! `GaitOptions`) the error is a ramp plus a step at the impact `k_c`, the largest |f| between
-//! the two rests,
+//! `GaitOptions`) the error is a step at the impact `k_c`, the largest |f| between the two
+//! rests, with a ramp in the horizontal axes only:
 //!
 //! ```text
-//! e(t) = β·t + Δ·H(t − t_c)        β, Δ per axis by least squares on the rest samples
+//! e_x,y(t) = β·t + Δ·H(t − t_c)    β, Δ by least squares on the rest samples at both ends
+//! e_z(t)   = Δ_z·H(t − t_c)        Δ_z the mean vertical velocity over the end's rest
 //! ```
 //!
-//! fitted to the velocity over the samples at rest at both ends of the window (the stance
-//! halves either side of the anchors: at least two at each end, else the ramp is used). The
-//! slope β comes from within the rests, Δ from the level between them. The fit's sums are
-//! gathered in the same pass, so the pass stays allocation-free.
+//! (the rests: the stance halves either side of the anchors, at least two samples at each
+//! end, else the ramp is used). The sums are gathered in the same pass, so the pass stays
+//! allocation-free. Why the axes differ: the constant leaks a ramp stands for are a tilt error
+//! ε of the start attitude and an accelerometer error. A tilt leaks gravity into the
+//! horizontal at first order (g₀·ε, 0.17 m/s² per degree) and into the vertical at second
+//! order only (g₀·ε²/2, 1.5 mm/s² per degree). The vertical's constant leak is then the
+//! accelerometer's error along gravity, which every stance of the recording measures: the
+//! caller passes as `g0` the gravity that the accelerometer reads at rest (the pipeline: the
+//! median |f̄| over the stances). A vertical slope fitted to one stride's rests could only
+//! measure the foot's own motion there, which a gyroscope detector's stance still has (the
+//! foot settles after the landing and rolls before the push-off; on `stair_up_instep.csv` the
+//! stances' |f̄| spreads by 0.1 m/s², 1 %): with it the left foot's climbing strides err by
+//! 2.5 cm RMS against two risers, without it by 0.7 cm (README).
 //!
 //! **Tilt correction** (on by default). A tilt error ε of the initial attitude (the foot is
 //! never quite still in stance) leaks gravity into the horizontal axes, a velocity ramp of
@@ -53,15 +63,16 @@ use crate::strapdown::{Drift, STANDARD_GRAVITY};
 /// Options of the 3-D strapdown.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Strapdown3dOptions {
-    /// Gravity (m/s²).
+    /// Gravity (m/s²). With the impact step: as the accelerometer reads it at rest (module docs).
     pub g0: f64,
     /// Velocity drift handling.
     pub drift: Drift,
     /// Estimate the initial tilt error from the horizontal velocity ramp and rotate the
     /// displacement back (module docs).
     pub tilt_correction: bool,
-    /// With [`Drift::Linear`], a ramp plus a step at the landing impact, fitted to the rest
-    /// samples (module docs); the plain ramp when the window has too few.
+    /// With [`Drift::Linear`], a step at the landing impact (with a ramp in the horizontal
+    /// axes), fitted to the rest samples (module docs); the plain ramp when the window has too
+    /// few.
     pub impact_step: bool,
 }
 
@@ -221,7 +232,7 @@ impl Strapdown3d {
             raw.push(p);
         }
         // Least-squares sums of e(t) = β·t + Δ·H over the rest samples (sample 0, where t = 0
-        // and v = 0, tells nothing).
+        // and v = 0, tells nothing); the end's (shh, shv) also give the vertical step alone.
         let (rest_start, end_rest_from) = match self.error_model {
             ErrorModel::RampAndStep {
                 rest_start,
@@ -266,11 +277,12 @@ impl Strapdown3d {
             ErrorModel::RampAndStep { impact, .. } => {
                 let det = stt * shh - sth * sth;
                 if det > 0.0 && det.is_finite() {
-                    (
-                        (stv * shh - shv * sth) / det,
-                        (shv * stt - stv * sth) / det,
-                        impact,
-                    )
+                    let mut beta = (stv * shh - shv * sth) / det;
+                    let mut step = (shv * stt - stv * sth) / det;
+                    // The vertical has no ramp (module docs).
+                    beta.z = 0.0;
+                    step.z = shv.z / shh;
+                    (beta, step, impact)
                 } else {
                     (ramp, Vector3::zeros(), n)
                 }
@@ -426,20 +438,25 @@ mod tests {
         (gyro, acc, [rest + 1, rest + 1])
     }
 
-    /// The pass over [`stride_with_a_lost_impact`] at S = 1, gravity from its first sample.
+    /// The pass over [`stride_with_a_lost_impact`] at S = 1, gravity from its first sample,
+    /// its magnitude as the accelerometer reads it (as the pipeline passes it).
     fn lost_impact_pass(
         gyro: &[Vec<f64>; 3],
         acc: &[Vec<f64>; 3],
         rest: [usize; 2],
         options: Strapdown3dOptions,
     ) -> Displacement3 {
+        let f0 = [acc[0][0], acc[1][0], acc[2][0]];
         Strapdown3d::new(
             [&gyro[0], &gyro[1], &gyro[2]],
             [&acc[0], &acc[1], &acc[2]],
             200.0,
-            [acc[0][0], acc[1][0], acc[2][0]],
+            f0,
             rest,
-            options,
+            Strapdown3dOptions {
+                g0: Vector3::from(f0).norm(),
+                ..options
+            },
         )
         .unwrap()
         .displacement([1.0; 3])
@@ -474,6 +491,32 @@ mod tests {
                 "{bias:?}: {ramp:?}"
             );
         }
+    }
+
+    /// The impact step has no vertical ramp: an accelerometer error along gravity goes through
+    /// `g0` as the accelerometer reads it at rest, and stays in with the nominal g₀.
+    #[test]
+    fn the_vertical_takes_its_constant_leak_from_g0() {
+        let (gyro, acc, rest) = stride_with_a_lost_impact([0.0, 0.0, 0.2]);
+        let options = Strapdown3dOptions {
+            impact_step: true,
+            tilt_correction: false,
+            ..Default::default()
+        };
+        let as_read = lost_impact_pass(&gyro, &acc, rest, options);
+        let nominal = Strapdown3d::new(
+            [&gyro[0], &gyro[1], &gyro[2]],
+            [&acc[0], &acc[1], &acc[2]],
+            200.0,
+            [acc[0][0], acc[1][0], acc[2][0]],
+            rest,
+            options,
+        )
+        .unwrap()
+        .displacement([1.0; 3]);
+        assert!(as_read.d_m[2].abs() < 2e-3, "{as_read:?}");
+        // 0.2 m/s² over the 1.4 s window is 0.2 m, of which the step takes about half.
+        assert!(nominal.d_m[2].abs() > 0.05, "{nominal:?}");
     }
 
     #[test]

@@ -42,6 +42,26 @@ fn walk_targets(foot: &str) -> Vec<WindowTarget> {
     read_targets(&real(&format!("gaitmap/level_walk_targets_{foot}.csv"))).unwrap()
 }
 
+/// Each level-walk stride's height change from the motion capture (the targets file's
+/// `dz_mocap_m` column), as height-only targets.
+fn walk_heights(foot: &str) -> Vec<WindowTarget> {
+    let text =
+        std::fs::read_to_string(real(&format!("gaitmap/level_walk_targets_{foot}.csv"))).unwrap();
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("start_s"))
+        .map(|l| {
+            let c: Vec<f64> = l.split(',').take(4).map(|v| v.parse().unwrap()).collect();
+            WindowTarget {
+                start_s: c[0],
+                end_s: c[1],
+                dx_m: None,
+                dz_m: Some(c[3]),
+                horizontal: Horizontal::Net,
+            }
+        })
+        .collect()
+}
+
 /// The climb and the climbing strides (two risers each) of one reconstruction.
 fn climb(g: &Gait) -> (f64, f64, f64, Vec<f64>) {
     let r = g.reconstruct(1.0).unwrap();
@@ -68,12 +88,18 @@ fn left_foot_climb_in_3d_and_its_29_cm_strides() {
         ..GaitOptions::default()
     };
     let (v3_ramp, _, mean_ramp, _) = climb(&Gait::new(&stairs(Foot::Left), &ramp_only).unwrap());
+    let no_tilt = GaitOptions {
+        tilt_correction: false,
+        ..GaitOptions::default()
+    };
+    let (v3_no_tilt, _, _, _) = climb(&Gait::new(&stairs(Foot::Left), &no_tilt).unwrap());
     let err = |v: f64| (v / CLIMB_M - 1.0) * 100.0;
     eprintln!(
-        "stairs left: 3-D climb {v3:.3} m ({:+.1} %), 2-D {v2:.3} m ({:+.1} %); ramp only: 3-D {v3_ramp:.3} m ({:+.1} %)",
+        "stairs left: 3-D climb {v3:.3} m ({:+.1} %), 2-D {v2:.3} m ({:+.1} %); ramp only: 3-D {v3_ramp:.3} m ({:+.1} %); no tilt correction: {v3_no_tilt:.3} m ({:+.1} %)",
         err(v3),
         err(v2),
         err(v3_ramp),
+        err(v3_no_tilt),
     );
     eprintln!(
         "stairs left: {} climbing strides, dz {mean:.3} m on average (ramp only {mean_ramp:.3}): {:?}",
@@ -83,10 +109,16 @@ fn left_foot_climb_in_3d_and_its_29_cm_strides() {
             .map(|v| (v * 1000.0).round() / 1000.0)
             .collect::<Vec<_>>()
     );
-    // The 3 % holds for the ramp only; with the impact step (the default, which the
-    // level walk's motion capture supports) the climb is 5.8 % over: a regression bound.
+    // The 3 %: the ramp alone holds it (two flights' errors cancelling, README), the
+    // impact step without the tilt correction too; the default is 3.7 % over, the tilt
+    // correction adding 0.125 m, half of it on the two long approach strides. Regression bounds
+    // on those figures.
     assert!(err(v3_ramp).abs() < 3.0, "{v3_ramp}");
-    assert!(err(v3).abs() < 6.0, "{v3}");
+    assert!(err(v3_no_tilt).abs() < 3.0, "{v3_no_tilt}");
+    assert!(
+        err(v3).abs() < 4.0 && err(v3).abs() < err(v2).abs(),
+        "{v3} {v2}"
+    );
     assert!(
         climbing.len() >= 12 && (mean - 0.29).abs() < 0.01 && (mean_ramp - 0.29).abs() < 0.01,
         "{mean} {mean_ramp}"
@@ -94,7 +126,8 @@ fn left_foot_climb_in_3d_and_its_29_cm_strides() {
 }
 
 /// Stride by stride against two risers (0.29 m): the impact step keeps both feet's climbing
-/// strides within 3 cm RMS; the ramp alone leaves the right foot's 9 cm off.
+/// strides within 1 cm RMS (with a vertical ramp fitted to the rests as well, 2.5 and 1.7 cm);
+/// the ramp alone leaves the right foot's 9 cm off.
 #[test]
 fn climbing_strides_against_two_risers_both_feet() {
     let rms = |foot: Foot, impact_step: bool| {
@@ -115,7 +148,7 @@ fn climbing_strides_against_two_risers_both_feet() {
         right * 100.0,
         right_ramp * 100.0
     );
-    assert!(left < 0.03 && right < 0.03, "{left} {right}");
+    assert!(left < 0.01 && right < 0.01, "{left} {right}");
     assert!(right_ramp > 0.05, "{right_ramp}");
 }
 
@@ -274,22 +307,7 @@ fn a_known_gyroscope_scale_is_recovered_within_1_percent() {
         assert!(ok && (r / factor - 1.0).abs() < 0.01, "{r}");
     }
     // The height-only objective on the same walk: each stride's mocap height change (±3 mm).
-    let heights: Vec<WindowTarget> = {
-        let text = std::fs::read_to_string(real("gaitmap/level_walk_targets_left.csv")).unwrap();
-        text.lines()
-            .filter(|l| !l.starts_with('#') && !l.starts_with("start_s"))
-            .map(|l| {
-                let c: Vec<f64> = l.split(',').take(4).map(|v| v.parse().unwrap()).collect();
-                WindowTarget {
-                    start_s: c[0],
-                    end_s: c[1],
-                    dx_m: None,
-                    dz_m: Some(c[3]),
-                    horizontal: Horizontal::Net,
-                }
-            })
-            .collect()
-    };
+    let heights = walk_heights("left");
     let g0 = Gait::new(&w, &all).unwrap();
     let g1 = Gait::new(&w.with_gyro_scaled([0.93; 3]), &all).unwrap();
     let h0 = fit_recording(&g0, &heights, Method::Spatial, (0.7, 1.4)).unwrap();
@@ -304,6 +322,41 @@ fn a_known_gyroscope_scale_is_recovered_within_1_percent() {
         h0.slope_m_per_unit,
         h0.warnings
     );
+    let r = h1.sensitivity / h0.sensitivity;
+    assert!(
+        h0.converged && h1.converged && (r / 0.93 - 1.0).abs() < 0.01,
+        "{r}"
+    );
+}
+
+/// The level strides' heights against the motion capture (±3 mm), at the recorded
+/// sensitivity: the impact step's vertical (a step, gravity from the stances) against the ramp.
+#[test]
+fn level_walk_stride_heights_against_motion_capture() {
+    for (foot, name) in [(Foot::Left, "left"), (Foot::Right, "right")] {
+        let sd = |impact_step: bool| {
+            let options = GaitOptions {
+                impact_step,
+                ..GaitOptions::default()
+            };
+            let g = Gait::new(&walk(foot), &options).unwrap();
+            let r = fit_recording(
+                &g,
+                &walk_heights(name),
+                Method::Spatial,
+                (1.0 - 1e-9, 1.0 + 1e-9),
+            )
+            .unwrap();
+            r.error_dz_sd_m.unwrap()
+        };
+        let (step, ramp) = (sd(true), sd(false));
+        eprintln!(
+            "level walk {name}, stride heights vs mocap: SD {:.1} cm (ramp {:.1} cm)",
+            step * 100.0,
+            ramp * 100.0
+        );
+        assert!(step < 0.035 && ramp > 0.06, "{step} {ramp}");
+    }
 }
 
 #[test]

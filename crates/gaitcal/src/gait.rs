@@ -20,9 +20,12 @@
 //!   `stair_up_instep.csv` a 15 Hz filter adds about 5 % to the climb). `cutoff_hz` adds it.
 //! * Sagittal strides use −gyro_y, acc_x, acc_z, θ₀ from gravity and the linear de-drift
 //!   ([`crate::strapdown`]); 3-D strides use all six axes ([`crate::strapdown3d`]) and take
-//!   gravity as the median |f̄| over the stances (the accelerometer check's figure). In 3-D each
+//!   gravity as the median |f̄| over the whole stances, the rests of their impact step. The
+//!   accelerometer check and its correction read the stances' foot-flat middle halves. In 3-D each
 //!   stride starts with yaw 0, so horizontal distances are per-stride norms and totals are sums
 //!   of them (path length), while vertical displacements add directly.
+
+use std::ops::Range;
 
 use serde::Serialize;
 
@@ -127,10 +130,11 @@ pub struct Gait {
     /// The gyroscope norm (rad/s), for anchors near a given time.
     norm: Vec<f64>,
     gyro_offset: [f64; 3],
-    /// |f̄| in each stance (m/s²).
-    stance_norms: Vec<f64>,
-    /// Their median: gravity as this accelerometer reads it (m/s²).
-    stance_gravity: f64,
+    /// f̄ over the middle half of each stance (m/s²): the foot-flat posture.
+    stance_means: Vec<[f64; 3]>,
+    /// The median |f̄| over the whole stances (m/s²), the samples the 3-D impact step takes as
+    /// rests: the gravity it subtracts ([`Gait::window`]).
+    rest_gravity: f64,
     options: GaitOptions,
 }
 
@@ -144,7 +148,7 @@ const ANCHOR_SEARCH_S: f64 = 0.15;
 /// What the accelerometer reads in stance, against g₀ (the in-use check).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GravityCheck {
-    /// |f̄| in each stance (m/s²).
+    /// |f̄| over the foot-flat middle half of each stance (m/s²).
     pub stance_norms_mps2: Vec<f64>,
     /// Their median (m/s²).
     pub median_mps2: f64,
@@ -230,16 +234,9 @@ impl Gait {
                 }
             })
             .collect();
-        let stance_norms: Vec<f64> = stances
-            .iter()
-            .map(|p| {
-                let m = [0, 1, 2].map(|k| mean(&acc[k][p.range()]));
-                (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt()
-            })
-            .collect();
-        let mut sorted = stance_norms.clone();
-        sorted.sort_by(f64::total_cmp);
-        let stance_gravity = sorted[sorted.len() / 2];
+        let mean_of = |r: Range<usize>| [0, 1, 2].map(|k| mean(&acc[k][r.clone()]));
+        let stance_means = stances.iter().map(|p| mean_of(foot_flat(p))).collect();
+        let rest_gravity = median(stances.iter().map(|p| norm3(mean_of(p.range()))).collect());
         Ok(Self {
             name: recording.name().to_string(),
             rate_hz: rate,
@@ -250,8 +247,8 @@ impl Gait {
             anchors,
             norm,
             gyro_offset,
-            stance_norms,
-            stance_gravity,
+            stance_means,
+            rest_gravity,
             options: *options,
         })
     }
@@ -344,7 +341,7 @@ impl Gait {
             Strapdown3dOptions {
                 // Gravity as the stances read it: the impact step has no vertical ramp to take
                 // up an accelerometer error along gravity (crate::strapdown3d).
-                g0: self.stance_gravity,
+                g0: self.rest_gravity,
                 drift: self.options.drift,
                 tilt_correction: self.options.tilt_correction,
                 impact_step: self.options.impact_step,
@@ -393,7 +390,8 @@ impl Gait {
 
     /// The accelerometer in stance against g₀.
     pub fn gravity_check(&self) -> GravityCheck {
-        let median = self.stance_gravity;
+        let stance_norms: Vec<f64> = self.stance_means.iter().map(|m| norm3(*m)).collect();
+        let median = median(stance_norms.clone());
         let error_pct = (median / self.options.g0 - 1.0) * 100.0;
         let warning = (error_pct.abs() > 1.0).then(|| {
             format!(
@@ -403,7 +401,7 @@ impl Gait {
             )
         });
         GravityCheck {
-            stance_norms_mps2: self.stance_norms.clone(),
+            stance_norms_mps2: stance_norms,
             median_mps2: median,
             error_pct,
             warning,
@@ -423,12 +421,8 @@ impl Gait {
     /// "Accelerometer check").
     pub fn accel_correction(&self) -> AccCorrection {
         let g0 = self.options.g0;
-        let means: Vec<[f64; 3]> = self
-            .stances
-            .iter()
-            .map(|p| [0, 1, 2].map(|k| mean(&self.acc[k][p.range()])))
-            .collect();
-        let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        let means = &self.stance_means;
+        let norm = norm3;
         let residual = |o: [f64; 3], k: [f64; 3]| {
             (means
                 .iter()
@@ -455,7 +449,7 @@ impl Gait {
             }
             let mut jtj = nalgebra::SMatrix::<f64, 6, 6>::zeros();
             let mut jtr = nalgebra::SVector::<f64, 6>::zeros();
-            for m in &means {
+            for m in means {
                 let c = [0, 1, 2].map(|i| p[3 + i] * (m[i] - p[i]));
                 let r = norm(c);
                 if r == 0.0 {
@@ -496,7 +490,7 @@ impl Gait {
                 residual_rms_mps2: residual(o, k),
             }
         } else {
-            let o = offset_along_gravity(&means, g0);
+            let o = offset_along_gravity(means, g0);
             AccCorrection {
                 offset_mps2: o,
                 gain: [1.0; 3],
@@ -619,6 +613,25 @@ fn detect_stances(norm: &[f64], rate_hz: f64, config: &StanceConfig) -> Vec<Stil
         config.min_duration_s,
         rate_hz,
     )
+}
+
+/// The middle half of a stance, where the foot is flat: a gyroscope detector's stance also
+/// holds the settling after the landing and the roll before the push-off, which move |f̄| with
+/// the threshold (on `stair_up_instep.csv`, left foot, 9.78–9.88 m/s² over 15–50 deg/s for
+/// the whole stance, 9.72–9.76 for its middle half).
+fn foot_flat(p: &StillPeriod) -> Range<usize> {
+    let q = p.len() / 4;
+    p.start + q..p.end - q
+}
+
+fn norm3(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+/// The median (upper middle of an even count) of a non-empty list.
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
 }
 
 /// A stride's sagittal displacement.

@@ -36,16 +36,17 @@
 //! (the rests: the stance halves either side of the anchors, at least two samples at each
 //! end, else the ramp is used). The sums are gathered in the same pass, so the pass stays
 //! allocation-free. Why the axes differ: the constant leaks a ramp stands for are a tilt error
-//! ε of the start attitude and an accelerometer error. A tilt leaks gravity into the
-//! horizontal at first order (g₀·ε, 0.17 m/s² per degree) and into the vertical at second
-//! order only (g₀·ε²/2, 1.5 mm/s² per degree). The vertical's constant leak is then the
-//! accelerometer's error along gravity, which every stance of the recording measures: the
-//! caller passes as `g0` the gravity that the accelerometer reads at rest (the pipeline: the
-//! median |f̄| over the stances). A vertical slope fitted to one stride's rests could only
-//! measure the foot's own motion there, which a gyroscope detector's stance still has (the
-//! foot settles after the landing and rolls before the push-off; on `stair_up_instep.csv` the
-//! stances' |f̄| spreads by 0.1 m/s², 1 %): with it the left foot's climbing strides err by
-//! 2.5 cm RMS against two risers, without it by 0.7 cm (README).
+//! ε of the start attitude and an accelerometer error. A tilt leaks gravity into the horizontal
+//! at first order (g₀·ε, 0.17 m/s² per degree) and into the vertical at second order only
+//! (g₀·ε²/2, 1.5 mm/s² per degree). The vertical's constant leak is then the accelerometer's
+//! error along gravity, which every stance of the recording measures: the caller passes as `g0`
+//! the gravity that the accelerometer reads at rest (the pipeline: the median |f̄| over the
+//! whole stances, the samples this model takes as rests; 0.01 m/s² moves a stair climb by about
+//! 1 %, README "How much the vertical leans on gravity"). A vertical slope fitted to one
+//! stride's rests could only measure the foot's own motion there, which a gyroscope detector's
+//! stance still has (the foot settles after the landing and rolls before the push-off; on
+//! `stair_up_instep.csv` the stances' |f̄| spreads by 0.1 m/s², 1 %): with it the left foot's
+//! climbing strides err by 2.5 cm RMS against two risers, without it by 0.7 cm (README).
 //!
 //! **Tilt correction** (on by default). A tilt error ε of the initial attitude (the foot is
 //! never quite still in stance) leaks gravity into the horizontal axes, a velocity ramp of

@@ -210,6 +210,36 @@ fn right_foot_gravity_warning_fires_and_the_correction_is_reported() {
     );
 }
 
+/// The check reads the foot-flat middle of each stance, so its figure is the accelerometer's
+/// and not the detector's: over thresholds of 15–50 deg/s the whole stances' median moves by
+/// 0.1 m/s² on the left foot (as far as +0.8 % from g). It agrees with the stance gravity that
+/// the data set's README gives (9.76 m/s² left, 9.47 right).
+#[test]
+fn stance_gravity_is_the_accelerometers_not_the_detectors() {
+    for (foot, readme) in [(Foot::Left, 9.76), (Foot::Right, 9.47)] {
+        let rec = stairs(foot);
+        let medians: Vec<f64> = [15.0, 20.0, 30.0, 40.0, 50.0]
+            .iter()
+            .map(|&gyro_dps| {
+                let mut options = GaitOptions::default();
+                options.stance.gyro_dps = gyro_dps;
+                Gait::new(&rec, &options)
+                    .unwrap()
+                    .gravity_check()
+                    .median_mps2
+            })
+            .collect();
+        let spread = medians.iter().copied().fold(f64::MIN, f64::max)
+            - medians.iter().copied().fold(f64::MAX, f64::min);
+        eprintln!("stairs {foot:?}: stance |f| median over 15–50 deg/s {medians:.3?} m/s²");
+        assert!(spread < 0.04, "{medians:?}");
+        assert!(
+            medians.iter().all(|m| (m - readme).abs() < 0.05),
+            "{medians:?}"
+        );
+    }
+}
+
 #[test]
 fn level_walk_stride_lengths_against_motion_capture() {
     for (foot, name) in [(Foot::Left, "left"), (Foot::Right, "right")] {

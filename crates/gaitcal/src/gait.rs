@@ -21,9 +21,9 @@
 //! * Sagittal strides use −gyro_y, acc_x, acc_z, θ₀ from gravity and the linear de-drift
 //!   ([`crate::strapdown`]); 3-D strides use all six axes ([`crate::strapdown3d`]) and take
 //!   gravity as the median |f̄| over the whole stances, the rests of their impact step. The
-//!   accelerometer check and its correction read the stances' foot-flat middle halves. In 3-D each
-//!   stride starts with yaw 0, so horizontal distances are per-stride norms and totals are sums
-//!   of them (path length), while vertical displacements add directly.
+//!   accelerometer check and its correction read the stances' foot-flat middle halves. In 3-D
+//!   each stride starts with yaw 0, so horizontal distances are per-stride norms and totals are
+//!   sums of them (path length), while vertical displacements add directly.
 
 use std::ops::Range;
 
@@ -422,19 +422,18 @@ impl Gait {
     pub fn accel_correction(&self) -> AccCorrection {
         let g0 = self.options.g0;
         let means = &self.stance_means;
-        let norm = norm3;
         let residual = |o: [f64; 3], k: [f64; 3]| {
             (means
                 .iter()
-                .map(|m| (norm([0, 1, 2].map(|i| k[i] * (m[i] - o[i]))) - g0).powi(2))
+                .map(|m| (norm3([0, 1, 2].map(|i| k[i] * (m[i] - o[i]))) - g0).powi(2))
                 .sum::<f64>()
                 / means.len() as f64)
                 .sqrt()
         };
         let common = {
-            let (s1, s2) = means
-                .iter()
-                .fold((0.0, 0.0), |(a, b), m| (a + norm(*m), b + norm(*m).powi(2)));
+            let (s1, s2) = means.iter().fold((0.0, 0.0), |(a, b), m| {
+                (a + norm3(*m), b + norm3(*m).powi(2))
+            });
             g0 * s1 / s2
         };
         // Gauss–Newton on p = (offset, gain), from (0, common gain).
@@ -451,7 +450,7 @@ impl Gait {
             let mut jtr = nalgebra::SVector::<f64, 6>::zeros();
             for m in means {
                 let c = [0, 1, 2].map(|i| p[3 + i] * (m[i] - p[i]));
-                let r = norm(c);
+                let r = norm3(c);
                 if r == 0.0 {
                     continue;
                 }

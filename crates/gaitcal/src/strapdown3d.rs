@@ -40,9 +40,9 @@
 //! at first order (g₀·ε, 0.17 m/s² per degree) and into the vertical at second order only
 //! (g₀·ε²/2, 1.5 mm/s² per degree). The vertical's constant leak is then the accelerometer's
 //! error along gravity, which every stance of the recording measures: the caller passes as `g0`
-//! the gravity that the accelerometer reads at rest (the pipeline: the median |f̄| over the
-//! whole stances, the samples this model takes as rests; 0.01 m/s² moves a stair climb by about
-//! 1 %, README "How much the vertical leans on gravity"). A vertical slope fitted to one
+//! the gravity that the accelerometer reads in the rests (the pipeline: the median |f̄| over
+//! the whole stances, the samples this model takes as rests; 0.01 m/s² moves a stair climb by
+//! about 1 %, README "How much the vertical leans on gravity"). A vertical slope fitted to one
 //! stride's rests could only measure the foot's own motion there, which a gyroscope detector's
 //! stance still has (the foot settles after the landing and rolls before the push-off; on
 //! `stair_up_instep.csv` the stances' |f̄| spreads by 0.1 m/s², 1 %): with it the left foot's

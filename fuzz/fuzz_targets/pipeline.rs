@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use gaitcal::calibrate::{FitOptions, Target, fit};
+use gaitcal::fit::{FitOptions, Target, fit};
 use gaitcal::sensor::SensorFile;
 use gaitcal::trial::{ReadOptions, parse_trial};
 use libfuzzer_sys::fuzz_target;

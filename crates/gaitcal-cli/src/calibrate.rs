@@ -4,12 +4,13 @@
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
-use gaitcal::segment::StillConfig;
-use gaitcal::sensor::{
-    GyroCalibration, SensorFile, Unit, calibrate_poses, calibrate_turn, calibrate_turn_window,
-    fit_temperature, read_sections,
+use gaitcal::lab::update::{
+    calibrate_accel_axis, calibrate_gyro_turn, calibrate_session_turn, calibrate_temperature,
+    sensor_to_update,
 };
-use gaitcal::trial::{read_channel, read_temperature_log};
+use gaitcal::recording::Format;
+use gaitcal::sensor::SensorFile;
+use gaitcal::units::Unit;
 
 use crate::Failure;
 use crate::util::{check_output, write};
@@ -100,14 +101,6 @@ pub fn run(c: CalibrateCommand) -> Result<(), Failure> {
     }
 }
 
-/// The sensor file to update: the existing one, or a new one.
-fn load(path: Option<&Path>) -> Result<SensorFile, Failure> {
-    match path {
-        Some(p) if p.exists() => Ok(SensorFile::read(p)?),
-        _ => Ok(SensorFile::default()),
-    }
-}
-
 fn save(path: Option<&Path>, file: &SensorFile, inputs: &[&Path]) -> Result<(), Failure> {
     if let Some(p) = path {
         check_output(p, inputs)?;
@@ -118,85 +111,41 @@ fn save(path: Option<&Path>, file: &SensorFile, inputs: &[&Path]) -> Result<(), 
 }
 
 fn accel(a: AccelArgs) -> Result<(), Failure> {
-    let prefix = format!("acc_{}_", a.axis);
-    let (up, _) = read_channel(&a.up, &prefix, a.rate)?;
-    let (down, _) = read_channel(&a.down, &prefix, a.rate)?;
-    if up.unit != down.unit {
-        return Err(Failure::Usage(format!(
-            "{} is in {} but {} is in {}",
-            a.up.display(),
-            up.unit,
-            a.down.display(),
-            down.unit
-        )));
-    }
-    let pose = calibrate_poses(&up.values, &down.values, up.unit)?;
-    let c = pose.calibration;
-    let u = up.unit;
+    let axis = a.axis.chars().next().unwrap_or('x');
+    let sensor = sensor_to_update(a.sensor.as_deref())?;
+    let r = calibrate_accel_axis(&a.up, &a.down, axis, a.rate, sensor)?;
+    let (c, p, u) = (r.pose.calibration, &r.pose, r.unit);
     println!(
         "acc_{}: offset {:.3} {u}, sensitivity {:.3} {u}/g  (+1 g: {:.3} ± {:.3} {u}, n = {}; -1 g: {:.3} ± {:.3} {u}, n = {})",
         a.axis,
         c.offset,
         c.sensitivity_per_g,
-        pose.up_mean,
-        pose.up_sd,
-        up.values.len(),
-        pose.down_mean,
-        pose.down_sd,
-        down.values.len()
+        p.up_mean,
+        p.up_sd,
+        r.samples[0],
+        p.down_mean,
+        p.down_sd,
+        r.samples[1]
     );
-    for (what, sd) in [("+1 g", pose.up_sd), ("-1 g", pose.down_sd)] {
-        if sd > 0.02 * c.sensitivity_per_g {
-            println!(
-                "  warning: the {what} recording varies by {:.3} g (SD): was it still?",
-                sd / c.sensitivity_per_g
-            );
-        }
+    for w in &r.warnings {
+        println!("  warning: {w}");
     }
-    let mut file = load(a.sensor.as_deref())?;
-    let axis = a.axis.chars().next().unwrap_or('x');
-    file.set_accel_axis(axis, c)?;
-    save(a.sensor.as_deref(), &file, &[&a.up, &a.down])
+    save(a.sensor.as_deref(), &r.sensor, &[&a.up, &a.down])
 }
 
 fn gyro(a: GyroArgs) -> Result<(), Failure> {
     if let Some(format) = &a.format {
         return gyro_axis(&a, format);
     }
-    let (channel, rate) = read_channel(&a.file, "gyro_", a.rate)?;
-    let mut file = load(a.sensor.as_deref())?;
-    let previous = file.gyro;
-    if let Some(g) = previous
-        && g.unit != channel.unit
-    {
-        return Err(Failure::Usage(format!(
-            "the sensor file's gyroscope is in {} but {} is in {}",
-            g.unit,
-            a.file.display(),
-            channel.unit
-        )));
-    }
-    let mut g = previous.unwrap_or_else(|| GyroCalibration::with_unit(channel.unit));
-    let nominal = g.nominal().ok_or_else(|| {
-        Failure::Usage(format!(
-            "{} has no default sensitivity: give a sensor file with gyro.nominal_per_dps",
-            channel.unit
-        ))
-    })?;
-    let cal = calibrate_turn(
-        &channel.values,
-        channel.unit,
-        rate,
-        nominal,
-        a.angle,
-        &StillConfig::default(),
-    )?;
-    let su = channel.unit.sensitivity_unit();
+    let sensor = sensor_to_update(a.sensor.as_deref())?;
+    let r = calibrate_gyro_turn(&a.file, a.angle, a.rate, sensor)?;
+    let (cal, nominal) = (&r.turn, r.nominal);
+    let su = r.unit.sensitivity_unit();
     println!(
         "gyroscope: sensitivity {:.5} {su}  (offset {:.3} {}, turn of {}° integrated over {:.3}–{:.3} s)",
         cal.sensitivity_per_dps,
         cal.offset,
-        channel.unit,
+        r.unit,
         a.angle,
         cal.window_s.map_or(0.0, |w| w[0]),
         cal.window_s.map_or(0.0, |w| w[1]),
@@ -205,7 +154,7 @@ fn gyro(a: GyroArgs) -> Result<(), Failure> {
         "  angle at the nominal {nominal} {su}: {:.2}°",
         cal.angle_at(nominal)
     );
-    if let Some(old) = previous.and_then(|p| p.sensitivity_per_dps) {
+    if let Some(old) = r.previous {
         println!(
             "  angle at the previous {old} {su}: {:.2}°",
             cal.angle_at(old)
@@ -214,37 +163,17 @@ fn gyro(a: GyroArgs) -> Result<(), Failure> {
     if let Some(after) = cal.offset_after {
         println!(
             "  offset after the turn: {after:.3} {} ({:+.3} deg/s from before)",
-            channel.unit,
+            r.unit,
             (after - cal.offset) / cal.sensitivity_per_dps
         );
     }
-    g.sensitivity_per_dps = Some(cal.sensitivity_per_dps);
-    g.offset = Some(cal.offset);
-    if g.nominal_per_dps.is_none() {
-        g.nominal_per_dps = channel.unit.default_gyro_nominal();
-    }
-    file.gyro = Some(g);
-    save(a.sensor.as_deref(), &file, &[&a.file])
+    save(a.sensor.as_deref(), &r.sensor, &[&a.file])
 }
 
 fn temperature(a: TemperatureArgs) -> Result<(), Failure> {
-    let log = read_temperature_log(&a.file)?;
-    let fit = fit_temperature(&log.temp_c, &log.gyro.values)?;
-    let mut file = load(a.sensor.as_deref())?;
-    let unit = log.gyro.unit;
-    if let Some(g) = &file.gyro
-        && g.unit != unit
-    {
-        return Err(Failure::Usage(format!(
-            "the sensor file's gyroscope is in {} but the log is in {unit}",
-            g.unit
-        )));
-    }
-    let mut g = file
-        .gyro
-        .unwrap_or_else(|| GyroCalibration::with_unit(unit));
-    let sensitivity = g.sensitivity_per_dps.or_else(|| g.nominal()).unwrap_or(1.0);
-    let t_mean = log.temp_c.iter().sum::<f64>() / log.temp_c.len() as f64;
+    let sensor = sensor_to_update(a.sensor.as_deref())?;
+    let r = calibrate_temperature(&a.file, sensor)?;
+    let (fit, unit, sensitivity) = (&r.fit, r.unit, r.sensitivity);
     println!(
         "temperature model V = β1·T + β0 over {} samples, {:.3}–{:.3} °C:",
         fit.n, fit.t_min_c, fit.t_max_c
@@ -258,9 +187,10 @@ fn temperature(a: TemperatureArgs) -> Result<(), Failure> {
         unit.sensitivity_unit()
     );
     println!(
-        "  β0 = {:.4} {unit}   (offset at {t_mean:.2} °C: {:.4} {unit})",
+        "  β0 = {:.4} {unit}   (offset at {:.2} °C: {:.4} {unit})",
         fit.beta0,
-        fit.offset_at(t_mean)
+        r.t_mean_c,
+        fit.offset_at(r.t_mean_c)
     );
     println!(
         "  residual SD = {:.4} {unit}, R² = {:.4}",
@@ -274,10 +204,7 @@ fn temperature(a: TemperatureArgs) -> Result<(), Failure> {
     if unit == Unit::DegPerSec || unit == Unit::RadPerSec {
         println!("  (the gyroscope is in {unit}: β1 in {unit}/°C is already physical)");
     }
-    g.temp_coeff_per_c = Some(fit.beta1_per_c);
-    g.temp_ref_c = Some(t_mean);
-    file.gyro = Some(g);
-    save(a.sensor.as_deref(), &file, &[&a.file])
+    save(a.sensor.as_deref(), &r.sensor, &[&a.file])
 }
 
 /// One gyroscope axis of a six-axis session: the known angle over a named turn, the offset from
@@ -298,27 +225,15 @@ fn gyro_axis(a: &GyroArgs, format: &str) -> Result<(), Failure> {
             "give --sections FILE --turn NAME for a six-axis session".into(),
         ));
     };
-    let map = gaitcal::recording::ColumnMap::of(format.parse::<gaitcal::recording::Format>()?);
-    let rec = gaitcal::recording::read_recording(&a.file, &map, a.rate)?;
-    let sections = read_sections(path)?;
-    let window = sections
-        .iter()
-        .find(|(n, _)| n == turn)
-        .map(|(_, r)| r.clone())
-        .ok_or_else(|| Failure::Usage(format!("{}: no section '{turn}'", path.display())))?;
-    let still: Vec<_> = sections
-        .iter()
-        .filter(|(n, _)| !n.ends_with("_rot"))
-        .map(|(_, r)| r.clone())
-        .collect();
-    let dps: Vec<f64> = rec.gyro()[axis].iter().map(|v| v.to_degrees()).collect();
-    let cal = calibrate_turn_window(&dps, rec.rate_hz(), window, &still, a.angle)?;
+    let format: Format = format.parse()?;
+    let r = calibrate_session_turn(&a.file, format, a.rate, axis, path, turn, a.angle)?;
+    let cal = &r.turn;
     println!(
         "gyro_{}: sensitivity {:.4} × nominal (recorded/true rate); offset {:.3} deg/s from {} still sections",
         ["x", "y", "z"][axis],
         cal.sensitivity_per_dps,
         cal.offset,
-        still.len()
+        r.still_sections
     );
     println!(
         "  the turn '{turn}' integrates to {:.1}° at the nominal sensitivity and {:.1}° at the calibrated one (known: {}°)",

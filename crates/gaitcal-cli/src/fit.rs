@@ -5,14 +5,18 @@ use std::path::PathBuf;
 use clap::Args;
 use std::io::IsTerminal;
 
-use gaitcal::calibrate::{FitOptions, FitReport, Target, fit_with_progress};
-use gaitcal::gait::{
-    Gait, Method, ScaledAxes, fit_recording, read_targets, whole_recording_target,
+use gaitcal::fit::{FitOptions, FitReport, Target, fit_with_progress};
+use gaitcal::recording::ColumnMap;
+use gaitcal::strides::{
+    DEFAULT_RECORDING_BRACKET, Method, RecordingFit, RecordingFitOptions, ScaledAxes,
+    calibrate_recording, read_targets,
 };
 use gaitcal::trial::{CsvFiles, ReadOptions};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::util::{PipelineArgs, Rates, check_output, parse_pair, parse_rates, print_json, write};
+use crate::util::{
+    PipelineArgs, Rates, check_output, parse, parse_pair, parse_rates, print_json, write,
+};
 use crate::{Failure, plot};
 
 /// Find the gyroscope sensitivity at which the reconstructed motion matches what is known.
@@ -73,8 +77,8 @@ pub struct FitArgs {
     #[arg(long, value_name = "FILE")]
     targets: Option<PathBuf>,
     /// Six-axis recording: the stride reconstruction, 3d or 2d (the paper's sagittal method).
-    #[arg(long, value_name = "METHOD", default_value = "3d", value_parser = ["3d", "2d"])]
-    method: String,
+    #[arg(long, value_name = "METHOD", default_value = "3d", value_parser = parse::<Method>)]
+    method: Method,
     #[command(flatten)]
     pipeline: PipelineArgs,
     /// Trial CSV files (or one six-axis recording, with --format or --map).
@@ -248,102 +252,95 @@ pub fn table(r: &FitReport) -> String {
 }
 
 /// The in-use fit of one six-axis recording over its targets.
-fn recording(a: &FitArgs, map: &gaitcal::recording::ColumnMap) -> Result<(), Failure> {
+fn recording(a: &FitArgs, map: &ColumnMap) -> Result<(), Failure> {
     let [file] = a.files.as_slice() else {
         return Err(Failure::Usage("give one six-axis recording to fit".into()));
     };
-    let rec = a.pipeline.read_recording(file, map)?;
-    let gait = Gait::new(&rec, &a.pipeline.gait_options())?;
-    let mut targets = match &a.targets {
-        Some(p) => read_targets(p)?,
-        None => Vec::new(),
-    };
-    if a.total_height.is_some() || a.total_distance.is_some() {
-        targets.push(whole_recording_target(
-            &gait,
-            a.total_distance,
-            a.total_height,
-        ));
-    }
-    if targets.is_empty() {
+    if a.targets.is_none() && a.total_height.is_none() && a.total_distance.is_none() {
         return Err(Failure::Usage(
             "a six-axis recording needs --targets FILE, --total-height M or --total-distance M"
                 .into(),
         ));
     }
-    let method = if a.method == "2d" {
-        Method::Sagittal
-    } else {
-        Method::Spatial
+    let rec = a.pipeline.read_recording(file, map)?;
+    let targets = match &a.targets {
+        Some(p) => read_targets(p)?,
+        None => Vec::new(),
     };
-    let r = fit_recording(&gait, &targets, method, a.bracket.unwrap_or((0.8, 1.2)))?;
+    let options = RecordingFitOptions {
+        gait: a.pipeline.gait_options(),
+        method: a.method,
+        bracket: a.bracket.unwrap_or(DEFAULT_RECORDING_BRACKET),
+        total_height_m: a.total_height,
+        total_distance_m: a.total_distance,
+    };
+    let r = calibrate_recording(&rec, &targets, &options)?;
     if a.json {
         print_json(&serde_json::to_string_pretty(&r).unwrap_or_default());
     } else {
-        let method = match r.method {
-            Method::Spatial => format!("3-D strapdown, velocity error {}", r.velocity_error),
-            Method::Sagittal => "2-D sagittal strapdown".to_string(),
-        };
-        let axes = match (r.method, r.scaled_axes) {
-            (Method::Sagittal, _) | (_, ScaledAxes::Pitch) => "the pitch axis",
-            (_, ScaledAxes::All) => "all three axes",
-        };
-        let plural = |n: usize, one: &str| format!("{n} {one}{}", if n == 1 { "" } else { "s" });
-        println!(
-            "gaitcal fit: {} ({method}, S on {axes}), {}, bracket [{}, {}]",
-            r.path,
-            plural(r.targets.len(), "target"),
-            r.bracket[0],
-            r.bracket[1]
-        );
-        let ci = r
-            .sensitivity_ci95
-            .map(|[lo, hi]| format!(" (95 % CI {lo:.4}–{hi:.4})"))
-            .unwrap_or_default();
-        println!(
-            "  S = {:.4}{ci} (recorded/true rate), {}; slope {:.4} m per unit; RMS error {:.2} cm",
-            r.sensitivity,
-            r.status,
-            r.slope_m_per_unit,
-            r.rms_error_m * 100.0
-        );
-        if let (Some(m), Some(sd), Some(mae)) =
-            (r.error_dx_mean_m, r.error_dx_sd_m, r.error_dx_mae_m)
-        {
-            println!(
-                "  horizontal error {:+.2} ± {:.2} cm, mean absolute {:.2} cm",
-                m * 100.0,
-                sd * 100.0,
-                mae * 100.0
-            );
-        }
-        for t in &r.targets {
-            let known = [
-                t.target.dx_m.map(|v| format!("dx {v:.3}")),
-                t.target.dz_m.map(|v| format!("dz {v:.3}")),
-            ]
-            .into_iter()
-            .flatten()
-            .collect::<Vec<_>>()
-            .join(", ");
-            println!(
-                "  {:>8.3}–{:<8.3} s  {:<10}  known {known}  estimated dx {:.3}, dz {:.3} m",
-                t.window_s[0],
-                t.window_s[1],
-                plural(t.strides, "stride"),
-                t.dx_m,
-                t.dz_m
-            );
-        }
-        for w in &r.warnings {
-            println!("  warning: {w}");
-        }
+        print!("{}", recording_table(&r));
     }
-    if r.converged {
-        Ok(())
-    } else {
-        Err(Failure::Core(gaitcal::Error::FitFailed(
-            r.warnings.join("; "),
-        )))
+    Ok(r.ensure_converged()?)
+}
+
+/// The readable report of a recording fit.
+fn recording_table(r: &RecordingFit) -> String {
+    let mut out = String::new();
+    let method = match r.method {
+        Method::Spatial => format!("3-D strapdown, velocity error {}", r.velocity_error),
+        Method::Sagittal => "2-D sagittal strapdown".to_string(),
+    };
+    let axes = match (r.method, r.scaled_axes) {
+        (Method::Sagittal, _) | (_, ScaledAxes::Pitch) => "the pitch axis",
+        (_, ScaledAxes::All) => "all three axes",
+    };
+    let plural = |n: usize, one: &str| format!("{n} {one}{}", if n == 1 { "" } else { "s" });
+    out += &format!(
+        "gaitcal fit: {} ({method}, S on {axes}), {}, bracket [{}, {}]\n",
+        r.path,
+        plural(r.targets.len(), "target"),
+        r.bracket[0],
+        r.bracket[1]
+    );
+    let ci = r
+        .sensitivity_ci95
+        .map(|[lo, hi]| format!(" (95 % CI {lo:.4}–{hi:.4})"))
+        .unwrap_or_default();
+    out += &format!(
+        "  S = {:.4}{ci} (recorded/true rate), {}; slope {:.4} m per unit; RMS error {:.2} cm\n",
+        r.sensitivity,
+        r.status,
+        r.slope_m_per_unit,
+        r.rms_error_m * 100.0
+    );
+    if let (Some(m), Some(sd), Some(mae)) = (r.error_dx_mean_m, r.error_dx_sd_m, r.error_dx_mae_m) {
+        out += &format!(
+            "  horizontal error {:+.2} ± {:.2} cm, mean absolute {:.2} cm\n",
+            m * 100.0,
+            sd * 100.0,
+            mae * 100.0
+        );
     }
+    for t in &r.targets {
+        let known = [
+            t.target.dx_m.map(|v| format!("dx {v:.3}")),
+            t.target.dz_m.map(|v| format!("dz {v:.3}")),
+        ]
+        .into_iter()
+        .flatten()
+        .collect::<Vec<_>>()
+        .join(", ");
+        out += &format!(
+            "  {:>8.3}–{:<8.3} s  {:<10}  known {known}  estimated dx {:.3}, dz {:.3} m\n",
+            t.window_s[0],
+            t.window_s[1],
+            plural(t.strides, "stride"),
+            t.dx_m,
+            t.dz_m
+        );
+    }
+    for w in &r.warnings {
+        out += &format!("  warning: {w}\n");
+    }
+    out
 }

@@ -1,7 +1,7 @@
 //! SVG figures (plotters): displacement against sensitivity, and sagittal paths in the style
 //! of the paper's Fig. 3 and Fig. 4.
 
-use gaitcal::calibrate::FitReport;
+use gaitcal::fit::FitReport;
 use gaitcal::stairs::StairGeometry;
 use plotters::prelude::*;
 

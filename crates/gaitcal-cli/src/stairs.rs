@@ -3,10 +3,9 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use gaitcal::gait::Gait;
-use gaitcal::prepare::PreparedTrial;
 use gaitcal::recording::ColumnMap;
-use gaitcal::stairs::{StairGeometry, reconstruct_stairs, recording_stairs};
+use gaitcal::stairs::{StairGeometry, climb_recording, reconstruct_stairs};
+use gaitcal::trial::PreparedTrial;
 
 use crate::util::{PipelineArgs, check_output, print_json, write};
 use crate::{Failure, plot};
@@ -156,18 +155,14 @@ fn recording(
     geometry: Option<&StairGeometry>,
 ) -> Result<(), Failure> {
     let sensitivity = a.sensitivity.unwrap_or(1.0);
-    let options = a.pipeline.gait_options();
-    let mut rec = a.pipeline.read_recording(&a.file, map)?;
-    let mut gait = Gait::new(&rec, &options)?;
-    let mut correction = None;
-    if a.correct_accel {
-        let c = gait.accel_correction();
-        let before = gait.gravity_check();
-        rec = rec.with_acc_corrected(c.offset_mps2, c.gain);
-        gait = Gait::new(&rec, &options)?;
-        correction = Some((c, before));
-    }
-    let r = recording_stairs(&gait, sensitivity, geometry, correction)?;
+    let rec = a.pipeline.read_recording(&a.file, map)?;
+    let r = climb_recording(
+        &rec,
+        &a.pipeline.gait_options(),
+        sensitivity,
+        geometry,
+        a.correct_accel,
+    )?;
     if a.json {
         print_json(&r.to_json());
     } else {
@@ -175,7 +170,7 @@ fn recording(
             "{}: {} strides at S = {sensitivity} (six-axis, {} stances; 3-D velocity error {})",
             r.path,
             r.spatial.strides.len(),
-            gait.stances().len(),
+            r.stances,
             r.velocity_error
         );
         println!(

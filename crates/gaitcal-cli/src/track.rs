@@ -3,8 +3,7 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use gaitcal::prepare::PreparedTrial;
-use serde::Serialize;
+use gaitcal::trial::track;
 
 use crate::util::{PipelineArgs, check_output, print_json, write};
 use crate::{Failure, plot};
@@ -38,31 +37,6 @@ pub struct TrackArgs {
     pipeline: PipelineArgs,
 }
 
-#[derive(Serialize)]
-struct TrackReport {
-    schema: &'static str,
-    path: String,
-    sensitivity: f64,
-    rate_hz: f64,
-    displacement: Displacement,
-    motion: Window,
-    theta0_deg: f64,
-    final_pitch_deg: f64,
-    warnings: Vec<String>,
-}
-
-#[derive(Serialize)]
-struct Displacement {
-    dx_m: f64,
-    dz_m: f64,
-}
-
-#[derive(Serialize)]
-struct Window {
-    start_s: f64,
-    end_s: f64,
-}
-
 pub fn run(a: TrackArgs) -> Result<(), Failure> {
     for out in a.csv.iter().chain(a.plot.iter()) {
         check_output(out, &[a.file.as_path()])?;
@@ -80,51 +54,27 @@ pub fn run(a: TrackArgs) -> Result<(), Failure> {
     }
     let sensor = a.pipeline.sensor_file()?;
     let trial = a.pipeline.read(&a.file)?;
-    let options = a.pipeline.prepare_options();
-    let p = PreparedTrial::new(&trial, &sensor, a.decimate_to, &options)?;
-    let sd = p.strapdown(a.pipeline.drift, a.pipeline.g0)?;
-    let tr = sd.trajectory(a.sensitivity);
-    let t0 = p.time_s(p.motion.window.start);
-    let report = TrackReport {
-        schema: "gaitcal.track.v1",
-        path: p.name.clone(),
-        sensitivity: a.sensitivity,
-        rate_hz: p.rate_hz,
-        displacement: Displacement {
-            dx_m: tr.displacement.dx_m,
-            dz_m: tr.displacement.dz_m,
-        },
-        motion: Window {
-            start_s: t0,
-            end_s: p.time_s(p.motion.window.end - 1),
-        },
-        theta0_deg: p.theta0_rad.to_degrees(),
-        final_pitch_deg: sd.final_pitch_rad(a.sensitivity).to_degrees(),
-        warnings: p.warnings.clone(),
-    };
+    let t = track(
+        &trial,
+        &sensor,
+        a.sensitivity,
+        a.decimate_to,
+        &a.pipeline.prepare_options(),
+        a.pipeline.drift,
+    )?;
+    let report = &t.report;
     if let Some(out) = &a.csv {
-        let mut text = String::from("time_s,theta_deg,vx_mps,vz_mps,x_m,z_m\n");
-        for i in 0..tr.time_s.len() {
-            text += &format!(
-                "{},{},{},{},{},{}\n",
-                t0 + tr.time_s[i],
-                tr.theta_rad[i].to_degrees(),
-                tr.vx_mps[i],
-                tr.vz_mps[i],
-                tr.x_m[i],
-                tr.z_m[i]
-            );
-        }
-        write(out, &text)?;
+        write(out, &t.to_csv())?;
     }
     if let Some(out) = &a.plot {
+        let tr = &t.trajectory;
         write(
             out,
             &plot::sagittal_path(&report.path, &tr.x_m, &tr.z_m, None),
         )?;
     }
     if a.json {
-        print_json(&serde_json::to_string_pretty(&report).unwrap_or_default());
+        print_json(&t.to_json());
     } else {
         println!(
             "{}: dx = {:.4} m, dz = {:.4} m at S = {} ({} Hz); motion {:.3}–{:.3} s; θ0 = {:.1}°, final pitch {:.1}°",

@@ -4,12 +4,12 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use gaitcal::filter::{PAPER_CUTOFF_HZ, Padding};
-use gaitcal::gait::{GaitOptions, ScaledAxes, StanceConfig};
-use gaitcal::prepare::PrepareOptions;
 use gaitcal::recording::{ColumnMap, Format, Recording, read_recording};
 use gaitcal::sensor::SensorFile;
-use gaitcal::strapdown::{Drift, STANDARD_GRAVITY};
-use gaitcal::trial::{ReadOptions, Trial, read_trial};
+use gaitcal::strapdown::Drift;
+use gaitcal::strides::{GaitOptions, ScaledAxes, StanceConfig};
+use gaitcal::trial::{PrepareOptions, ReadOptions, Trial, read_trial};
+use gaitcal::units::STANDARD_GRAVITY;
 
 use crate::Failure;
 
@@ -25,10 +25,10 @@ pub struct PipelineArgs {
     #[arg(long, value_name = "HZ")]
     pub cutoff: Option<f64>,
     /// filtfilt padding: scipy (9 samples) or matlab (6, the paper's tool).
-    #[arg(long, value_name = "KIND", default_value = "scipy", value_parser = parse_padding)]
+    #[arg(long, value_name = "KIND", default_value = "scipy", value_parser = parse::<Padding>)]
     pub padding: Padding,
     /// Velocity drift handling: linear (v = 0 at both ends of the motion) or none.
-    #[arg(long, value_name = "KIND", default_value = "linear", value_parser = parse_drift)]
+    #[arg(long, value_name = "KIND", default_value = "linear", value_parser = parse::<Drift>)]
     pub drift: Drift,
     /// Sampling rate of the input files (Hz), for files without a time_s column.
     #[arg(long, value_name = "HZ")]
@@ -51,8 +51,8 @@ pub struct PipelineArgs {
     #[arg(long, value_name = "DPS", default_value_t = 30.0)]
     pub stance_dps: f64,
     /// Six-axis: the gyroscope axes a sensitivity scales, pitch (y) or all.
-    #[arg(long, value_name = "AXES", default_value = "pitch", value_parser = ["pitch", "all"])]
-    pub axes: String,
+    #[arg(long, value_name = "AXES", default_value = "pitch", value_parser = parse::<ScaledAxes>)]
+    pub axes: ScaledAxes,
     /// Six-axis, 3-D: take the velocity error as the paper's ramp only, without the step at
     /// the landing impact.
     #[arg(long)]
@@ -103,11 +103,7 @@ impl PipelineArgs {
             },
             g0: self.g0,
             drift: self.drift,
-            scaled_axes: if self.axes == "all" {
-                ScaledAxes::All
-            } else {
-                ScaledAxes::Pitch
-            },
+            scaled_axes: self.axes,
             impact_step: !self.no_impact_step,
             tilt_correction: !self.no_tilt_correction,
             ..GaitOptions::default()
@@ -126,11 +122,8 @@ impl PipelineArgs {
     }
 }
 
-fn parse_padding(s: &str) -> Result<Padding, String> {
-    s.parse().map_err(|e: gaitcal::Error| e.to_string())
-}
-
-fn parse_drift(s: &str) -> Result<Drift, String> {
+/// An option value through the core's `FromStr`, so that the shell and Python spell it alike.
+pub fn parse<T: std::str::FromStr<Err = gaitcal::Error>>(s: &str) -> Result<T, String> {
     s.parse().map_err(|e: gaitcal::Error| e.to_string())
 }
 
@@ -193,7 +186,7 @@ pub fn check_output(output: &Path, inputs: &[&Path]) -> Result<(), Failure> {
 
 /// Writes an output file atomically.
 pub fn write(path: &Path, contents: &str) -> Result<(), Failure> {
-    Ok(gaitcal::output::write_atomic(path, contents.as_bytes())?)
+    Ok(gaitcal::io::write_atomic(path, contents.as_bytes())?)
 }
 
 /// Prints JSON to stdout.

@@ -5,12 +5,12 @@
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use gaitcal::calibrate::{FitOptions, Target, fit};
 use gaitcal::filter::{Padding, butter_lowpass, decimate, decimation_factor, filtfilt};
-use gaitcal::prepare::{PrepareOptions, PreparedTrial};
+use gaitcal::fit::{FitOptions, Target, fit};
 use gaitcal::simulate::{SimSensor, StepUpConfig, lab_sensor_file, simulate_stepups};
 use gaitcal::strapdown::{Strapdown, StrapdownOptions};
 use gaitcal::trial::Trial;
+use gaitcal::trial::{PrepareOptions, PreparedTrial};
 
 const RATES: [f64; 4] = [1000.0, 500.0, 200.0, 100.0];
 

@@ -4,9 +4,11 @@
 //! Every number comes from the simulator (`gaitcal::simulate`) with the seeds printed, through
 //! the same `calibrate::fit` the command line uses; nothing is typed in by hand.
 
-use gaitcal::calibrate::{FitOptions, Target, fit};
-use gaitcal::sensor::{Adc, AxisCalibration, SensorFile, Unit};
+use gaitcal::fit::{FitOptions, Target, fit};
+use gaitcal::sensor::{AxisCalibration, SensorFile};
+use gaitcal::simulate::Adc;
 use gaitcal::simulate::{SimSensor, StepUpConfig, lab_sensor_file, simulate_stepups};
+use gaitcal::units::Unit;
 
 const CASES: [(f64, u64); 2] = [(0.60, 11), (0.74, 23)];
 

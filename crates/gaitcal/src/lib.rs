@@ -6,55 +6,70 @@
 //!
 //! A foot IMU's gyroscope sensitivity drifts; the subject cannot put the foot on a turntable.
 //! The subject steps onto a step of known height (or climbs stairs, or walks a known distance);
-//! gaitcal integrates the motion in the sagittal plane (strapdown) and searches the
-//! sensitivity S at which the reconstructed displacement matches the known one.
+//! gaitcal integrates the motion and searches the sensitivity S at which the reconstructed
+//! displacement matches the known one. The method and its departures from the paper are in
+//! `docs/method.md`, the file formats in `docs/formats.md`.
 //!
-//! The pipeline, one module per concept (see `DESIGN.md`):
+//! ## The map
 //!
-//! | step | module |
+//! Two wings over shared numerics. The paper's **trials** (one sagittal gyroscope, two
+//! accelerometer axes; rest, one movement, rest) flow
+//!
+//! ```text
+//! trial (CSV, Trial) → trial::prepare (filter, decimate, still periods, θ₀) → strapdown → fit
+//!                                                                                       ↘ stairs
+//! ```
+//!
+//! and the **six-axis recordings** (long walks and climbs, many strides) flow
+//!
+//! ```text
+//! recording (CSV + ColumnMap) → strides (stances, per-stride strapdown / strapdown3d) → strides::fit
+//!                                                                                    ↘ stairs
+//! ```
+//!
+//! | module | what it holds |
 //! |---|---|
-//! | trial CSV in/out, units | [`trial`], [`sensor`] |
-//! | raw → physical units; lab calibrations (±1 g, known angle, temperature) | [`sensor`] |
-//! | zero-phase Butterworth low-pass, decimation | [`filter`] |
-//! | still periods, gyroscope offset, θ₀, motion window | [`segment`] |
-//! | the S-independent work, once per trial and rate | [`prepare`] |
-//! | sagittal strapdown | [`strapdown`] |
-//! | bounded Brent minimiser, Brent root finder | [`optimize`] |
-//! | the in-use fit and its statistics | [`calibrate`] |
-//! | stride-by-stride stair climbs | [`stairs`] |
-//! | a simulator with known truth | [`simulate`] |
+//! | [`trial`] | the trial CSV, [`trial::Trial`], the S-independent preparation, `track` |
+//! | [`fit`] | the in-use fit of trials: objectives, the search, the report (Table 2) |
+//! | [`recording`] | six-axis recordings and their column maps (gaitmap, imucal, any CSV) |
+//! | [`strides`] | stance detection, strides, the accelerometer check, targets, the recording fit |
+//! | [`stairs`] | stair climbs stride by stride, from a trial or a recording |
+//! | [`lab`] | the lab calibrations: ±1 g poses, a known turn, offset against temperature |
+//! | [`sensor`] | the sensor file `gaitcal.sensor.v1` |
+//! | [`simulate`] | simulators with known truth (step-ups, stairs, lab recordings, walks) |
+//! | [`filter`], [`segment`], [`strapdown`], [`strapdown3d`], [`optimize`], [`stats`], [`sensitivity`] | the shared numerics (S as a parameter: bracket, slope, information) |
+//! | [`units`], [`io`], [`schema`], [`error`] | units and gravity; guarded reads and atomic writes; schema tags; the one error enum |
 //!
 //! ```
-//! use gaitcal::{calibrate, sensor, simulate};
+//! use gaitcal::{fit, simulate};
 //! // Six simulated step-ups of 20.2 cm with a gyroscope that drifted to 0.62 mV/(deg/s).
 //! let truth = simulate::SimSensor { gyro_sensitivity_mv_per_dps: 0.62, ..Default::default() };
 //! let sims = simulate::simulate_stepups(&Default::default(), &truth, 6, 1).unwrap();
 //! let trials: Vec<_> = sims.into_iter().map(|s| s.trial).collect();
 //! let sensor = simulate::lab_sensor_file(&truth, 0.68, 99).unwrap();
-//! let options = calibrate::FitOptions {
-//!     target: calibrate::Target { height_m: Some(0.202), distance_m: Some(0.30), ..Default::default() },
+//! let options = fit::FitOptions {
+//!     target: fit::Target { height_m: Some(0.202), distance_m: Some(0.30), ..Default::default() },
 //!     ..Default::default()
 //! };
-//! let report = calibrate::fit(&trials, &sensor, &options).unwrap();
+//! let report = fit::fit(&trials, &sensor, &options).unwrap();
 //! let s = report.rates[0].sensitivity.unwrap();
 //! assert!((s / 0.62 - 1.0).abs() < 0.01);
 //! ```
-#![doc = include_str!("../ACCURACY.md")]
+#![doc = include_str!("../../../docs/accuracy.md")]
 
-pub mod calibrate;
 pub mod error;
-pub mod filter;
-pub mod gait;
-pub mod optimize;
-pub mod output;
-pub mod prepare;
+pub mod fit;
+pub mod io;
+pub mod lab;
+mod numerics;
 pub mod recording;
-pub mod segment;
+pub mod schema;
 pub mod sensor;
 pub mod simulate;
 pub mod stairs;
-pub mod strapdown;
-pub mod strapdown3d;
+pub mod strides;
 pub mod trial;
+pub mod units;
 
 pub use error::{Error, Location, Result};
+pub use numerics::{filter, optimize, segment, sensitivity, stats, strapdown, strapdown3d};

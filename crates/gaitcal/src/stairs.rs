@@ -9,12 +9,14 @@
 use serde::Serialize;
 
 use crate::error::{Error, Result, ensure_positive};
-use crate::prepare::PreparedTrial;
+use crate::recording::Recording;
+use crate::schema;
 use crate::segment::{period_mean, pitch_from_gravity};
 use crate::strapdown::{Drift, Strapdown, StrapdownOptions};
-
-/// The schema tag of the stairs report.
-pub const STAIRS_SCHEMA: &str = "gaitcal.stairs.v1";
+use crate::strides::{
+    AccCorrection, Gait, GaitOptions, GravityCheck, Method, StrideRow, Totals, VelocityError,
+};
+use crate::trial::PreparedTrial;
 
 /// The known geometry of a staircase.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -119,7 +121,7 @@ pub struct StairError {
 /// A reconstructed stair climb: `gaitcal.stairs.v1`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StairsReport {
-    /// Always [`STAIRS_SCHEMA`].
+    /// Always [`schema::STAIRS`](crate::schema::STAIRS).
     pub schema: &'static str,
     /// The trial.
     pub path: String,
@@ -165,16 +167,18 @@ pub struct Climb {
 /// at the top level, the paper's sagittal ones under `sagittal`, and the accelerometer check.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RecordingStairsReport {
-    /// Always [`STAIRS_SCHEMA`].
+    /// Always [`schema::STAIRS`](crate::schema::STAIRS).
     pub schema: &'static str,
     /// The recording.
     pub path: String,
-    /// `3d`.
-    pub method: &'static str,
+    /// The method of the top-level figures: always [`Method::Spatial`] (`3d`).
+    pub method: Method,
     /// The 3-D velocity error removed per stride (`ramp+impact`, `ramp` or `none`).
-    pub velocity_error: &'static str,
+    pub velocity_error: VelocityError,
     /// The gyroscope sensitivity used (recorded/true rate).
     pub sensitivity: f64,
+    /// Stances found.
+    pub stances: usize,
     /// The 3-D climb, flattened to the top level.
     #[serde(flatten)]
     pub spatial: Climb,
@@ -183,11 +187,11 @@ pub struct RecordingStairsReport {
     /// The reference geometry, when given.
     pub reference: Option<StairReference>,
     /// The accelerometer in stance.
-    pub gravity: crate::gait::GravityCheck,
+    pub gravity: GravityCheck,
     /// The in-use accelerometer correction, when applied.
-    pub accel_correction: Option<crate::gait::AccCorrection>,
+    pub accel_correction: Option<AccCorrection>,
     /// The accelerometer in stance before the correction, when one was applied.
-    pub gravity_uncorrected: Option<crate::gait::GravityCheck>,
+    pub gravity_uncorrected: Option<GravityCheck>,
     /// Anything to know.
     pub warnings: Vec<String>,
 }
@@ -199,43 +203,67 @@ impl RecordingStairsReport {
     }
 }
 
+/// The stair climb of a six-axis recording at `sensitivity` (recorded/true rate), stride by
+/// stride in 3-D and in the sagittal plane. With `correct_accel`, the in-use accelerometer
+/// correction ([`Gait::accel_correction`]) is estimated from the stances, applied to the
+/// recording, and the stances found again on the corrected data; the report carries the
+/// correction and the check before it.
+pub fn climb_recording(
+    recording: &Recording,
+    options: &GaitOptions,
+    sensitivity: f64,
+    geometry: Option<&StairGeometry>,
+    correct_accel: bool,
+) -> Result<RecordingStairsReport> {
+    let gait = Gait::new(recording, options)?;
+    if !correct_accel {
+        return recording_stairs(&gait, sensitivity, geometry, None);
+    }
+    let (c, before) = (gait.accel_correction(), gait.gravity_check());
+    let corrected = Gait::new(
+        &recording.with_acc_corrected(c.offset_mps2, c.gain),
+        options,
+    )?;
+    recording_stairs(&corrected, sensitivity, geometry, Some((c, before)))
+}
+
 /// The stair climb of a prepared six-axis recording, stride by stride, in 3-D and in the
 /// sagittal plane.
 pub fn recording_stairs(
-    gait: &crate::gait::Gait,
+    gait: &Gait,
     sensitivity: f64,
     geometry: Option<&StairGeometry>,
-    correction: Option<(crate::gait::AccCorrection, crate::gait::GravityCheck)>,
+    correction: Option<(AccCorrection, GravityCheck)>,
 ) -> Result<RecordingStairsReport> {
     let reference = geometry.map(StairGeometry::reference).transpose()?;
     let r = gait.reconstruct(sensitivity)?;
-    let climb =
-        |t: &crate::gait::Totals, pick: &dyn Fn(&crate::gait::StrideRow) -> (f64, f64)| Climb {
-            vertical_m: t.vertical_m,
-            horizontal_m: t.horizontal_m,
-            inclination_deg: t.inclination_deg,
-            strides: r
-                .strides
-                .iter()
-                .map(|s| {
-                    let (dx, dz) = pick(s);
-                    Stride {
-                        start_s: s.start_s,
-                        end_s: s.end_s,
-                        dx_m: dx,
-                        dz_m: dz,
-                    }
-                })
-                .collect(),
-            error: reference
-                .map(|rf| error_against(&rf, t.vertical_m, t.horizontal_m, t.inclination_deg)),
-        };
+    let climb = |t: &Totals, pick: &dyn Fn(&StrideRow) -> (f64, f64)| Climb {
+        vertical_m: t.vertical_m,
+        horizontal_m: t.horizontal_m,
+        inclination_deg: t.inclination_deg,
+        strides: r
+            .strides
+            .iter()
+            .map(|s| {
+                let (dx, dz) = pick(s);
+                Stride {
+                    start_s: s.start_s,
+                    end_s: s.end_s,
+                    dx_m: dx,
+                    dz_m: dz,
+                }
+            })
+            .collect(),
+        error: reference
+            .map(|rf| error_against(&rf, t.vertical_m, t.horizontal_m, t.inclination_deg)),
+    };
     let gravity = gait.gravity_check();
     Ok(RecordingStairsReport {
-        schema: STAIRS_SCHEMA,
+        schema: schema::STAIRS,
         path: gait.name().to_string(),
-        method: "3d",
+        method: Method::Spatial,
         velocity_error: gait.velocity_error(),
+        stances: gait.stances().len(),
         sensitivity,
         spatial: climb(&r.spatial, &|s| (s.spatial.horizontal_m, s.spatial.dz_m)),
         sagittal: climb(&r.sagittal, &|s| (s.sagittal.dx_m, s.sagittal.dz_m)),
@@ -332,7 +360,7 @@ pub fn reconstruct_stairs(
     let inclination = vertical.atan2(horizontal).to_degrees();
     let error = reference.map(|r| error_against(&r, vertical, horizontal, inclination));
     Ok(StairsReport {
-        schema: STAIRS_SCHEMA,
+        schema: schema::STAIRS,
         path: prepared.name.clone(),
         sensitivity,
         rate_hz: prepared.rate_hz,

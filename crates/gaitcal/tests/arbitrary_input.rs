@@ -6,13 +6,14 @@
 use std::path::Path;
 
 use gaitcal::filter::{Padding, butter_lowpass, decimate, filtfilt};
-use gaitcal::gait::{Gait, GaitOptions};
 use gaitcal::recording::{ColumnMap, Foot, Format, Recording, parse_recording};
 use gaitcal::segment::{StillConfig, still_periods};
 use gaitcal::sensor::SensorFile;
-use gaitcal::strapdown::{STANDARD_GRAVITY, Strapdown, StrapdownOptions};
+use gaitcal::strapdown::{Strapdown, StrapdownOptions};
 use gaitcal::strapdown3d::{Strapdown3d, Strapdown3dOptions};
+use gaitcal::strides::{Gait, GaitOptions};
 use gaitcal::trial::{ReadOptions, parse_trial};
+use gaitcal::units::STANDARD_GRAVITY;
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
 

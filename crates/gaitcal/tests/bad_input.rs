@@ -5,23 +5,23 @@
 use std::path::Path;
 
 use gaitcal::Error;
-use gaitcal::calibrate::{FitOptions, Target, fit, fit_prepared};
 use gaitcal::filter::{
     Padding, butter_lowpass, butter_lowpass_order, decimate, decimation_factor, filtfilt,
     zero_phase_lowpass,
 };
+use gaitcal::fit::{FitOptions, Target, fit, fit_prepared};
+use gaitcal::lab::{fit_temperature, sensitivity_from_turn};
 use gaitcal::optimize::{
     BoundedMinimizer, BrentqOptions, FminboundOptions, RootFinder, brentq, fminbound,
 };
-use gaitcal::prepare::{PrepareOptions, PreparedTrial};
 use gaitcal::segment::{StillConfig, still_periods};
-use gaitcal::sensor::{
-    AxisCalibration, SensorFile, Unit, accel_to_mps2, fit_temperature, sensitivity_from_turn,
-};
+use gaitcal::sensor::{AxisCalibration, SensorFile, accel_to_mps2};
 use gaitcal::simulate::{SimSensor, StepUpConfig, lab_sensor_file, simulate_stepup, simulate_turn};
 use gaitcal::stairs::reconstruct_stairs;
 use gaitcal::strapdown::{Drift, StrapdownOptions, strapdown};
 use gaitcal::trial::{Channel, ReadOptions, Trial, parse_trial, read_trial};
+use gaitcal::trial::{PrepareOptions, PreparedTrial};
+use gaitcal::units::Unit;
 
 const NAN: f64 = f64::NAN;
 

@@ -3,12 +3,12 @@
 
 use gaitcal::filter::{Padding, butter_lowpass, decimate, decimated_len, filtfilt};
 use gaitcal::optimize::{BrentqOptions, FminboundOptions, Status, brentq, fminbound};
-use gaitcal::prepare::{PrepareOptions, PreparedTrial};
-use gaitcal::sensor::{AxisCalibration, SensorFile, Unit};
+use gaitcal::sensor::{AxisCalibration, SensorFile};
 use gaitcal::simulate::{SimSensor, StepUpConfig, simulate_stepup};
-use gaitcal::strapdown::{
-    Drift, STANDARD_GRAVITY, Strapdown, StrapdownOptions, cumulative_trapezoid,
-};
+use gaitcal::strapdown::{Drift, Strapdown, StrapdownOptions, cumulative_trapezoid};
+use gaitcal::trial::{PrepareOptions, PreparedTrial};
+use gaitcal::units::STANDARD_GRAVITY;
+use gaitcal::units::Unit;
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
 

@@ -5,12 +5,12 @@
 
 use std::path::PathBuf;
 
-use gaitcal::gait::{
+use gaitcal::lab::{calibrate_turn_window, read_sections};
+use gaitcal::recording::{ColumnMap, Foot, Format, Recording, read_recording};
+use gaitcal::strides::{
     Gait, GaitOptions, Horizontal, Method, ScaledAxes, WindowTarget, fit_recording, read_targets,
     whole_recording_target,
 };
-use gaitcal::recording::{ColumnMap, Foot, Format, Recording, read_recording};
-use gaitcal::sensor::{calibrate_turn_window, read_sections};
 
 const CLIMB_M: f64 = 4.205;
 
@@ -198,7 +198,7 @@ fn right_foot_gravity_warning_fires_and_the_correction_is_reported() {
     );
     // The stance postures of a staircase span a few degrees: only the error along gravity is
     // identified, taken as an offset; it brings |f| in stance to g₀ and shrinks the climb's error.
-    assert_eq!(c.model, "offset");
+    assert_eq!(c.model, gaitcal::strides::AccModel::Offset);
     assert!(
         (after / CLIMB_M - 1.0).abs() < (before / CLIMB_M - 1.0).abs(),
         "{before} → {after}"

@@ -2,13 +2,14 @@
 //! are not the paper's 0.68, fitted at 1000/500/200/100 Hz. The figures are in ACCURACY.md.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use gaitcal::calibrate::{FitOptions, FitReport, Target, fit};
-use gaitcal::prepare::{PrepareOptions, PreparedTrial};
+use gaitcal::fit::{FitOptions, FitReport, Target, fit};
 use gaitcal::simulate::{
     SimSensor, StairsConfig, StepUpConfig, lab_sensor_file, simulate_stairs, simulate_stepups,
 };
 use gaitcal::stairs::{StairGeometry, reconstruct_stairs};
-use gaitcal::strapdown::{Drift, STANDARD_GRAVITY};
+use gaitcal::strapdown::Drift;
+use gaitcal::trial::{PrepareOptions, PreparedTrial};
+use gaitcal::units::STANDARD_GRAVITY;
 
 const RATES: [f64; 4] = [1000.0, 500.0, 200.0, 100.0];
 /// (true sensitivity mV/(deg/s), seed): the cases of ACCURACY.md.
@@ -175,9 +176,12 @@ fn the_papers_early_stop_ends_all_searches_together_under_the_tolerance() {
     .unwrap();
     let (f, e) = (&full.rates[0], &early.rates[0]);
     assert!(e.stopped_early && !f.stopped_early);
-    assert!(e.trials.iter().all(|t| t.status == "stopped_early"));
-    let evals =
-        |r: &gaitcal::calibrate::RateFit| r.trials.iter().map(|t| t.evaluations).sum::<usize>();
+    assert!(
+        e.trials
+            .iter()
+            .all(|t| t.status == gaitcal::optimize::Status::StoppedEarly)
+    );
+    let evals = |r: &gaitcal::fit::RateFit| r.trials.iter().map(|t| t.evaluations).sum::<usize>();
     assert!(evals(e) < evals(f), "{} vs {}", evals(e), evals(f));
     let mean_abs = e.trials.iter().map(|t| t.residual).sum::<f64>() / 6.0;
     assert!(mean_abs < 0.02, "{mean_abs}");
@@ -211,7 +215,7 @@ fn a_bracket_without_the_optimum_is_reported_not_converged() {
     assert!(
         rate.trials
             .iter()
-            .all(|t| t.status == "on_boundary" && !t.converged)
+            .all(|t| t.status == gaitcal::optimize::Status::OnBoundary && !t.converged)
     );
     let e = r.ensure_converged().unwrap_err();
     assert!(

@@ -5,10 +5,10 @@
 //! --nocapture`).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use gaitcal::gait::{
+use gaitcal::simulate::{WalkConfig, simulate_walk};
+use gaitcal::strides::{
     Gait, GaitOptions, Method, ScaledAxes, StanceConfig, fit_recording, whole_recording_target,
 };
-use gaitcal::simulate::{WalkConfig, simulate_walk};
 
 /// (name, config): a level walk that turns 10° a stride, and a stair climb of two risers.
 fn scenarios() -> [(&'static str, WalkConfig); 2] {
@@ -144,7 +144,7 @@ fn the_simulated_truth_is_consistent_and_bad_configs_are_errors() {
 /// through the swing. ACCURACY.md's second table.
 #[test]
 fn an_accelerometer_bias_moves_the_sensitivity_by_a_few_per_cent_at_most() {
-    let mg15 = 0.015 * gaitcal::strapdown::STANDARD_GRAVITY;
+    let mg15 = 0.015 * gaitcal::units::STANDARD_GRAVITY;
     let mut largest: f64 = 0.0;
     for (name, base) in scenarios() {
         for (axis, bias) in [

@@ -149,7 +149,7 @@ class Strapdown:
         fs: float,
         theta0: float = 0.0,
         drift: str = "linear",
-        g0: float = ...,
+        g0: float = 9.80665,
     ) -> Strapdown: ...
     def displacement(self, sensitivity: float = 1.0) -> Tuple[float, float]: ...
     def trajectory(self, sensitivity: float = 1.0) -> Trajectory: ...
@@ -208,6 +208,8 @@ def reconstruct_strides(
     axes: str = "pitch",
     tilt_correction: bool = True,
     impact_step: bool = True,
+    drift: str = "linear",
+    g0: float = 9.80665,
 ) -> dict[str, Any]: ...
 def fit_recording(
     recording: Recording,
@@ -222,6 +224,8 @@ def fit_recording(
     stance_dps: float = 30.0,
     tilt_correction: bool = True,
     impact_step: bool = True,
+    drift: str = "linear",
+    g0: float = 9.80665,
 ) -> dict[str, Any]: ...
 def read_trial(path: _PathLike, sensor: _SensorLike = None, rate_hz: Optional[float] = None) -> Trial: ...
 def strapdown(
@@ -231,7 +235,7 @@ def strapdown(
     fs: float,
     theta0: float = 0.0,
     drift: str = "linear",
-    g0: float = ...,
+    g0: float = 9.80665,
 ) -> Trajectory: ...
 def butter_lowpass(cutoff_hz: float, fs: float, order: int = 2) -> Tuple[_FloatArray, _FloatArray]: ...
 def filtfilt(x: _ArrayLike, fs: float, cutoff_hz: float = 15.0, order: int = 2, padding: str = "scipy") -> _FloatArray: ...

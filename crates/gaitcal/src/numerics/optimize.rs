@@ -19,8 +19,9 @@
 
 use crate::error::{Error, Result};
 
-/// How a search ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// How a search ended. Serialised as [`Status::as_str`] (`converged`, `on_boundary`, …).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Status {
     /// The tolerance was met inside the bracket.
     Converged,
@@ -30,6 +31,7 @@ pub enum Status {
     /// The evaluation budget ran out first.
     MaxEvaluations,
     /// The function returned NaN.
+    #[serde(rename = "nan")]
     NotANumber,
     /// For a root: f has the same sign at both ends of the bracket.
     NoSignChange,
@@ -53,6 +55,12 @@ impl Status {
             Self::NoSignChange => "no_sign_change",
             Self::StoppedEarly => "stopped_early",
         }
+    }
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(self.as_str())
     }
 }
 
@@ -117,7 +125,7 @@ impl Default for BrentqOptions {
     }
 }
 
-fn check_bracket(lo: f64, hi: f64) -> Result<()> {
+pub(crate) fn check_bracket(lo: f64, hi: f64) -> Result<()> {
     if !(lo.is_finite() && hi.is_finite()) {
         return Err(Error::invalid(format!(
             "bracket bounds must be finite, got [{lo}, {hi}]"

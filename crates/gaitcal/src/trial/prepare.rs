@@ -11,9 +11,10 @@ use crate::segment::{
     MotionWindow, StillConfig, StillPeriod, motion_window, period_mean, pitch_from_gravity,
     still_periods_scaled,
 };
-use crate::sensor::{SensorFile, Unit, accel_to_mps2};
-use crate::strapdown::{Drift, STANDARD_GRAVITY, Strapdown, StrapdownOptions};
+use crate::sensor::{SensorFile, accel_to_mps2};
+use crate::strapdown::{Drift, Strapdown, StrapdownOptions};
 use crate::trial::Trial;
+use crate::units::{STANDARD_GRAVITY, Unit};
 
 /// Options of the S-independent pipeline.
 #[derive(Debug, Clone, Copy, PartialEq)]

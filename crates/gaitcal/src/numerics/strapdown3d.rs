@@ -59,7 +59,8 @@
 use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::error::{Error, Result, ensure_finite, ensure_positive, ensure_six_axis};
-use crate::strapdown::{Drift, STANDARD_GRAVITY};
+use crate::strapdown::Drift;
+use crate::units::STANDARD_GRAVITY;
 
 /// Options of the 3-D strapdown.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,0 +1,129 @@
+//! What is known of each trial's motion, and the residual the search drives to zero.
+
+use serde::Serialize;
+
+use super::FitOptions;
+use crate::error::{Error, Result};
+use crate::sensor::SensorFile;
+use crate::strapdown::Displacement;
+use crate::units::ENC03J_TOLERANCE;
+
+/// The largest step height accepted as a target (m): anything above is a typo, not a step.
+pub const MAX_HEIGHT_M: f64 = 1.0;
+
+/// The largest horizontal distance accepted as a target for one trial (m).
+pub const MAX_DISTANCE_M: f64 = 50.0;
+
+/// What is known of each trial's motion.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Target {
+    /// The known vertical displacement (m): the step height.
+    pub height_m: Option<f64>,
+    /// The known horizontal displacement (m).
+    pub distance_m: Option<f64>,
+    /// Require zero terminal velocity instead of a known displacement.
+    pub zero_velocity: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Objective {
+    Height(f64),
+    Distance(f64),
+    HeightDistance(f64, f64),
+    ZeroVelocity,
+}
+
+impl Target {
+    /// Checks the target and returns the objective it defines.
+    pub(crate) fn objective(&self) -> Result<Objective> {
+        if let Some(h) = self.height_m
+            && !(h.is_finite() && h > 0.0 && h <= MAX_HEIGHT_M)
+        {
+            return Err(Error::invalid(format!(
+                "height target {h} m is not a step height: it must be > 0 and at most {MAX_HEIGHT_M} m"
+            )));
+        }
+        if let Some(d) = self.distance_m
+            && !(d.is_finite() && d > 0.0 && d <= MAX_DISTANCE_M)
+        {
+            return Err(Error::invalid(format!(
+                "distance target {d} m must be > 0 and at most {MAX_DISTANCE_M} m"
+            )));
+        }
+        match (self.height_m, self.distance_m, self.zero_velocity) {
+            (None, None, false) => Err(Error::invalid(
+                "no objective: give a height, a distance, or zero velocity",
+            )),
+            (Some(_), _, true) | (_, Some(_), true) => Err(Error::invalid(
+                "zero velocity is an objective for trials with no known displacement; give it \
+                 alone, not with a height or distance",
+            )),
+            (Some(h), None, false) => Ok(Objective::Height(h)),
+            (None, Some(d), false) => Ok(Objective::Distance(d)),
+            (Some(h), Some(d), false) => Ok(Objective::HeightDistance(h, d)),
+            (None, None, true) => Ok(Objective::ZeroVelocity),
+        }
+    }
+}
+
+impl Objective {
+    /// The residual vector (second component NaN when one-dimensional).
+    pub(crate) fn residual(&self, d: &Displacement) -> [f64; 2] {
+        match *self {
+            Self::Height(h) => [d.dz_m - h, f64::NAN],
+            Self::Distance(x) => [d.dx_m - x, f64::NAN],
+            Self::HeightDistance(h, x) => [d.dz_m - h, d.dx_m - x],
+            Self::ZeroVelocity => [d.vx_end_mps, d.vz_end_mps],
+        }
+    }
+
+    pub(crate) fn is_scalar(&self) -> bool {
+        matches!(self, Self::Height(_) | Self::Distance(_))
+    }
+
+    pub(crate) fn cost(&self, d: &Displacement) -> f64 {
+        let r = self.residual(d);
+        if self.is_scalar() {
+            r[0] * r[0]
+        } else {
+            r[0] * r[0] + r[1] * r[1]
+        }
+    }
+
+    /// The quantity whose sensitivity to S is reported: (dx, dz) for displacements, the
+    /// terminal velocity for zero velocity.
+    pub(crate) fn tracked(&self, d: &Displacement) -> [f64; 2] {
+        match self {
+            Self::Height(_) => [d.dz_m, 0.0],
+            Self::Distance(_) => [d.dx_m, 0.0],
+            Self::HeightDistance(..) => [d.dz_m, d.dx_m],
+            Self::ZeroVelocity => [d.vx_end_mps, d.vz_end_mps],
+        }
+    }
+}
+
+/// The search bracket: the given one, or nominal·(1 ± tolerance).
+pub fn default_bracket(nominal: f64, sensor: &SensorFile) -> (f64, f64) {
+    let tol = sensor
+        .gyro
+        .as_ref()
+        .and_then(|g| g.tolerance)
+        .unwrap_or(ENC03J_TOLERANCE);
+    (nominal * (1.0 - tol), nominal * (1.0 + tol))
+}
+
+pub(crate) fn check_stop(options: &FitOptions, objective: Objective) -> Result<()> {
+    if let Some(tol) = options.stop_at_error_m {
+        if !(tol.is_finite() && tol > 0.0) {
+            return Err(Error::invalid(format!(
+                "the early-stop tolerance must be > 0 m, got {tol}"
+            )));
+        }
+        if objective == Objective::ZeroVelocity {
+            return Err(Error::invalid(
+                "the early stop needs a displacement target, not zero velocity",
+            ));
+        }
+    }
+    Ok(())
+}

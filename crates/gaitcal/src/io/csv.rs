@@ -1,0 +1,320 @@
+//! The CSV framing every gaitcal input shares: an optional UTF-8 BOM, `#` comments, one or
+//! more header rows, comma-separated fields, numeric cells with their line and column in every
+//! error, and the sampling rate from a time column.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use crate::error::{Error, Location, Result};
+use crate::units::Unit;
+
+/// The largest relative deviation of a time step from the median step.
+pub const MAX_TIME_STEP_DEVIATION: f64 = 0.01;
+
+pub(crate) fn unit_of(
+    name: &str,
+    prefix: &str,
+    loc: &Location,
+    accept: fn(Unit) -> bool,
+) -> Result<Option<Unit>> {
+    let Some(suffix) = name.strip_prefix(prefix) else {
+        return Ok(None);
+    };
+    match suffix.parse::<Unit>() {
+        Ok(u) if accept(u) => Ok(Some(u)),
+        _ => {
+            let valid: Vec<&str> = Unit::ALL
+                .iter()
+                .filter(|u| accept(**u))
+                .map(|u| u.suffix())
+                .collect();
+            Err(Error::parse(
+                loc.clone(),
+                format!(
+                    "unknown unit suffix '{suffix}' in column '{name}': expected {prefix}<{}>",
+                    valid.join("|")
+                ),
+            ))
+        }
+    }
+}
+
+/// One numeric cell. The location is only built for an error: this runs for every cell.
+fn cell(
+    record: &csv::ByteRecord,
+    index: usize,
+    name: &str,
+    file: &Location,
+    line: u64,
+    empty_as_nan: bool,
+) -> Result<f64> {
+    let at = || {
+        file.clone()
+            .at_line(line)
+            .at_named_column(index + 1, name.to_string())
+    };
+    let raw = record
+        .get(index)
+        .ok_or_else(|| Error::parse(at(), "missing cell"))?
+        .trim_ascii();
+    if let Some(v) = parse_simple_decimal(raw) {
+        return Ok(v);
+    }
+    let text = std::str::from_utf8(raw)
+        .map_err(|_| Error::parse(at(), "the cell is not valid UTF-8 text"))?;
+    if text.is_empty() && empty_as_nan {
+        return Ok(f64::NAN);
+    }
+    if text.is_empty() {
+        return Err(Error::parse(at(), "empty cell"));
+    }
+    let v: f64 = text
+        .parse()
+        .map_err(|_| Error::parse(at(), format!("cannot read '{text}' as a number")))?;
+    if !v.is_finite() {
+        return Err(Error::parse(
+            at(),
+            format!("'{text}' is not a finite number"),
+        ));
+    }
+    Ok(v)
+}
+
+/// Clinger's fast path (1990) for the plain decimals a recorder writes (`-1310.1343`): when
+/// the digits form an integer m < 2⁵³ and there are at most 22 decimals, `m / 10^k` is one
+/// correctly rounded division of two exact doubles, so it equals the correctly rounded value of
+/// the decimal, the same double `str::parse` gives. Anything else returns None and takes the
+/// general parser.
+pub(crate) fn parse_simple_decimal(s: &[u8]) -> Option<f64> {
+    const POW10: [f64; 23] = [
+        1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+        1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+    ];
+    let (negative, digits) = match s.split_first()? {
+        (b'-', rest) => (true, rest),
+        (b'+', rest) => (false, rest),
+        _ => (false, s),
+    };
+    let mut mantissa: u64 = 0;
+    let mut decimals: Option<usize> = None;
+    let mut count = 0usize;
+    for &b in digits {
+        match b {
+            b'0'..=b'9' => {
+                mantissa = mantissa.checked_mul(10)?.checked_add(u64::from(b - b'0'))?;
+                count += 1;
+                if let Some(d) = decimals.as_mut() {
+                    *d += 1;
+                }
+            }
+            b'.' if decimals.is_none() => decimals = Some(0),
+            _ => return None,
+        }
+    }
+    let k = decimals.unwrap_or(0);
+    if count == 0 || mantissa >= 1 << 53 || k >= POW10.len() {
+        return None;
+    }
+    let v = mantissa as f64 / POW10[k];
+    Some(if negative { -v } else { v })
+}
+
+/// Numeric columns picked out of a CSV file, with the file line of every row.
+pub(crate) struct Columns {
+    pub(crate) values: Vec<Vec<f64>>,
+    pub(crate) lines: Vec<u64>,
+    pub(crate) header: Location,
+}
+
+/// Reads the CSV framing shared by every gaitcal input: an optional UTF-8 BOM, `#` comments, a
+/// header row, comma-separated fields. `pick` chooses the columns to parse (index, name) from
+/// the header; only those cells must be numbers.
+pub(crate) fn read_columns<T>(
+    bytes: &[u8],
+    path: &Path,
+    pick: impl FnOnce(&[String], &Location) -> Result<(Vec<(usize, String)>, T)>,
+) -> Result<(Columns, T)> {
+    read_columns_with_header(bytes, path, 1, pick)
+}
+
+/// [`read_columns`] for files whose header spans `header_rows` rows (gaitmap's two): a column's
+/// name is its non-empty header cells joined by `/` (`left_sensor/gyr_y`).
+pub(crate) fn read_columns_with_header<T>(
+    bytes: &[u8],
+    path: &Path,
+    header_rows: usize,
+    pick: impl FnOnce(&[String], &Location) -> Result<(Vec<(usize, String)>, T)>,
+) -> Result<(Columns, T)> {
+    read_table(bytes, path, header_rows, false, pick)
+}
+
+/// [`read_columns`] for tables whose cells may be empty ("not known"): an empty cell reads as
+/// NaN, which no written number can be (non-finite cells are refused).
+pub(crate) fn read_columns_allowing_empty<T>(
+    bytes: &[u8],
+    path: &Path,
+    pick: impl FnOnce(&[String], &Location) -> Result<(Vec<(usize, String)>, T)>,
+) -> Result<(Columns, T)> {
+    read_table(bytes, path, 1, true, pick)
+}
+
+fn read_table<T>(
+    bytes: &[u8],
+    path: &Path,
+    header_rows: usize,
+    empty_as_nan: bool,
+    pick: impl FnOnce(&[String], &Location) -> Result<(Vec<(usize, String)>, T)>,
+) -> Result<(Columns, T)> {
+    let file = Location::file(path);
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .comment(Some(b'#'))
+        .flexible(false)
+        .from_reader(bytes);
+    let csv_error = |e: csv::Error| -> Error {
+        let line = e.position().map(|p| p.line());
+        let message = match e.kind() {
+            csv::ErrorKind::UnequalLengths {
+                expected_len, len, ..
+            } => {
+                format!("this row has {len} fields but the header has {expected_len}")
+            }
+            _ => e.to_string(),
+        };
+        Error::Parse {
+            location: Location {
+                line,
+                ..file.clone()
+            },
+            message,
+        }
+    };
+    let mut header_record = csv::ByteRecord::new();
+    if !reader
+        .read_byte_record(&mut header_record)
+        .map_err(csv_error)?
+    {
+        return Err(Error::parse(
+            file.clone(),
+            "the file is empty: no header row",
+        ));
+    }
+    let header = file
+        .clone()
+        .at_line(header_record.position().map_or(1, |p| p.line()));
+    let mut names: Vec<String> = header_record
+        .iter()
+        .map(|f| String::from_utf8_lossy(f).trim().to_string())
+        .collect();
+    for _ in 1..header_rows.max(1) {
+        if !reader
+            .read_byte_record(&mut header_record)
+            .map_err(csv_error)?
+        {
+            return Err(Error::parse(
+                header.clone(),
+                format!("the file has fewer than {header_rows} header rows"),
+            ));
+        }
+        for (name, more) in names.iter_mut().zip(header_record.iter()) {
+            let more = String::from_utf8_lossy(more).trim().to_string();
+            if !more.is_empty() {
+                *name = if name.is_empty() {
+                    more
+                } else {
+                    format!("{name}/{more}")
+                };
+            }
+        }
+    }
+    if names.len() == 1 {
+        for (delim, label) in [(';', "';'"), ('\t', "a tab")] {
+            if names[0].contains(delim) {
+                return Err(Error::parse(
+                    header,
+                    format!(
+                        "the file uses {label} as its delimiter; gaitcal reads comma-separated CSV"
+                    ),
+                ));
+            }
+        }
+    }
+    let mut seen: HashMap<&str, usize> = HashMap::new();
+    for (i, name) in names.iter().enumerate() {
+        if let Some(first) = seen.insert(name.as_str(), i) {
+            return Err(Error::parse(
+                header.clone().at_named_column(i + 1, name.clone()),
+                format!(
+                    "duplicate column '{name}' (columns {} and {})",
+                    first + 1,
+                    i + 1
+                ),
+            ));
+        }
+    }
+    let (picked, extra) = pick(&names, &header)?;
+    let mut values = vec![Vec::new(); picked.len()];
+    let mut lines = Vec::new();
+    // One record, reused for every row.
+    let mut record = csv::ByteRecord::new();
+    while reader.read_byte_record(&mut record).map_err(csv_error)? {
+        let line = record.position().map_or(0, |p| p.line());
+        for ((index, name), column) in picked.iter().zip(values.iter_mut()) {
+            column.push(cell(&record, *index, name, &file, line, empty_as_nan)?);
+        }
+        lines.push(line);
+    }
+    if lines.is_empty() {
+        return Err(Error::parse(
+            header,
+            "the file has a header but no data rows",
+        ));
+    }
+    Ok((
+        Columns {
+            values,
+            lines,
+            header,
+        },
+        extra,
+    ))
+}
+
+/// The sampling rate from a time column: it must increase strictly and be uniform within 1 %.
+pub(crate) fn rate_from_time(time: &[f64], lines: &[u64], file: &Location) -> Result<f64> {
+    let mut steps = Vec::with_capacity(time.len() - 1);
+    for i in 1..time.len() {
+        let dt = time[i] - time[i - 1];
+        if dt <= 0.0 {
+            return Err(Error::parse(
+                file.clone().at_line(lines[i]),
+                format!(
+                    "time_s does not increase: {} s follows {} s (line {})",
+                    time[i],
+                    time[i - 1],
+                    lines[i - 1]
+                ),
+            ));
+        }
+        steps.push(dt);
+    }
+    let mut sorted = steps.clone();
+    let middle = sorted.len() / 2;
+    let median = *sorted.select_nth_unstable_by(middle, f64::total_cmp).1;
+    for (i, dt) in steps.iter().enumerate() {
+        if (dt - median).abs() > MAX_TIME_STEP_DEVIATION * median {
+            return Err(Error::parse(
+                file.clone().at_line(lines[i + 1]),
+                format!(
+                    "non-uniform sampling: a time step of {dt:.6} s after line {} is {:.2}× the median \
+                     step {median:.6} s (dropped samples?); gaitcal needs steps uniform within 1 %",
+                    lines[i],
+                    dt / median
+                ),
+            ));
+        }
+    }
+    let span = time[time.len() - 1] - time[0];
+    Ok((time.len() - 1) as f64 / span)
+}

@@ -1,0 +1,67 @@
+//! Files in and out. Every input goes through [`read_input`], whatever it is (a recording, a
+//! trial, a targets, sections or sensor file): it is read whole, and never past
+//! [`MAX_INPUT_BYTES`], so that a wrong path (`/dev/zero`, a disk image) fails fast instead of
+//! filling memory. Every output goes through [`write_atomic`].
+
+pub mod csv;
+
+mod atomic;
+
+use std::io::Read;
+use std::path::Path;
+
+pub use atomic::write_atomic;
+
+use crate::error::{Error, Result};
+
+/// The largest input file read (bytes): a file is read whole, and its samples take about as
+/// much memory again, so this bounds a run's memory near 1.5 GiB. An hour of a six-axis IMU at
+/// 200 Hz is some 200 MB of CSV.
+pub const MAX_INPUT_BYTES: u64 = 512 << 20;
+
+/// A whole input file, refused when it is over [`MAX_INPUT_BYTES`]: a regular file before it is
+/// read (from its size), anything else (a pipe, a device) once that much has been read.
+pub fn read_input(path: &Path) -> Result<Vec<u8>> {
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let too_large = |size: Option<u64>| {
+        let size = size.map_or(format!("over {} MiB", MAX_INPUT_BYTES >> 20), |s| {
+            format!("{:.1} MiB", s as f64 / f64::from(1u32 << 20))
+        });
+        io(std::io::Error::other(format!(
+            "the file is {size}, over the {} MiB gaitcal reads (it reads a file whole): split \
+             the recording into trials",
+            MAX_INPUT_BYTES >> 20
+        )))
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let meta = file.metadata().map_err(io)?;
+    if meta.is_file() && meta.len() > MAX_INPUT_BYTES {
+        return Err(too_large(Some(meta.len())));
+    }
+    let mut bytes = Vec::new();
+    file.take(MAX_INPUT_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() as u64 > MAX_INPUT_BYTES {
+        return Err(too_large(None));
+    }
+    Ok(bytes)
+}
+
+/// A whole input file as text: [`read_input`], then UTF-8 with an optional byte-order mark.
+pub fn read_text(path: &Path) -> Result<String> {
+    let bytes = read_input(path)?;
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&bytes);
+    String::from_utf8(bytes.to_vec()).map_err(|e| {
+        Error::parse(
+            crate::error::Location::file(path),
+            format!(
+                "the file is not UTF-8 text (byte {})",
+                e.utf8_error().valid_up_to()
+            ),
+        )
+    })
+}

@@ -1,0 +1,246 @@
+//! The lab calibrations as user-level operations: each reads its recordings, calibrates, and
+//! returns what it found with the sensor file updated by it. The command line and Python only
+//! print the result and write the file.
+
+use std::path::Path;
+
+use crate::error::{Error, Result};
+use crate::recording::{ColumnMap, Format, read_recording};
+use crate::segment::StillConfig;
+use crate::sensor::{GyroCalibration, SensorFile};
+use crate::units::Unit;
+
+use super::{
+    PoseCalibration, TemperatureFit, TurnCalibration, calibrate_poses, calibrate_turn,
+    calibrate_turn_window, fit_temperature, read_channel, read_sections, read_temperature_log,
+};
+
+/// A pose recording whose SD exceeds this fraction of 1 g was probably not still.
+pub const MAX_POSE_SD_G: f64 = 0.02;
+
+/// The sensor file at `path` when it exists, else a new one: the file a calibration updates.
+pub fn sensor_to_update(path: Option<&Path>) -> Result<SensorFile> {
+    match path {
+        Some(p) if p.exists() => SensorFile::read(p),
+        _ => Ok(SensorFile::default()),
+    }
+}
+
+/// What the ±1 g calibration of one accelerometer axis found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AccelAxisUpdate {
+    /// The axis, `x`, `y` or `z`.
+    pub axis: char,
+    /// The raw unit of both recordings.
+    pub unit: Unit,
+    /// Offset and sensitivity, with each pose's mean and SD.
+    pub pose: PoseCalibration,
+    /// Samples in the +1 g and the −1 g recording.
+    pub samples: [usize; 2],
+    /// A pose that moved.
+    pub warnings: Vec<String>,
+    /// The sensor file with this axis set.
+    pub sensor: SensorFile,
+}
+
+/// The ±1 g two-point calibration of `axis` from its up and down recordings (column
+/// `acc_<axis>_<unit>`), set in `sensor`.
+pub fn calibrate_accel_axis(
+    up: &Path,
+    down: &Path,
+    axis: char,
+    rate_hz: Option<f64>,
+    mut sensor: SensorFile,
+) -> Result<AccelAxisUpdate> {
+    let prefix = format!("acc_{axis}_");
+    let (up_channel, _) = read_channel(up, &prefix, rate_hz)?;
+    let (down_channel, _) = read_channel(down, &prefix, rate_hz)?;
+    if up_channel.unit != down_channel.unit {
+        return Err(Error::invalid(format!(
+            "{} is in {} but {} is in {}",
+            up.display(),
+            up_channel.unit,
+            down.display(),
+            down_channel.unit
+        )));
+    }
+    let unit = up_channel.unit;
+    let pose = calibrate_poses(&up_channel.values, &down_channel.values, unit)?;
+    let per_g = pose.calibration.sensitivity_per_g;
+    let warnings = [("+1 g", pose.up_sd), ("-1 g", pose.down_sd)]
+        .into_iter()
+        .filter(|(_, sd)| *sd > MAX_POSE_SD_G * per_g)
+        .map(|(what, sd)| {
+            format!(
+                "the {what} recording varies by {:.3} g (SD): was it still?",
+                sd / per_g
+            )
+        })
+        .collect();
+    sensor.set_accel_axis(axis, pose.calibration)?;
+    Ok(AccelAxisUpdate {
+        axis,
+        unit,
+        pose,
+        samples: [up_channel.values.len(), down_channel.values.len()],
+        warnings,
+        sensor,
+    })
+}
+
+/// What a known-angle turn found for the gyroscope.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GyroTurnUpdate {
+    /// The recording's gyroscope unit.
+    pub unit: Unit,
+    /// The calibration.
+    pub turn: TurnCalibration,
+    /// The nominal sensitivity the still periods were found at.
+    pub nominal: f64,
+    /// The sensitivity the sensor file held before, if any.
+    pub previous: Option<f64>,
+    /// The sensor file with the new sensitivity and offset.
+    pub sensor: SensorFile,
+}
+
+/// The gyroscope sensitivity from a recording of still, a turn of `angle_deg`, still (column
+/// `gyro_<unit>`), set in `sensor`.
+pub fn calibrate_gyro_turn(
+    file: &Path,
+    angle_deg: f64,
+    rate_hz: Option<f64>,
+    mut sensor: SensorFile,
+) -> Result<GyroTurnUpdate> {
+    let (channel, rate) = read_channel(file, "gyro_", rate_hz)?;
+    let previous = sensor.gyro;
+    if let Some(g) = previous
+        && g.unit != channel.unit
+    {
+        return Err(Error::invalid(format!(
+            "the sensor file's gyroscope is in {} but {} is in {}",
+            g.unit,
+            file.display(),
+            channel.unit
+        )));
+    }
+    let mut g = previous.unwrap_or_else(|| GyroCalibration::with_unit(channel.unit));
+    let nominal = g.nominal().ok_or_else(|| {
+        Error::invalid(format!(
+            "{} has no default sensitivity: give a sensor file with gyro.nominal_per_dps",
+            channel.unit
+        ))
+    })?;
+    let turn = calibrate_turn(
+        &channel.values,
+        channel.unit,
+        rate,
+        nominal,
+        angle_deg,
+        &StillConfig::default(),
+    )?;
+    g.sensitivity_per_dps = Some(turn.sensitivity_per_dps);
+    g.offset = Some(turn.offset);
+    if g.nominal_per_dps.is_none() {
+        g.nominal_per_dps = channel.unit.default_gyro_nominal();
+    }
+    sensor.gyro = Some(g);
+    Ok(GyroTurnUpdate {
+        unit: channel.unit,
+        turn,
+        nominal,
+        previous: previous.and_then(|p| p.sensitivity_per_dps),
+        sensor,
+    })
+}
+
+/// What the offset-against-temperature fit found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TemperatureUpdate {
+    /// The gyroscope unit of the log.
+    pub unit: Unit,
+    /// The fit.
+    pub fit: TemperatureFit,
+    /// The sensitivity that converts β₁ to (deg/s)/°C: the file's, its nominal, or 1.
+    pub sensitivity: f64,
+    /// The mean temperature of the log (°C), the model's reference.
+    pub t_mean_c: f64,
+    /// The sensor file with β₁ and the reference temperature.
+    pub sensor: SensorFile,
+}
+
+/// The gyroscope offset against temperature from a log (`temp_C`, `gyro_<unit>`), set in
+/// `sensor`.
+pub fn calibrate_temperature(file: &Path, mut sensor: SensorFile) -> Result<TemperatureUpdate> {
+    let log = read_temperature_log(file)?;
+    let fit = fit_temperature(&log.temp_c, &log.gyro.values)?;
+    let unit = log.gyro.unit;
+    if let Some(g) = &sensor.gyro
+        && g.unit != unit
+    {
+        return Err(Error::invalid(format!(
+            "the sensor file's gyroscope is in {} but the log is in {unit}",
+            g.unit
+        )));
+    }
+    let mut g = sensor
+        .gyro
+        .unwrap_or_else(|| GyroCalibration::with_unit(unit));
+    let sensitivity = g.sensitivity_per_dps.or_else(|| g.nominal()).unwrap_or(1.0);
+    let t_mean_c = crate::stats::mean(&log.temp_c);
+    g.temp_coeff_per_c = Some(fit.beta1_per_c);
+    g.temp_ref_c = Some(t_mean_c);
+    sensor.gyro = Some(g);
+    Ok(TemperatureUpdate {
+        unit,
+        fit,
+        sensitivity,
+        t_mean_c,
+        sensor,
+    })
+}
+
+/// What a turn of a six-axis calibration session found for one gyroscope axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SessionTurn {
+    /// The axis, 0 (x), 1 (y) or 2 (z).
+    pub axis: usize,
+    /// The calibration (dimensionless sensitivity: recorded/true rate; offset in deg/s).
+    pub turn: TurnCalibration,
+    /// The still sections whose mean gave the offset.
+    pub still_sections: usize,
+}
+
+/// One gyroscope axis of a six-axis session (imucal's Ferraris sessions): the known angle over
+/// the section named `turn`, the offset from the sections whose names do not end in `_rot`.
+pub fn calibrate_session_turn(
+    file: &Path,
+    format: Format,
+    rate_hz: Option<f64>,
+    axis: usize,
+    sections: &Path,
+    turn: &str,
+    angle_deg: f64,
+) -> Result<SessionTurn> {
+    if axis > 2 {
+        return Err(Error::invalid(format!("no gyroscope axis {axis}")));
+    }
+    let rec = read_recording(file, &ColumnMap::of(format), rate_hz)?;
+    let named = read_sections(sections)?;
+    let window = named
+        .iter()
+        .find(|(n, _)| n == turn)
+        .map(|(_, r)| r.clone())
+        .ok_or_else(|| Error::invalid(format!("{}: no section '{turn}'", sections.display())))?;
+    let still: Vec<_> = named
+        .iter()
+        .filter(|(n, _)| !n.ends_with("_rot"))
+        .map(|(_, r)| r.clone())
+        .collect();
+    let dps: Vec<f64> = rec.gyro()[axis].iter().map(|v| v.to_degrees()).collect();
+    let turn = calibrate_turn_window(&dps, rec.rate_hz(), window, &still, angle_deg)?;
+    Ok(SessionTurn {
+        axis,
+        turn,
+        still_sections: still.len(),
+    })
+}

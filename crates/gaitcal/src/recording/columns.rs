@@ -1,0 +1,318 @@
+//! Which column of a recording holds which quantity, in which unit, with which sign or scale.
+
+use std::str::FromStr;
+
+use crate::error::{Error, Location, Result};
+use crate::units::Unit;
+
+/// A quantity a column can hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Quantity {
+    /// Time (s), or a sample counter.
+    Time,
+    /// Gyroscope about sensor x, y, z.
+    Gyro(usize),
+    /// Accelerometer along sensor x, y, z.
+    Acc(usize),
+}
+
+impl FromStr for Quantity {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        Ok(match s {
+            "time" | "time_s" => Self::Time,
+            "gyro_x" => Self::Gyro(0),
+            "gyro_y" => Self::Gyro(1),
+            "gyro_z" => Self::Gyro(2),
+            "acc_x" => Self::Acc(0),
+            "acc_y" => Self::Acc(1),
+            "acc_z" => Self::Acc(2),
+            other => {
+                return Err(Error::invalid(format!(
+                    "unknown quantity '{other}': expected time, gyro_x, gyro_y, gyro_z, acc_x, acc_y or acc_z"
+                )));
+            }
+        })
+    }
+}
+
+/// How time is given.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TimeUnit {
+    /// Seconds.
+    Seconds,
+    /// A sample counter: the rate must be given.
+    Samples,
+    /// Seconds, unless the values count samples (0, 1, 2, ...): then the rate must be given.
+    Auto,
+}
+
+/// Where one quantity comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ColumnSource {
+    /// The column: its header name (`a/b` for two header rows) or `#N` for the N-th column
+    /// (0-based).
+    pub column: String,
+    /// Its unit (None for time).
+    pub unit: Option<Unit>,
+    /// For time, the unit of the time column.
+    pub time_unit: TimeUnit,
+    /// A factor applied to the values (−1 flips a sign).
+    pub scale: f64,
+}
+
+/// Which columns hold the six axes and time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ColumnMap {
+    /// Header rows (gaitmap has two).
+    pub header_rows: usize,
+    /// The sources; gyroscope and accelerometer x, y, z are required.
+    pub entries: Vec<(Quantity, ColumnSource)>,
+}
+
+/// A built-in column layout.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// The project's schema: `time_s`, `gyro_<axis>_<unit>`, `acc_<axis>_<unit>`.
+    Gaitcal,
+    /// gaitmap's CSV: two header rows, `<foot>_sensor` then `acc_x` ... `gyr_z`, the index first;
+    /// acc in m/s², gyr in deg/s.
+    Gaitmap(Foot),
+    /// imucal's session CSV: `n_samples`, `gyr_x` ... `acc_z` (deg/s, m/s²); no time column.
+    Imucal,
+}
+
+/// Which foot of a two-foot recording.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Foot {
+    /// `left_sensor`.
+    Left,
+    /// `right_sensor`.
+    Right,
+}
+
+impl FromStr for Foot {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "left" => Ok(Self::Left),
+            "right" => Ok(Self::Right),
+            other => Err(Error::invalid(format!(
+                "unknown foot '{other}': expected left or right"
+            ))),
+        }
+    }
+}
+
+impl FromStr for Format {
+    type Err = Error;
+    /// `six-axis` (the project's schema), `gaitmap-left`, `gaitmap-right`, `imucal`.
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "six-axis" | "gaitcal" => Ok(Self::Gaitcal),
+            "gaitmap-left" | "gaitmap" => Ok(Self::Gaitmap(Foot::Left)),
+            "gaitmap-right" => Ok(Self::Gaitmap(Foot::Right)),
+            "imucal" => Ok(Self::Imucal),
+            other => Err(Error::invalid(format!(
+                "unknown format '{other}': expected six-axis, gaitmap-left, gaitmap-right or imucal"
+            ))),
+        }
+    }
+}
+
+fn source(column: &str, unit: Unit) -> ColumnSource {
+    ColumnSource {
+        column: column.to_string(),
+        unit: Some(unit),
+        time_unit: TimeUnit::Seconds,
+        scale: 1.0,
+    }
+}
+
+impl ColumnMap {
+    /// The built-in map of a format (for [`Format::Gaitcal`], the unit suffixes are found in
+    /// the header when the file is read).
+    pub fn of(format: Format) -> Self {
+        let axes = ["x", "y", "z"];
+        match format {
+            Format::Gaitcal => Self {
+                header_rows: 1,
+                entries: Vec::new(),
+            },
+            Format::Gaitmap(foot) => {
+                let prefix = match foot {
+                    Foot::Left => "left_sensor",
+                    Foot::Right => "right_sensor",
+                };
+                let mut entries = vec![(
+                    Quantity::Time,
+                    ColumnSource {
+                        column: "#0".into(),
+                        unit: None,
+                        time_unit: TimeUnit::Auto,
+                        scale: 1.0,
+                    },
+                )];
+                for (i, a) in axes.iter().enumerate() {
+                    entries.push((
+                        Quantity::Gyro(i),
+                        source(&format!("{prefix}/gyr_{a}"), Unit::DegPerSec),
+                    ));
+                    entries.push((
+                        Quantity::Acc(i),
+                        source(&format!("{prefix}/acc_{a}"), Unit::MetersPerSec2),
+                    ));
+                }
+                Self {
+                    header_rows: 2,
+                    entries,
+                }
+            }
+            Format::Imucal => {
+                let mut entries = Vec::new();
+                for (i, a) in axes.iter().enumerate() {
+                    entries.push((
+                        Quantity::Gyro(i),
+                        source(&format!("gyr_{a}"), Unit::DegPerSec),
+                    ));
+                    entries.push((
+                        Quantity::Acc(i),
+                        source(&format!("acc_{a}"), Unit::MetersPerSec2),
+                    ));
+                }
+                Self {
+                    header_rows: 1,
+                    entries,
+                }
+            }
+        }
+    }
+
+    /// One entry, `QUANTITY=COLUMN[:UNIT[:SCALE]]`, for example `gyro_y=gyr_y:dps:-1` or
+    /// `time=t:s` (`samples` for a counter). Replaces an entry for the same quantity.
+    pub fn set(&mut self, spec: &str) -> Result<()> {
+        let (quantity, rest) = spec.split_once('=').ok_or_else(|| {
+            Error::invalid(format!(
+                "column mapping '{spec}': expected QUANTITY=COLUMN[:UNIT[:SCALE]]"
+            ))
+        })?;
+        let quantity: Quantity = quantity.trim().parse()?;
+        let mut parts = rest.split(':');
+        let column = parts.next().unwrap_or("").trim().to_string();
+        if column.is_empty() {
+            return Err(Error::invalid(format!(
+                "column mapping '{spec}': no column named"
+            )));
+        }
+        let unit_text = parts.next().map(str::trim);
+        let scale = match parts.next() {
+            Some(v) => v
+                .trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite() && *v != 0.0)
+                .ok_or_else(|| {
+                    Error::invalid(format!(
+                        "column mapping '{spec}': the scale must be a non-zero number"
+                    ))
+                })?,
+            None => 1.0,
+        };
+        if parts.next().is_some() {
+            return Err(Error::invalid(format!(
+                "column mapping '{spec}': too many ':' parts"
+            )));
+        }
+        let src = match quantity {
+            Quantity::Time => ColumnSource {
+                column,
+                unit: None,
+                time_unit: match unit_text {
+                    None | Some("s") => TimeUnit::Seconds,
+                    Some("samples") => TimeUnit::Samples,
+                    Some(other) => {
+                        return Err(Error::invalid(format!(
+                            "time unit '{other}': expected s or samples"
+                        )));
+                    }
+                },
+                scale,
+            },
+            Quantity::Gyro(_) | Quantity::Acc(_) => {
+                let unit: Unit = unit_text
+                    .ok_or_else(|| {
+                        Error::invalid(format!(
+                            "column mapping '{spec}': give the unit, e.g. {rest}:dps"
+                        ))
+                    })?
+                    .parse()?;
+                let ok = match quantity {
+                    Quantity::Gyro(_) => matches!(unit, Unit::DegPerSec | Unit::RadPerSec),
+                    _ => matches!(unit, Unit::G | Unit::MetersPerSec2),
+                };
+                if !ok {
+                    return Err(Error::invalid(format!(
+                        "column mapping '{spec}': six-axis recordings must be in physical units (dps, radps; mps2, g)"
+                    )));
+                }
+                ColumnSource {
+                    column,
+                    unit: Some(unit),
+                    time_unit: TimeUnit::Seconds,
+                    scale,
+                }
+            }
+        };
+        self.entries.retain(|(q, _)| *q != quantity);
+        self.entries.push((quantity, src));
+        Ok(())
+    }
+
+    /// The project schema's entries, from a header.
+    pub(crate) fn gaitcal_from_header(
+        names: &[String],
+        loc: &Location,
+    ) -> Result<Vec<(Quantity, ColumnSource)>> {
+        let mut entries = Vec::new();
+        if names.iter().any(|n| n == "time_s") {
+            entries.push((
+                Quantity::Time,
+                ColumnSource {
+                    column: "time_s".into(),
+                    unit: None,
+                    time_unit: TimeUnit::Seconds,
+                    scale: 1.0,
+                },
+            ));
+        }
+        for (prefix, make) in [
+            ("gyro", Quantity::Gyro as fn(usize) -> Quantity),
+            ("acc", Quantity::Acc),
+        ] {
+            for (i, axis) in ["x", "y", "z"].iter().enumerate() {
+                let stem = format!("{prefix}_{axis}_");
+                let found: Vec<&String> = names.iter().filter(|n| n.starts_with(&stem)).collect();
+                let name = match found.as_slice() {
+                    [one] => *one,
+                    [] => {
+                        return Err(Error::parse(
+                            loc.clone(),
+                            format!("missing column: {stem}<unit>"),
+                        ));
+                    }
+                    _ => {
+                        return Err(Error::parse(
+                            loc.clone(),
+                            format!("more than one {stem}<unit> column"),
+                        ));
+                    }
+                };
+                let unit: Unit = name[stem.len()..]
+                    .parse()
+                    .map_err(|e: Error| Error::parse(loc.clone(), e.to_string()))?;
+                entries.push((make(i), source(name, unit)));
+            }
+        }
+        Ok(entries)
+    }
+}

@@ -1,0 +1,13 @@
+//! The schema tags of every file and report gaitcal writes, in one place (`docs/formats.md`).
+//! A tag changes only with an incompatible change of its document.
+
+/// The sensor file.
+pub const SENSOR: &str = "gaitcal.sensor.v1";
+/// The in-use fit of trials.
+pub const FIT: &str = "gaitcal.fit.v1";
+/// One trial's trajectory (`gaitcal track`).
+pub const TRACK: &str = "gaitcal.track.v1";
+/// A stair climb, from a trial or (with its 3-D and sagittal totals) from a recording.
+pub const STAIRS: &str = "gaitcal.stairs.v1";
+/// The in-use fit of a six-axis recording.
+pub const RECORDING_FIT: &str = "gaitcal.recording-fit.v1";

@@ -1,0 +1,204 @@
+//! The accelerometer in stance: the check against g₀ and the in-use correction.
+
+use serde::Serialize;
+
+use super::Gait;
+use crate::stats::{median, norm3};
+
+/// What the accelerometer reads in stance, against g₀ (the in-use check).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GravityCheck {
+    /// |f̄| over the foot-flat middle half of each stance (m/s²).
+    pub stance_norms_mps2: Vec<f64>,
+    /// Their median (m/s²).
+    pub median_mps2: f64,
+    /// (median − g₀)/g₀, in per cent.
+    pub error_pct: f64,
+    /// Set when the error exceeds 1 %.
+    pub warning: Option<String>,
+}
+
+/// The model of an [`AccCorrection`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AccModel {
+    /// Offset and gain per axis.
+    Full,
+    /// One offset along the stances' gravity (gain 1).
+    Offset,
+}
+
+impl std::fmt::Display for AccModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(match self {
+            Self::Full => "full",
+            Self::Offset => "offset",
+        })
+    }
+}
+
+/// The in-use accelerometer correction `f = gain·(f_recorded − offset)`, after Lötters et al.
+/// (1998): in every stance |f| = g₀.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct AccCorrection {
+    /// Per-axis offset (m/s²).
+    pub offset_mps2: [f64; 3],
+    /// Per-axis gain.
+    pub gain: [f64; 3],
+    /// `full` (offset and gain per axis) or `offset` (one offset along the stances' gravity:
+    /// the postures did not span enough orientations for the full model).
+    pub model: AccModel,
+    /// Condition number of the full model's normal equations.
+    pub condition: f64,
+    /// RMS of |f| − g₀ over the stances after the correction (m/s²).
+    pub residual_rms_mps2: f64,
+}
+
+impl Gait {
+    /// The accelerometer in stance against g₀.
+    pub fn gravity_check(&self) -> GravityCheck {
+        let stance_norms: Vec<f64> = self.stance_means.iter().map(|m| norm3(*m)).collect();
+        let median = median(stance_norms.clone());
+        let error_pct = (median / self.options.g0 - 1.0) * 100.0;
+        let warning = (error_pct.abs() > 1.0).then(|| {
+            format!(
+                "the accelerometer reads {median:.3} m/s² in stance, {error_pct:+.1} % from g = {}: \
+                 check its calibration (or apply the in-use correction)",
+                self.options.g0
+            )
+        });
+        GravityCheck {
+            stance_norms_mps2: stance_norms,
+            median_mps2: median,
+            error_pct,
+            warning,
+        }
+    }
+
+    /// The in-use accelerometer correction from the stances (Lötters et al., 1998): offset and
+    /// gain per axis by Gauss–Newton least squares on `|gain·(f̄ − offset)| = g₀`, when the
+    /// stance postures span enough orientations (condition number below 1e6).
+    ///
+    /// Otherwise postures that barely differ tell only the error along their gravity, which a
+    /// common gain or an offset along the mean stance direction `u` would explain equally well
+    /// in stance. gaitcal takes the offset, `f = f_recorded − c·u` with c by least squares on
+    /// `|f̄ − c·u| = g₀`: a MEMS accelerometer's zero-g offset drifts with temperature and
+    /// mounting by tens of mg, where its sensitivity drifts by hundredths of a per cent per
+    /// kelvin, so a few per cent of |f| is far likelier an offset than a gain (README:
+    /// "Accelerometer check").
+    pub fn accel_correction(&self) -> AccCorrection {
+        let g0 = self.options.g0;
+        let means = &self.stance_means;
+        let residual = |o: [f64; 3], k: [f64; 3]| {
+            (means
+                .iter()
+                .map(|m| (norm3([0, 1, 2].map(|i| k[i] * (m[i] - o[i]))) - g0).powi(2))
+                .sum::<f64>()
+                / means.len() as f64)
+                .sqrt()
+        };
+        let common = {
+            let (s1, s2) = means.iter().fold((0.0, 0.0), |(a, b), m| {
+                (a + norm3(*m), b + norm3(*m).powi(2))
+            });
+            g0 * s1 / s2
+        };
+        // Gauss–Newton on p = (offset, gain), from (0, common gain).
+        let mut p = nalgebra::SVector::<f64, 6>::from_column_slice(&[
+            0.0, 0.0, 0.0, common, common, common,
+        ]);
+        let mut condition = f64::INFINITY;
+        let mut ok = means.len() >= 6;
+        for _ in 0..50 {
+            if !ok {
+                break;
+            }
+            let mut jtj = nalgebra::SMatrix::<f64, 6, 6>::zeros();
+            let mut jtr = nalgebra::SVector::<f64, 6>::zeros();
+            for m in means {
+                let c = [0, 1, 2].map(|i| p[3 + i] * (m[i] - p[i]));
+                let r = norm3(c);
+                if r == 0.0 {
+                    continue;
+                }
+                let mut j = nalgebra::SVector::<f64, 6>::zeros();
+                for i in 0..3 {
+                    j[i] = -c[i] / r * p[3 + i];
+                    j[3 + i] = c[i] / r * (m[i] - p[i]);
+                }
+                jtj += j * j.transpose();
+                jtr += j * (r - g0);
+            }
+            let svd = jtj.svd(false, false);
+            let (max, min) = (svd.singular_values.max(), svd.singular_values.min());
+            condition = if min > 0.0 { max / min } else { f64::INFINITY };
+            if condition > 1e6 {
+                ok = false;
+                break;
+            }
+            match jtj.lu().solve(&jtr) {
+                Some(step) => {
+                    p -= step;
+                    if step.norm() < 1e-12 {
+                        break;
+                    }
+                }
+                None => ok = false,
+            }
+        }
+        let (o, k) = ([p[0], p[1], p[2]], [p[3], p[4], p[5]]);
+        if ok && k.iter().all(|v| v.is_finite() && *v > 0.5 && *v < 2.0) {
+            AccCorrection {
+                offset_mps2: o,
+                gain: k,
+                model: AccModel::Full,
+                condition,
+                residual_rms_mps2: residual(o, k),
+            }
+        } else {
+            let o = offset_along_gravity(means, g0);
+            AccCorrection {
+                offset_mps2: o,
+                gain: [1.0; 3],
+                model: AccModel::Offset,
+                condition,
+                residual_rms_mps2: residual(o, [1.0; 3]),
+            }
+        }
+    }
+}
+
+/// The offset `c·u` along the mean direction u of the stance means `m_j` that makes
+/// `|m_j − c·u| = g₀` in the least-squares sense (Gauss–Newton on c, from `|m̄| − g₀`).
+pub(crate) fn offset_along_gravity(means: &[[f64; 3]], g0: f64) -> [f64; 3] {
+    let sum = means.iter().fold(nalgebra::Vector3::zeros(), |a, m| {
+        a + nalgebra::Vector3::from(*m)
+    });
+    let Some(u) = sum.try_normalize(1e-12) else {
+        return [0.0; 3];
+    };
+    let mut c = sum.norm() / means.len() as f64 - g0;
+    for _ in 0..20 {
+        let (mut num, mut den) = (0.0, 0.0);
+        for m in means {
+            let d = nalgebra::Vector3::from(*m) - u * c;
+            let r = d.norm();
+            if r == 0.0 {
+                continue;
+            }
+            let j = -d.dot(&u) / r;
+            num += j * (r - g0);
+            den += j * j;
+        }
+        if den == 0.0 {
+            break;
+        }
+        let step = num / den;
+        c -= step;
+        if step.abs() < 1e-12 {
+            break;
+        }
+    }
+    let o = u * c;
+    [o.x, o.y, o.z]
+}

@@ -1,0 +1,352 @@
+//! The in-use fit of a recording over its targets.
+
+use serde::Serialize;
+
+use super::targets::{check_target, whole_recording_target};
+use super::{
+    ANCHOR_SEARCH_S, Gait, GaitOptions, Horizontal, Method, ScaledAxes, StrideModel, VelocityError,
+    WindowTarget,
+};
+use crate::error::{Error, Result};
+use crate::optimize::{FminboundOptions, Status, fminbound};
+use crate::recording::Recording;
+use crate::schema;
+use crate::sensitivity::{MIN_INFORMATION_M, central_slope, check_bracket, information_warning};
+use crate::stats::{mean_abs, mean_sd, t975};
+use crate::strapdown3d::Displacement3;
+
+/// One target's result.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TargetResult {
+    /// The target.
+    pub target: WindowTarget,
+    /// The anchors used (s).
+    pub window_s: [f64; 2],
+    /// Strides chained.
+    pub strides: usize,
+    /// Estimated horizontal displacement at the fitted S (m).
+    pub dx_m: f64,
+    /// Estimated vertical displacement at the fitted S (m).
+    pub dz_m: f64,
+    /// Estimated − known horizontal (m).
+    pub error_dx_m: Option<f64>,
+    /// Estimated − known vertical (m).
+    pub error_dz_m: Option<f64>,
+}
+
+/// The in-use fit of one recording over its targets.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RecordingFit {
+    /// The schema tag.
+    pub schema: &'static str,
+    /// The recording.
+    pub path: String,
+    /// The method.
+    pub method: Method,
+    /// The axes a 3-D sensitivity scales.
+    pub scaled_axes: ScaledAxes,
+    /// The 3-D velocity error removed ([`Gait::velocity_error`]).
+    pub velocity_error: VelocityError,
+    /// The bracket searched.
+    pub bracket: [f64; 2],
+    /// The sensitivity (recorded/true rate) that minimises the summed squared error.
+    pub sensitivity: f64,
+    /// The search status.
+    pub status: Status,
+    /// True when converged inside the bracket.
+    pub converged: bool,
+    /// The standard error of S from the scatter of the targets (linearised least squares);
+    /// None with a single known component.
+    pub sensitivity_se: Option<f64>,
+    /// The Student-t 95 % interval of S from that standard error.
+    pub sensitivity_ci95: Option<[f64; 2]>,
+    /// d(Σ known components of the displacement)/dS at the solution (m per unit).
+    pub slope_m_per_unit: f64,
+    /// The RMS error over all known components at the solution (m).
+    pub rms_error_m: f64,
+    /// Mean and SD of the horizontal errors (m), and their mean absolute value.
+    pub error_dx_mean_m: Option<f64>,
+    /// SD of the horizontal errors (m).
+    pub error_dx_sd_m: Option<f64>,
+    /// Mean absolute horizontal error (m).
+    pub error_dx_mae_m: Option<f64>,
+    /// Mean vertical error (m).
+    pub error_dz_mean_m: Option<f64>,
+    /// SD of the vertical errors (m).
+    pub error_dz_sd_m: Option<f64>,
+    /// Per-target results.
+    pub targets: Vec<TargetResult>,
+    /// Anything to know.
+    pub warnings: Vec<String>,
+}
+
+/// The windows of the targets: chained strides between the anchors nearest to each target's
+/// start and end.
+struct TargetWindows {
+    strides: Vec<Vec<StrideModel>>,
+    windows: Vec<[usize; 2]>,
+}
+
+fn target_windows(gait: &Gait, targets: &[WindowTarget]) -> Result<TargetWindows> {
+    let mut strides = Vec::with_capacity(targets.len());
+    let mut windows = Vec::with_capacity(targets.len());
+    let margin = (ANCHOR_SEARCH_S * gait.rate_hz).round() as usize;
+    for t in targets {
+        let (a, b) = (gait.anchor_near(t.start_s), gait.anchor_near(t.end_s));
+        if b <= a {
+            return Err(Error::invalid(format!(
+                "the target {:.3}–{:.3} s spans no stride between two stances",
+                t.start_s, t.end_s
+            )));
+        }
+        // The stances in between are zero-velocity updates of a multi-stride target, at their
+        // middles: the first and last stances' own anchors are at their edges (the foot may
+        // already be moving there), which is right only where a recording starts or ends.
+        let mut anchors = vec![a];
+        anchors.extend(
+            gait.stances
+                .iter()
+                .map(|p| (p.start + p.end) / 2)
+                .filter(|&k| k > a + margin && k + margin < b),
+        );
+        anchors.push(b);
+        let chain = gait.chain(&anchors)?;
+        check_target(t, chain.len())?;
+        strides.push(chain);
+        windows.push([a, b]);
+    }
+    Ok(TargetWindows { strides, windows })
+}
+
+/// (horizontal, vertical) of a chain of strides at S. The vertical is the sum over strides.
+/// The horizontal is as the target says ([`Horizontal`]): in 3-D the net distance links the
+/// strides' world frames at each stance, turning stride k + 1 by the heading of
+/// `q_end(k)·q0(k + 1)⁻¹` (both attitudes are the same body at the same instant); the 2-D
+/// method knows no heading, so its strides add along the direction of progression.
+fn chain_displacement(
+    chain: &[StrideModel],
+    method: Method,
+    s: f64,
+    scale: [f64; 3],
+    horizontal: Horizontal,
+) -> (f64, f64) {
+    match method {
+        Method::Sagittal => chain.iter().fold((0.0, 0.0), |(h, v), m| {
+            let d = m.sagittal.displacement(s);
+            (h + d.dx_m, v + d.dz_m)
+        }),
+        Method::Spatial => {
+            let (mut path, mut net, mut dz) = (0.0, [0.0, 0.0], 0.0);
+            let mut heading = 0.0_f64;
+            for (k, m) in chain.iter().enumerate() {
+                let d: Displacement3 = m.spatial.displacement(scale);
+                let (sin, cos) = heading.sin_cos();
+                net[0] += cos * d.d_m[0] - sin * d.d_m[1];
+                net[1] += sin * d.d_m[0] + cos * d.d_m[1];
+                path += d.horizontal_m();
+                dz += d.d_m[2];
+                if let Some(next) = chain.get(k + 1) {
+                    let x = (d.attitude_end * next.spatial.initial_attitude().inverse())
+                        * nalgebra::Vector3::x();
+                    heading += x.y.atan2(x.x);
+                }
+            }
+            match horizontal {
+                Horizontal::Net => (net[0].hypot(net[1]), dz),
+                Horizontal::Path => (path, dz),
+            }
+        }
+    }
+}
+
+/// The bracket of S a recording is fitted in by default: ±20 % of the recorded rate, the
+/// tolerance of a MEMS gyroscope's sensitivity (and of the paper's ENC-03J).
+pub const DEFAULT_RECORDING_BRACKET: (f64, f64) = (0.8, 1.2);
+
+/// How a recording is calibrated: the stride pipeline, the method, the bracket and the
+/// whole-recording targets added to the targets given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RecordingFitOptions {
+    /// The stride pipeline.
+    pub gait: GaitOptions,
+    /// The stride reconstruction.
+    pub method: Method,
+    /// The bracket of S.
+    pub bracket: (f64, f64),
+    /// The known vertical displacement from the first stance to the last (m).
+    pub total_height_m: Option<f64>,
+    /// The known distance walked, summed over strides (m).
+    pub total_distance_m: Option<f64>,
+}
+
+impl Default for RecordingFitOptions {
+    fn default() -> Self {
+        Self {
+            gait: GaitOptions::default(),
+            method: Method::Spatial,
+            bracket: DEFAULT_RECORDING_BRACKET,
+            total_height_m: None,
+            total_distance_m: None,
+        }
+    }
+}
+
+/// The in-use calibration of a six-axis recording: its stances and strides, the targets given
+/// plus the whole-recording target of `total_height_m` / `total_distance_m`, and the fit of S
+/// over all of them ([`fit_recording`]).
+pub fn calibrate_recording(
+    recording: &Recording,
+    targets: &[WindowTarget],
+    options: &RecordingFitOptions,
+) -> Result<RecordingFit> {
+    let gait = Gait::new(recording, &options.gait)?;
+    let mut targets = targets.to_vec();
+    if options.total_height_m.is_some() || options.total_distance_m.is_some() {
+        targets.push(whole_recording_target(
+            &gait,
+            options.total_distance_m,
+            options.total_height_m,
+        ));
+    }
+    if targets.is_empty() {
+        return Err(Error::invalid(
+            "a six-axis recording needs targets (a targets file), a total height or a total \
+             distance to fit",
+        ));
+    }
+    fit_recording(&gait, &targets, options.method, options.bracket)
+}
+
+impl RecordingFit {
+    /// An error unless the search converged: the command line exits with 1 then.
+    pub fn ensure_converged(&self) -> Result<()> {
+        if self.converged {
+            Ok(())
+        } else {
+            Err(Error::FitFailed(self.warnings.join("; ")))
+        }
+    }
+}
+
+/// The in-use fit of a recording: the sensitivity S (recorded/true rate) that minimises the
+/// summed squared error of every known component of every target (one S for the recording),
+/// by bounded Brent minimisation over `bracket`.
+pub fn fit_recording(
+    gait: &Gait,
+    targets: &[WindowTarget],
+    method: Method,
+    bracket: (f64, f64),
+) -> Result<RecordingFit> {
+    if targets.is_empty() {
+        return Err(Error::invalid("no targets to fit"));
+    }
+    check_bracket(bracket)?;
+    let (lo, hi) = bracket;
+    let tw = target_windows(gait, targets)?;
+    let cost = |s: f64| {
+        let scale = gait.scale(s);
+        tw.strides
+            .iter()
+            .zip(targets)
+            .map(|(chain, t)| {
+                let (h, v) = chain_displacement(chain, method, s, scale, t.horizontal);
+                t.dx_m.map_or(0.0, |x| (h - x).powi(2)) + t.dz_m.map_or(0.0, |z| (v - z).powi(2))
+            })
+            .sum::<f64>()
+    };
+    let solution = fminbound(
+        cost,
+        lo,
+        hi,
+        FminboundOptions {
+            xatol: 1e-6,
+            ..FminboundOptions::default()
+        },
+    )?;
+    let s = solution.x;
+    // Every known component at S, in target order: the slope and the standard error.
+    let components = |s: f64| {
+        let scale = gait.scale(s);
+        let mut out = Vec::with_capacity(2 * targets.len());
+        for (chain, t) in tw.strides.iter().zip(targets) {
+            let (h, v) = chain_displacement(chain, method, s, scale, t.horizontal);
+            out.extend(t.dx_m.map(|_| h));
+            out.extend(t.dz_m.map(|_| v));
+        }
+        out
+    };
+    let jacobian = central_slope(s, components);
+    let slope: f64 = jacobian.iter().sum();
+    let scale = gait.scale(s);
+    let mut results = Vec::with_capacity(targets.len());
+    let (mut ex, mut ez, mut count) = (Vec::new(), Vec::new(), 0usize);
+    for ((chain, t), w) in tw.strides.iter().zip(targets).zip(&tw.windows) {
+        let (h, v) = chain_displacement(chain, method, s, scale, t.horizontal);
+        let (e_x, e_z) = (t.dx_m.map(|x| h - x), t.dz_m.map(|z| v - z));
+        ex.extend(e_x);
+        ez.extend(e_z);
+        count += usize::from(e_x.is_some()) + usize::from(e_z.is_some());
+        results.push(TargetResult {
+            target: *t,
+            window_s: [gait.time_s(w[0]), gait.time_s(w[1])],
+            strides: chain.len(),
+            dx_m: h,
+            dz_m: v,
+            error_dx_m: e_x,
+            error_dz_m: e_z,
+        });
+    }
+    // One parameter, linearised least squares: SE² = (Σr²/(m − 1)) / ΣJ², m the number of
+    // known components. It reflects the scatter of the targets about the model only.
+    let jj: f64 = jacobian.iter().map(|j| j * j).sum();
+    let sensitivity_se = (count > 1 && jj > 0.0)
+        .then(|| (solution.fx / (count - 1) as f64 / jj).sqrt())
+        .filter(|v| v.is_finite());
+    let sensitivity_ci95 = sensitivity_se
+        .zip(t975(count.saturating_sub(1)))
+        .map(|(se, t)| [s - t * se, s + t * se]);
+    let ((mx, sx), ax) = (mean_sd(&ex), mean_abs(&ex));
+    let (mz, sz) = mean_sd(&ez);
+    let converged = solution.status == Status::Converged;
+    let mut warnings = Vec::new();
+    if !converged {
+        warnings.push(format!(
+            "the search ended {} in [{lo}, {hi}]: widen the bracket",
+            solution.status.as_str()
+        ));
+    }
+    let what = match targets.len() {
+        1 => "the target".to_string(),
+        n => format!("the {n} targets together"),
+    };
+    warnings.extend(information_warning(
+        &what,
+        slope,
+        s,
+        MIN_INFORMATION_M * targets.len() as f64,
+        "m",
+    ));
+    warnings.extend(gait.gravity_check().warning);
+    Ok(RecordingFit {
+        schema: schema::RECORDING_FIT,
+        path: gait.name.clone(),
+        method,
+        scaled_axes: gait.options.scaled_axes,
+        velocity_error: gait.velocity_error(),
+        bracket: [lo, hi],
+        sensitivity: s,
+        status: solution.status,
+        converged,
+        sensitivity_se,
+        sensitivity_ci95,
+        slope_m_per_unit: slope,
+        rms_error_m: (solution.fx / count.max(1) as f64).sqrt(),
+        error_dx_mean_m: mx,
+        error_dx_sd_m: sx,
+        error_dx_mae_m: ax,
+        error_dz_mean_m: mz,
+        error_dz_sd_m: sz,
+        targets: results,
+        warnings,
+    })
+}

@@ -1,0 +1,638 @@
+//! Long six-axis recordings, stride by stride: stance detection, per-stride strapdown in the
+//! sagittal plane (the paper's method) and in 3-D, the accelerometer check in stance, and the
+//! in-use fit over many strides.
+//!
+//! * **Stances** (zero velocity): samples where the largest gyroscope norm over a centred
+//!   `window_s` window is below `gyro_dps`, in runs of at least `min_duration_s`. The defaults
+//!   (0.05 s, 30 deg/s ≈ 0.5 rad/s, 0.06 s) are the usual angular-rate ZUPT detector of
+//!   foot-mounted navigation, not tuned to any one data set.
+//! * **Strides** run from anchor to anchor, one anchor per stance: its middle sample (the first
+//!   stance's last sample and the last stance's first, at the ends of the recording).
+//!   Anchoring mid-stance keeps the landing impacts inside the stride; anchoring at the quietest
+//!   sample instead, or at the stance's edges, adds 2–15 % to the climb of
+//!   `stair_up_instep.csv`. The gravity reference of a stride is the mean specific force over
+//!   ±`gravity_s` around its start anchor. The anchors of a target (a targets-file row) are the
+//!   quietest samples within ±0.15 s of its start and end times.
+//! * The gyroscope offset is the mean over the first stance (paper §3.2), when it is at least
+//!   0.5 s long (a subject standing before walking).
+//! * No low-pass by default: the recordings come from digital IMUs with their own anti-alias
+//!   filters, and a zero-phase low-pass smears landing impacts across the stride ends (on
+//!   `stair_up_instep.csv` a 15 Hz filter adds about 5 % to the climb). `cutoff_hz` adds it.
+//! * Sagittal strides use −gyro_y, acc_x, acc_z, θ₀ from gravity and the linear de-drift
+//!   ([`crate::strapdown`]); 3-D strides use all six axes ([`crate::strapdown3d`]) and take
+//!   gravity as the median |f̄| over the whole stances, the rests of their impact step. The
+//!   accelerometer check and its correction read the stances' foot-flat middle halves. In 3-D
+//!   each stride starts with yaw 0, so horizontal distances are per-stride norms and totals are
+//!   sums of them (path length), while vertical displacements add directly.
+
+use std::ops::Range;
+
+use serde::Serialize;
+
+use crate::error::{Error, Result, ensure_positive};
+use crate::filter::{Padding, butter_lowpass, filtfilt_many};
+use crate::recording::Recording;
+use crate::segment::StillPeriod;
+use crate::stats::{mean, median, norm3};
+use crate::strapdown::{Drift, Strapdown, StrapdownOptions};
+use crate::strapdown3d::{Strapdown3d, Strapdown3dOptions};
+use crate::units::STANDARD_GRAVITY;
+
+mod accel;
+mod fit;
+mod stances;
+mod targets;
+
+pub use accel::{AccCorrection, AccModel, GravityCheck};
+pub use fit::{
+    DEFAULT_RECORDING_BRACKET, RecordingFit, RecordingFitOptions, TargetResult,
+    calibrate_recording, fit_recording,
+};
+pub use stances::StanceConfig;
+use stances::{detect_stances, foot_flat};
+pub use targets::{
+    Horizontal, MAX_STRIDE_DX_M, MAX_STRIDE_DZ_M, WindowTarget, read_targets,
+    whole_recording_target,
+};
+
+/// Which gyroscope axes a sensitivity applies to in 3-D: `pitch` or `all`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ScaledAxes {
+    /// The pitch axis only (y), the paper's single gyroscope.
+    #[default]
+    Pitch,
+    /// All three axes (one sensitivity for a triaxial gyroscope).
+    All,
+}
+
+/// The stride reconstruction: per-stride sagittal (`2d`, the paper's) or spatial (`3d`) strapdown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub enum Method {
+    /// The paper's sagittal method.
+    #[serde(rename = "2d")]
+    Sagittal,
+    /// The 3-D strapdown.
+    #[default]
+    #[serde(rename = "3d")]
+    Spatial,
+}
+
+/// The velocity error a 3-D stride removes: `ramp+impact` (a step at the landing, with a ramp
+/// in the horizontal axes, where the stride has rests at both ends), `ramp`, or `none`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum VelocityError {
+    /// None removed (`--drift none`).
+    #[serde(rename = "none")]
+    None,
+    /// The paper's ramp, v = 0 at both ends.
+    #[serde(rename = "ramp")]
+    Ramp,
+    /// A step at the landing impact, with a ramp in the horizontal axes.
+    #[serde(rename = "ramp+impact")]
+    RampImpact,
+}
+
+/// An option's value from its name, with the error naming the values there are.
+fn parse_name<T: Copy>(what: &str, s: &str, names: &[(&str, T)]) -> Result<T> {
+    names
+        .iter()
+        .find(|(n, _)| n.eq_ignore_ascii_case(s.trim()))
+        .map(|(_, v)| *v)
+        .ok_or_else(|| {
+            let valid: Vec<&str> = names.iter().map(|(n, _)| *n).collect();
+            Error::invalid(format!("{what} must be {}, not '{s}'", valid.join(" or ")))
+        })
+}
+
+impl ScaledAxes {
+    const NAMES: [(&'static str, Self); 2] = [("pitch", Self::Pitch), ("all", Self::All)];
+}
+
+impl Method {
+    const NAMES: [(&'static str, Self); 2] = [("3d", Self::Spatial), ("2d", Self::Sagittal)];
+}
+
+impl VelocityError {
+    const NAMES: [(&'static str, Self); 3] = [
+        ("ramp+impact", Self::RampImpact),
+        ("ramp", Self::Ramp),
+        ("none", Self::None),
+    ];
+}
+
+macro_rules! named_option {
+    ($t:ty, $what:literal) => {
+        impl std::str::FromStr for $t {
+            type Err = Error;
+            fn from_str(s: &str) -> Result<Self> {
+                parse_name($what, s, &<$t>::NAMES)
+            }
+        }
+        impl std::fmt::Display for $t {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                let name = <$t>::NAMES
+                    .iter()
+                    .find(|(_, v)| v == self)
+                    .map_or("", |(n, _)| *n);
+                f.pad(name)
+            }
+        }
+    };
+}
+named_option!(ScaledAxes, "the scaled axes");
+named_option!(Method, "the method");
+named_option!(VelocityError, "the velocity error");
+
+/// Options of the stride pipeline.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GaitOptions {
+    /// Optional zero-phase low-pass (Hz) of all six channels; None for none (module docs).
+    pub cutoff_hz: Option<f64>,
+    /// The stance detector.
+    pub stance: StanceConfig,
+    /// Half-width of the gravity-reference window around a stride's start (s).
+    pub gravity_s: f64,
+    /// Gravity (m/s²).
+    pub g0: f64,
+    /// Velocity drift handling.
+    pub drift: Drift,
+    /// The 3-D tilt correction ([`crate::strapdown3d`]).
+    pub tilt_correction: bool,
+    /// Which axes a 3-D sensitivity scales.
+    pub scaled_axes: ScaledAxes,
+    /// The 3-D velocity error as a step at the landing impact, with a ramp in the horizontal
+    /// axes, fitted to the stance samples at both ends of a stride ([`crate::strapdown3d`]);
+    /// the 2-D method keeps the paper's ramp.
+    pub impact_step: bool,
+}
+
+impl Default for GaitOptions {
+    fn default() -> Self {
+        Self {
+            cutoff_hz: None,
+            stance: StanceConfig::default(),
+            gravity_s: 0.03,
+            g0: STANDARD_GRAVITY,
+            drift: Drift::Linear,
+            tilt_correction: true,
+            scaled_axes: ScaledAxes::Pitch,
+            impact_step: true,
+        }
+    }
+}
+
+/// A recording prepared for stride-by-stride reconstruction.
+#[derive(Debug, Clone)]
+pub struct Gait {
+    name: String,
+    rate_hz: f64,
+    start_s: f64,
+    gyro: [Vec<f64>; 3],
+    acc: [Vec<f64>; 3],
+    stances: Vec<StillPeriod>,
+    anchors: Vec<usize>,
+    /// The gyroscope norm (rad/s), for anchors near a given time.
+    norm: Vec<f64>,
+    gyro_offset: [f64; 3],
+    /// f̄ over the middle half of each stance (m/s²): the foot-flat posture.
+    stance_means: Vec<[f64; 3]>,
+    /// The median |f̄| over the whole stances (m/s²), the samples the 3-D impact step takes as
+    /// rests: the gravity it subtracts ([`Gait::window`]).
+    rest_gravity: f64,
+    options: GaitOptions,
+}
+
+/// How far inside the first and the last stance their anchors are (s): the rest the first and
+/// the last stride have for the impact step.
+pub(crate) const EDGE_REST_S: f64 = 0.1;
+
+/// How far from a target's time its anchor may be (s).
+pub(crate) const ANCHOR_SEARCH_S: f64 = 0.15;
+
+impl Gait {
+    /// Prepares a recording: optional low-pass, stance detection, offset, anchors.
+    pub fn new(recording: &Recording, options: &GaitOptions) -> Result<Self> {
+        ensure_positive("gravity window (s)", options.gravity_s)?;
+        ensure_positive("stance window (s)", options.stance.window_s)?;
+        ensure_positive("stance threshold (deg/s)", options.stance.gyro_dps)?;
+        ensure_positive("stance duration (s)", options.stance.min_duration_s)?;
+        let rate = recording.rate_hz();
+        let (mut gyro, mut acc) = (recording.gyro().clone(), recording.acc().clone());
+        if let Some(fc) = options.cutoff_hz {
+            let c = butter_lowpass(fc, rate)?;
+            let [gx, gy, gz] = filtfilt_many([&gyro[0], &gyro[1], &gyro[2]], &c, Padding::Scipy)?;
+            let [ax, ay, az] = filtfilt_many([&acc[0], &acc[1], &acc[2]], &c, Padding::Scipy)?;
+            (gyro, acc) = ([gx, gy, gz], [ax, ay, az]);
+        }
+        let n = recording.len();
+        let norm: Vec<f64> = (0..n)
+            .map(|i| (gyro[0][i].powi(2) + gyro[1][i].powi(2) + gyro[2][i].powi(2)).sqrt())
+            .collect();
+        let stances = detect_stances(&norm, rate, &options.stance);
+        if stances.len() < 2 {
+            return Err(Error::Segmentation {
+                what: recording.name().to_string(),
+                message: format!(
+                    "found {} stance(s); strides need at least two (stance: gyroscope norm < {} deg/s for {} s)",
+                    stances.len(),
+                    options.stance.gyro_dps,
+                    options.stance.min_duration_s
+                ),
+            });
+        }
+        // The offset from the first stance when it is a standing period, less 0.1 s at each
+        // edge: the detector's threshold lets the start of the motion into a stance.
+        let trim = (0.1 * rate).round() as usize;
+        let first = stances[0].start + trim..stances[0].end.saturating_sub(trim);
+        let gyro_offset = if first.len() as f64 >= 0.3 * rate {
+            [0, 1, 2].map(|k| mean(&gyro[k][first.clone()]))
+        } else {
+            [0.0; 3]
+        };
+        for (axis, o) in gyro.iter_mut().zip(gyro_offset) {
+            axis.iter_mut().for_each(|v| *v -= o);
+        }
+        // The first and last stances are where the subject stands: their anchors sit near the
+        // motion, EDGE_REST_S inside, so that the first and last strides have rests too.
+        let last = stances.len() - 1;
+        let edge = (EDGE_REST_S * rate).round() as usize;
+        let anchors = stances
+            .iter()
+            .enumerate()
+            .map(|(k, p)| {
+                let inset = edge.min((p.len() - 1) / 2);
+                match k {
+                    0 => p.end - 1 - inset,
+                    k if k == last => p.start + inset,
+                    _ => (p.start + p.end) / 2,
+                }
+            })
+            .collect();
+        let mean_of = |r: Range<usize>| [0, 1, 2].map(|k| mean(&acc[k][r.clone()]));
+        let stance_means = stances.iter().map(|p| mean_of(foot_flat(p))).collect();
+        let rest_gravity = median(stances.iter().map(|p| norm3(mean_of(p.range()))).collect());
+        Ok(Self {
+            name: recording.name().to_string(),
+            rate_hz: rate,
+            start_s: recording.start_s(),
+            gyro,
+            acc,
+            stances,
+            anchors,
+            norm,
+            gyro_offset,
+            stance_means,
+            rest_gravity,
+            options: *options,
+        })
+    }
+
+    /// The recording's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// The stances found.
+    pub fn stances(&self) -> &[StillPeriod] {
+        &self.stances
+    }
+    /// One anchor sample per stance.
+    pub fn anchors(&self) -> &[usize] {
+        &self.anchors
+    }
+    /// The gyroscope offset removed (rad/s).
+    pub fn gyro_offset_radps(&self) -> [f64; 3] {
+        self.gyro_offset
+    }
+    /// The 3-D velocity error removed per stride: `ramp+impact` (a step at the landing, with a
+    /// ramp in the horizontal axes, where the stride has rests at both ends; the ramp
+    /// elsewhere), `ramp`, or `none`.
+    pub fn velocity_error(&self) -> VelocityError {
+        match (self.options.drift, self.options.impact_step) {
+            (Drift::None, _) => VelocityError::None,
+            (Drift::Linear, true) => VelocityError::RampImpact,
+            (Drift::Linear, false) => VelocityError::Ramp,
+        }
+    }
+
+    /// The time (s) of sample `i`.
+    pub fn time_s(&self, i: usize) -> f64 {
+        self.start_s + i as f64 / self.rate_hz
+    }
+
+    /// The mean specific force over ±`gravity_s` around sample `i`.
+    fn gravity_at(&self, i: usize) -> [f64; 3] {
+        let h = (self.options.gravity_s * self.rate_hz).round() as usize;
+        let n = self.acc[0].len();
+        let (lo, hi) = (i.saturating_sub(h), (i + h + 1).min(n));
+        [0, 1, 2].map(|k| mean(&self.acc[k][lo..hi]))
+    }
+
+    /// The samples at rest from `i` on, `i` included (1 outside a stance), at most to `limit`.
+    fn rest_after(&self, i: usize, limit: usize) -> usize {
+        self.stance_at(i).map_or(1, |p| p.end.min(limit + 1) - i)
+    }
+
+    /// The samples at rest up to `i`, `i` included (1 outside a stance), at least from `limit`.
+    fn rest_before(&self, i: usize, limit: usize) -> usize {
+        self.stance_at(i).map_or(1, |p| i + 1 - p.start.max(limit))
+    }
+
+    fn stance_at(&self, i: usize) -> Option<&StillPeriod> {
+        self.stances.iter().find(|p| p.range().contains(&i))
+    }
+
+    /// The two models of the window `i0..=i1`.
+    fn window(&self, i0: usize, i1: usize) -> Result<(Strapdown, Strapdown3d)> {
+        let w = i0..i1 + 1;
+        let f0 = self.gravity_at(i0);
+        let theta0 = f0[0].atan2(f0[2]);
+        let pitch_rate: Vec<f64> = self.gyro[1][w.clone()].iter().map(|v| -v).collect();
+        let sagittal = Strapdown::new(
+            &pitch_rate,
+            &self.acc[0][w.clone()],
+            &self.acc[2][w.clone()],
+            self.rate_hz,
+            theta0,
+            StrapdownOptions {
+                g0: self.options.g0,
+                drift: self.options.drift,
+            },
+        )?;
+        let spatial = Strapdown3d::new(
+            [
+                &self.gyro[0][w.clone()],
+                &self.gyro[1][w.clone()],
+                &self.gyro[2][w.clone()],
+            ],
+            [
+                &self.acc[0][w.clone()],
+                &self.acc[1][w.clone()],
+                &self.acc[2][w],
+            ],
+            self.rate_hz,
+            f0,
+            [self.rest_after(i0, i1), self.rest_before(i1, i0)],
+            Strapdown3dOptions {
+                // Gravity as the stances read it: the impact step has no vertical ramp to take
+                // up an accelerometer error along gravity (crate::strapdown3d).
+                g0: self.rest_gravity,
+                drift: self.options.drift,
+                tilt_correction: self.options.tilt_correction,
+                impact_step: self.options.impact_step,
+            },
+        )?;
+        Ok((sagittal, spatial))
+    }
+
+    /// The per-axis scale of a 3-D pass at sensitivity S.
+    fn scale(&self, s: f64) -> [f64; 3] {
+        match self.options.scaled_axes {
+            ScaledAxes::Pitch => [1.0, s, 1.0],
+            ScaledAxes::All => [s; 3],
+        }
+    }
+
+    /// Every stride between consecutive anchors, prepared.
+    pub fn strides(&self) -> Result<Vec<StrideModel>> {
+        self.chain(&self.anchors)
+    }
+
+    /// The strides between consecutive samples of `anchors`, prepared.
+    pub(crate) fn chain(&self, anchors: &[usize]) -> Result<Vec<StrideModel>> {
+        anchors
+            .windows(2)
+            .map(|a| {
+                let (sagittal, spatial) = self.window(a[0], a[1])?;
+                Ok(StrideModel {
+                    start: a[0],
+                    end: a[1],
+                    sagittal,
+                    spatial,
+                })
+            })
+            .collect()
+    }
+
+    /// The stance anchor at a time (s), or else the quietest sample (smallest gyroscope norm)
+    /// within ±0.15 s of it: where a target's window starts or ends.
+    pub fn anchor_near(&self, t_s: f64) -> usize {
+        let n = self.norm.len();
+        let i = (((t_s - self.start_s) * self.rate_hz).round().max(0.0) as usize).min(n - 1);
+        if self.anchors.contains(&i) {
+            return i;
+        }
+        let h = (ANCHOR_SEARCH_S * self.rate_hz).round() as usize;
+        (i.saturating_sub(h)..(i + h + 1).min(n))
+            .min_by(|&a, &b| self.norm[a].total_cmp(&self.norm[b]))
+            .unwrap_or(i)
+    }
+
+    /// Reconstructs every stride at sensitivity S.
+    pub fn reconstruct(&self, sensitivity: f64) -> Result<GaitReconstruction> {
+        ensure_positive("sensitivity", sensitivity)?;
+        let models = self.strides()?;
+        let scale = self.scale(sensitivity);
+        let strides: Vec<StrideRow> = models
+            .iter()
+            .map(|m| {
+                let d2 = m.sagittal.displacement(sensitivity);
+                let d3 = m.spatial.displacement(scale);
+                StrideRow {
+                    start_s: self.time_s(m.start),
+                    end_s: self.time_s(m.end),
+                    sagittal: Planar {
+                        dx_m: d2.dx_m,
+                        dz_m: d2.dz_m,
+                    },
+                    spatial: Spatial {
+                        horizontal_m: d3.horizontal_m(),
+                        dz_m: d3.d_m[2],
+                        tilt_deg: d3.tilt_rad.map(f64::to_degrees),
+                    },
+                }
+            })
+            .collect();
+        let total = |f: &dyn Fn(&StrideRow) -> (f64, f64)| {
+            let (h, v) = strides
+                .iter()
+                .map(f)
+                .fold((0.0, 0.0), |(a, b), (h, v)| (a + h, b + v));
+            Totals {
+                horizontal_m: h,
+                vertical_m: v,
+                inclination_deg: v.atan2(h).to_degrees(),
+            }
+        };
+        Ok(GaitReconstruction {
+            sensitivity,
+            sagittal: total(&|s| (s.sagittal.dx_m, s.sagittal.dz_m)),
+            spatial: total(&|s| (s.spatial.horizontal_m, s.spatial.dz_m)),
+            strides,
+        })
+    }
+}
+
+/// The models of one stride.
+#[derive(Debug, Clone)]
+pub struct StrideModel {
+    /// Start anchor (sample).
+    pub start: usize,
+    /// End anchor (sample).
+    pub end: usize,
+    /// The sagittal strapdown.
+    pub sagittal: Strapdown,
+    /// The 3-D strapdown.
+    pub spatial: Strapdown3d,
+}
+
+/// A stride's sagittal displacement.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Planar {
+    /// Forward (m).
+    pub dx_m: f64,
+    /// Up (m).
+    pub dz_m: f64,
+}
+
+/// A stride's 3-D displacement.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Spatial {
+    /// Horizontal distance (m).
+    pub horizontal_m: f64,
+    /// Up (m).
+    pub dz_m: f64,
+    /// The tilt correction applied (deg, about world X and Y).
+    pub tilt_deg: [f64; 2],
+}
+
+/// One stride.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StrideRow {
+    /// Start (s).
+    pub start_s: f64,
+    /// End (s).
+    pub end_s: f64,
+    /// The sagittal method.
+    pub sagittal: Planar,
+    /// The 3-D strapdown.
+    pub spatial: Spatial,
+}
+
+/// Totals over strides.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Totals {
+    /// Sum of horizontal distances (m).
+    pub horizontal_m: f64,
+    /// Sum of vertical displacements (m).
+    pub vertical_m: f64,
+    /// atan2(vertical, horizontal) (deg).
+    pub inclination_deg: f64,
+}
+
+/// A whole recording reconstructed at one sensitivity.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GaitReconstruction {
+    /// The sensitivity used (recorded/true rate).
+    pub sensitivity: f64,
+    /// The strides.
+    pub strides: Vec<StrideRow>,
+    /// Totals of the sagittal method.
+    pub sagittal: Totals,
+    /// Totals of the 3-D method.
+    pub spatial: Totals,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::accel::offset_along_gravity;
+    use super::*;
+    use nalgebra::{UnitQuaternion, Vector3};
+
+    /// Two strides of 1 m that turn 90° each (`simulate_walk`): the net distance over both is
+    /// √2 m and the path 2 m; only linking the strides' headings at the stance between tells
+    /// them apart.
+    #[test]
+    fn a_turn_between_strides_gives_the_net_distance() {
+        let config = crate::simulate::WalkConfig {
+            strides: 2,
+            stride_m: 1.0,
+            turn_deg: 90.0,
+            ..Default::default()
+        };
+        let walk = crate::simulate::simulate_walk(&config, 1).unwrap();
+        let gait = Gait::new(&walk.recording, &GaitOptions::default()).unwrap();
+        assert_eq!(gait.stances().len(), 3);
+        let path_target = WindowTarget {
+            start_s: walk.strides[0].start_s,
+            end_s: walk.strides[1].end_s,
+            dx_m: Some(2.0),
+            dz_m: Some(0.0),
+            horizontal: Horizontal::Path,
+        };
+        let net_target = WindowTarget {
+            horizontal: Horizontal::Net,
+            dx_m: Some(std::f64::consts::SQRT_2),
+            ..path_target
+        };
+        let fit = fit_recording(
+            &gait,
+            &[path_target, net_target],
+            Method::Spatial,
+            (1.0 - 1e-9, 1.0 + 1e-9),
+        )
+        .unwrap();
+        let (path_m, net_m) = (fit.targets[0].dx_m, fit.targets[1].dx_m);
+        assert!((path_m - 2.0).abs() < 0.01, "path {path_m}");
+        assert!(
+            (net_m - std::f64::consts::SQRT_2).abs() < 0.01,
+            "net {net_m}"
+        );
+    }
+
+    /// Stances of one posture (within a few degrees) read g₀ plus an offset of 30 mg along the
+    /// posture: the offset is found, and brings every stance to g₀.
+    #[test]
+    fn one_posture_gives_the_offset_along_gravity() {
+        let g0 = STANDARD_GRAVITY;
+        let u = Vector3::new(-0.7, 0.05, 0.7).normalize();
+        let offset = u * (-0.03 * g0);
+        let means: Vec<[f64; 3]> = (0..12)
+            .map(|k| {
+                let tilt =
+                    UnitQuaternion::from_euler_angles(0.02 * (k % 3) as f64, 0.01 * k as f64, 0.0);
+                let f = tilt * u * g0 + offset;
+                [f.x, f.y, f.z]
+            })
+            .collect();
+        let o = Vector3::from(offset_along_gravity(&means, g0));
+        assert!((o - offset).norm() < 2e-3 * g0, "{o:?} vs {offset:?}");
+        for m in &means {
+            let r = (Vector3::from(*m) - o).norm() - g0;
+            assert!(r.abs() < 2e-3, "{r}");
+        }
+        assert_eq!(offset_along_gravity(&[[0.0; 3]], g0), [0.0; 3]);
+    }
+
+    #[test]
+    fn stances_need_the_whole_window_quiet() {
+        let mut norm = vec![0.0; 100];
+        norm[50] = 1.0;
+        let c = StanceConfig {
+            window_s: 0.1,
+            gyro_dps: 30.0,
+            min_duration_s: 0.1,
+        };
+        let p = detect_stances(&norm, 100.0, &c);
+        assert_eq!(
+            p,
+            vec![
+                StillPeriod { start: 0, end: 45 },
+                StillPeriod {
+                    start: 56,
+                    end: 100
+                }
+            ]
+        );
+    }
+}

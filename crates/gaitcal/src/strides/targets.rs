@@ -1,0 +1,154 @@
+//! Known displacements over parts of a recording: the targets file, and the whole-recording target.
+
+use std::path::Path;
+
+use serde::Serialize;
+
+use super::Gait;
+use crate::error::{Error, Location, Result};
+use crate::io::csv::read_columns_allowing_empty;
+use crate::io::read_input;
+
+/// What a target's horizontal component measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Horizontal {
+    /// The straight-line horizontal distance from the window's start to its end (motion
+    /// capture: a stride length, or the net displacement of a turn). A targets file's `dx_m`.
+    #[default]
+    Net,
+    /// The distance walked: the horizontal distances of the strides, summed (a walkway's
+    /// length walked there and back). A whole-recording `total_distance`.
+    Path,
+}
+
+/// A known displacement over part of a recording (a targets-file row).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WindowTarget {
+    /// Start (s): the nearest stance anchor is used.
+    pub start_s: f64,
+    /// End (s): the nearest stance anchor is used.
+    pub end_s: f64,
+    /// Known horizontal displacement (m), measured as `horizontal` says.
+    pub dx_m: Option<f64>,
+    /// Known vertical displacement (m): the sum over the window's strides.
+    pub dz_m: Option<f64>,
+    /// Net or path horizontal distance.
+    pub horizontal: Horizontal,
+}
+
+/// Reads a targets file: a CSV with `start_s`, `end_s` and at least one of `dx_m`, `dz_m`
+/// (an empty cell: not known for that row), through the CSV reader every input shares.
+pub fn read_targets(path: &Path) -> Result<Vec<WindowTarget>> {
+    let bytes = read_input(path)?;
+    let (columns, (start_at, end_at, dx, dz)) =
+        read_columns_allowing_empty(&bytes, path, |names, header| {
+            let col = |n: &str| {
+                names
+                    .iter()
+                    .position(|c| c == n)
+                    .map(|i| (i, n.to_string()))
+            };
+            let missing = |n: &str| Error::parse(header.clone(), format!("missing column '{n}'"));
+            let start = col("start_s").ok_or_else(|| missing("start_s"))?;
+            let end = col("end_s").ok_or_else(|| missing("end_s"))?;
+            let (dx, dz) = (col("dx_m"), col("dz_m"));
+            if dx.is_none() && dz.is_none() {
+                return Err(Error::parse(
+                    header.clone(),
+                    "the targets file needs a dx_m or a dz_m column",
+                ));
+            }
+            let found = (start.0 + 1, end.0 + 1, dx.is_some(), dz.is_some());
+            Ok((
+                [Some(start), Some(end), dx, dz]
+                    .into_iter()
+                    .flatten()
+                    .collect(),
+                found,
+            ))
+        })?;
+    let mut values = columns.values.into_iter();
+    let mut next = |present: bool| if present { values.next() } else { None };
+    let (start, end) = (
+        next(true).unwrap_or_default(),
+        next(true).unwrap_or_default(),
+    );
+    let (dx_col, dz_col) = (next(dx), next(dz));
+    let known = |c: &Option<Vec<f64>>, i: usize| c.as_ref().map(|v| v[i]).filter(|v| !v.is_nan());
+    let mut out = Vec::with_capacity(columns.lines.len());
+    for (i, &line) in columns.lines.iter().enumerate() {
+        let at = |column: usize, name: &str| {
+            Location::file(path)
+                .at_line(line)
+                .at_named_column(column, name)
+        };
+        let (start_s, end_s) = (start[i], end[i]);
+        // An empty (NaN) start or end is not ordered: refused with the rest.
+        if end_s.partial_cmp(&start_s) != Some(std::cmp::Ordering::Greater) {
+            return Err(Error::parse(
+                at(end_at, "end_s"),
+                "each row needs start_s < end_s",
+            ));
+        }
+        let t = WindowTarget {
+            start_s,
+            end_s,
+            dx_m: known(&dx_col, i),
+            dz_m: known(&dz_col, i),
+            horizontal: Horizontal::Net,
+        };
+        if t.dx_m.is_none() && t.dz_m.is_none() {
+            return Err(Error::parse(
+                at(start_at, "start_s"),
+                "the row gives neither dx_m nor dz_m",
+            ));
+        }
+        out.push(t);
+    }
+    Ok(out)
+}
+
+/// The largest horizontal displacement of one stride taken as possible (m).
+pub const MAX_STRIDE_DX_M: f64 = 3.0;
+
+/// The largest vertical displacement of one stride taken as possible (m): two high risers.
+pub const MAX_STRIDE_DZ_M: f64 = 1.0;
+
+/// A target must be finite, a distance must not be negative, and neither may exceed what
+/// `strides` strides can do.
+pub(crate) fn check_target(t: &WindowTarget, strides: usize) -> Result<()> {
+    let window = format!("the target {:.3}–{:.3} s", t.start_s, t.end_s);
+    let n = strides as f64;
+    if let Some(dx) = t.dx_m
+        && !(dx.is_finite() && dx >= 0.0 && dx <= MAX_STRIDE_DX_M * n)
+    {
+        return Err(Error::invalid(format!(
+            "{window}: dx {dx} m must be a distance, at least 0 and at most {MAX_STRIDE_DX_M} m \
+             per stride ({strides} strides)"
+        )));
+    }
+    if let Some(dz) = t.dz_m
+        && !(dz.is_finite() && dz.abs() <= MAX_STRIDE_DZ_M * n)
+    {
+        return Err(Error::invalid(format!(
+            "{window}: dz {dz} m is not a climb: at most {MAX_STRIDE_DZ_M} m per stride up or \
+             down ({strides} strides)"
+        )));
+    }
+    Ok(())
+}
+
+/// A single target spanning the whole recording, from the first stance to the last, through
+/// every stance between: a staircase's total rise, the distance walked (summed over strides,
+/// [`Horizontal::Path`]).
+pub fn whole_recording_target(gait: &Gait, dx_m: Option<f64>, dz_m: Option<f64>) -> WindowTarget {
+    let (a, b) = (gait.anchors[0], gait.anchors[gait.anchors.len() - 1]);
+    WindowTarget {
+        start_s: gait.time_s(a),
+        end_s: gait.time_s(b),
+        dx_m,
+        dz_m,
+        horizontal: Horizontal::Path,
+    }
+}

@@ -1,0 +1,101 @@
+//! The core's one error enum as the `GaitcalError(ValueError)` hierarchy, every exception
+//! carrying `path`, `line`, `column` and `column_name` (None where they do not apply).
+
+use pyo3::create_exception;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+create_exception!(
+    gaitcal,
+    GaitcalError,
+    PyValueError,
+    "Base class of every error gaitcal raises (a ValueError)."
+);
+
+create_exception!(
+    gaitcal,
+    FileError,
+    GaitcalError,
+    "A file could not be opened, read or written."
+);
+
+create_exception!(
+    gaitcal,
+    ParseError,
+    GaitcalError,
+    "A malformed input file; `path`, `line`, `column` and `column_name` say where."
+);
+
+create_exception!(
+    gaitcal,
+    SensorFileError,
+    GaitcalError,
+    "A sensor file that is invalid or does not fit the trial."
+);
+
+create_exception!(
+    gaitcal,
+    SignalError,
+    GaitcalError,
+    "A signal that is too short, of the wrong length, or not finite."
+);
+
+create_exception!(
+    gaitcal,
+    ParameterError,
+    GaitcalError,
+    "A parameter outside its domain."
+);
+
+create_exception!(
+    gaitcal,
+    SegmentationError,
+    GaitcalError,
+    "No still period at the start or the end of a trial."
+);
+
+create_exception!(
+    gaitcal,
+    FitError,
+    GaitcalError,
+    "The in-use calibration did not converge."
+);
+
+/// The core's error as a Python exception of the matching class, with the file location as
+/// attributes (`path`, `line`, `column`, `column_name`; None where unknown).
+pub(crate) fn py_err(py: Python<'_>, e: gaitcal::Error) -> PyErr {
+    use gaitcal::Error as E;
+    let message = e.to_string();
+    let err = match &e {
+        E::Io { .. } => FileError::new_err(message),
+        E::Parse { .. } => ParseError::new_err(message),
+        E::Sensor { .. } => SensorFileError::new_err(message),
+        E::TooShort { .. } | E::LengthMismatch { .. } | E::NonFinite { .. } => {
+            SignalError::new_err(message)
+        }
+        E::Segmentation { .. } => SegmentationError::new_err(message),
+        E::FitFailed(_) => FitError::new_err(message),
+        _ => ParameterError::new_err(message),
+    };
+    let value = err.value(py);
+    let location = e.location().cloned().unwrap_or_default();
+    let path = match &e {
+        E::Io { path, .. } => Some(path.display().to_string()),
+        _ => location.path.as_ref().map(|p| p.display().to_string()),
+    };
+    let _ = value.setattr("path", path);
+    let _ = value.setattr("line", location.line);
+    let _ = value.setattr("column", location.column);
+    let _ = value.setattr("column_name", location.column_name);
+    err
+}
+
+pub(crate) trait IntoPy<T> {
+    fn py(self, py: Python<'_>) -> PyResult<T>;
+}
+
+impl<T> IntoPy<T> for gaitcal::Result<T> {
+    fn py(self, py: Python<'_>) -> PyResult<T> {
+        self.map_err(|e| py_err(py, e))
+    }
+}

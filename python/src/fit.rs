@@ -1,0 +1,195 @@
+//! `fit` and `FitReport`: the in-use calibration of trials.
+
+use std::path::PathBuf;
+
+use gaitcal::fit::{FitOptions, FitReport, Target};
+use gaitcal::sensor::SensorFile;
+use gaitcal::trial::{PrepareOptions, ReadOptions, Trial};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::PyList;
+
+use crate::arrays::parse;
+use crate::errors::{IntoPy, SensorFileError};
+use crate::sensor::sensor_arg;
+use crate::trial::PyTrial;
+
+/// The in-use calibration report, gaitcal.fit.v1.
+#[pyclass(module = "gaitcal", name = "FitReport", frozen)]
+pub(crate) struct PyFitReport {
+    pub(crate) inner: FitReport,
+}
+
+#[pymethods]
+impl PyFitReport {
+    /// The report as a dict: equal to `gaitcal fit --json` for the same input.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        py.import("json")?
+            .call_method1("loads", (self.inner.to_json(),))
+    }
+
+    /// The report as JSON text.
+    fn to_json(&self) -> String {
+        self.inner.to_json()
+    }
+
+    /// The mean sensitivity at the first rate, or None when no trial converged.
+    #[getter]
+    fn sensitivity(&self) -> Option<f64> {
+        self.inner.rates.first().and_then(|r| r.sensitivity)
+    }
+
+    /// The unit of the sensitivities.
+    #[getter]
+    fn sensitivity_unit(&self) -> &'static str {
+        self.inner.sensitivity_unit
+    }
+
+    /// The rates fitted (Hz).
+    #[getter]
+    fn rates_hz(&self) -> Vec<f64> {
+        self.inner.rates.iter().map(|r| r.rate_hz).collect()
+    }
+
+    /// True when every rate produced a sensitivity.
+    #[getter]
+    fn converged(&self) -> bool {
+        self.inner.ensure_converged().is_ok()
+    }
+
+    /// Raises FitError unless every rate produced a sensitivity.
+    fn raise_for_status(&self, py: Python<'_>) -> PyResult<()> {
+        self.inner.ensure_converged().py(py)
+    }
+
+    fn __repr__(&self) -> String {
+        let rates: Vec<String> = self
+            .inner
+            .rates
+            .iter()
+            .map(|r| match (r.sensitivity, r.sensitivity_sd) {
+                (Some(s), Some(sd)) => format!("{} Hz: {s:.4} ± {sd:.4}", r.rate_hz),
+                (Some(s), None) => format!("{} Hz: {s:.4}", r.rate_hz),
+                _ => format!("{} Hz: not converged", r.rate_hz),
+            })
+            .collect();
+        format!(
+            "FitReport({} {})",
+            rates.join(", "),
+            self.inner.sensitivity_unit
+        )
+    }
+}
+
+/// A trial given to `fit`: already loaded, or a path read when the fit reaches it.
+pub(crate) enum Item {
+    Loaded(Py<PyTrial>),
+    Path(PathBuf),
+}
+
+pub(crate) struct Items {
+    items: Vec<Item>,
+    read: ReadOptions,
+}
+
+impl gaitcal::trial::TrialSource for Items {
+    fn len(&self) -> usize {
+        self.items.len()
+    }
+    fn load(&self, index: usize) -> gaitcal::Result<std::borrow::Cow<'_, Trial>> {
+        match self.items.get(index) {
+            Some(Item::Loaded(t)) => Ok(std::borrow::Cow::Borrowed(&t.get().inner)),
+            Some(Item::Path(p)) => Ok(std::borrow::Cow::Owned(gaitcal::trial::read_trial(
+                p, &self.read,
+            )?)),
+            None => Err(gaitcal::Error::invalid(format!("no trial {index}"))),
+        }
+    }
+}
+
+/// In-use calibration (paper §3.2) of `trials` (paths or Trials): the gyroscope sensitivity at
+/// which the reconstructed displacement matches `height` and/or `distance` (m), or, with
+/// `zero_velocity`, at which the foot's terminal velocity vanishes. `rates` (Hz) are reached by
+/// decimation; `bracket` is (lo, hi) in the sensor's unit; `stop_at_error` (m) is the paper's
+/// early stop. `sensor` (path, dict or Sensor) overrides the trials' own. `jobs` worker threads
+/// (None: all cores); the default 1 leaves parallelism to the caller's threads, since the fit
+/// releases the GIL.
+#[pyfunction]
+#[pyo3(signature = (trials, height = None, distance = None, zero_velocity = false, rates = None, bracket = None, sensor = None, *, stop_at_error = None, cutoff_hz = 15.0, padding = "scipy", drift = "linear", rate_hz = None, jobs = 1))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn fit(
+    py: Python<'_>,
+    trials: &Bound<'_, PyAny>,
+    height: Option<f64>,
+    distance: Option<f64>,
+    zero_velocity: bool,
+    rates: Option<Vec<f64>>,
+    bracket: Option<(f64, f64)>,
+    sensor: Option<&Bound<'_, PyAny>>,
+    stop_at_error: Option<f64>,
+    cutoff_hz: f64,
+    padding: &str,
+    drift: &str,
+    rate_hz: Option<f64>,
+    jobs: Option<usize>,
+) -> PyResult<PyFitReport> {
+    let mut items = Vec::new();
+    let mut attached: Option<SensorFile> = None;
+    let list: Vec<Bound<'_, PyAny>> =
+        if trials.is_instance_of::<PyList>() || trials.hasattr("__iter__")? {
+            trials.try_iter()?.collect::<PyResult<_>>()?
+        } else {
+            return Err(PyTypeError::new_err(
+                "trials must be a list of paths or gaitcal.Trial",
+            ));
+        };
+    for obj in &list {
+        if let Ok(t) = obj.cast::<PyTrial>() {
+            // A reference, not a copy: the trial is frozen, so the fit can read it without the GIL.
+            let t = t.clone().unbind();
+            if let Some(s) = &t.get().sensor {
+                if attached.as_ref().is_some_and(|a| a != s) {
+                    return Err(SensorFileError::new_err(
+                        "the trials carry different sensor files: pass one with sensor=",
+                    ));
+                }
+                attached = Some(s.clone());
+            }
+            items.push(Item::Loaded(t));
+        } else if let Ok(p) = obj.extract::<PathBuf>() {
+            items.push(Item::Path(p));
+        } else {
+            return Err(PyTypeError::new_err(format!(
+                "trials must be paths or gaitcal.Trial, not {}",
+                obj.get_type().name()?
+            )));
+        }
+    }
+    let sensor = sensor_arg(py, sensor)?.or(attached).unwrap_or_default();
+    let options = FitOptions {
+        target: Target {
+            height_m: height,
+            distance_m: distance,
+            zero_velocity,
+        },
+        rates_hz: rates.unwrap_or_default(),
+        bracket,
+        stop_at_error_m: stop_at_error,
+        drift: parse(py, drift)?,
+        prepare: PrepareOptions {
+            cutoff_hz,
+            padding: parse(py, padding)?,
+            ..PrepareOptions::default()
+        },
+        jobs,
+        ..FitOptions::default()
+    };
+    let source = Items {
+        items,
+        read: ReadOptions { rate_hz },
+    };
+    let report = py
+        .detach(|| gaitcal::fit::fit(&source, &sensor, &options))
+        .py(py)?;
+    Ok(PyFitReport { inner: report })
+}

@@ -1,0 +1,101 @@
+//! The lab calibrations on arrays: `calibrate_accel`, `calibrate_gyro`, `fit_temperature`.
+
+use gaitcal::lab;
+use gaitcal::segment::StillConfig;
+use gaitcal::units::Unit;
+use pyo3::prelude::*;
+
+use crate::arrays::{floats, parse, to_dict};
+use crate::errors::{IntoPy, ParameterError};
+
+/// The ±1 g two-point calibration of one accelerometer axis (paper §3.1): samples with the axis
+/// up and down, in `unit`. Returns offset, sensitivity_per_g and the recordings' mean and SD.
+#[pyfunction]
+#[pyo3(signature = (up, down, unit = "mV"))]
+pub(crate) fn calibrate_accel<'py>(
+    py: Python<'py>,
+    up: &Bound<'_, PyAny>,
+    down: &Bound<'_, PyAny>,
+    unit: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    let unit: Unit = parse(py, unit)?;
+    let pose = lab::calibrate_poses(&floats(up, "up")?, &floats(down, "down")?, unit).py(py)?;
+    let d = to_dict(py, &pose.calibration)?;
+    for (k, v) in [
+        ("up_mean", pose.up_mean),
+        ("up_sd", pose.up_sd),
+        ("down_mean", pose.down_mean),
+        ("down_sd", pose.down_sd),
+    ] {
+        d.set_item(k, v)?;
+    }
+    Ok(d)
+}
+
+/// Gyroscope sensitivity from a known rotation (paper §3.1): a recording of still, one turn of
+/// `angle_deg`, still, in `unit` at `rate_hz`. The offset is the mean of the first still
+/// period; S = ∫(V − V₀) dt / angle. With `window=(start, end)` (samples) the turn is that range
+/// and the offset the mean over the `still` ranges (a Ferraris session's static poses).
+#[pyfunction]
+#[pyo3(signature = (gyro, rate_hz, angle_deg = 90.0, *, unit = "mV", nominal_per_dps = None, window = None, still = None))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn calibrate_gyro<'py>(
+    py: Python<'py>,
+    gyro: &Bound<'py, PyAny>,
+    rate_hz: f64,
+    angle_deg: f64,
+    unit: &str,
+    nominal_per_dps: Option<f64>,
+    window: Option<(usize, usize)>,
+    still: Option<Vec<(usize, usize)>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let unit: Unit = parse(py, unit)?;
+    let g = floats(gyro, "gyro")?;
+    let cal = if let Some((a, b)) = window {
+        let still: Vec<std::ops::Range<usize>> = still
+            .unwrap_or_default()
+            .into_iter()
+            .map(|(a, b)| a..b)
+            .collect();
+        lab::calibrate_turn_window(&g, rate_hz, a..b, &still, angle_deg).py(py)?
+    } else {
+        let nominal = nominal_per_dps
+            .or_else(|| unit.default_gyro_nominal())
+            .ok_or_else(|| {
+                ParameterError::new_err(format!(
+                    "{unit} has no default sensitivity: give nominal_per_dps"
+                ))
+            })?;
+        py.detach(|| {
+            lab::calibrate_turn(
+                &g,
+                unit,
+                rate_hz,
+                nominal,
+                angle_deg,
+                &StillConfig::default(),
+            )
+        })
+        .py(py)?
+    };
+    let d = to_dict(py, &cal)?;
+    d.set_item(
+        "angle_at_nominal_deg",
+        nominal_per_dps.map_or(cal.angle_at(1.0), |n| cal.angle_at(n)),
+    )?;
+    Ok(d)
+}
+
+/// Least-squares fit of the offset-vs-temperature model V = β₁·T + β₀ (paper Eq. 1).
+#[pyfunction]
+pub(crate) fn fit_temperature<'py>(
+    py: Python<'py>,
+    temp_c: &Bound<'_, PyAny>,
+    output: &Bound<'_, PyAny>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let fit =
+        lab::fit_temperature(&floats(temp_c, "temp_c")?, &floats(output, "output")?).py(py)?;
+    let d = to_dict(py, &fit)?;
+    d.set_item("max_drift", fit.max_drift())?;
+    Ok(d)
+}

@@ -1,0 +1,173 @@
+//! The stride pipeline of six-axis recordings: `reconstruct_strides` and `fit_recording`, each
+//! one core call ([`gaitcal::stairs::climb_recording`], [`gaitcal::strides::calibrate_recording`]).
+
+use std::path::PathBuf;
+
+use gaitcal::stairs::{StairGeometry, climb_recording};
+use gaitcal::strides::{
+    GaitOptions, Horizontal, RecordingFitOptions, StanceConfig, WindowTarget, calibrate_recording,
+    read_targets,
+};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+
+use crate::arrays::{parse, to_dict};
+use crate::errors::{IntoPy, ParameterError};
+use crate::recording::PyRecording;
+
+/// The stride pipeline's options, from the keyword arguments both functions share.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn gait_options(
+    py: Python<'_>,
+    cutoff_hz: Option<f64>,
+    stance_dps: f64,
+    axes: &str,
+    tilt_correction: bool,
+    impact_step: bool,
+    drift: &str,
+    g0: f64,
+) -> PyResult<GaitOptions> {
+    Ok(GaitOptions {
+        cutoff_hz,
+        stance: StanceConfig {
+            gyro_dps: stance_dps,
+            ..StanceConfig::default()
+        },
+        scaled_axes: parse(py, axes)?,
+        tilt_correction,
+        impact_step,
+        drift: parse(py, drift)?,
+        g0,
+        ..GaitOptions::default()
+    })
+}
+
+/// Reconstructs a recording stride by stride at `sensitivity` (recorded/true rate), in 3-D and
+/// in the sagittal plane: a dict with the strides and both totals, the accelerometer check in
+/// stance and, with `correct_accel`, the in-use accelerometer correction applied first (the
+/// CLI's `gaitcal stairs --json`). `impact_step=False` removes each 3-D stride's velocity error
+/// as the paper's ramp alone, without the step at the landing (docs/method.md).
+#[pyfunction]
+#[pyo3(signature = (recording, sensitivity = 1.0, *, rise_m = None, risers = None, correct_accel = false, cutoff_hz = None, stance_dps = 30.0, axes = "pitch", tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665))]
+#[allow(clippy::too_many_arguments)]
+pub fn reconstruct_strides<'py>(
+    py: Python<'py>,
+    recording: &PyRecording,
+    sensitivity: f64,
+    rise_m: Option<f64>,
+    risers: Option<usize>,
+    correct_accel: bool,
+    cutoff_hz: Option<f64>,
+    stance_dps: f64,
+    axes: &str,
+    tilt_correction: bool,
+    impact_step: bool,
+    drift: &str,
+    g0: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let options = gait_options(
+        py,
+        cutoff_hz,
+        stance_dps,
+        axes,
+        tilt_correction,
+        impact_step,
+        drift,
+        g0,
+    )?;
+    let geometry = match (rise_m, risers) {
+        (Some(rise_m), Some(risers)) => Some(StairGeometry::Risers { rise_m, risers }),
+        (None, None) => None,
+        _ => return Err(ParameterError::new_err("give rise_m and risers together")),
+    };
+    let rec = &recording.inner;
+    let report = py
+        .detach(|| climb_recording(rec, &options, sensitivity, geometry.as_ref(), correct_accel))
+        .py(py)?;
+    to_dict(py, &report)
+}
+
+/// Targets from a path (a targets file) or from a list of dicts with start_s, end_s and dx_m
+/// and/or dz_m.
+pub(crate) fn targets_arg(
+    py: Python<'_>,
+    targets: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Vec<WindowTarget>> {
+    let Some(t) = targets else {
+        return Ok(Vec::new());
+    };
+    if let Ok(p) = t.extract::<PathBuf>() {
+        return py.detach(|| read_targets(&p)).py(py);
+    }
+    let mut list = Vec::new();
+    for row in t.try_iter()? {
+        let row = row?;
+        let get = |k: &str| -> PyResult<Option<f64>> {
+            match row.get_item(k) {
+                Ok(v) if !v.is_none() => Ok(Some(v.extract::<f64>()?)),
+                _ => Ok(None),
+            }
+        };
+        let (Some(start_s), Some(end_s)) = (get("start_s")?, get("end_s")?) else {
+            return Err(PyTypeError::new_err("each target needs start_s and end_s"));
+        };
+        list.push(WindowTarget {
+            start_s,
+            end_s,
+            dx_m: get("dx_m")?,
+            dz_m: get("dz_m")?,
+            horizontal: Horizontal::Net,
+        });
+    }
+    Ok(list)
+}
+
+/// The in-use fit of one recording: the sensitivity (recorded/true rate) minimising the squared
+/// error of every known displacement. `targets` is a targets-file path or a list of dicts with
+/// start_s, end_s and dx_m (the straight-line horizontal distance between the window's ends)
+/// and/or dz_m; `total_height` / `total_distance` (the distance walked, summed over strides)
+/// add one target over the whole recording. `method` is "3d" or "2d"; `axes` the gyroscope
+/// axes S scales. The dict has `sensitivity_se` and `sensitivity_ci95` (from the targets'
+/// scatter) besides the slope and the errors; `impact_step` as for `reconstruct_strides`.
+#[pyfunction]
+#[pyo3(signature = (recording, targets = None, *, total_height = None, total_distance = None, method = "3d", axes = "pitch", bracket = (0.8, 1.2), cutoff_hz = None, stance_dps = 30.0, tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665))]
+#[allow(clippy::too_many_arguments)]
+pub fn fit_recording<'py>(
+    py: Python<'py>,
+    recording: &PyRecording,
+    targets: Option<&Bound<'py, PyAny>>,
+    total_height: Option<f64>,
+    total_distance: Option<f64>,
+    method: &str,
+    axes: &str,
+    bracket: (f64, f64),
+    cutoff_hz: Option<f64>,
+    stance_dps: f64,
+    tilt_correction: bool,
+    impact_step: bool,
+    drift: &str,
+    g0: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let options = RecordingFitOptions {
+        gait: gait_options(
+            py,
+            cutoff_hz,
+            stance_dps,
+            axes,
+            tilt_correction,
+            impact_step,
+            drift,
+            g0,
+        )?,
+        method: parse(py, method)?,
+        bracket,
+        total_height_m: total_height,
+        total_distance_m: total_distance,
+    };
+    let list = targets_arg(py, targets)?;
+    let rec = &recording.inner;
+    let fit = py
+        .detach(|| calibrate_recording(rec, &list, &options))
+        .py(py)?;
+    to_dict(py, &fit)
+}

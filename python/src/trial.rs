@@ -1,0 +1,164 @@
+//! `gaitcal.Trial` and `read_trial`: the paper's sagittal trials.
+
+use std::path::PathBuf;
+
+use gaitcal::sensor::SensorFile;
+use gaitcal::trial::{Channel, ReadOptions, Trial};
+use gaitcal::units::Unit;
+use numpy::PyArray1;
+use pyo3::prelude::*;
+
+use crate::arrays::{array, floats, parse};
+use crate::errors::IntoPy;
+use crate::sensor::{PySensor, sensor_arg};
+
+/// One recording: the sagittal gyroscope, two accelerometer axes, optionally the temperature.
+#[pyclass(module = "gaitcal", name = "Trial", frozen, from_py_object)]
+#[derive(Clone)]
+pub(crate) struct PyTrial {
+    pub(crate) inner: Trial,
+    pub(crate) sensor: Option<SensorFile>,
+}
+
+#[pymethods]
+impl PyTrial {
+    /// Builds a trial from arrays (any numeric dtype; copied to float64).
+    ///
+    /// gyro: the sagittal gyroscope (toe-up positive) in `gyro_unit` (mV, V, counts, dps, radps);
+    /// acc_x, acc_z: the accelerometer in `acc_unit` (mV, V, counts, g, mps2); rate_hz: the
+    /// sampling rate (Hz); temp_c: optional temperature (°C); sensor: a sensor file for raw units.
+    #[staticmethod]
+    #[pyo3(signature = (gyro, acc_x, acc_z, rate_hz, *, gyro_unit = "mV", acc_unit = "mV", temp_c = None, name = "array", sensor = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_arrays(
+        py: Python<'_>,
+        gyro: &Bound<'_, PyAny>,
+        acc_x: &Bound<'_, PyAny>,
+        acc_z: &Bound<'_, PyAny>,
+        rate_hz: f64,
+        gyro_unit: &str,
+        acc_unit: &str,
+        temp_c: Option<&Bound<'_, PyAny>>,
+        name: &str,
+        sensor: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let (gu, au): (Unit, Unit) = (parse(py, gyro_unit)?, parse(py, acc_unit)?);
+        let trial = Trial::new(
+            name,
+            rate_hz,
+            Channel::new(gu, floats(gyro, "gyro")?),
+            Channel::new(au, floats(acc_x, "acc_x")?),
+            Channel::new(au, floats(acc_z, "acc_z")?),
+            temp_c.map(|t| floats(t, "temp_c")).transpose()?,
+        )
+        .py(py)?;
+        Ok(Self {
+            inner: trial,
+            sensor: sensor_arg(py, sensor)?,
+        })
+    }
+
+    /// The trial's name (its path when read from a file).
+    #[getter]
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+
+    /// The sampling rate (Hz).
+    #[getter]
+    fn rate_hz(&self) -> f64 {
+        self.inner.rate_hz()
+    }
+
+    /// Time of each sample (s).
+    #[getter]
+    fn time_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let (t0, fs) = (self.inner.start_s(), self.inner.rate_hz());
+        let t: Vec<f64> = (0..self.inner.len()).map(|i| t0 + i as f64 / fs).collect();
+        array(py, &t)
+    }
+
+    /// The sagittal gyroscope, in `gyro_unit`.
+    #[getter]
+    fn gyro<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array(py, &self.inner.gyro().values)
+    }
+
+    /// The forward accelerometer axis, in `acc_x_unit`.
+    #[getter]
+    fn acc_x<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array(py, &self.inner.acc_x().values)
+    }
+
+    /// The normal accelerometer axis, in `acc_z_unit`.
+    #[getter]
+    fn acc_z<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array(py, &self.inner.acc_z().values)
+    }
+
+    /// The temperature (°C), or None.
+    #[getter]
+    fn temp_c<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.inner.temp_c().map(|t| array(py, t))
+    }
+
+    /// The gyroscope's unit.
+    #[getter]
+    fn gyro_unit(&self) -> &'static str {
+        self.inner.gyro().unit.suffix()
+    }
+
+    /// The forward accelerometer's unit.
+    #[getter]
+    fn acc_x_unit(&self) -> &'static str {
+        self.inner.acc_x().unit.suffix()
+    }
+
+    /// The normal accelerometer's unit.
+    #[getter]
+    fn acc_z_unit(&self) -> &'static str {
+        self.inner.acc_z().unit.suffix()
+    }
+
+    /// The sensor file attached to the trial, or None.
+    #[getter]
+    fn sensor(&self) -> Option<PySensor> {
+        self.sensor.clone().map(|inner| PySensor { inner })
+    }
+
+    /// Writes the trial as CSV in the project's schema (atomically).
+    fn to_csv(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        py.detach(|| self.inner.write_csv(&path)).py(py)
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Trial('{}', {} samples at {} Hz, gyro in {})",
+            self.inner.name(),
+            self.inner.len(),
+            self.inner.rate_hz(),
+            self.inner.gyro().unit
+        )
+    }
+}
+
+/// Reads a trial CSV (DESIGN.md §8). `sensor` (a path, dict or Sensor) is attached to the trial
+/// and used by `fit` when it is given none; `rate_hz` replaces a missing time_s column.
+#[pyfunction]
+#[pyo3(signature = (path, sensor = None, rate_hz = None))]
+pub(crate) fn read_trial(
+    py: Python<'_>,
+    path: PathBuf,
+    sensor: Option<&Bound<'_, PyAny>>,
+    rate_hz: Option<f64>,
+) -> PyResult<PyTrial> {
+    let sensor = sensor_arg(py, sensor)?;
+    let inner = py
+        .detach(|| gaitcal::trial::read_trial(&path, &ReadOptions { rate_hz }))
+        .py(py)?;
+    Ok(PyTrial { inner, sensor })
+}

@@ -1,0 +1,136 @@
+//! The options of the stride pipeline, and the names they have in the shell and in Python.
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::strapdown::Drift;
+use crate::units::STANDARD_GRAVITY;
+
+use super::StanceConfig;
+
+/// Which gyroscope axes a sensitivity applies to in 3-D: `pitch` or `all`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ScaledAxes {
+    /// The pitch axis only (y), the paper's single gyroscope.
+    #[default]
+    Pitch,
+    /// All three axes (one sensitivity for a triaxial gyroscope).
+    All,
+}
+
+/// The stride reconstruction: per-stride sagittal (`2d`, the paper's) or spatial (`3d`) strapdown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub enum Method {
+    /// The paper's sagittal method.
+    #[serde(rename = "2d")]
+    Sagittal,
+    /// The 3-D strapdown.
+    #[default]
+    #[serde(rename = "3d")]
+    Spatial,
+}
+
+/// The velocity error a 3-D stride removes: `ramp+impact` (a step at the landing, with a ramp
+/// in the horizontal axes, where the stride has rests at both ends), `ramp`, or `none`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum VelocityError {
+    /// None removed (`--drift none`).
+    #[serde(rename = "none")]
+    None,
+    /// The paper's ramp, v = 0 at both ends.
+    #[serde(rename = "ramp")]
+    Ramp,
+    /// A step at the landing impact, with a ramp in the horizontal axes.
+    #[serde(rename = "ramp+impact")]
+    RampImpact,
+}
+
+/// An option's value from its name, with the error naming the values there are.
+fn parse_name<T: Copy>(what: &str, s: &str, names: &[(&str, T)]) -> Result<T> {
+    names
+        .iter()
+        .find(|(n, _)| n.eq_ignore_ascii_case(s.trim()))
+        .map(|(_, v)| *v)
+        .ok_or_else(|| {
+            let valid: Vec<&str> = names.iter().map(|(n, _)| *n).collect();
+            Error::invalid(format!("{what} must be {}, not '{s}'", valid.join(" or ")))
+        })
+}
+
+impl ScaledAxes {
+    const NAMES: [(&'static str, Self); 2] = [("pitch", Self::Pitch), ("all", Self::All)];
+}
+
+impl Method {
+    const NAMES: [(&'static str, Self); 2] = [("3d", Self::Spatial), ("2d", Self::Sagittal)];
+}
+
+impl VelocityError {
+    const NAMES: [(&'static str, Self); 3] = [
+        ("ramp+impact", Self::RampImpact),
+        ("ramp", Self::Ramp),
+        ("none", Self::None),
+    ];
+}
+
+macro_rules! named_option {
+    ($t:ty, $what:literal) => {
+        impl std::str::FromStr for $t {
+            type Err = Error;
+            fn from_str(s: &str) -> Result<Self> {
+                parse_name($what, s, &<$t>::NAMES)
+            }
+        }
+        impl std::fmt::Display for $t {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                let name = <$t>::NAMES
+                    .iter()
+                    .find(|(_, v)| v == self)
+                    .map_or("", |(n, _)| *n);
+                f.pad(name)
+            }
+        }
+    };
+}
+named_option!(ScaledAxes, "the scaled axes");
+named_option!(Method, "the method");
+named_option!(VelocityError, "the velocity error");
+
+/// Options of the stride pipeline.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GaitOptions {
+    /// Optional zero-phase low-pass (Hz) of all six channels; None for none (module docs).
+    pub cutoff_hz: Option<f64>,
+    /// The stance detector.
+    pub stance: StanceConfig,
+    /// Half-width of the gravity-reference window around a stride's start (s).
+    pub gravity_s: f64,
+    /// Gravity (m/s²).
+    pub g0: f64,
+    /// Velocity drift handling.
+    pub drift: Drift,
+    /// The 3-D tilt correction ([`crate::strapdown3d`]).
+    pub tilt_correction: bool,
+    /// Which axes a 3-D sensitivity scales.
+    pub scaled_axes: ScaledAxes,
+    /// The 3-D velocity error as a step at the landing impact, with a ramp in the horizontal
+    /// axes, fitted to the stance samples at both ends of a stride ([`crate::strapdown3d`]);
+    /// the 2-D method keeps the paper's ramp.
+    pub impact_step: bool,
+}
+
+impl Default for GaitOptions {
+    fn default() -> Self {
+        Self {
+            cutoff_hz: None,
+            stance: StanceConfig::default(),
+            gravity_s: 0.03,
+            g0: STANDARD_GRAVITY,
+            drift: Drift::Linear,
+            tilt_correction: true,
+            scaled_axes: ScaledAxes::Pitch,
+            impact_step: true,
+        }
+    }
+}

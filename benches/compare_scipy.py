@@ -43,7 +43,7 @@ HEIGHT = 0.202
 RATES = [1000.0, 500.0, 200.0, 100.0]
 
 
-# --- the reference pipeline: DESIGN.md §2–§6 in numpy/scipy ---------------------------------
+# --- the reference pipeline: docs/method.md in numpy/scipy ---------------------------------
 
 
 def read_csv(path):
@@ -53,7 +53,7 @@ def read_csv(path):
 
 def prepare(df, sensor, rate):
     """Sensor conversion, filtfilt (butter 2, 15 Hz), decimation, still periods, offset, θ₀ and
-    the motion window, as gaitcal defines them (DESIGN.md §4–§5, README 'Frames')."""
+    the motion window, as gaitcal defines them (docs/method.md, 'Conventions')."""
     fs_native = (len(df) - 1) / (df["time_s"].iloc[-1] - df["time_s"].iloc[0])
     ax, az, g = sensor["accel"]["x"], sensor["accel"]["z"], sensor["gyro"]
     gyro = df["gyro_mV"].to_numpy()
@@ -96,7 +96,7 @@ def prepare(df, sensor, rate):
 
 
 def displacement(p, s):
-    """DESIGN.md §4 with scipy's cumulative_trapezoid and the linear de-drift: (dx, dz)."""
+    """docs/method.md with scipy's cumulative_trapezoid and the linear de-drift: (dx, dz)."""
     rate, fx, fz, fs, theta0 = p
     dt = 1.0 / fs
     theta = theta0 + cumulative_trapezoid(rate / s, dx=dt, initial=0)

@@ -2,8 +2,9 @@
 # The whole test suite, on a fresh machine that has only the Rust toolchain and Python 3:
 #   ./scripts/test.sh
 # It makes its own virtual environment (.venv), installs maturin, numpy, scipy, pytest and mypy
-# into it, lints, runs the Rust tests, checks the golden vectors against scipy, builds and
-# installs the Python wheel, and runs pytest.
+# into it, lints, runs the Rust tests, builds and installs the Python wheel, and runs pytest:
+# python/tests (the package) and tests/ (across the interfaces: the docs' commands and
+# snippets, the CLI's JSON against Python's dicts, the golden vectors against scipy).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -22,14 +23,11 @@ cargo clippy --workspace --all-targets --locked --quiet -- -D warnings
 step "Rust tests (core, CLI)"
 cargo test --workspace --exclude gaitcal-python --locked
 
-step "golden vectors are what make_golden.py gives with this scipy"
-"$py" fixtures/golden/make_golden.py --check
-
 step "Python wheel (pip install ./python)"
 "$py" -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps ./python
 
 step "pytest"
-GAITCAL_CLI="$PWD/target/debug/gaitcal" "$py" -m pytest -q python/tests
+GAITCAL_CLI="$PWD/target/debug/gaitcal" "$py" -m pytest -q python/tests tests
 
 echo
 echo "all tests passed"

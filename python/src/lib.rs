@@ -51,6 +51,7 @@ fn _gaitcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(strides::fit_recording, m)?)?;
     m.add_class::<fit::PyFitReport>()?;
     m.add_function(wrap_pyfunction!(trial::read_trial, m)?)?;
+    m.add_function(wrap_pyfunction!(trial::track, m)?)?;
     m.add_function(wrap_pyfunction!(strapdown::strapdown, m)?)?;
     m.add_function(wrap_pyfunction!(filter::butter_lowpass, m)?)?;
     m.add_function(wrap_pyfunction!(filter::filtfilt, m)?)?;

@@ -72,7 +72,7 @@ impl PyTrajectory {
     }
 }
 
-/// Sagittal strapdown (DESIGN.md §4): θ = θ₀ + ∫ω, a = R(θ)f − g, v = ∫a (drift "linear": v = 0
+/// Sagittal strapdown (docs/method.md): θ = θ₀ + ∫ω, a = R(θ)f − g, v = ∫a (drift "linear": v = 0
 /// at both ends; or "none"), p = ∫v, every integral the cumulative trapezoid.
 ///
 /// omega_radps: pitch rate (rad/s); fx_mps2, fz_mps2: specific force (m/s²); fs: rate (Hz);

@@ -3,12 +3,12 @@
 use std::path::PathBuf;
 
 use gaitcal::sensor::SensorFile;
-use gaitcal::trial::{Channel, ReadOptions, Trial};
+use gaitcal::trial::{Channel, PrepareOptions, ReadOptions, Trial, read_trial as read_trial_file};
 use gaitcal::units::Unit;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
-use crate::arrays::{array, floats, parse};
+use crate::arrays::{array, floats, parse, to_dict};
 use crate::errors::IntoPy;
 use crate::sensor::{PySensor, sensor_arg};
 
@@ -146,7 +146,7 @@ impl PyTrial {
     }
 }
 
-/// Reads a trial CSV (DESIGN.md §8). `sensor` (a path, dict or Sensor) is attached to the trial
+/// Reads a trial CSV (docs/formats.md). `sensor` (a path, dict or Sensor) is attached to the trial
 /// and used by `fit` when it is given none; `rate_hz` replaces a missing time_s column.
 #[pyfunction]
 #[pyo3(signature = (path, sensor = None, rate_hz = None))]
@@ -158,7 +158,61 @@ pub(crate) fn read_trial(
 ) -> PyResult<PyTrial> {
     let sensor = sensor_arg(py, sensor)?;
     let inner = py
-        .detach(|| gaitcal::trial::read_trial(&path, &ReadOptions { rate_hz }))
+        .detach(|| read_trial_file(&path, &ReadOptions { rate_hz }))
         .py(py)?;
     Ok(PyTrial { inner, sensor })
+}
+
+/// One trial's sagittal trajectory at `sensitivity` (the paper's Fig. 3): the dict of
+/// `gaitcal track --json` (`gaitcal.track.v1`). `trial` is a path or a Trial; `sensor` (path,
+/// dict or Sensor) overrides the trial's own; with `csv=PATH` the trajectory
+/// (`time_s,theta_deg,vx_mps,vz_mps,x_m,z_m`) is written there too, atomically.
+#[pyfunction]
+#[pyo3(signature = (trial, sensitivity, sensor = None, *, decimate_to = None, cutoff_hz = 15.0, padding = "scipy", drift = "linear", g0 = 9.80665, rate_hz = None, csv = None))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn track<'py>(
+    py: Python<'py>,
+    trial: &Bound<'py, PyAny>,
+    sensitivity: f64,
+    sensor: Option<&Bound<'py, PyAny>>,
+    decimate_to: Option<f64>,
+    cutoff_hz: f64,
+    padding: &str,
+    drift: &str,
+    g0: f64,
+    rate_hz: Option<f64>,
+    csv: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (inner, attached) = if let Ok(t) = trial.cast::<PyTrial>() {
+        let t = t.get();
+        (t.inner.clone(), t.sensor.clone())
+    } else if let Ok(path) = trial.extract::<PathBuf>() {
+        let t = py
+            .detach(|| read_trial_file(&path, &ReadOptions { rate_hz }))
+            .py(py)?;
+        (t, None)
+    } else {
+        return Err(pyo3::exceptions::PyTypeError::new_err(
+            "trial must be a path or a gaitcal.Trial",
+        ));
+    };
+    let sensor = sensor_arg(py, sensor)?.or(attached).unwrap_or_default();
+    let options = PrepareOptions {
+        cutoff_hz,
+        padding: parse(py, padding)?,
+        g0,
+        ..PrepareOptions::default()
+    };
+    let drift = parse(py, drift)?;
+    let t = py
+        .detach(|| -> gaitcal::Result<_> {
+            let t =
+                gaitcal::trial::track(&inner, &sensor, sensitivity, decimate_to, &options, drift)?;
+            if let Some(path) = &csv {
+                gaitcal::io::write_atomic(path, t.to_csv().as_bytes())?;
+            }
+            Ok(t)
+        })
+        .py(py)?;
+    to_dict(py, &t.report)
 }

@@ -1,11 +1,13 @@
 """The lab calibrations on the shipped lab fixtures recover the simulated sensor (truth.json)."""
 
+import pathlib
 import json
 
 import numpy as np
 
 import gaitcal
-from conftest import FIXTURES
+
+FIXTURES = pathlib.Path(__file__).resolve().parents[2] / "fixtures"
 
 LAB = FIXTURES / "lab"
 TRUTH = json.loads((LAB / "truth.json").read_text())["sensor"]

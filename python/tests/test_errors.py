@@ -1,9 +1,12 @@
 """Bad input raises GaitcalError (a ValueError) or TypeError with a clear message; never a panic."""
 
+import pathlib
 import numpy as np
 import pytest
 
 import gaitcal
+
+FIXTURES = pathlib.Path(__file__).resolve().parents[2] / "fixtures"
 
 FS = 1000.0
 
@@ -117,8 +120,7 @@ def test_no_rest_at_the_start_is_a_segmentation_error():
 
 
 def _trial_lines():
-    from conftest import FIXTURES
-
+    
     return (FIXTURES / "stepup" / "trial_01.csv").read_text().splitlines()
 
 
@@ -152,9 +154,8 @@ def _join(lines):
     ],
 )
 def test_bad_trial_files_raise_the_cli_message(tmp_path, case, make, error, needle):
-    """The README's bad-input table, from Python: the exception type and the CLI's message."""
-    from conftest import FIXTURES
-
+    """The bad-input table of docs/bad-input.md, from Python: the exception type and the CLI's message."""
+    
     data = make(_trial_lines())
     p = tmp_path / "t.csv"
     p.write_bytes(data if isinstance(data, bytes) else data.encode())

@@ -41,24 +41,6 @@ def test_zero_velocity_within_2_percent(s_true, seed):
         assert abs(r["sensitivity"] / s_true - 1) < 0.02, r["rate_hz"]
 
 
-def test_to_dict_equals_the_cli_json(gaitcal_cli, stepup_files):
-    sensor = str(pathlib.Path(stepup_files[0]).parent / "sensor.json")
-    for args, kwargs in [
-        (["--height", "0.202"], dict(height=0.202)),
-        (["--height", "0.202", "--distance", "0.3", "--rates", "1000,200"], dict(height=0.202, distance=0.3, rates=[1000, 200])),
-        (["--zero-velocity", "--stop-at-error", "0.02", "--height", "0.202"], None),
-    ]:
-        cli = subprocess.run([gaitcal_cli, "fit", "--json", "--sensor", sensor, *args, *stepup_files], capture_output=True, text=True)
-        if kwargs is None:
-            assert cli.returncode == 2 and "zero velocity" in cli.stderr
-            with pytest.raises(gaitcal.ParameterError, match="zero velocity"):
-                gaitcal.fit(stepup_files, height=0.202, zero_velocity=True, sensor=sensor)
-            continue
-        assert cli.returncode == 0, cli.stderr
-        ours = gaitcal.fit(stepup_files, sensor=sensor, **kwargs).to_dict()
-        assert ours == json.loads(cli.stdout)
-
-
 def test_trials_can_be_paths_or_trials_and_carry_their_sensor(stepup_files):
     sensor = gaitcal.Sensor.read(pathlib.Path(stepup_files[0]).parent / "sensor.json")
     by_path = gaitcal.fit(stepup_files, height=0.202, distance=0.3, sensor=sensor).to_dict()

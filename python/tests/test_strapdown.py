@@ -1,4 +1,4 @@
-"""strapdown against a numpy / cumulative_trapezoid implementation of DESIGN.md §4."""
+"""strapdown against a numpy / cumulative_trapezoid implementation of docs/method.md."""
 
 import numpy as np
 import pytest
@@ -10,7 +10,7 @@ G0 = 9.80665
 
 
 def reference(omega, fx, fz, fs, theta0, drift):
-    """DESIGN.md §4, the way a careful numpy user writes it."""
+    """docs/method.md, the way a careful numpy user writes it."""
     dt = 1.0 / fs
     theta = theta0 + cumulative_trapezoid(omega, dx=dt, initial=0)
     ax = np.cos(theta) * fx - np.sin(theta) * fz

@@ -700,86 +700,6 @@ fn a_long_batch_in_parallel_matches_one_thread_and_never_draws_a_progress_bar_wh
     assert!(!run(&[]).contains("trial passes"));
 }
 
-/// The README's worked example: every `$ gaitcal ...` command of its console blocks is run, and
-/// every output line the README shows must be printed (lines of `...` stand for omitted ones).
-#[test]
-fn the_readme_worked_example_prints_what_the_readme_shows() {
-    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let mut in_console = false;
-    let mut steps: Vec<(String, Vec<String>)> = Vec::new();
-    for line in readme.lines() {
-        if line.starts_with("```console") {
-            in_console = true;
-        } else if line.starts_with("```") {
-            in_console = false;
-        } else if in_console {
-            if let Some((cmd, _)) = steps
-                .last_mut()
-                .filter(|(c, o)| o.is_empty() && c.ends_with('\\'))
-            {
-                cmd.pop();
-                cmd.push(' ');
-                cmd.push_str(line.trim());
-            } else if let Some(cmd) = line.strip_prefix("$ ") {
-                steps.push((cmd.to_string(), Vec::new()));
-            } else if let Some(last) = steps.last_mut()
-                && line.trim() != "..."
-            {
-                last.1.push(line.trim_end().to_string());
-            }
-        }
-    }
-    assert!(
-        steps.len() >= 6,
-        "the README's console blocks were not found"
-    );
-    for (cmd, expected) in steps {
-        let cmd = cmd.replace(
-            "my-sensor.json",
-            &dir.path().join("my-sensor.json").display().to_string(),
-        );
-        let cmd = cmd.replace(
-            "stairs.svg",
-            &dir.path().join("stairs.svg").display().to_string(),
-        );
-        let mut words = cmd.split_whitespace();
-        assert_eq!(words.next(), Some("gaitcal"));
-        let args: Vec<String> = words
-            .flat_map(|w| {
-                if w.contains('*') {
-                    let (folder, pattern) = w.rsplit_once('/').unwrap();
-                    let (prefix, suffix) = pattern.split_once('*').unwrap();
-                    let mut files: Vec<String> = std::fs::read_dir(root().join(folder))
-                        .unwrap()
-                        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-                        .filter(|f| f.starts_with(prefix) && f.ends_with(suffix))
-                        .map(|f| format!("{folder}/{f}"))
-                        .collect();
-                    files.sort();
-                    files
-                } else {
-                    vec![w.to_string()]
-                }
-            })
-            .collect();
-        let out = gaitcal().args(&args).output().unwrap();
-        assert!(
-            out.status.success(),
-            "{cmd}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let stdout = String::from_utf8(out.stdout).unwrap();
-        let printed: Vec<&str> = stdout.lines().map(str::trim_end).collect();
-        for line in expected {
-            assert!(
-                printed.contains(&line.as_str()),
-                "README shows a line `{cmd}` no longer prints:\n{line}\n--- it prints:\n{stdout}"
-            );
-        }
-    }
-}
-
 fn real(p: &str) -> String {
     root().join("fixtures/real").join(p).display().to_string()
 }
@@ -814,14 +734,14 @@ fn real_stairs_fit_and_gyro_calibration_from_the_command_line() {
     assert_eq!(j["schema"], "gaitcal.stairs.v1");
     assert_eq!(j["method"], "3d");
     assert_eq!(j["velocity_error"], "ramp+impact");
-    // 3.7 % over with the impact step (README), 1.3 % with the ramp alone.
+    // 3.7 % over with the impact step (docs/accuracy.md), 1.3 % with the ramp alone.
     assert!(j["error"]["vertical_pct"].as_f64().unwrap().abs() < 4.0);
     assert!(j["sagittal"]["vertical_m"].as_f64().unwrap() > 4.0);
     assert!(j["strides"].as_array().unwrap().len() > 15);
     let ramp_only = left_json(&["--no-impact-step"]);
     assert_eq!(ramp_only["velocity_error"], "ramp");
     assert!(ramp_only["error"]["vertical_pct"].as_f64().unwrap().abs() < 3.0);
-    // Without the tilt correction the climb is within 3 % (README).
+    // Without the tilt correction the climb is within 3 % (docs/accuracy.md).
     let no_tilt = left_json(&["--no-tilt-correction"]);
     assert!(no_tilt["error"]["vertical_pct"].as_f64().unwrap().abs() < 3.0);
     assert_ne!(no_tilt["vertical_m"], j["vertical_m"]);

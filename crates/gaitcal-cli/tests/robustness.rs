@@ -1,5 +1,5 @@
 //! Bad input, case by case: the exit code, the message, and that nothing panics, nothing is
-//! overwritten and nothing is left half-written. Each case is a row of the README's table
+//! overwritten and nothing is left half-written. Each case is a row of the table in docs/bad-input.md
 //! "Bad input and what gaitcal does", and the test checks that the two lists are the same.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
@@ -586,15 +586,8 @@ fn every_bad_input_gets_its_exit_code_and_a_message_and_nothing_panics_or_is_los
 }
 
 #[test]
-fn the_readme_table_lists_exactly_these_cases() {
-    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
-    let section = readme
-        .split("## Bad input and what gaitcal does")
-        .nth(1)
-        .expect("the README's bad-input section")
-        .split("\n## ")
-        .next()
-        .unwrap();
+fn the_docs_table_lists_exactly_these_cases() {
+    let section = std::fs::read_to_string(root().join("docs/bad-input.md")).unwrap();
     let rows: BTreeSet<&str> = section
         .lines()
         .filter_map(|l| l.strip_prefix("| `"))

@@ -1,5 +1,5 @@
 //! Writes the simulator-recovery figures of the crate docs:
-//! `cargo run --release -p gaitcal --example accuracy > crates/gaitcal/ACCURACY.md`.
+//! `cargo run --release -p gaitcal --example accuracy`, whose output is the first table of `docs/accuracy.md`.
 //!
 //! Every number comes from the simulator (`gaitcal::simulate`) with the seeds printed, through
 //! the same `calibrate::fit` the command line uses; nothing is typed in by hand.

@@ -189,7 +189,7 @@ impl GyroCalibration {
     }
 }
 
-/// The sensor file, `gaitcal.sensor.v1` (DESIGN.md §8).
+/// The sensor file, `gaitcal.sensor.v1` (docs/formats.md).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SensorFile {

@@ -1,4 +1,4 @@
-//! Stair climbs, stride by stride (paper §3.2 and Fig. 4, DESIGN.md §8 `gaitcal.stairs.v1`).
+//! Stair climbs, stride by stride (paper §3.2 and Fig. 4, `gaitcal.stairs.v1` in docs/formats.md).
 //!
 //! The foot rests on a tread between strides while the other foot swings. Each stride is
 //! integrated on its own, from the last sample of one still period to the first of the next,

@@ -1,5 +1,5 @@
 //! The real recordings of `fixtures/real` (gaitmap, imucal; MIT): stairs, a level walk with
-//! motion capture, and a lab calibration session. The figures they print are the README's
+//! motion capture, and a lab calibration session. The figures they print are docs/accuracy.md's
 //! (`cargo test -p gaitcal --test real -- --nocapture`).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
@@ -109,7 +109,7 @@ fn left_foot_climb_in_3d_and_its_29_cm_strides() {
             .map(|v| (v * 1000.0).round() / 1000.0)
             .collect::<Vec<_>>()
     );
-    // The 3 %: the ramp alone holds it (two flights' errors cancelling, README), the
+    // The 3 %: the ramp alone holds it (two flights' errors cancelling, docs/accuracy.md), the
     // impact step without the tilt correction too; the default is 3.7 % over, the tilt
     // correction adding 0.125 m, half of it on the two long approach strides. Regression bounds
     // on those figures.

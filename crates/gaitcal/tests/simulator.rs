@@ -1,5 +1,5 @@
 //! End-to-end recovery on the simulator (known truth): six step-ups with sensitivities that
-//! are not the paper's 0.68, fitted at 1000/500/200/100 Hz. The figures are in ACCURACY.md.
+//! are not the paper's 0.68, fitted at 1000/500/200/100 Hz. The figures are in docs/accuracy.md.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use gaitcal::fit::{FitOptions, FitReport, Target, fit};
@@ -12,7 +12,7 @@ use gaitcal::trial::{PrepareOptions, PreparedTrial};
 use gaitcal::units::STANDARD_GRAVITY;
 
 const RATES: [f64; 4] = [1000.0, 500.0, 200.0, 100.0];
-/// (true sensitivity mV/(deg/s), seed): the cases of ACCURACY.md.
+/// (true sensitivity mV/(deg/s), seed): the cases of docs/accuracy.md.
 const CASES: [(f64, u64); 2] = [(0.60, 11), (0.74, 23)];
 
 fn run(s_true: f64, seed: u64, target: Target) -> FitReport {

@@ -1,7 +1,7 @@
 //! End-to-end recovery of a six-axis walk and stair climb on the simulator (known truth,
 //! `simulate::simulate_walk`): the in-use fit over the strides' true displacements must find
 //! the gyroscope's sensitivity, also when the accelerometer misses part of every landing. The
-//! figures are in ACCURACY.md (`cargo test -p gaitcal --release --test simulator_walk --
+//! figures are in docs/accuracy.md (`cargo test -p gaitcal --release --test simulator_walk --
 //! --nocapture`).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
@@ -38,7 +38,7 @@ fn scenarios() -> [(&'static str, WalkConfig); 2] {
 }
 
 /// All three axes scaled; a strict stance detector, because the simulated foot creeps out of
-/// its stances by minimum jerk and the rests must be still (README, "The velocity error of a
+/// its stances by minimum jerk and the rests must be still (docs/method.md, "The velocity error of a
 /// stride"; `the_default_detector_lets_the_creeping_start_in` shows what 30 deg/s does).
 fn strict(impact_step: bool) -> GaitOptions {
     GaitOptions {
@@ -141,7 +141,7 @@ fn the_simulated_truth_is_consistent_and_bad_configs_are_errors() {
 
 /// What an accelerometer bias does to the in-use S: 15 mg on one body axis (0.147 m/s²),
 /// which the stance's gravity reference absorbs as a tilt but which turns with the foot
-/// through the swing. ACCURACY.md's second table.
+/// through the swing. docs/accuracy.md's second table.
 #[test]
 fn an_accelerometer_bias_moves_the_sensitivity_by_a_few_per_cent_at_most() {
     let mg15 = 0.015 * gaitcal::units::STANDARD_GRAVITY;

@@ -47,6 +47,7 @@ from ._gaitcal import (
     simulate_stepup,
     simulate_walk,
     strapdown,
+    track,
 )
 
 __all__ = [
@@ -79,4 +80,5 @@ __all__ = [
     "simulate_stepup",
     "simulate_walk",
     "strapdown",
+    "track",
 ]

@@ -38,6 +38,7 @@ __all__ = [
     "simulate_stepup",
     "simulate_walk",
     "strapdown",
+    "track",
 ]
 
 _ArrayLike: TypeAlias = npt.ArrayLike
@@ -228,6 +229,19 @@ def fit_recording(
     g0: float = 9.80665,
 ) -> dict[str, Any]: ...
 def read_trial(path: _PathLike, sensor: _SensorLike = None, rate_hz: Optional[float] = None) -> Trial: ...
+def track(
+    trial: Union[_PathLike, Trial],
+    sensitivity: float,
+    sensor: _SensorLike = None,
+    *,
+    decimate_to: Optional[float] = None,
+    cutoff_hz: float = 15.0,
+    padding: str = "scipy",
+    drift: str = "linear",
+    g0: float = 9.80665,
+    rate_hz: Optional[float] = None,
+    csv: Optional[_PathLike] = None,
+) -> dict[str, Any]: ...
 def strapdown(
     omega_radps: _ArrayLike,
     fx_mps2: _ArrayLike,

@@ -1,4 +1,4 @@
-//! In-use gyroscope calibration (paper §3.2, DESIGN.md §6–§7).
+//! In-use gyroscope calibration (paper §3.2, docs/method.md, 'The search' and 'Identifiability').
 //!
 //! For each trial and each rate, the sensitivity S is searched in a bracket so that the
 //! reconstructed motion matches what is known of it:

@@ -155,7 +155,7 @@ pub struct ReportOptions {
     pub g0: f64,
 }
 
-/// The whole in-use fit: `gaitcal.fit.v1` (DESIGN.md §8).
+/// The whole in-use fit: `gaitcal.fit.v1` (docs/formats.md).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FitReport {
     /// Always [`schema::FIT`](crate::schema::FIT).

@@ -1,4 +1,4 @@
-//! Zero-phase low-pass filtering and integer decimation (DESIGN.md §5, paper §2).
+//! Zero-phase low-pass filtering and integer decimation (docs/method.md, paper §2).
 //!
 //! The paper filters every channel with a second-order Butterworth low-pass (15 Hz), run
 //! forward and backward (Matlab's `filtfilt`), and then decimates by keeping every q-th
@@ -242,7 +242,7 @@ pub fn decimation_factor(from_hz: f64, to_hz: f64) -> Result<usize> {
     Ok(q as usize)
 }
 
-/// Keeps every q-th sample, starting at index 0 (DESIGN.md §5). The signal must already be
+/// Keeps every q-th sample, starting at index 0 (docs/method.md). The signal must already be
 /// low-passed below the new Nyquist frequency; in the pipeline the 15 Hz filter does this.
 pub fn decimate(x: &[f64], q: usize) -> Result<Vec<f64>> {
     if q == 0 {
@@ -324,7 +324,7 @@ mod tests {
 
     #[test]
     fn coefficients_match_the_design_note_values() {
-        // DESIGN.md §5: butter(2, 15, fs=1000) from scipy.
+        // docs/method.md: butter(2, 15, fs=1000) from scipy.
         let c = butter_lowpass(15.0, 1000.0).unwrap();
         let b = [
             0.0020805671354922925,

@@ -13,7 +13,7 @@
 //!
 //! From the still periods: the gyroscope offset is the mean output in the first one (the
 //! paper: "estimated when the subject stood still before stepping"), the initial pitch is
-//! `θ₀ = atan2(f̄x, f̄z)` over it (DESIGN.md §4: instep sensors sit 15–55° pitched, so θ₀ is
+//! `θ₀ = atan2(f̄x, f̄z)` over it (docs/method.md: instep sensors sit 15–55° pitched, so θ₀ is
 //! never assumed 0), and the motion window runs from the last sample of the first still period
 //! to the first sample of the last one. A trial with no still period at its start, or none at
 //! its end, is an error, never a guess.
@@ -271,7 +271,7 @@ pub fn period_mean(x: &[f64], period: StillPeriod) -> f64 {
     mean(&x[period.range()])
 }
 
-/// The pitch from gravity, `θ = atan2(f̄x, f̄z)` (DESIGN.md §4): standing level reads
+/// The pitch from gravity, `θ = atan2(f̄x, f̄z)` (docs/method.md): standing level reads
 /// f = (0, +g₀), a toe-up pitch θ reads (g₀ sin θ, g₀ cos θ).
 pub fn pitch_from_gravity(fx_mean: f64, fz_mean: f64) -> f64 {
     fx_mean.atan2(fz_mean)

@@ -17,13 +17,9 @@
 //!
 //! **The velocity error.** The foot is at rest at both ends of the window, so whatever velocity
 //! the integral shows there is error. [`Drift::Linear`] takes it as a ramp, `e(t) = v_end·t/T`
-//! (DESIGN.md §4's `linear` drift handling): right for an accelerometer bias or a tilt error,
-//! which leak a constant acceleration. On real strides most of the error enters at once, at
-//! the landing: the specific force peaks at 10–17 g for a few milliseconds (the
-//! accelerometer's range, its bandwidth, the shoe's compliance), and the velocity that was
-//! smooth through the swing jumps and then stays flat through the stance (the
-//! `level_walk_lateral.csv` strides jump by up to 0.5 m/s). A ramp spreads that jump over the
-//! whole stride and misplaces the stride by up to half of `jump·T`. With the **impact step**
+//! (the paper's linear de-drift): right for an accelerometer bias or a tilt error, which leak a
+//! constant acceleration. On real strides most of the error enters at once, at the landing
+//! impact, and a ramp spreads that jump over the whole stride. With the **impact step**
 //! (`impact_step`: off in `Strapdown3dOptions::default()`, on in the stride pipeline's
 //! `GaitOptions`) the error is a step at the impact `k_c`, the largest |f| between the two
 //! rests, with a ramp in the horizontal axes only:
@@ -33,20 +29,14 @@
 //! e_z(t)   = Δ_z·H(t − t_c)        Δ_z the mean vertical velocity over the end's rest
 //! ```
 //!
-//! (the rests: the stance halves either side of the anchors, at least two samples at each
-//! end, else the ramp is used). The sums are gathered in the same pass, so the pass stays
-//! allocation-free. Why the axes differ: the constant leaks a ramp stands for are a tilt error
-//! ε of the start attitude and an accelerometer error. A tilt leaks gravity into the horizontal
-//! at first order (g₀·ε, 0.17 m/s² per degree) and into the vertical at second order only
-//! (g₀·ε²/2, 1.5 mm/s² per degree). The vertical's constant leak is then the accelerometer's
-//! error along gravity, which every stance of the recording measures: the caller passes as `g0`
-//! the gravity that the accelerometer reads in the rests (the pipeline: the median |f̄| over
-//! the whole stances, the samples this model takes as rests; 0.01 m/s² moves a stair climb by
-//! about 1 %, README "How much the vertical leans on gravity"). A vertical slope fitted to one
-//! stride's rests could only measure the foot's own motion there, which a gyroscope detector's
-//! stance still has (the foot settles after the landing and rolls before the push-off; on
-//! `stair_up_instep.csv` the stances' |f̄| spreads by 0.1 m/s², 1 %): with it the left foot's
-//! climbing strides err by 2.5 cm RMS against two risers, without it by 0.7 cm (README).
+//! (the rests: at least two samples at each end, else the ramp is used). The sums are gathered
+//! in the same pass, so the pass stays allocation-free. Why the axes differ: a tilt error ε of
+//! the start attitude leaks gravity into the horizontal at first order (g₀·ε) and into the
+//! vertical at second order only (g₀·ε²/2); the vertical's constant leak is the accelerometer's
+//! error along gravity, which every stance of a recording measures, so the caller passes as
+//! `g0` the gravity the accelerometer reads in the rests. A vertical slope fitted to one
+//! stride's rests would measure the foot's own motion there instead (`docs/method.md`, "The
+//! velocity error of a stride", has the evidence).
 //!
 //! **Tilt correction** (on by default). A tilt error ε of the initial attitude (the foot is
 //! never quite still in stance) leaks gravity into the horizontal axes, a velocity ramp of

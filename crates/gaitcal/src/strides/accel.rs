@@ -84,8 +84,8 @@ impl Gait {
     /// in stance. gaitcal takes the offset, `f = f_recorded − c·u` with c by least squares on
     /// `|f̄ − c·u| = g₀`: a MEMS accelerometer's zero-g offset drifts with temperature and
     /// mounting by tens of mg, where its sensitivity drifts by hundredths of a per cent per
-    /// kelvin, so a few per cent of |f| is far likelier an offset than a gain (README:
-    /// "Accelerometer check").
+    /// kelvin, so a few per cent of |f| is far likelier an offset than a gain (`docs/method.md`,
+    /// "The accelerometer check").
     pub fn accel_correction(&self) -> AccCorrection {
         let g0 = self.options.g0;
         let means = &self.stance_means;

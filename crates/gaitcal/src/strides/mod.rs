@@ -8,16 +8,15 @@
 //!   foot-mounted navigation, not tuned to any one data set.
 //! * **Strides** run from anchor to anchor, one anchor per stance: its middle sample (the first
 //!   stance's last sample and the last stance's first, at the ends of the recording).
-//!   Anchoring mid-stance keeps the landing impacts inside the stride; anchoring at the quietest
-//!   sample instead, or at the stance's edges, adds 2–15 % to the climb of
-//!   `stair_up_instep.csv`. The gravity reference of a stride is the mean specific force over
+//!   Anchoring mid-stance keeps the landing impacts inside the stride, whereas the quietest
+//!   sample or a stance's edge can fall before the foot has settled. The gravity reference of a stride is the mean specific force over
 //!   ±`gravity_s` around its start anchor. The anchors of a target (a targets-file row) are the
 //!   quietest samples within ±0.15 s of its start and end times.
-//! * The gyroscope offset is the mean over the first stance (paper §3.2), when it is at least
-//!   0.5 s long (a subject standing before walking).
+//! * The gyroscope offset is the mean over the first stance less 0.1 s at each edge (paper
+//!   §3.2: the subject stands before walking), when that leaves at least 0.3 s; else none.
 //! * No low-pass by default: the recordings come from digital IMUs with their own anti-alias
-//!   filters, and a zero-phase low-pass smears landing impacts across the stride ends (on
-//!   `stair_up_instep.csv` a 15 Hz filter adds about 5 % to the climb). `cutoff_hz` adds it.
+//!   filters, and a zero-phase low-pass smears landing impacts across the stride ends, into
+//!   the rests that the impact step takes as still. `cutoff_hz` adds it.
 //! * Sagittal strides use −gyro_y, acc_x, acc_z, θ₀ from gravity and the linear de-drift
 //!   ([`crate::strapdown`]); 3-D strides use all six axes ([`crate::strapdown3d`]) and take
 //!   gravity as the median |f̄| over the whole stances, the rests of their impact step. The

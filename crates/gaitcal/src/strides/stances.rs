@@ -51,9 +51,9 @@ pub(crate) fn detect_stances(
 }
 
 /// The middle half of a stance, where the foot is flat: a gyroscope detector's stance also
-/// holds the settling after the landing and the roll before the push-off, which move |f̄| with
-/// the threshold (on `stair_up_instep.csv`, left foot, 9.78–9.88 m/s² over 15–50 deg/s for
-/// the whole stance, 9.72–9.76 for its middle half).
+/// holds the settling after the landing and the roll before the push-off, which would make the
+/// accelerometer check read the detector's threshold rather than the accelerometer
+/// (`docs/method.md`, "The accelerometer check").
 pub(crate) fn foot_flat(p: &StillPeriod) -> Range<usize> {
     let q = p.len() / 4;
     p.start + q..p.end - q

@@ -1,4 +1,4 @@
-//! Everything about a trial that does not depend on the gyroscope sensitivity S (DESIGN.md §2):
+//! Everything about a trial that does not depend on the gyroscope sensitivity S (docs/architecture.md):
 //! sensor conversion, the zero-phase low-pass, decimation, still periods, the gyroscope offset,
 //! the initial pitch and the motion window. It is computed once per trial and rate; only the
 //! strapdown runs inside the search.

@@ -59,7 +59,7 @@ fn parse_header(names: &[String], loc: &Location) -> Result<Header> {
             }
             n if n.starts_with("gyro_y_") => {
                 if let Some(u) = unit_of(n, "gyro_y_", &at, Unit::is_gyro_unit)? {
-                    // DESIGN.md §8: x forward, y left, z up; toe-up is −gyro_y.
+                    // docs/formats.md: x forward, y left, z up; toe-up is −gyro_y.
                     gyro_y.push(spec(u, -1.0));
                 }
             }

@@ -1,4 +1,4 @@
-//! Bracketed one-dimensional optimisation (DESIGN.md §6).
+//! Bracketed one-dimensional optimisation (docs/method.md).
 //!
 //! * [`fminbound`]: bounded minimisation by Brent's method (golden section plus parabolic
 //!   interpolation), a line-by-line port of scipy's `_minimize_scalar_bounded`

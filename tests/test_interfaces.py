@@ -1,0 +1,77 @@
+"""The command line and the Python package are two faces of one core: for the same input, the
+CLI's JSON report equals the Python call's dict, key for key and number for number."""
+
+import json
+import pathlib
+import subprocess
+
+import gaitcal
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+STEPUP = [str(ROOT / "fixtures" / "stepup" / f"trial_{i:02d}.csv") for i in range(1, 7)]
+SENSOR = str(ROOT / "fixtures" / "stepup" / "sensor.json")
+GAITMAP = ROOT / "fixtures" / "real" / "gaitmap"
+
+
+def cli_json(gaitcal_cli, *args):
+    run = subprocess.run([gaitcal_cli, *args, "--json"], cwd=ROOT, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    return json.loads(run.stdout)
+
+
+@pytest.mark.parametrize(
+    "args,kwargs",
+    [
+        (["--height", "0.202"], dict(height=0.202)),
+        (["--height", "0.202", "--distance", "0.3", "--rates", "1000,200"], dict(height=0.202, distance=0.3, rates=[1000, 200])),
+        (["--height", "0.202", "--stop-at-error", "0.02"], dict(height=0.202, stop_at_error=0.02)),
+    ],
+)
+def test_trial_fit(gaitcal_cli, args, kwargs):
+    cli = cli_json(gaitcal_cli, "fit", "--sensor", SENSOR, *args, *STEPUP)
+    assert gaitcal.fit(STEPUP, sensor=SENSOR, **kwargs).to_dict() == cli
+
+
+def test_a_refused_objective_is_refused_by_both(gaitcal_cli):
+    run = subprocess.run([gaitcal_cli, "fit", "--zero-velocity", "--stop-at-error", "0.02", "--sensor", SENSOR, *STEPUP], capture_output=True, text=True)
+    assert run.returncode == 2 and "early stop" in run.stderr
+    with pytest.raises(gaitcal.ParameterError, match="early stop"):
+        gaitcal.fit(STEPUP, zero_velocity=True, stop_at_error=0.02, sensor=SENSOR)
+
+
+def test_recording_fit_on_the_stairs_and_the_walk(gaitcal_cli):
+    stairs = str(GAITMAP / "stair_up_instep.csv")
+    cli = cli_json(gaitcal_cli, "fit", stairs, "--format", "gaitmap-left", "--total-height", "4.205")
+    rec = gaitcal.read_recording(stairs, format="gaitmap-left")
+    assert gaitcal.fit_recording(rec, total_height=4.205) == cli
+    assert cli["method"] == "3d" and cli["scaled_axes"] == "pitch" and cli["status"] == "converged"
+    walk, targets = str(GAITMAP / "level_walk_lateral.csv"), str(GAITMAP / "level_walk_targets_right.csv")
+    cli = cli_json(gaitcal_cli, "fit", walk, "--format", "gaitmap-right", "--rate", "204.8", "--targets", targets, "--axes", "all", "--method", "2d")
+    rec = gaitcal.read_recording(walk, format="gaitmap-right", rate_hz=204.8)
+    assert gaitcal.fit_recording(rec, targets, axes="all", method="2d") == cli
+
+
+def test_recording_stairs_with_the_accelerometer_correction(gaitcal_cli):
+    stairs = str(GAITMAP / "stair_up_instep.csv")
+    cli = cli_json(gaitcal_cli, "stairs", stairs, "--format", "gaitmap-right", "--rise", "0.145", "--risers", "29", "--correct-accel")
+    rec = gaitcal.read_recording(stairs, format="gaitmap-right")
+    ours = gaitcal.reconstruct_strides(rec, rise_m=0.145, risers=29, correct_accel=True)
+    assert ours == cli
+    assert cli["accel_correction"]["model"] == "offset" and cli["gravity_uncorrected"]["warning"]
+
+
+def test_track_report_and_csv(gaitcal_cli, tmp_path):
+    trial = STEPUP[0]
+    cli_csv, py_csv = tmp_path / "cli.csv", tmp_path / "py.csv"
+    cli = cli_json(gaitcal_cli, "track", trial, "--sensitivity", "0.64", "--sensor", SENSOR, "--csv", str(cli_csv))
+    ours = gaitcal.track(trial, 0.64, sensor=SENSOR, csv=py_csv)
+    assert ours == cli and cli["schema"] == "gaitcal.track.v1"
+    assert py_csv.read_text() == cli_csv.read_text()
+    header, *rows = cli_csv.read_text().splitlines()
+    assert header == "time_s,theta_deg,vx_mps,vz_mps,x_m,z_m"
+    # The trajectory ends where the report says the foot ends.
+    last = [float(v) for v in rows[-1].split(",")]
+    assert last[4] == pytest.approx(cli["displacement"]["dx_m"], abs=1e-12)
+    assert last[5] == pytest.approx(cli["displacement"]["dz_m"], abs=1e-12)

@@ -75,3 +75,24 @@ def test_track_report_and_csv(gaitcal_cli, tmp_path):
     last = [float(v) for v in rows[-1].split(",")]
     assert last[4] == pytest.approx(cli["displacement"]["dx_m"], abs=1e-12)
     assert last[5] == pytest.approx(cli["displacement"]["dz_m"], abs=1e-12)
+
+
+def test_lab_calibrations_update_the_same_sensor_file(gaitcal_cli, tmp_path):
+    lab = ROOT / "fixtures" / "lab"
+    cli_file = tmp_path / "cli.json"
+    for args in (
+        ["accel", "--up", lab / "accel_x_up.csv", "--down", lab / "accel_x_down.csv", "--axis", "x"],
+        ["accel", "--up", lab / "accel_z_up.csv", "--down", lab / "accel_z_down.csv", "--axis", "z"],
+        ["gyro", lab / "gyro_turn_90.csv", "--angle", "90"],
+        ["temperature", lab / "temperature.csv"],
+    ):
+        run = subprocess.run([gaitcal_cli, "calibrate", *map(str, args), "--sensor", str(cli_file)], capture_output=True, text=True)
+        assert run.returncode == 0, run.stderr
+    sensor, found = gaitcal.update_sensor_accel(lab / "accel_x_up.csv", lab / "accel_x_down.csv", "x")
+    assert found["axis"] == "x" and found["samples"] == [201, 201]
+    sensor, _ = gaitcal.update_sensor_accel(lab / "accel_z_up.csv", lab / "accel_z_down.csv", "z", sensor)
+    sensor, found = gaitcal.update_sensor_gyro(lab / "gyro_turn_90.csv", 90.0, sensor)
+    assert abs(found["turn"]["sensitivity_per_dps"] - 0.68) < 0.001
+    sensor, found = gaitcal.update_sensor_temperature(lab / "temperature.csv", sensor)
+    assert found["fit"]["n"] == 2341
+    assert sensor.to_json() + "\n" == cli_file.read_text()

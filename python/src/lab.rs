@@ -1,12 +1,19 @@
-//! The lab calibrations on arrays: `calibrate_accel`, `calibrate_gyro`, `fit_temperature`.
+//! The lab calibrations: on arrays (`calibrate_accel`, `calibrate_gyro`, `fit_temperature`) and
+//! from files into a sensor file (`update_sensor_accel`, `update_sensor_gyro`,
+//! `update_sensor_temperature`, the core's `lab::update`).
+
+use std::path::PathBuf;
 
 use gaitcal::lab;
+use gaitcal::lab::update;
 use gaitcal::segment::StillConfig;
+use gaitcal::sensor::SensorFile;
 use gaitcal::units::Unit;
 use pyo3::prelude::*;
 
 use crate::arrays::{floats, parse, to_dict};
 use crate::errors::{IntoPy, ParameterError};
+use crate::sensor::{PySensor, sensor_arg};
 
 /// The ±1 g two-point calibration of one accelerometer axis (paper §3.1): samples with the axis
 /// up and down, in `unit`. Returns offset, sensitivity_per_g and the recordings' mean and SD.
@@ -98,4 +105,79 @@ pub(crate) fn fit_temperature<'py>(
     let d = to_dict(py, &fit)?;
     d.set_item("max_drift", fit.max_drift())?;
     Ok(d)
+}
+
+/// The sensor file to update: None for a new one, else a Sensor, a path or a dict.
+fn sensor_or_new(py: Python<'_>, sensor: Option<&Bound<'_, PyAny>>) -> PyResult<SensorFile> {
+    Ok(sensor_arg(py, sensor)?.unwrap_or_default())
+}
+
+/// The ±1 g calibration of one accelerometer axis from its up and down recordings (files with
+/// a column `acc_<axis>_<unit>`), set in `sensor` (None: a new sensor file): returns the
+/// updated `Sensor` and a dict of what was found (`gaitcal calibrate accel`).
+#[pyfunction]
+#[pyo3(signature = (up, down, axis, sensor = None, *, rate_hz = None))]
+pub(crate) fn update_sensor_accel<'py>(
+    py: Python<'py>,
+    up: PathBuf,
+    down: PathBuf,
+    axis: char,
+    sensor: Option<&Bound<'py, PyAny>>,
+    rate_hz: Option<f64>,
+) -> PyResult<(PySensor, Bound<'py, PyAny>)> {
+    let sensor = sensor_or_new(py, sensor)?;
+    let r = py
+        .detach(|| update::calibrate_accel_axis(&up, &down, axis, rate_hz, sensor))
+        .py(py)?;
+    Ok((
+        PySensor {
+            inner: r.sensor.clone(),
+        },
+        to_dict(py, &r)?,
+    ))
+}
+
+/// The gyroscope sensitivity from a recording of still, a turn of `angle_deg`, still (a file
+/// with a column `gyro_<unit>`), set in `sensor`: the updated `Sensor` and a dict
+/// (`gaitcal calibrate gyro`).
+#[pyfunction]
+#[pyo3(signature = (path, angle_deg, sensor = None, *, rate_hz = None))]
+pub(crate) fn update_sensor_gyro<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    angle_deg: f64,
+    sensor: Option<&Bound<'py, PyAny>>,
+    rate_hz: Option<f64>,
+) -> PyResult<(PySensor, Bound<'py, PyAny>)> {
+    let sensor = sensor_or_new(py, sensor)?;
+    let r = py
+        .detach(|| update::calibrate_gyro_turn(&path, angle_deg, rate_hz, sensor))
+        .py(py)?;
+    Ok((
+        PySensor {
+            inner: r.sensor.clone(),
+        },
+        to_dict(py, &r)?,
+    ))
+}
+
+/// The gyroscope offset against temperature from a log (`temp_C`, `gyro_<unit>`), set in
+/// `sensor`: the updated `Sensor` and a dict (`gaitcal calibrate temperature`).
+#[pyfunction]
+#[pyo3(signature = (path, sensor = None))]
+pub(crate) fn update_sensor_temperature<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    sensor: Option<&Bound<'py, PyAny>>,
+) -> PyResult<(PySensor, Bound<'py, PyAny>)> {
+    let sensor = sensor_or_new(py, sensor)?;
+    let r = py
+        .detach(|| update::calibrate_temperature(&path, sensor))
+        .py(py)?;
+    Ok((
+        PySensor {
+            inner: r.sensor.clone(),
+        },
+        to_dict(py, &r)?,
+    ))
 }

@@ -62,5 +62,8 @@ fn _gaitcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(lab::calibrate_accel, m)?)?;
     m.add_function(wrap_pyfunction!(lab::calibrate_gyro, m)?)?;
     m.add_function(wrap_pyfunction!(lab::fit_temperature, m)?)?;
+    m.add_function(wrap_pyfunction!(lab::update_sensor_accel, m)?)?;
+    m.add_function(wrap_pyfunction!(lab::update_sensor_gyro, m)?)?;
+    m.add_function(wrap_pyfunction!(lab::update_sensor_temperature, m)?)?;
     Ok(())
 }

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 
 use gaitcal::stairs::{StairGeometry, climb_recording};
 use gaitcal::strides::{
-    GaitOptions, Horizontal, RecordingFitOptions, StanceConfig, WindowTarget, calibrate_recording,
-    read_targets,
+    DEFAULT_RECORDING_BRACKET, GaitOptions, Horizontal, RecordingFitOptions, StanceConfig,
+    WindowTarget, calibrate_recording, read_targets,
 };
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -127,10 +127,10 @@ pub(crate) fn targets_arg(
 /// start_s, end_s and dx_m (the straight-line horizontal distance between the window's ends)
 /// and/or dz_m; `total_height` / `total_distance` (the distance walked, summed over strides)
 /// add one target over the whole recording. `method` is "3d" or "2d"; `axes` the gyroscope
-/// axes S scales. The dict has `sensitivity_se` and `sensitivity_ci95` (from the targets'
+/// axes S scales; `bracket` is (lo, hi), by default (0.8, 1.2). The dict has `sensitivity_se` and `sensitivity_ci95` (from the targets'
 /// scatter) besides the slope and the errors; `impact_step` as for `reconstruct_strides`.
 #[pyfunction]
-#[pyo3(signature = (recording, targets = None, *, total_height = None, total_distance = None, method = "3d", axes = "pitch", bracket = (0.8, 1.2), cutoff_hz = None, stance_dps = 30.0, tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665))]
+#[pyo3(signature = (recording, targets = None, *, total_height = None, total_distance = None, method = "3d", axes = "pitch", bracket = None, cutoff_hz = None, stance_dps = 30.0, tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665))]
 #[allow(clippy::too_many_arguments)]
 pub fn fit_recording<'py>(
     py: Python<'py>,
@@ -140,7 +140,7 @@ pub fn fit_recording<'py>(
     total_distance: Option<f64>,
     method: &str,
     axes: &str,
-    bracket: (f64, f64),
+    bracket: Option<(f64, f64)>,
     cutoff_hz: Option<f64>,
     stance_dps: f64,
     tilt_correction: bool,
@@ -160,7 +160,7 @@ pub fn fit_recording<'py>(
             g0,
         )?,
         method: parse(py, method)?,
-        bracket,
+        bracket: bracket.unwrap_or(DEFAULT_RECORDING_BRACKET),
         total_height_m: total_height,
         total_distance_m: total_distance,
     };

@@ -1,13 +1,9 @@
 //! `gaitcal simulate`: trials with known truth, in the project's CSV schema.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::Args;
-use gaitcal::simulate::{
-    SimSensor, StairsConfig, StepUpConfig, lab_sensor_file, simulate_stairs, simulate_static_pose,
-    simulate_stepups, simulate_temperature_log, simulate_turn,
-};
-use serde_json::json;
+use gaitcal::simulate::{SessionKind, SimSensor, StairsConfig, StepUpConfig, simulate_session};
 
 use crate::Failure;
 use crate::util::write;
@@ -62,116 +58,50 @@ pub struct SimulateArgs {
     lab: bool,
 }
 
-fn file(dir: &Path, name: &str) -> PathBuf {
-    dir.join(name)
-}
-
 pub fn run(a: SimulateArgs) -> Result<(), Failure> {
-    std::fs::create_dir_all(&a.out).map_err(|source| gaitcal::Error::Io {
-        path: a.out.clone(),
-        source,
-    })?;
     if !(a.sensitivity.is_finite() && a.sensitivity > 0.0) {
         return Err(Failure::Usage(format!(
             "--sensitivity must be > 0, got {}",
             a.sensitivity
         )));
     }
-    let sensor = SimSensor {
-        gyro_sensitivity_mv_per_dps: a.sensitivity,
-        ..SimSensor::default()
-    };
-    let lab_file = lab_sensor_file(&sensor, a.lab_sensitivity, a.seed.wrapping_add(1_000_000))?;
-    let mut written = Vec::new();
-    let truth = if a.lab {
-        let pose_rate = 100.0;
-        for axis in ['x', 'z'] {
-            for up in [true, false] {
-                let trial = simulate_static_pose(
-                    &sensor,
-                    axis,
-                    up,
-                    2.0,
-                    pose_rate,
-                    a.seed.wrapping_add(written.len() as u64),
-                )?;
-                let name = format!("accel_{axis}_{}.csv", if up { "up" } else { "down" });
-                trial.write_csv(&file(&a.out, &name))?;
-                written.push(name);
-            }
-        }
-        let turn = simulate_turn(&sensor, 90.0, 200.0, a.seed.wrapping_add(10))?;
-        turn.trial.write_csv(&file(&a.out, "gyro_turn_90.csv"))?;
-        written.push("gyro_turn_90.csv".into());
-        let log_rate = 0.05;
-        let log =
-            simulate_temperature_log(&sensor, 13.0, log_rate, 22.0, 24.0, a.seed.wrapping_add(11))?;
-        write(&file(&a.out, "temperature.csv"), &log.to_csv(log_rate))?;
-        written.push("temperature.csv".into());
-        json!({
-            "schema": "gaitcal.truth.v1",
-            "kind": "lab",
-            "seed": a.seed,
-            "sensor": sensor,
-            "turn_angle_deg": 90.0,
-            "files": written,
-        })
-    } else if let Some(steps) = a.stairs {
-        let config = StairsConfig {
+    if a.stairs.is_none() && !a.lab && a.trials == 0 {
+        return Err(Failure::Usage("--trials must be at least 1".into()));
+    }
+    let kind = match (a.lab, a.stairs) {
+        (true, _) => SessionKind::Lab,
+        (false, Some(steps)) => SessionKind::Stairs(StairsConfig {
             rate_hz: a.rate,
             steps,
             rise_m: a.rise,
             run_m: a.run,
             ..StairsConfig::default()
-        };
-        let sim = simulate_stairs(&config, &sensor, a.seed)?;
-        sim.trial.write_csv(&file(&a.out, "stairs.csv"))?;
-        written.push("stairs.csv".to_string());
-        json!({
-            "schema": "gaitcal.truth.v1",
-            "kind": "stairs",
-            "seed": a.seed,
-            "sensor": sensor,
-            "steps": steps, "rise_m": a.rise, "run_m": a.run,
-            "trials": [{"file": "stairs.csv", "truth": sim.truth}],
-        })
-    } else {
-        if a.trials == 0 {
-            return Err(Failure::Usage("--trials must be at least 1".into()));
-        }
-        let config = StepUpConfig {
-            rate_hz: a.rate,
-            height_m: a.height,
-            distance_m: a.distance,
-            ..StepUpConfig::default()
-        };
-        let sims = simulate_stepups(&config, &sensor, a.trials, a.seed)?;
-        let mut trials = Vec::new();
-        for (i, sim) in sims.iter().enumerate() {
-            let name = format!("trial_{:02}.csv", i + 1);
-            sim.trial.write_csv(&file(&a.out, &name))?;
-            trials.push(
-                json!({"file": name, "seed": a.seed.wrapping_add(i as u64), "truth": sim.truth}),
-            );
-            written.push(name);
-        }
-        json!({
-            "schema": "gaitcal.truth.v1",
-            "kind": "stepup",
-            "seed": a.seed,
-            "sensor": sensor,
-            "height_m": a.height, "distance_m": a.distance,
-            "trials": trials,
-        })
+        }),
+        (false, None) => SessionKind::StepUps {
+            trials: a.trials,
+            config: StepUpConfig {
+                rate_hz: a.rate,
+                height_m: a.height,
+                distance_m: a.distance,
+                ..StepUpConfig::default()
+            },
+        },
     };
-    write(&file(&a.out, "sensor.json"), &(lab_file.to_json() + "\n"))?;
-    write(
-        &file(&a.out, "truth.json"),
-        &(serde_json::to_string_pretty(&truth).unwrap_or_default() + "\n"),
-    )?;
+    let sensor = SimSensor {
+        gyro_sensitivity_mv_per_dps: a.sensitivity,
+        ..SimSensor::default()
+    };
+    let session = simulate_session(kind, &sensor, a.lab_sensitivity, a.seed)?;
+    std::fs::create_dir_all(&a.out).map_err(|source| gaitcal::Error::Io {
+        path: a.out.clone(),
+        source,
+    })?;
+    for (name, contents) in &session.files {
+        write(&a.out.join(name), contents)?;
+    }
     println!(
         "wrote {} files, sensor.json and truth.json to {} (true S = {} mV/(deg/s))",
-        written.len(),
+        session.recordings,
         a.out.display(),
         a.sensitivity
     );

@@ -11,3 +11,5 @@ pub const TRACK: &str = "gaitcal.track.v1";
 pub const STAIRS: &str = "gaitcal.stairs.v1";
 /// The in-use fit of a six-axis recording.
 pub const RECORDING_FIT: &str = "gaitcal.recording-fit.v1";
+/// The truth of a simulated session (`gaitcal simulate`).
+pub const TRUTH: &str = "gaitcal.truth.v1";

@@ -48,6 +48,9 @@ from ._gaitcal import (
     simulate_walk,
     strapdown,
     track,
+    update_sensor_accel,
+    update_sensor_gyro,
+    update_sensor_temperature,
 )
 
 __all__ = [
@@ -81,4 +84,7 @@ __all__ = [
     "simulate_walk",
     "strapdown",
     "track",
+    "update_sensor_accel",
+    "update_sensor_gyro",
+    "update_sensor_temperature",
 ]

@@ -39,6 +39,9 @@ __all__ = [
     "simulate_walk",
     "strapdown",
     "track",
+    "update_sensor_accel",
+    "update_sensor_gyro",
+    "update_sensor_temperature",
 ]
 
 _ArrayLike: TypeAlias = npt.ArrayLike
@@ -220,7 +223,7 @@ def fit_recording(
     total_distance: Optional[float] = None,
     method: str = "3d",
     axes: str = "pitch",
-    bracket: Tuple[float, float] = ...,
+    bracket: Optional[Tuple[float, float]] = None,
     cutoff_hz: Optional[float] = None,
     stance_dps: float = 30.0,
     tilt_correction: bool = True,
@@ -307,3 +310,10 @@ def calibrate_gyro(
     still: Optional[Sequence[Tuple[int, int]]] = None,
 ) -> dict[str, Any]: ...
 def fit_temperature(temp_c: _ArrayLike, output: _ArrayLike) -> dict[str, Any]: ...
+def update_sensor_accel(
+    up: _PathLike, down: _PathLike, axis: str, sensor: _SensorLike = None, *, rate_hz: Optional[float] = None
+) -> Tuple[Sensor, dict[str, Any]]: ...
+def update_sensor_gyro(
+    path: _PathLike, angle_deg: float, sensor: _SensorLike = None, *, rate_hz: Optional[float] = None
+) -> Tuple[Sensor, dict[str, Any]]: ...
+def update_sensor_temperature(path: _PathLike, sensor: _SensorLike = None) -> Tuple[Sensor, dict[str, Any]]: ...

@@ -4,6 +4,8 @@
 
 use std::path::Path;
 
+use serde::Serialize;
+
 use crate::error::{Error, Result};
 use crate::recording::{ColumnMap, Format, read_recording};
 use crate::segment::StillConfig;
@@ -27,7 +29,7 @@ pub fn sensor_to_update(path: Option<&Path>) -> Result<SensorFile> {
 }
 
 /// What the ±1 g calibration of one accelerometer axis found.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AccelAxisUpdate {
     /// The axis, `x`, `y` or `z`.
     pub axis: char,
@@ -40,6 +42,7 @@ pub struct AccelAxisUpdate {
     /// A pose that moved.
     pub warnings: Vec<String>,
     /// The sensor file with this axis set.
+    #[serde(skip)]
     pub sensor: SensorFile,
 }
 
@@ -89,7 +92,7 @@ pub fn calibrate_accel_axis(
 }
 
 /// What a known-angle turn found for the gyroscope.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GyroTurnUpdate {
     /// The recording's gyroscope unit.
     pub unit: Unit,
@@ -100,6 +103,7 @@ pub struct GyroTurnUpdate {
     /// The sensitivity the sensor file held before, if any.
     pub previous: Option<f64>,
     /// The sensor file with the new sensitivity and offset.
+    #[serde(skip)]
     pub sensor: SensorFile,
 }
 
@@ -154,7 +158,7 @@ pub fn calibrate_gyro_turn(
 }
 
 /// What the offset-against-temperature fit found.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TemperatureUpdate {
     /// The gyroscope unit of the log.
     pub unit: Unit,
@@ -165,6 +169,7 @@ pub struct TemperatureUpdate {
     /// The mean temperature of the log (°C), the model's reference.
     pub t_mean_c: f64,
     /// The sensor file with β₁ and the reference temperature.
+    #[serde(skip)]
     pub sensor: SensorFile,
 }
 
@@ -200,7 +205,7 @@ pub fn calibrate_temperature(file: &Path, mut sensor: SensorFile) -> Result<Temp
 }
 
 /// What a turn of a six-axis calibration session found for one gyroscope axis.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SessionTurn {
     /// The axis, 0 (x), 1 (y) or 2 (z).
     pub axis: usize,

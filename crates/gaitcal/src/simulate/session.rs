@@ -1,0 +1,127 @@
+//! A whole simulated session as files: the recordings, the sensor file its lab calibration
+//! would give, and the truth (`gaitcal.truth.v1`). `gaitcal simulate` writes it; the shipped
+//! fixtures are such sessions (`fixtures/generate.sh`).
+
+use serde_json::json;
+
+use crate::error::{Error, Result};
+use crate::schema;
+
+use super::{
+    SimSensor, StairsConfig, StepUpConfig, lab_sensor_file, simulate_stairs, simulate_static_pose,
+    simulate_stepups, simulate_temperature_log, simulate_turn,
+};
+
+/// What a session holds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SessionKind {
+    /// `trials` step-ups.
+    StepUps {
+        /// How many.
+        trials: usize,
+        /// Their geometry and rate.
+        config: StepUpConfig,
+    },
+    /// One stair climb.
+    Stairs(StairsConfig),
+    /// The lab calibration recordings: ±1 g poses of the x and z accelerometer axes (2 s at
+    /// 100 Hz each), a +90° turn at 200 Hz, 13 h of the gyroscope at rest against temperature
+    /// (0.05 Hz, 22–24 °C).
+    Lab,
+}
+
+/// A simulated session: file names and their contents, `sensor.json` and `truth.json` last.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Session {
+    /// (file name, contents), in the order written.
+    pub files: Vec<(String, String)>,
+    /// How many of them are recordings (the rest: the sensor file and the truth).
+    pub recordings: usize,
+}
+
+/// Simulates a session of `kind` with the sensor `sensor`, seeded by `seed` (the recordings
+/// take consecutive seeds from it); the sensor file says the gyroscope reads
+/// `lab_sensitivity`.
+pub fn simulate_session(
+    kind: SessionKind,
+    sensor: &SimSensor,
+    lab_sensitivity: f64,
+    seed: u64,
+) -> Result<Session> {
+    let lab_file = lab_sensor_file(sensor, lab_sensitivity, seed.wrapping_add(1_000_000))?;
+    let mut files: Vec<(String, String)> = Vec::new();
+    let truth = match kind {
+        SessionKind::Lab => {
+            for axis in ['x', 'z'] {
+                for up in [true, false] {
+                    let seed = seed.wrapping_add(files.len() as u64);
+                    let trial = simulate_static_pose(sensor, axis, up, 2.0, 100.0, seed)?;
+                    let name = format!("accel_{axis}_{}.csv", if up { "up" } else { "down" });
+                    files.push((name, trial.to_csv()));
+                }
+            }
+            let turn = simulate_turn(sensor, 90.0, 200.0, seed.wrapping_add(10))?;
+            files.push(("gyro_turn_90.csv".into(), turn.trial.to_csv()));
+            let log_rate = 0.05;
+            let log = simulate_temperature_log(
+                sensor,
+                13.0,
+                log_rate,
+                22.0,
+                24.0,
+                seed.wrapping_add(11),
+            )?;
+            files.push(("temperature.csv".into(), log.to_csv(log_rate)));
+            let names: Vec<&String> = files.iter().map(|(n, _)| n).collect();
+            json!({
+                "schema": schema::TRUTH,
+                "kind": "lab",
+                "seed": seed,
+                "sensor": sensor,
+                "turn_angle_deg": 90.0,
+                "files": names,
+            })
+        }
+        SessionKind::Stairs(config) => {
+            let sim = simulate_stairs(&config, sensor, seed)?;
+            files.push(("stairs.csv".into(), sim.trial.to_csv()));
+            json!({
+                "schema": schema::TRUTH,
+                "kind": "stairs",
+                "seed": seed,
+                "sensor": sensor,
+                "steps": config.steps, "rise_m": config.rise_m, "run_m": config.run_m,
+                "trials": [{"file": "stairs.csv", "truth": sim.truth}],
+            })
+        }
+        SessionKind::StepUps { trials, config } => {
+            if trials == 0 {
+                return Err(Error::invalid("a session needs at least one trial"));
+            }
+            let sims = simulate_stepups(&config, sensor, trials, seed)?;
+            let mut truths = Vec::new();
+            for (i, sim) in sims.iter().enumerate() {
+                let name = format!("trial_{:02}.csv", i + 1);
+                truths.push(
+                    json!({"file": name, "seed": seed.wrapping_add(i as u64), "truth": sim.truth}),
+                );
+                files.push((name, sim.trial.to_csv()));
+            }
+            json!({
+                "schema": schema::TRUTH,
+                "kind": "stepup",
+                "seed": seed,
+                "sensor": sensor,
+                "height_m": config.height_m, "distance_m": config.distance_m,
+                "trials": truths,
+            })
+        }
+    };
+    let recordings = files.len();
+    files.push(("sensor.json".into(), lab_file.to_json() + "\n"));
+    files.push((
+        "truth.json".into(),
+        serde_json::to_string_pretty(&truth).unwrap_or_default() + "\n",
+    ));
+    Ok(Session { files, recordings })
+}

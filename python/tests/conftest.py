@@ -1,26 +1,10 @@
-"""Shared helpers: the repository's fixtures and the gaitcal command line."""
+"""Fixtures of the package's tests (`gaitcal_cli` is in the repository's root conftest.py)."""
 
-import os
 import pathlib
-import shutil
-import subprocess
 
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-FIXTURES = ROOT / "fixtures"
-
-
-@pytest.fixture(scope="session")
-def gaitcal_cli() -> str:
-    """Path to the `gaitcal` binary: $GAITCAL_CLI, or built here with cargo."""
-    path = os.environ.get("GAITCAL_CLI")
-    if path:
-        return path
-    cargo = shutil.which("cargo")
-    assert cargo, "cargo is needed to build the gaitcal CLI (or set GAITCAL_CLI)"
-    subprocess.run([cargo, "build", "--quiet", "-p", "gaitcal-cli"], cwd=ROOT, check=True)
-    return str(ROOT / "target" / "debug" / "gaitcal")
+FIXTURES = pathlib.Path(__file__).resolve().parents[2] / "fixtures"
 
 
 @pytest.fixture(scope="session")

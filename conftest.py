@@ -1,4 +1,4 @@
-"""Tests across gaitcal's interfaces: the command line, the Python package and the docs."""
+"""pytest fixtures shared by python/tests (the package) and tests/ (across the interfaces)."""
 
 import os
 import pathlib
@@ -7,7 +7,7 @@ import subprocess
 
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+ROOT = pathlib.Path(__file__).resolve().parent
 
 
 @pytest.fixture(scope="session")

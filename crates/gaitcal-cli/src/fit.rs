@@ -76,7 +76,8 @@ pub struct FitArgs {
     /// ends. dx_m is the straight-line horizontal distance between the window's ends.
     #[arg(long, value_name = "FILE")]
     targets: Option<PathBuf>,
-    /// Six-axis recording: the stride reconstruction, 3d or 2d (the paper's sagittal method).
+    /// Six-axis recording: the stride reconstruction: 3d (the velocity error as a ramp and a
+    /// step), ekf (a ZUPT-aided error-state Kalman smoother) or 2d (the paper's sagittal method).
     #[arg(long, value_name = "METHOD", default_value = "3d", value_parser = parse::<Method>)]
     method: Method,
     #[command(flatten)]
@@ -289,6 +290,7 @@ fn recording_table(r: &RecordingFit) -> String {
     let method = match r.method {
         Method::Spatial => format!("3-D strapdown, velocity error {}", r.velocity_error),
         Method::Sagittal => "2-D sagittal strapdown".to_string(),
+        Method::Smoothed => "3-D strapdown, ZUPT-aided Kalman smoother".to_string(),
     };
     let axes = match (r.method, r.scaled_axes) {
         (Method::Sagittal, _) | (_, ScaledAxes::Pitch) => "the pitch axis",

@@ -37,7 +37,8 @@ pub struct PipelineArgs {
     #[arg(long, value_name = "M/S2", default_value_t = STANDARD_GRAVITY)]
     pub g0: f64,
     /// Input layout: `trial` (the sagittal CSV schema, default), or a six-axis recording:
-    /// `six-axis` (gyro_x_dps ... acc_z_mps2), `gaitmap-left`, `gaitmap-right`, `imucal`.
+    /// `six-axis` (gyro_x_dps ... acc_z_mps2), `gaitmap-left`, `gaitmap-right`, `imucal`,
+    /// `pyshoe`.
     #[arg(long, value_name = "FORMAT", default_value = "trial")]
     pub format: String,
     /// A six-axis column mapping, QUANTITY=COLUMN[:UNIT[:SCALE]], e.g. gyro_y=gyr_y:dps:-1

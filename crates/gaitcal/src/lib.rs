@@ -72,4 +72,4 @@ pub mod trial;
 pub mod units;
 
 pub use error::{Error, Location, Result};
-pub use numerics::{filter, optimize, segment, sensitivity, stats, strapdown, strapdown3d};
+pub use numerics::{filter, optimize, segment, sensitivity, stats, strapdown, strapdown3d, zupt};

@@ -268,10 +268,15 @@ pub fn recording_stairs(
         spatial: climb(&r.spatial, &|s| (s.spatial.horizontal_m, s.spatial.dz_m)),
         sagittal: climb(&r.sagittal, &|s| (s.sagittal.dx_m, s.sagittal.dz_m)),
         reference,
-        warnings: correction
-            .as_ref()
-            .and_then(|(_, before)| before.warning.clone())
-            .into_iter()
+        warnings: gait
+            .warnings()
+            .iter()
+            .cloned()
+            .chain(
+                correction
+                    .as_ref()
+                    .and_then(|(_, before)| before.warning.clone()),
+            )
             .chain(gravity.warning.iter().cloned())
             .collect(),
         gravity,

@@ -109,14 +109,14 @@ fn left_foot_climb_in_3d_and_its_29_cm_strides() {
             .map(|v| (v * 1000.0).round() / 1000.0)
             .collect::<Vec<_>>()
     );
-    // The 3 %: the ramp alone holds it (two flights' errors cancelling, docs/accuracy.md), the
-    // impact step without the tilt correction too; the default is 3.7 % over, the tilt
-    // correction adding 0.125 m, half of it on the two long approach strides. Regression bounds
-    // on those figures.
+    // The ramp alone and the impact step without the tilt correction are within 3 % (two
+    // flights' errors cancelling, docs/accuracy.md); the default is +4.2 % (+3.7 % with the
+    // paper's first-stance offset, which the pooled evidence of all the shared recordings
+    // rejects: docs/accuracy.md, "The gyroscope offset"). Regression bounds on those figures.
     assert!(err(v3_ramp).abs() < 3.0, "{v3_ramp}");
     assert!(err(v3_no_tilt).abs() < 3.0, "{v3_no_tilt}");
     assert!(
-        err(v3).abs() < 4.0 && err(v3).abs() < err(v2).abs(),
+        err(v3).abs() < 4.5 && err(v3).abs() < err(v2).abs(),
         "{v3} {v2}"
     );
     assert!(

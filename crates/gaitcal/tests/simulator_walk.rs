@@ -231,3 +231,54 @@ fn the_default_detector_lets_the_creeping_start_in() {
     }
     assert!(worst > 0.002 && worst < 0.015, "{worst}");
 }
+
+/// The ZUPT-aided smoother (`ekf`) on the simulator: without lost landings it finds S within
+/// 0.5 % on the walk and the climb, and the strides at the true S are within 1.5 cm of the
+/// truth. With lost landings it is misled (docs/accuracy.md: its noise model spreads a landing
+/// the accelerometer missed over the stride's high-acceleration samples, where the impact step
+/// puts it at the landing), which this test prints and bounds loosely.
+#[test]
+fn the_zupt_smoother_recovers_the_sensitivity_and_the_strides() {
+    for (name, base) in scenarios() {
+        for s_true in [0.93, 1.06] {
+            for lost in [[0.0, 0.0], [0.3, 0.2]] {
+                let config = WalkConfig {
+                    sensitivity: s_true,
+                    lost_impact_mps: lost,
+                    ..base
+                };
+                let walk = simulate_walk(&config, 5).unwrap();
+                let gait = Gait::new(&walk.recording, &strict(true)).unwrap();
+                let fit =
+                    fit_recording(&gait, &walk.strides, Method::Smoothed, (0.8, 1.2)).unwrap();
+                let err = fit.sensitivity / s_true - 1.0;
+                eprintln!(
+                    "ekf, {name}, S {s_true}, lost landings {lost:?}: fitted {:.4} ({:+.2} %)",
+                    fit.sensitivity,
+                    err * 100.0
+                );
+                if lost[0] > 0.0 {
+                    assert!(err.abs() < 0.2, "{name} {s_true}: {}", fit.sensitivity);
+                    continue;
+                }
+                assert!(
+                    fit.converged && err.abs() < 0.005,
+                    "{name} {s_true}: {}",
+                    fit.sensitivity
+                );
+                let at_truth = gaitcal::strides::evaluate_targets(
+                    &gait,
+                    &walk.strides,
+                    Method::Smoothed,
+                    s_true,
+                )
+                .unwrap();
+                for t in &at_truth {
+                    for e in [t.error_dx_m, t.error_dz_m].into_iter().flatten() {
+                        assert!(e.abs() < 0.015, "{name} {s_true}: {e}");
+                    }
+                }
+            }
+        }
+    }
+}

@@ -8,9 +8,6 @@ use std::path::Path;
 use crate::error::{Error, Location, Result};
 use crate::units::Unit;
 
-/// The largest relative deviation of a time step from the median step.
-pub const MAX_TIME_STEP_DEVIATION: f64 = 0.01;
-
 pub(crate) fn unit_of(
     name: &str,
     prefix: &str,
@@ -279,42 +276,4 @@ fn read_table<T>(
         },
         extra,
     ))
-}
-
-/// The sampling rate from a time column: it must increase strictly and be uniform within 1 %.
-pub(crate) fn rate_from_time(time: &[f64], lines: &[u64], file: &Location) -> Result<f64> {
-    let mut steps = Vec::with_capacity(time.len() - 1);
-    for i in 1..time.len() {
-        let dt = time[i] - time[i - 1];
-        if dt <= 0.0 {
-            return Err(Error::parse(
-                file.clone().at_line(lines[i]),
-                format!(
-                    "time_s does not increase: {} s follows {} s (line {})",
-                    time[i],
-                    time[i - 1],
-                    lines[i - 1]
-                ),
-            ));
-        }
-        steps.push(dt);
-    }
-    let mut sorted = steps.clone();
-    let middle = sorted.len() / 2;
-    let median = *sorted.select_nth_unstable_by(middle, f64::total_cmp).1;
-    for (i, dt) in steps.iter().enumerate() {
-        if (dt - median).abs() > MAX_TIME_STEP_DEVIATION * median {
-            return Err(Error::parse(
-                file.clone().at_line(lines[i + 1]),
-                format!(
-                    "non-uniform sampling: a time step of {dt:.6} s after line {} is {:.2}× the median \
-                     step {median:.6} s (dropped samples?); gaitcal needs steps uniform within 1 %",
-                    lines[i],
-                    dt / median
-                ),
-            ));
-        }
-    }
-    let span = time[time.len() - 1] - time[0];
-    Ok((time.len() - 1) as f64 / span)
 }

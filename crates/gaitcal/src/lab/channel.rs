@@ -3,8 +3,9 @@
 use std::path::Path;
 
 use crate::error::{Error, Location, Result, ensure_positive};
-use crate::io::csv::{rate_from_time, read_columns, unit_of};
+use crate::io::csv::{read_columns, unit_of};
 use crate::io::read_input;
+use crate::io::time::time_base;
 use crate::trial::Channel;
 use crate::units::Unit;
 
@@ -63,7 +64,7 @@ pub fn read_channel(path: &Path, prefix: &str, rate_hz: Option<f64>) -> Result<(
                     "need at least two rows to infer the rate",
                 ));
             }
-            rate_from_time(&time, &columns.lines, &Location::file(path))?
+            time_base(&time, &columns.lines, &Location::file(path))?.rate_hz
         }
     };
     Ok((

@@ -9,3 +9,4 @@ pub mod sensitivity;
 pub mod stats;
 pub mod strapdown;
 pub mod strapdown3d;
+pub mod zupt;

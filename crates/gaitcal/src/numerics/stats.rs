@@ -37,6 +37,21 @@ pub fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// The median with an even count's two middle values averaged (the textbook median); NaN for
+/// an empty list.
+pub fn median_midpoint(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
+}
+
 /// The two-sided 95 % Student-t quantile for `dof` degrees of freedom (None for 0).
 pub fn t975(dof: usize) -> Option<f64> {
     StudentsT::new(0.0, 1.0, dof as f64)
@@ -67,6 +82,8 @@ mod tests {
         assert_eq!(mean_sd(&[]), (None, None));
         assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
         assert_eq!(median(vec![4.0, 1.0, 3.0, 2.0]), 3.0);
+        assert_eq!(median_midpoint(vec![4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert_eq!(median_midpoint(vec![3.0, 1.0, 2.0]), 2.0);
         assert_eq!(mean_abs(&[-1.0, 3.0]), Some(2.0));
         assert_eq!(norm3([2.0, 3.0, 6.0]), 7.0);
     }

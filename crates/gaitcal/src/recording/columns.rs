@@ -80,6 +80,10 @@ pub enum Format {
     Gaitmap(Foot),
     /// imucal's session CSV: `n_samples`, `gyr_x` ... `acc_z` (deg/s, m/s²); no time column.
     Imucal,
+    /// PyShoe's trials (a MicroStrain 3DM-GX3-25): `timestamp_s` (host time stamps),
+    /// `acc_x` ... `acc_z` (m/s²), `gyro_x` ... `gyro_z` (rad/s) in the IMU's frame x forward,
+    /// y right, z down, turned here into x forward, y left, z up (y and z negated).
+    Pyshoe,
 }
 
 /// Which foot of a two-foot recording.
@@ -113,8 +117,10 @@ impl FromStr for Format {
             "gaitmap-left" | "gaitmap" => Ok(Self::Gaitmap(Foot::Left)),
             "gaitmap-right" => Ok(Self::Gaitmap(Foot::Right)),
             "imucal" => Ok(Self::Imucal),
+            "pyshoe" => Ok(Self::Pyshoe),
             other => Err(Error::invalid(format!(
-                "unknown format '{other}': expected six-axis, gaitmap-left, gaitmap-right or imucal"
+                "unknown format '{other}': expected six-axis, gaitmap-left, gaitmap-right, imucal \
+                 or pyshoe"
             ))),
         }
     }
@@ -178,6 +184,38 @@ impl ColumnMap {
                     entries.push((
                         Quantity::Acc(i),
                         source(&format!("acc_{a}"), Unit::MetersPerSec2),
+                    ));
+                }
+                Self {
+                    header_rows: 1,
+                    entries,
+                }
+            }
+            Format::Pyshoe => {
+                let mut entries = vec![(
+                    Quantity::Time,
+                    ColumnSource {
+                        column: "timestamp_s".into(),
+                        unit: None,
+                        time_unit: TimeUnit::Seconds,
+                        scale: 1.0,
+                    },
+                )];
+                // x forward, y right, z down → x forward, y left, z up: a half turn about x.
+                for (i, (a, sign)) in axes.iter().zip([1.0, -1.0, -1.0]).enumerate() {
+                    entries.push((
+                        Quantity::Gyro(i),
+                        ColumnSource {
+                            scale: sign,
+                            ..source(&format!("gyro_{a}"), Unit::RadPerSec)
+                        },
+                    ));
+                    entries.push((
+                        Quantity::Acc(i),
+                        ColumnSource {
+                            scale: sign,
+                            ..source(&format!("acc_{a}"), Unit::MetersPerSec2)
+                        },
                     ));
                 }
                 Self {

@@ -12,8 +12,9 @@
 use std::path::Path;
 
 use crate::error::{Error, Location, Result, ensure_positive, ensure_six_axis};
-use crate::io::csv::{rate_from_time, read_columns_with_header};
+use crate::io::csv::read_columns_with_header;
 use crate::io::read_input;
+use crate::io::time::{TimeBase, time_base};
 use crate::trial::{Channel, Trial};
 use crate::units::{STANDARD_GRAVITY, Unit};
 
@@ -29,6 +30,7 @@ pub struct Recording {
     start_s: f64,
     gyro: [Vec<f64>; 3],
     acc: [Vec<f64>; 3],
+    time_base: Option<TimeBase>,
 }
 
 impl Recording {
@@ -51,6 +53,7 @@ impl Recording {
             start_s: 0.0,
             gyro: gyro_radps,
             acc: acc_mps2,
+            time_base: None,
         })
     }
 
@@ -65,6 +68,10 @@ impl Recording {
     /// The time of the first sample (s).
     pub fn start_s(&self) -> f64 {
         self.start_s
+    }
+    /// The grid fitted to the file's time column (None when the rate was given).
+    pub fn time_base(&self) -> Option<&TimeBase> {
+        self.time_base.as_ref()
     }
     /// Number of samples.
     pub fn len(&self) -> usize {
@@ -213,8 +220,8 @@ pub fn parse_recording(
             "the file has fewer than two data rows",
         ));
     }
-    let (rate, start) = match (rate_hz, time) {
-        (Some(r), _) => (r, 0.0),
+    let (rate, start, time_base) = match (rate_hz, time) {
+        (Some(r), _) => (r, 0.0, None),
         (None, Some((t, unit))) => {
             let counts = t.windows(2).all(|w| w[1] - w[0] == 1.0);
             match unit {
@@ -230,7 +237,10 @@ pub fn parse_recording(
                         path.display()
                     )));
                 }
-                _ => (rate_from_time(&t, &columns.lines, &file)?, t[0]),
+                _ => {
+                    let tb = time_base(&t, &columns.lines, &file)?;
+                    (tb.rate_hz, tb.start_s, Some(tb))
+                }
             }
         }
         (None, None) => {
@@ -242,6 +252,7 @@ pub fn parse_recording(
     };
     let mut r = Recording::new(path.display().to_string(), rate, gyro, acc)?;
     r.start_s = start;
+    r.time_base = time_base;
     Ok(r)
 }
 

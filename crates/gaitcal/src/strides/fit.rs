@@ -135,11 +135,15 @@ fn chain_displacement(
             let d = m.sagittal.displacement(s);
             (h + d.dx_m, v + d.dz_m)
         }),
-        Method::Spatial => {
+        Method::Spatial | Method::Smoothed => {
             let (mut path, mut net, mut dz) = (0.0, [0.0, 0.0], 0.0);
             let mut heading = 0.0_f64;
             for (k, m) in chain.iter().enumerate() {
-                let d: Displacement3 = m.spatial.displacement(scale);
+                let d: Displacement3 = if method == Method::Smoothed {
+                    m.smoothed.displacement(scale)
+                } else {
+                    m.spatial.displacement(scale)
+                };
                 let (sin, cos) = heading.sin_cos();
                 net[0] += cos * d.d_m[0] - sin * d.d_m[1];
                 net[1] += sin * d.d_m[0] + cos * d.d_m[1];
@@ -228,6 +232,48 @@ impl RecordingFit {
     }
 }
 
+/// Every target's displacement and error at sensitivity `s`, in target order.
+fn target_results(
+    gait: &Gait,
+    tw: &TargetWindows,
+    targets: &[WindowTarget],
+    method: Method,
+    s: f64,
+) -> Vec<TargetResult> {
+    let scale = gait.scale(s);
+    tw.strides
+        .iter()
+        .zip(targets)
+        .zip(&tw.windows)
+        .map(|((chain, t), w)| {
+            let (h, v) = chain_displacement(chain, method, s, scale, t.horizontal);
+            TargetResult {
+                target: *t,
+                window_s: [gait.time_s(w[0]), gait.time_s(w[1])],
+                strides: chain.len(),
+                dx_m: h,
+                dz_m: v,
+                error_dx_m: t.dx_m.map(|x| h - x),
+                error_dz_m: t.dz_m.map(|z| v - z),
+            }
+        })
+        .collect()
+}
+
+/// The targets' displacements and errors at a given sensitivity (recorded/true rate), without
+/// a fit: how far the reconstruction is from what is known, at the recorded S (1) or at a
+/// calibrated one.
+pub fn evaluate_targets(
+    gait: &Gait,
+    targets: &[WindowTarget],
+    method: Method,
+    sensitivity: f64,
+) -> Result<Vec<TargetResult>> {
+    crate::error::ensure_positive("sensitivity", sensitivity)?;
+    let tw = target_windows(gait, targets)?;
+    Ok(target_results(gait, &tw, targets, method, sensitivity))
+}
+
 /// The in-use fit of a recording: the sensitivity S (recorded/true rate) that minimises the
 /// summed squared error of every known component of every target (one S for the recording),
 /// by bounded Brent minimisation over `bracket`.
@@ -277,25 +323,10 @@ pub fn fit_recording(
     };
     let jacobian = central_slope(s, components);
     let slope: f64 = jacobian.iter().sum();
-    let scale = gait.scale(s);
-    let mut results = Vec::with_capacity(targets.len());
-    let (mut ex, mut ez, mut count) = (Vec::new(), Vec::new(), 0usize);
-    for ((chain, t), w) in tw.strides.iter().zip(targets).zip(&tw.windows) {
-        let (h, v) = chain_displacement(chain, method, s, scale, t.horizontal);
-        let (e_x, e_z) = (t.dx_m.map(|x| h - x), t.dz_m.map(|z| v - z));
-        ex.extend(e_x);
-        ez.extend(e_z);
-        count += usize::from(e_x.is_some()) + usize::from(e_z.is_some());
-        results.push(TargetResult {
-            target: *t,
-            window_s: [gait.time_s(w[0]), gait.time_s(w[1])],
-            strides: chain.len(),
-            dx_m: h,
-            dz_m: v,
-            error_dx_m: e_x,
-            error_dz_m: e_z,
-        });
-    }
+    let results = target_results(gait, &tw, targets, method, s);
+    let ex: Vec<f64> = results.iter().filter_map(|r| r.error_dx_m).collect();
+    let ez: Vec<f64> = results.iter().filter_map(|r| r.error_dz_m).collect();
+    let count = ex.len() + ez.len();
     // One parameter, linearised least squares: SE² = (Σr²/(m − 1)) / ΣJ², m the number of
     // known components. It reflects the scatter of the targets about the model only.
     let jj: f64 = jacobian.iter().map(|j| j * j).sum();
@@ -326,6 +357,7 @@ pub fn fit_recording(
         MIN_INFORMATION_M * targets.len() as f64,
         "m",
     ));
+    warnings.extend(gait.warnings().iter().cloned());
     warnings.extend(gait.gravity_check().warning);
     Ok(RecordingFit {
         schema: schema::RECORDING_FIT,

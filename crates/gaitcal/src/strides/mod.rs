@@ -35,9 +35,11 @@ use crate::segment::StillPeriod;
 use crate::stats::{mean, median, norm3};
 use crate::strapdown::{Drift, Strapdown, StrapdownOptions};
 use crate::strapdown3d::{Strapdown3d, Strapdown3dOptions};
+use crate::zupt::{ZuptOptions, ZuptSmoother};
 
 mod accel;
 mod fit;
+mod offset;
 mod options;
 mod stances;
 mod targets;
@@ -45,8 +47,10 @@ mod targets;
 pub use accel::{AccCorrection, AccModel, GravityCheck};
 pub use fit::{
     DEFAULT_RECORDING_BRACKET, RecordingFit, RecordingFitOptions, TargetResult,
-    calibrate_recording, fit_recording,
+    calibrate_recording, evaluate_targets, fit_recording,
 };
+pub use offset::GyroOffset;
+use offset::gyro_offset;
 pub use options::{GaitOptions, Method, ScaledAxes, VelocityError};
 pub use stances::StanceConfig;
 use stances::{detect_stances, foot_flat};
@@ -74,6 +78,8 @@ pub struct Gait {
     /// rests: the gravity it subtracts ([`Gait::window`]).
     rest_gravity: f64,
     options: GaitOptions,
+    /// What the preparation found worth knowing (jittered time stamps, …).
+    warnings: Vec<String>,
 }
 
 /// How far inside the first and the last stance their anchors are (s): the rest the first and
@@ -114,15 +120,8 @@ impl Gait {
                 ),
             });
         }
-        // The offset from the first stance when it is a standing period, less 0.1 s at each
-        // edge: the detector's threshold lets the start of the motion into a stance.
-        let trim = (0.1 * rate).round() as usize;
-        let first = stances[0].start + trim..stances[0].end.saturating_sub(trim);
-        let gyro_offset = if first.len() as f64 >= 0.3 * rate {
-            [0, 1, 2].map(|k| mean(&gyro[k][first.clone()]))
-        } else {
-            [0.0; 3]
-        };
+        let (gyro_offset, offset_warning) =
+            gyro_offset(&gyro, &norm, &stances, rate, options.gyro_offset);
         for (axis, o) in gyro.iter_mut().zip(gyro_offset) {
             axis.iter_mut().for_each(|v| *v -= o);
         }
@@ -158,6 +157,12 @@ impl Gait {
             stance_means,
             rest_gravity,
             options: *options,
+            warnings: recording
+                .time_base()
+                .and_then(|t| t.jitter_warning())
+                .into_iter()
+                .chain(offset_warning)
+                .collect(),
         })
     }
 
@@ -172,6 +177,10 @@ impl Gait {
     /// One anchor sample per stance.
     pub fn anchors(&self) -> &[usize] {
         &self.anchors
+    }
+    /// What the preparation found worth knowing: every report of the recording carries it.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
     }
     /// The gyroscope offset removed (rad/s).
     pub fn gyro_offset_radps(&self) -> [f64; 3] {
@@ -216,7 +225,7 @@ impl Gait {
     }
 
     /// The two models of the window `i0..=i1`.
-    fn window(&self, i0: usize, i1: usize) -> Result<(Strapdown, Strapdown3d)> {
+    fn window(&self, i0: usize, i1: usize) -> Result<StrideModel> {
         let w = i0..i1 + 1;
         let f0 = self.gravity_at(i0);
         let theta0 = f0[0].atan2(f0[2]);
@@ -232,6 +241,28 @@ impl Gait {
                 drift: self.options.drift,
             },
         )?;
+        let rest = [self.rest_after(i0, i1), self.rest_before(i1, i0)];
+        let gyro = [
+            &self.gyro[0][w.clone()],
+            &self.gyro[1][w.clone()],
+            &self.gyro[2][w.clone()],
+        ];
+        let acc = [
+            &self.acc[0][w.clone()],
+            &self.acc[1][w.clone()],
+            &self.acc[2][w.clone()],
+        ];
+        let smoothed = ZuptSmoother::new(
+            gyro,
+            acc,
+            self.rate_hz,
+            f0,
+            rest,
+            ZuptOptions {
+                g0: self.rest_gravity,
+                ..self.options.zupt
+            },
+        )?;
         let spatial = Strapdown3d::new(
             [
                 &self.gyro[0][w.clone()],
@@ -245,7 +276,7 @@ impl Gait {
             ],
             self.rate_hz,
             f0,
-            [self.rest_after(i0, i1), self.rest_before(i1, i0)],
+            rest,
             Strapdown3dOptions {
                 // Gravity as the stances read it: the impact step has no vertical ramp to take
                 // up an accelerometer error along gravity (crate::strapdown3d).
@@ -255,7 +286,13 @@ impl Gait {
                 impact_step: self.options.impact_step,
             },
         )?;
-        Ok((sagittal, spatial))
+        Ok(StrideModel {
+            start: i0,
+            end: i1,
+            sagittal,
+            spatial,
+            smoothed,
+        })
     }
 
     /// The per-axis scale of a 3-D pass at sensitivity S.
@@ -275,15 +312,7 @@ impl Gait {
     pub(crate) fn chain(&self, anchors: &[usize]) -> Result<Vec<StrideModel>> {
         anchors
             .windows(2)
-            .map(|a| {
-                let (sagittal, spatial) = self.window(a[0], a[1])?;
-                Ok(StrideModel {
-                    start: a[0],
-                    end: a[1],
-                    sagittal,
-                    spatial,
-                })
-            })
+            .map(|a| self.window(a[0], a[1]))
             .collect()
     }
 
@@ -357,6 +386,8 @@ pub struct StrideModel {
     pub sagittal: Strapdown,
     /// The 3-D strapdown.
     pub spatial: Strapdown3d,
+    /// The 3-D strapdown with the ZUPT-aided smoother.
+    pub smoothed: ZuptSmoother,
 }
 
 /// A stride's sagittal displacement.

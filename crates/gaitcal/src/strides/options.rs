@@ -5,8 +5,9 @@ use serde::Serialize;
 use crate::error::{Error, Result};
 use crate::strapdown::Drift;
 use crate::units::STANDARD_GRAVITY;
+use crate::zupt::ZuptOptions;
 
-use super::StanceConfig;
+use super::{GyroOffset, StanceConfig};
 
 /// Which gyroscope axes a sensitivity applies to in 3-D: `pitch` or `all`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
@@ -19,16 +20,20 @@ pub enum ScaledAxes {
     All,
 }
 
-/// The stride reconstruction: per-stride sagittal (`2d`, the paper's) or spatial (`3d`) strapdown.
+/// The stride reconstruction: per-stride sagittal (`2d`, the paper's), spatial (`3d`, with the
+/// velocity error as a ramp and a step) or spatial with the ZUPT-aided smoother (`ekf`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 pub enum Method {
     /// The paper's sagittal method.
     #[serde(rename = "2d")]
     Sagittal,
-    /// The 3-D strapdown.
+    /// The 3-D strapdown with the velocity error of [`crate::strapdown3d`].
     #[default]
     #[serde(rename = "3d")]
     Spatial,
+    /// The 3-D strapdown with the ZUPT-aided error-state Kalman smoother of [`crate::zupt`].
+    #[serde(rename = "ekf")]
+    Smoothed,
 }
 
 /// The velocity error a 3-D stride removes: `ramp+impact` (a step at the landing, with a ramp
@@ -63,7 +68,11 @@ impl ScaledAxes {
 }
 
 impl Method {
-    const NAMES: [(&'static str, Self); 2] = [("3d", Self::Spatial), ("2d", Self::Sagittal)];
+    const NAMES: [(&'static str, Self); 3] = [
+        ("3d", Self::Spatial),
+        ("2d", Self::Sagittal),
+        ("ekf", Self::Smoothed),
+    ];
 }
 
 impl VelocityError {
@@ -118,6 +127,10 @@ pub struct GaitOptions {
     /// axes, fitted to the stance samples at both ends of a stride ([`crate::strapdown3d`]);
     /// the 2-D method keeps the paper's ramp.
     pub impact_step: bool,
+    /// How the gyroscope offset is estimated.
+    pub gyro_offset: GyroOffset,
+    /// The noise model of the ZUPT smoother (`ekf`); its g₀ is the stances' gravity.
+    pub zupt: ZuptOptions,
 }
 
 impl Default for GaitOptions {
@@ -131,6 +144,8 @@ impl Default for GaitOptions {
             tilt_correction: true,
             scaled_axes: ScaledAxes::Pitch,
             impact_step: true,
+            gyro_offset: GyroOffset::default(),
+            zupt: ZuptOptions::default(),
         }
     }
 }

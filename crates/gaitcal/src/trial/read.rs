@@ -4,8 +4,9 @@ use std::path::Path;
 
 use super::{Channel, Trial};
 use crate::error::{Error, Location, Result, ensure_positive};
-use crate::io::csv::{rate_from_time, read_columns, unit_of};
+use crate::io::csv::{read_columns, unit_of};
 use crate::io::read_input;
+use crate::io::time::time_base;
 use crate::units::Unit;
 
 /// Options for reading a trial.
@@ -165,7 +166,10 @@ pub fn parse_trial(bytes: &[u8], path: &Path, options: &ReadOptions) -> Result<T
     let temp = if has_temp { columns.values.pop() } else { None };
     let file = Location::file(path);
     let (rate_hz, start_s) = match (&time, options.rate_hz) {
-        (Some(t), _) => (rate_from_time(t, &columns.lines, &file)?, t[0]),
+        (Some(t), _) => {
+            let tb = time_base(t, &columns.lines, &file)?;
+            (tb.rate_hz, tb.start_s)
+        }
         (None, Some(r)) => (r, 0.0),
         (None, None) => return Err(Error::parse(file, "missing column 'time_s'")),
     };

@@ -1,0 +1,206 @@
+//! The figures of every shared real recording, per recording and pooled, with one set of
+//! options: what the defaults are chosen on (`docs/accuracy.md`). Run from the repository root:
+//! `cargo run --release -p gaitcal --example real_figures [-- --stance-dps 30 --detector gyro]`.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::path::{Path, PathBuf};
+
+use gaitcal::recording::{ColumnMap, Foot, Format, Recording, read_recording};
+use gaitcal::stats::{mean, mean_abs};
+use gaitcal::strides::{
+    Gait, GaitOptions, Horizontal, Method, WindowTarget, evaluate_targets, fit_recording,
+    read_targets, whole_recording_target,
+};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// A PyShoe trial's footfalls: (sample, x, y).
+fn footfalls(path: &Path) -> Vec<(usize, f64, f64)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            (
+                c[0].parse().unwrap(),
+                c[2].parse().unwrap(),
+                c[3].parse().unwrap(),
+            )
+        })
+        .collect()
+}
+
+fn method_from_args() -> Method {
+    let args: Vec<String> = std::env::args().collect();
+    args.windows(2)
+        .find(|w| w[0] == "--method")
+        .map_or(Method::Spatial, |w| w[1].parse().unwrap())
+}
+
+fn options_from_args() -> GaitOptions {
+    let mut o = GaitOptions::default();
+    let args: Vec<String> = std::env::args().collect();
+    for w in args.windows(2) {
+        match w[0].as_str() {
+            "--stance-dps" => o.stance.gyro_dps = w[1].parse().unwrap(),
+            "--axes" => o.scaled_axes = w[1].parse().unwrap(),
+            "--impact" => o.impact_step = w[1] == "on",
+            "--acc-noise" => o.zupt.acc_noise = w[1].parse().unwrap(),
+            "--kappa" => o.zupt.acc_error_per_mps2 = w[1].parse().unwrap(),
+            "--gyro-noise" => o.zupt.gyro_noise = w[1].parse::<f64>().unwrap().to_radians(),
+            "--zupt-noise" => o.zupt.zupt_noise_mps = w[1].parse().unwrap(),
+            "--tilt-sd" => o.zupt.tilt_sd_rad = w[1].parse::<f64>().unwrap().to_radians(),
+            "--tilt" => o.tilt_correction = w[1] == "on",
+            "--offset" => {
+                o.gyro_offset = match w[1].as_str() {
+                    "first" => gaitcal::strides::GyroOffset::FirstStance,
+                    "none" => gaitcal::strides::GyroOffset::None,
+                    _ => gaitcal::strides::GyroOffset::Stillness,
+                }
+            }
+            _ => {}
+        }
+    }
+    o
+}
+
+fn main() {
+    let options = options_from_args();
+    let method = method_from_args();
+    let pyshoe = root().join("fixtures/real/pyshoe");
+    let mut trials: Vec<PathBuf> = std::fs::read_dir(&pyshoe)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            p.extension().is_some_and(|e| e == "csv") && !p.to_string_lossy().contains("footfalls")
+        })
+        .collect();
+    trials.sort();
+    let (mut all_err, mut all_dz, mut missed_total, mut ff_total) = (Vec::new(), Vec::new(), 0, 0);
+    println!("PyShoe VICON trials ({:?})", options.stance);
+    println!(
+        "{:<22} {:>7} {:>8} {:>10} {:>10} {:>9} {:>8} {:>8}",
+        "trial", "strides", "missed", "MAE (cm)", "bias (cm)", "|dz| (cm)", "S fit", "peer MAE"
+    );
+    for t in &trials {
+        let rec = read_recording(t, &ColumnMap::of(Format::Pyshoe), None).unwrap();
+        let gait = Gait::new(&rec, &options).unwrap();
+        let ff = footfalls(&t.with_file_name(format!(
+            "{}_footfalls.csv",
+            t.file_stem().unwrap().to_string_lossy()
+        )));
+        // A footfall is found when a stance lies within ±0.15 s of it (the anchor search of a target).
+        let tol = (0.15 * rec.rate_hz()).round() as usize;
+        let missed = ff
+            .iter()
+            .filter(|(s, _, _)| {
+                !gait
+                    .stances()
+                    .iter()
+                    .any(|p| p.start <= s + tol && s.saturating_sub(tol) < p.end)
+            })
+            .count();
+        let targets: Vec<WindowTarget> = ff
+            .windows(2)
+            .map(|w| WindowTarget {
+                start_s: rec.time_s(w[0].0),
+                end_s: rec.time_s(w[1].0),
+                dx_m: Some((w[1].1 - w[0].1).hypot(w[1].2 - w[0].2)),
+                dz_m: None,
+                horizontal: Horizontal::Net,
+            })
+            .collect();
+        let r = evaluate_targets(&gait, &targets, method, 1.0).unwrap();
+        let err: Vec<f64> = r.iter().map(|t| t.error_dx_m.unwrap()).collect();
+        let dz: Vec<f64> = r.iter().map(|t| t.dz_m.abs()).collect();
+        let fit = fit_recording(&gait, &targets, method, (0.8, 1.2)).unwrap();
+        // The peer: PyShoe's EKF positions at the same footfalls.
+        let peer = peer_errors(t, &ff);
+        println!(
+            "{:<22} {:>7} {:>8} {:>10.2} {:>10.2} {:>9.2} {:>8.4} {:>8.2}",
+            t.file_stem().unwrap().to_string_lossy(),
+            targets.len(),
+            format!("{missed}/{}", ff.len()),
+            mean_abs(&err).unwrap() * 100.0,
+            mean(&err) * 100.0,
+            mean(&dz) * 100.0,
+            fit.sensitivity,
+            mean_abs(&peer).unwrap() * 100.0,
+        );
+        all_err.extend(err);
+        all_dz.extend(dz);
+        missed_total += missed;
+        ff_total += ff.len();
+    }
+    println!(
+        "{:<22} {:>7} {:>8} {:>10.2} {:>10.2} {:>9.2}",
+        "pooled",
+        all_err.len(),
+        format!("{missed_total}/{ff_total}"),
+        mean_abs(&all_err).unwrap() * 100.0,
+        mean(&all_err) * 100.0,
+        mean(&all_dz) * 100.0
+    );
+    gaitmap(&options, method);
+}
+
+fn peer_errors(trial: &Path, ff: &[(usize, f64, f64)]) -> Vec<f64> {
+    let text = std::fs::read_to_string(trial).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    ff.windows(2)
+        .map(|w| {
+            let (a, b) = (&rows[w[0].0], &rows[w[1].0]);
+            let est = (b[9] - a[9]).hypot(b[10] - a[10]);
+            est - (w[1].1 - w[0].1).hypot(w[1].2 - w[0].2)
+        })
+        .collect()
+}
+
+fn gaitmap(options: &GaitOptions, method: Method) {
+    let g = root().join("fixtures/real/gaitmap");
+    println!("\ngaitmap");
+    for (foot, name) in [(Foot::Left, "left"), (Foot::Right, "right")] {
+        let rec = read_recording(
+            &g.join("stair_up_instep.csv"),
+            &ColumnMap::of(Format::Gaitmap(foot)),
+            None,
+        )
+        .unwrap();
+        let gait = Gait::new(&rec, options).unwrap();
+        let climb = evaluate_targets(
+            &gait,
+            &[whole_recording_target(&gait, None, Some(4.205))],
+            method,
+            1.0,
+        )
+        .unwrap()[0]
+            .dz_m;
+        println!(
+            "  stairs {name}: climb {climb:.3} m ({:+.1} %)",
+            (climb / 4.205 - 1.0) * 100.0
+        );
+        let walk: Recording = read_recording(
+            &g.join("level_walk_lateral.csv"),
+            &ColumnMap::of(Format::Gaitmap(foot)),
+            Some(204.8),
+        )
+        .unwrap();
+        let gait = Gait::new(&walk, options).unwrap();
+        let targets = read_targets(&g.join(format!("level_walk_targets_{name}.csv"))).unwrap();
+        let res = evaluate_targets(&gait, &targets, method, 1.0).unwrap();
+        let err: Vec<f64> = res.iter().map(|t| t.error_dx_m.unwrap()).collect();
+        let dz: Vec<f64> = res.iter().map(|t| t.dz_m).collect();
+        let sd = gaitcal::stats::mean_sd(&dz).1.unwrap();
+        println!(
+            "  walk {name}: stride MAE {:.2} cm, height SD {:.2} cm",
+            mean_abs(&err).unwrap() * 100.0,
+            sd * 100.0
+        );
+    }
+}

@@ -1,0 +1,117 @@
+//! The gyroscope offset of a recording, from all the stillness there is.
+//!
+//! The paper takes the offset as the mean output while the subject stands before stepping
+//! (§3.2). On real recordings that standing period can be short and fidgety, and a mean over it
+//! subtracts motion as offset from every stride. gaitcal takes, in every standing period (a
+//! stance of at least 0.5 s: the start, the end, any pause), its stillest 0.3 s (the window of
+//! the smallest mean gyroscope norm), and per axis the median of those windows' means. Walking
+//! stances are left out: their stillest part still holds the foot's roll, a rotation that a
+//! median over them would take for offset (on the shared recordings it made the strides worse,
+//! `docs/accuracy.md`).
+
+use std::ops::Range;
+
+use serde::Serialize;
+
+use crate::segment::StillPeriod;
+use crate::stats::{mean, median_midpoint};
+
+/// How the gyroscope offset is estimated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GyroOffset {
+    /// The median over the standing periods of each one's stillest 0.3 s (the default).
+    #[default]
+    Stillness,
+    /// The mean over the first stance less 0.1 s at each edge, when that leaves 0.3 s (the
+    /// paper's).
+    FirstStance,
+    /// None: the gyroscope is taken as it is.
+    None,
+}
+
+/// The length of the stillest window of a stance (s).
+const STILLEST_S: f64 = 0.3;
+
+/// The shortest stance that is a standing period (s): walking stances are shorter, and their
+/// stillest part still holds the foot's roll, which is not offset.
+const STANDING_S: f64 = 0.5;
+
+/// The first standing period moves when its gyroscope scatters about its mean by more than
+/// this, RMS (deg/s): a still MEMS gyroscope's noise is a few tenths of a deg/s at 100–200 Hz.
+const FIDGET_DPS: f64 = 1.0;
+
+/// The window of `len` samples inside `p` with the smallest summed `norm` (the whole stance
+/// when it is shorter).
+fn stillest(norm: &[f64], p: &StillPeriod, len: usize) -> Range<usize> {
+    let r = p.range();
+    if r.len() <= len {
+        return r;
+    }
+    let mut sum: f64 = norm[r.start..r.start + len].iter().sum();
+    let (mut best, mut best_sum) = (r.start, sum);
+    for s in r.start + 1..=r.end - len {
+        sum += norm[s + len - 1] - norm[s - 1];
+        if sum < best_sum {
+            (best, best_sum) = (s, sum);
+        }
+    }
+    best..best + len
+}
+
+/// The offset (rad/s per axis) and, when the paper's first standing period disagrees with all
+/// the stances, a warning that says so.
+pub(crate) fn gyro_offset(
+    gyro: &[Vec<f64>; 3],
+    norm: &[f64],
+    stances: &[StillPeriod],
+    rate_hz: f64,
+    how: GyroOffset,
+) -> ([f64; 3], Option<String>) {
+    let trim = (0.1 * rate_hz).round() as usize;
+    let first = stances[0].start + trim..stances[0].end.saturating_sub(trim);
+    let standing = (first.len() as f64 >= 0.3 * rate_hz)
+        .then(|| [0, 1, 2].map(|k| mean(&gyro[k][first.clone()])));
+    match how {
+        GyroOffset::None => ([0.0; 3], None),
+        GyroOffset::FirstStance => (standing.unwrap_or([0.0; 3]), None),
+        GyroOffset::Stillness => {
+            let len = ((STILLEST_S * rate_hz).round() as usize).max(1);
+            let min_len = (STANDING_S * rate_hz).round() as usize;
+            let means: Vec<[f64; 3]> = stances
+                .iter()
+                .filter(|p| p.len() >= min_len)
+                .map(|p| {
+                    let w = stillest(norm, p, len);
+                    [0, 1, 2].map(|k| mean(&gyro[k][w.clone()]))
+                })
+                .collect();
+            if means.is_empty() {
+                return (
+                    [0.0; 3],
+                    Some(format!(
+                        "no standing period of {STANDING_S} s: no gyroscope offset is removed"
+                    )),
+                );
+            }
+            let offset = [0, 1, 2].map(|k| median_midpoint(means.iter().map(|m| m[k]).collect()));
+            // The first stance's stillest 0.3 s: a standing foot has one.
+            let w = stillest(norm, &stances[0], len);
+            let m = [0, 1, 2].map(|k| mean(&gyro[k][w.clone()]));
+            let ss: f64 = w
+                .clone()
+                .map(|i| (0..3).map(|k| (gyro[k][i] - m[k]).powi(2)).sum::<f64>())
+                .sum();
+            let rms = (ss / w.len() as f64).sqrt().to_degrees();
+            let warning = (rms > FIDGET_DPS).then(|| {
+                format!(
+                    "the first standing period is not still (its stillest {STILLEST_S} s moves by \
+                     {rms:.1} deg/s RMS): the offset comes from the stillest {STILLEST_S} s of the \
+                     {} standing periods",
+                    means.len()
+                )
+            });
+            (offset, warning)
+        }
+    }
+}

@@ -1,0 +1,163 @@
+//! PyShoe's six VICON trials (`fixtures/real/pyshoe`, MIT): another IMU (a MicroStrain
+//! 3DM-GX3-25), another lab, other gaits, read as recorded, with their jittered host time
+//! stamps. The figures they print are docs/accuracy.md's (`cargo test -p gaitcal --release
+//! --test real_pyshoe -- --nocapture`); the bounds are regression bounds on them.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::path::{Path, PathBuf};
+
+use gaitcal::recording::{ColumnMap, Format, Recording, read_recording};
+use gaitcal::stats::mean_abs;
+use gaitcal::strides::{
+    Gait, GaitOptions, Horizontal, Method, ScaledAxes, WindowTarget, evaluate_targets,
+    fit_recording,
+};
+
+const TRIALS: [&str; 6] = [
+    "2017-11-22-11-22-03",
+    "2017-11-22-11-26-46",
+    "2017-11-22-11-28-39",
+    "2017-11-22-11-30-14",
+    "2017-11-22-11-40-44",
+    "2017-11-22-11-48-35",
+];
+
+fn dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/real/pyshoe")
+}
+
+fn recording(trial: &str) -> Recording {
+    read_recording(
+        &dir().join(format!("{trial}.csv")),
+        &ColumnMap::of(Format::Pyshoe),
+        None,
+    )
+    .unwrap()
+}
+
+/// (sample, VICON x, y) of every footfall.
+fn footfalls(trial: &str) -> Vec<(usize, f64, f64)> {
+    std::fs::read_to_string(dir().join(format!("{trial}_footfalls.csv")))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            (
+                c[0].parse().unwrap(),
+                c[2].parse().unwrap(),
+                c[3].parse().unwrap(),
+            )
+        })
+        .collect()
+}
+
+/// One target per stride: consecutive footfalls, the VICON distance between them.
+fn stride_targets(rec: &Recording, ff: &[(usize, f64, f64)]) -> Vec<WindowTarget> {
+    ff.windows(2)
+        .map(|w| WindowTarget {
+            start_s: rec.time_s(w[0].0),
+            end_s: rec.time_s(w[1].0),
+            dx_m: Some((w[1].1 - w[0].1).hypot(w[1].2 - w[0].2)),
+            dz_m: None,
+            horizontal: Horizontal::Net,
+        })
+        .collect()
+}
+
+#[test]
+fn jittered_time_stamps_are_read_as_a_regular_200_hz() {
+    for trial in TRIALS {
+        let rec = recording(trial);
+        let tb = rec.time_base().unwrap();
+        // The host stamps scatter (steps of 3–7 ms) about a regular 200 Hz.
+        assert!(
+            (rec.rate_hz() / 200.0 - 1.0).abs() < 1e-4,
+            "{trial}: {}",
+            rec.rate_hz()
+        );
+        assert!(
+            tb.jitter_max_s > 3e-4 && tb.jitter_max_s < 2e-3,
+            "{trial}: {tb:?}"
+        );
+    }
+}
+
+#[test]
+fn footfalls_strides_and_the_fidgety_start() {
+    let (mut errors, mut missed, mut total) = (Vec::new(), 0, 0);
+    for trial in TRIALS {
+        let rec = recording(trial);
+        let gait = Gait::new(&rec, &GaitOptions::default()).unwrap();
+        let ff = footfalls(trial);
+        // A footfall is found when a stance lies within ±0.15 s of it (a target's anchor search).
+        let tol = (0.15 * rec.rate_hz()).round() as usize;
+        missed += ff
+            .iter()
+            .filter(|(s, _, _)| {
+                !gait
+                    .stances()
+                    .iter()
+                    .any(|p| p.start <= s + tol && s.saturating_sub(tol) < p.end)
+            })
+            .count();
+        total += ff.len();
+        let r = evaluate_targets(&gait, &stride_targets(&rec, &ff), Method::Spatial, 1.0).unwrap();
+        let e: Vec<f64> = r.iter().map(|t| t.error_dx_m.unwrap()).collect();
+        eprintln!(
+            "{trial}: stride MAE {:.2} cm at S = 1; warnings {:?}",
+            mean_abs(&e).unwrap() * 100.0,
+            gait.warnings()
+        );
+        // The 0.8 s start of this trial fidgets: it must not set the offset, and says so.
+        // The paper's first-stance offset: 5.66 cm there.
+        if trial == "2017-11-22-11-40-44" {
+            assert!(
+                gait.warnings().iter().any(|w| w.contains("not still")),
+                "{trial}"
+            );
+            assert!(mean_abs(&e).unwrap() < 0.03, "{trial}");
+        }
+        errors.extend(e);
+    }
+    let mae = mean_abs(&errors).unwrap();
+    eprintln!(
+        "pooled: {} strides, MAE {:.2} cm; {missed} of {total} footfalls missed",
+        errors.len(),
+        mae * 100.0
+    );
+    // 2.80 cm (3.46 with the paper's first-stance offset; PyShoe's own EKF: 2.68 cm).
+    assert!(mae < 0.03, "{mae}");
+    assert!(missed <= 7, "{missed}");
+}
+
+#[test]
+fn a_known_gyroscope_scale_is_recovered_from_the_vicon_strides() {
+    let options = GaitOptions {
+        scaled_axes: ScaledAxes::All,
+        ..GaitOptions::default()
+    };
+    for trial in TRIALS {
+        let rec = recording(trial);
+        let targets = stride_targets(&rec, &footfalls(trial));
+        let s = |r: &Recording| {
+            let gait = Gait::new(r, &options).unwrap();
+            fit_recording(&gait, &targets, Method::Spatial, (0.5, 2.0))
+                .unwrap()
+                .sensitivity
+        };
+        let base = s(&rec);
+        for k in [0.93, 1.06] {
+            let ratio = s(&rec.with_gyro_scaled([k; 3])) / base;
+            eprintln!("{trial}: S {base:.4}; ×{k}: ratio {ratio:.4}");
+            // Within 1 % on five trials; the fast walk, whose short stances the detector partly
+            // misses (7 of its 36 footfalls), is 1.5 % off at ×1.06 (docs/accuracy.md).
+            let bound = if trial == "2017-11-22-11-30-14" {
+                0.02
+            } else {
+                0.01
+            };
+            assert!((ratio / k - 1.0).abs() < bound, "{trial} ×{k}: {ratio}");
+        }
+    }
+}

@@ -48,9 +48,10 @@ def test_recording_fit_on_the_stairs_and_the_walk(gaitcal_cli):
     assert gaitcal.fit_recording(rec, total_height=4.205) == cli
     assert cli["method"] == "3d" and cli["scaled_axes"] == "pitch" and cli["status"] == "converged"
     walk, targets = str(GAITMAP / "level_walk_lateral.csv"), str(GAITMAP / "level_walk_targets_right.csv")
-    cli = cli_json(gaitcal_cli, "fit", walk, "--format", "gaitmap-right", "--rate", "204.8", "--targets", targets, "--axes", "all", "--method", "2d")
+    cli = cli_json(gaitcal_cli, "fit", walk, "--format", "gaitmap-right", "--rate", "204.8", "--targets", targets, "--axes", "all", "--method", "ekf")
     rec = gaitcal.read_recording(walk, format="gaitmap-right", rate_hz=204.8)
-    assert gaitcal.fit_recording(rec, targets, axes="all", method="2d") == cli
+    assert gaitcal.fit_recording(rec, targets, axes="all", method="ekf") == cli
+    assert cli["method"] == "ekf"
 
 
 def test_recording_stairs_with_the_accelerometer_correction(gaitcal_cli):

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use gaitcal::recording::ColumnMap;
-use gaitcal::stairs::{StairGeometry, climb_recording, reconstruct_stairs};
+use gaitcal::stairs::{Direction, StairGeometry, climb_recording, reconstruct_stairs};
 use gaitcal::trial::PreparedTrial;
 
 use crate::util::{PipelineArgs, check_output, print_json, write};
@@ -201,7 +201,14 @@ fn recording(
                 c.vertical_m, c.horizontal_m, c.inclination_deg
             );
             if let Some(e) = &c.error {
-                line += &format!(" (vertical {:+.1} % against the reference)", e.vertical_pct);
+                let way = match e.direction {
+                    Direction::Ascent => "",
+                    Direction::Descent => "a descent: its magnitude ",
+                };
+                line += &format!(
+                    " ({way}vertical {:+.1} % against the reference)",
+                    e.vertical_pct
+                );
             }
             println!("{line}");
         }

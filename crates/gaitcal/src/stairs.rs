@@ -110,7 +110,10 @@ pub struct Stride {
 /// Errors against the reference, in per cent of the reference.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct StairError {
-    /// (estimated − true)/true vertical, %.
+    /// Which way the reconstruction went: a staircase's geometry is its rise, walked up or down.
+    pub direction: Direction,
+    /// (|estimated| − true)/true vertical, %: the magnitude of the climb or the descent against
+    /// the staircase's rise.
     pub vertical_pct: f64,
     /// (estimated − true)/true horizontal, %, when the run is known.
     pub horizontal_pct: Option<f64>,
@@ -285,13 +288,31 @@ pub fn recording_stairs(
     })
 }
 
+/// Up or down a staircase.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Direction {
+    /// The reconstruction rises.
+    Ascent,
+    /// The reconstruction falls: a stair descent, compared by its magnitude.
+    Descent,
+}
+
+/// The errors against the staircase, by magnitude: a descent of the rise is 0 % off, not −200 %.
 fn error_against(
     r: &StairReference,
     vertical: f64,
     horizontal: f64,
     inclination: f64,
 ) -> StairError {
+    let direction = if vertical < 0.0 {
+        Direction::Descent
+    } else {
+        Direction::Ascent
+    };
+    let (vertical, inclination) = (vertical.abs(), inclination.abs());
     StairError {
+        direction,
         vertical_pct: (vertical - r.vertical_m) / r.vertical_m * 100.0,
         horizontal_pct: r.horizontal_m.map(|h| (horizontal - h) / h * 100.0),
         inclination_pct: r.inclination_deg.map(|i| (inclination - i) / i * 100.0),
@@ -383,6 +404,49 @@ pub fn reconstruct_stairs(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_descent_is_compared_by_its_magnitude() {
+        let r = StairGeometry::Risers {
+            rise_m: 0.145,
+            risers: 29,
+        }
+        .reference()
+        .unwrap();
+        let down = error_against(&r, -4.1, 12.0, -18.0);
+        assert_eq!(down.direction, Direction::Descent);
+        assert!((down.vertical_pct - (4.1 / 4.205 - 1.0) * 100.0).abs() < 1e-12);
+        let up = error_against(&r, 4.3, 12.0, 18.0);
+        assert_eq!(up.direction, Direction::Ascent);
+        assert!((up.vertical_pct - (4.3 / 4.205 - 1.0) * 100.0).abs() < 1e-12);
+        // A simulated descent of six strides of two risers, on the recording path.
+        let walk = crate::simulate::simulate_walk(
+            &crate::simulate::WalkConfig {
+                stride_m: 0.6,
+                rise_m: -0.29,
+                lift_m: 0.12,
+                ..Default::default()
+            },
+            2,
+        )
+        .unwrap();
+        let options = GaitOptions {
+            stance: crate::strides::StanceConfig {
+                gyro_dps: 2.0,
+                ..Default::default()
+            },
+            ..GaitOptions::default()
+        };
+        let geometry = StairGeometry::Risers {
+            rise_m: 0.145,
+            risers: 12,
+        };
+        let report =
+            climb_recording(&walk.recording, &options, 1.0, Some(&geometry), false).unwrap();
+        let e = report.spatial.error.unwrap();
+        assert_eq!(e.direction, Direction::Descent);
+        assert!(e.vertical_pct.abs() < 2.0, "{}", e.vertical_pct);
+    }
 
     #[test]
     fn geometry_gives_the_reference() {

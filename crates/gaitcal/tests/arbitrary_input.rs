@@ -99,7 +99,11 @@ proptest! {
                     prop_assert!(x.len() < 10 || x.iter().any(|v| !v.is_finite() || v.abs() > 1e300));
                 }
             }
-            Err(_) => prop_assert!(!(fc.is_finite() && fs.is_finite() && fc > 0.0 && fc < fs / 2.0)),
+            // Refused: outside (0, Nyquist), or too low a fraction of it to filter at all.
+            Err(_) => prop_assert!(
+                !(fc.is_finite() && fs.is_finite() && fc > 0.0 && fc < fs / 2.0)
+                    || 2.0 * fc / fs < gaitcal::filter::MIN_NORMALIZED_CUTOFF
+            ),
         }
         let _ = decimate(&x, 3);
     }

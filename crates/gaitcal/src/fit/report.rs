@@ -336,7 +336,7 @@ pub(crate) fn trial_fit(
         Objective::ZeroVelocity => (None, Some(magnitude)),
     };
     let mut warnings = p.warnings.clone();
-    let converged = solution.status.is_success();
+    let mut status = solution.status;
     match solution.status {
         Status::Converged | Status::StoppedEarly => {}
         Status::OnBoundary => warnings.push(format!(
@@ -360,18 +360,22 @@ pub(crate) fn trial_fit(
         threshold,
         unit,
     ));
-    if objective.is_scalar() && converged && residual > 1e-4 {
+    // A search that ended on an extremum of the displacement with the target not reached:
+    // no S in the bracket is the answer (an early stop ends away from the target by design).
+    if objective.is_scalar() && status == Status::Converged && residual > 1e-4 {
+        status = Status::Unreachable;
         warnings.push(format!(
-            "the target is not reached anywhere in the bracket: the closest is {:.1} mm off, at \
-             an extremum of the displacement, so this S is not identified",
+            "the target is unreachable in the bracket: the closest is {:.1} mm off, at an \
+             extremum of the displacement, so no S is identified",
             residual * 1000.0
         ));
     }
+    let converged = status.is_success();
     let w = &p.motion.window;
     TrialFit {
         path: p.name.clone(),
         sensitivity: s,
-        status: solution.status,
+        status,
         converged,
         evaluations: solution.evaluations,
         error_m: None,

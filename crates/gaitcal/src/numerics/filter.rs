@@ -60,6 +60,9 @@ impl std::str::FromStr for Padding {
     }
 }
 
+/// The lowest cut-off as a fraction of the Nyquist frequency (0.05 Hz at 1 kHz).
+pub const MIN_NORMALIZED_CUTOFF: f64 = 1e-4;
+
 /// Second-order Butterworth low-pass coefficients, as `scipy.signal.butter(2, cutoff_hz,
 /// fs=rate_hz)` computes them.
 ///
@@ -70,7 +73,8 @@ impl std::str::FromStr for Padding {
 /// `p = ω_w·(−e^{∓jπ/4})`, `ω_w = 4·tan(π·fc/fs)`, `p_z = (4 + p)/(4 − p)`,
 /// `k = ω_w²·Re(1/∏(4 − p))`, `b = k·[1, 2, 1]`, `a = [1, −2 Re p_z, |p_z|²]`.
 ///
-/// Errors when `cutoff_hz` is not in (0, rate_hz/2).
+/// Errors when `cutoff_hz` is not in (0, rate_hz/2), or so low against the rate (below
+/// [`MIN_NORMALIZED_CUTOFF`] of the Nyquist frequency) that the filter is numerically void.
 pub fn butter_lowpass(cutoff_hz: f64, rate_hz: f64) -> Result<Coefficients<f64>> {
     ensure_positive("sampling rate (Hz)", rate_hz)?;
     ensure_positive("cut-off frequency (Hz)", cutoff_hz)?;
@@ -83,6 +87,14 @@ pub fn butter_lowpass(cutoff_hz: f64, rate_hz: f64) -> Result<Coefficients<f64>>
     }
     // scipy normalises to fs = 2 (Wn = 2·fc/fs), pre-warps with fs2 = 2·fs = 4.
     let wn = 2.0 * cutoff_hz / rate_hz;
+    if wn < MIN_NORMALIZED_CUTOFF {
+        return Err(Error::invalid(format!(
+            "cut-off {cutoff_hz} Hz is too low for a {rate_hz} Hz signal: below {} of the \
+             Nyquist frequency the filter's poles sit so near 1 that its state loses every digit \
+             (scipy returns NaN there); low-pass at a higher cut-off, or not at all",
+            MIN_NORMALIZED_CUTOFF
+        )));
+    }
     let fs = 2.0;
     let warped = 2.0 * fs * (std::f64::consts::PI * wn / fs).tan();
     // buttap(2): p = -exp(1j·π·m/4), m = -1, 1.

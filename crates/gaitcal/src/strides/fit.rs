@@ -274,6 +274,57 @@ pub fn evaluate_targets(
     Ok(target_results(gait, &tw, targets, method, sensitivity))
 }
 
+/// Points of the coarse scan of the bracket before the search.
+const SCAN_POINTS: usize = 21;
+
+/// What a coarse scan of the bracket shows.
+struct Scan {
+    /// The sub-bracket around the scan's lowest point, where the search runs.
+    basin: (f64, f64),
+    /// True when the lowest point is inside the bracket (not one of its ends).
+    interior: bool,
+    /// The local minima of the scanned cost (S).
+    minima: Vec<f64>,
+    /// False when every known component's error keeps one sign over the whole bracket: no S
+    /// reaches any target.
+    reachable: bool,
+}
+
+/// Scans the summed squared error and every component's error at [`SCAN_POINTS`] sensitivities across
+/// the bracket. Brent's minimiser finds one local minimum; the summed path length of a
+/// whole-recording target can have several in a ±20 % bracket, and a target no S reaches has a
+/// minimum that is not a solution.
+fn scan_bracket(bracket: (f64, f64), errors: &dyn Fn(f64) -> Vec<f64>) -> Scan {
+    let (lo, hi) = bracket;
+    let grid: Vec<f64> = (0..SCAN_POINTS)
+        .map(|k| lo + (hi - lo) * k as f64 / (SCAN_POINTS - 1) as f64)
+        .collect();
+    let scanned: Vec<Vec<f64>> = grid.iter().map(|&s| errors(s)).collect();
+    let cost: Vec<f64> = scanned
+        .iter()
+        .map(|e| e.iter().map(|v| v * v).sum::<f64>())
+        .collect();
+    let n = grid.len();
+    let minima: Vec<f64> = (0..n)
+        .filter(|&k| (k == 0 || cost[k] < cost[k - 1]) && (k == n - 1 || cost[k] <= cost[k + 1]))
+        .map(|k| grid[k])
+        .collect();
+    let best = (0..n)
+        .min_by(|&a, &b| cost[a].total_cmp(&cost[b]))
+        .unwrap_or(0);
+    // Reachable when some known component's error changes sign over the bracket: a fit of
+    // many targets is a compromise, but one that no S moves through zero is no answer.
+    let components = scanned.first().map_or(0, Vec::len);
+    let reachable = (0..components)
+        .any(|c| scanned.iter().any(|e| e[c] >= 0.0) && scanned.iter().any(|e| e[c] <= 0.0));
+    Scan {
+        basin: (grid[best.saturating_sub(1)], grid[(best + 1).min(n - 1)]),
+        interior: best != 0 && best != n - 1,
+        minima,
+        reachable,
+    }
+}
+
 /// The in-use fit of a recording: the sensitivity S (recorded/true rate) that minimises the
 /// summed squared error of every known component of every target (one S for the recording),
 /// by bounded Brent minimisation over `bracket`.
@@ -289,21 +340,23 @@ pub fn fit_recording(
     check_bracket(bracket)?;
     let (lo, hi) = bracket;
     let tw = target_windows(gait, targets)?;
-    let cost = |s: f64| {
+    // Every known component's error at S.
+    let errors = |s: f64| {
         let scale = gait.scale(s);
-        tw.strides
-            .iter()
-            .zip(targets)
-            .map(|(chain, t)| {
-                let (h, v) = chain_displacement(chain, method, s, scale, t.horizontal);
-                t.dx_m.map_or(0.0, |x| (h - x).powi(2)) + t.dz_m.map_or(0.0, |z| (v - z).powi(2))
-            })
-            .sum::<f64>()
+        let mut out = Vec::with_capacity(2 * targets.len());
+        for (chain, t) in tw.strides.iter().zip(targets) {
+            let (h, v) = chain_displacement(chain, method, s, scale, t.horizontal);
+            out.extend(t.dx_m.map(|x| h - x));
+            out.extend(t.dz_m.map(|z| v - z));
+        }
+        out
     };
+    let cost = |s: f64| errors(s).iter().map(|e| e * e).sum::<f64>();
+    let scan = scan_bracket(bracket, &errors);
     let solution = fminbound(
         cost,
-        lo,
-        hi,
+        scan.basin.0,
+        scan.basin.1,
         FminboundOptions {
             xatol: 1e-6,
             ..FminboundOptions::default()
@@ -338,12 +391,36 @@ pub fn fit_recording(
         .map(|(se, t)| [s - t * se, s + t * se]);
     let ((mx, sx), ax) = (mean_sd(&ex), mean_abs(&ex));
     let (mz, sz) = mean_sd(&ez);
-    let converged = solution.status == Status::Converged;
+    // The bracket's edge is the fit's only when the scan's lowest point is the bracket's end.
+    let status = match solution.status {
+        _ if !scan.reachable => Status::Unreachable,
+        Status::OnBoundary if scan.basin != (lo, hi) && scan.interior => Status::Converged,
+        other => other,
+    };
+    let converged = status == Status::Converged;
     let mut warnings = Vec::new();
-    if !converged {
+    if status == Status::Unreachable {
+        warnings.push(format!(
+            "the targets are unreachable: no S in [{lo}, {hi}] brings any of their errors to \
+             zero (each keeps one sign over the bracket); the closest, S = {s:.4}, leaves {:.2} \
+             cm RMS",
+            (solution.fx / count.max(1) as f64).sqrt() * 100.0
+        ));
+    } else if !converged {
         warnings.push(format!(
             "the search ended {} in [{lo}, {hi}]: widen the bracket",
-            solution.status.as_str()
+            status.as_str()
+        ));
+    }
+    if scan.minima.len() > 1 {
+        warnings.push(format!(
+            "the error has {} local minima in the bracket (near S = {}): the lowest is reported",
+            scan.minima.len(),
+            scan.minima
+                .iter()
+                .map(|m| format!("{m:.3}"))
+                .collect::<Vec<_>>()
+                .join(", ")
         ));
     }
     let what = match targets.len() {
@@ -367,7 +444,7 @@ pub fn fit_recording(
         velocity_error: gait.velocity_error(),
         bracket: [lo, hi],
         sensitivity: s,
-        status: solution.status,
+        status,
         converged,
         sensitivity_se,
         sensitivity_ci95,
@@ -381,4 +458,57 @@ pub fn fit_recording(
         targets: results,
         warnings,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::simulate::{WalkConfig, simulate_walk};
+    use crate::strides::{GaitOptions, StanceConfig};
+
+    #[test]
+    fn the_scan_finds_every_minimum_and_searches_the_lowest() {
+        // Two basins: (s − 0.9)² (s − 1.1)² with a tilt, the lower at 1.1.
+        let errors = |s: f64| vec![(s - 0.9) * (s - 1.1) * 10.0, 0.01 * (1.1 - s)];
+        let scan = scan_bracket((0.8, 1.2), &errors);
+        assert_eq!(scan.minima.len(), 2, "{:?}", scan.minima);
+        assert!(scan.basin.0 < 1.1 && 1.1 < scan.basin.1, "{:?}", scan.basin);
+        assert!(scan.reachable && scan.interior);
+        // A target every S misses on one side.
+        let scan = scan_bracket((0.8, 1.2), &|s: f64| vec![1.0 + 0.1 * s]);
+        assert!(!scan.reachable);
+    }
+
+    #[test]
+    fn a_distance_no_s_reaches_is_unreachable_not_converged() {
+        let walk = simulate_walk(&WalkConfig::default(), 3).unwrap();
+        let options = GaitOptions {
+            scaled_axes: ScaledAxes::All,
+            stance: StanceConfig {
+                gyro_dps: 2.0,
+                ..StanceConfig::default()
+            },
+            ..GaitOptions::default()
+        };
+        let gait = Gait::new(&walk.recording, &options).unwrap();
+        let true_path: f64 = walk.strides.iter().filter_map(|t| t.dx_m).sum();
+        // Half as far again as walked: no sensitivity within ±20 % gets there.
+        let target = whole_recording_target(&gait, Some(1.5 * true_path), None);
+        let fit = fit_recording(&gait, &[target], Method::Spatial, (0.8, 1.2)).unwrap();
+        assert_eq!(fit.status, Status::Unreachable);
+        assert!(!fit.converged && fit.ensure_converged().is_err());
+        assert!(
+            fit.warnings[0].contains("unreachable"),
+            "{:?}",
+            fit.warnings
+        );
+        // The distance walked is reached, and found.
+        let target = whole_recording_target(&gait, Some(true_path), None);
+        let fit = fit_recording(&gait, &[target], Method::Spatial, (0.8, 1.2)).unwrap();
+        assert!(
+            fit.converged && (fit.sensitivity - 1.0).abs() < 0.01,
+            "{}",
+            fit.sensitivity
+        );
+    }
 }

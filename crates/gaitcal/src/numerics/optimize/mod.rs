@@ -37,6 +37,9 @@ pub enum Status {
     NoSignChange,
     /// The caller stopped the search early (the paper's averaged-error criterion).
     StoppedEarly,
+    /// A fit's verdict, not a solver's: no value in the bracket reaches the target (the
+    /// signed error keeps one sign over the whole bracket); the closest one is reported.
+    Unreachable,
 }
 
 impl Status {
@@ -54,6 +57,7 @@ impl Status {
             Self::NotANumber => "nan",
             Self::NoSignChange => "no_sign_change",
             Self::StoppedEarly => "stopped_early",
+            Self::Unreachable => "unreachable",
         }
     }
 }

@@ -41,17 +41,21 @@ def test_a_refused_objective_is_refused_by_both(gaitcal_cli):
         gaitcal.fit(STEPUP, zero_velocity=True, stop_at_error=0.02, sensor=SENSOR)
 
 
-def test_recording_fit_on_the_stairs_and_the_walk(gaitcal_cli):
+def test_recording_fit_on_the_stairs_and_the_walk(gaitcal_cli, tmp_path):
     stairs = str(GAITMAP / "stair_up_instep.csv")
     cli = cli_json(gaitcal_cli, "fit", stairs, "--format", "gaitmap-left", "--total-height", "4.205")
     rec = gaitcal.read_recording(stairs, format="gaitmap-left")
     assert gaitcal.fit_recording(rec, total_height=4.205) == cli
     assert cli["method"] == "3d" and cli["scaled_axes"] == "pitch" and cli["status"] == "converged"
     walk, targets = str(GAITMAP / "level_walk_lateral.csv"), str(GAITMAP / "level_walk_targets_right.csv")
-    cli = cli_json(gaitcal_cli, "fit", walk, "--format", "gaitmap-right", "--rate", "204.8", "--targets", targets, "--axes", "all", "--method", "ekf")
+    cli = cli_json(gaitcal_cli, "fit", walk, "--format", "gaitmap-right", "--rate", "204.8", "--targets", targets, "--axes", "all")
     rec = gaitcal.read_recording(walk, format="gaitmap-right", rate_hz=204.8)
-    assert gaitcal.fit_recording(rec, targets, axes="all", method="ekf") == cli
-    assert cli["method"] == "ekf"
+    assert gaitcal.fit_recording(rec, targets, axes="all") == cli
+    # The ZUPT smoother, on three of the walk's strides (a debug CLI is slow on all 28).
+    three = tmp_path / "three.csv"
+    three.write_text("".join(open(targets).readlines()[:5]))
+    cli = cli_json(gaitcal_cli, "fit", walk, "--format", "gaitmap-right", "--rate", "204.8", "--targets", str(three), "--method", "ekf")
+    assert gaitcal.fit_recording(rec, three, method="ekf") == cli and cli["method"] == "ekf"
 
 
 def test_recording_stairs_with_the_accelerometer_correction(gaitcal_cli):

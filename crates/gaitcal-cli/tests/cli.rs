@@ -868,16 +868,37 @@ fn real_stairs_fit_and_gyro_calibration_from_the_command_line() {
 fn jittered_stamps_are_read_and_an_unreachable_target_exits_1() {
     let trial = root().join("fixtures/real/pyshoe/2017-11-22-11-22-03.csv");
     let ok = gaitcal()
-        .args(["fit", "--format", "pyshoe", "--axes", "all", "--total-distance", "26.9"])
+        .args([
+            "fit",
+            "--format",
+            "pyshoe",
+            "--axes",
+            "all",
+            "--total-distance",
+            "26.9",
+        ])
         .arg(&trial)
         .output()
         .unwrap();
-    assert_eq!(ok.status.code(), Some(0), "{}", String::from_utf8_lossy(&ok.stderr));
+    assert_eq!(
+        ok.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
     assert!(String::from_utf8_lossy(&ok.stdout).contains("converged"));
     // The fast walk's summed path has its extremum short of 26.9 m within ±20 %.
     let fast = root().join("fixtures/real/pyshoe/2017-11-22-11-30-14.csv");
     let out = gaitcal()
-        .args(["fit", "--format", "pyshoe", "--axes", "all", "--total-distance", "26.9"])
+        .args([
+            "fit",
+            "--format",
+            "pyshoe",
+            "--axes",
+            "all",
+            "--total-distance",
+            "26.9",
+        ])
         .arg(&fast)
         .output()
         .unwrap();
@@ -886,6 +907,9 @@ fn jittered_stamps_are_read_and_an_unreachable_target_exits_1() {
         String::from_utf8_lossy(&out.stderr),
     );
     assert_eq!(out.status.code(), Some(1), "{stdout}{stderr}");
-    assert!(stdout.contains("unreachable") && !stdout.contains(", converged;"), "{stdout}");
+    assert!(
+        stdout.contains("unreachable") && !stdout.contains(", converged;"),
+        "{stdout}"
+    );
     assert!(stderr.contains("unreachable"), "{stderr}");
 }

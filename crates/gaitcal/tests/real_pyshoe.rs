@@ -110,6 +110,17 @@ fn footfalls_strides_and_the_fidgety_start() {
             gait.warnings()
         );
         // The 0.8 s start of this trial fidgets: it must not set the offset, and says so.
+        // The check reads the standing periods, which read g within 0.1 % (the stances' middle
+        // halves of the fast walk read +1.6 %, a false warning).
+        let check = gait.gravity_check();
+        assert!(
+            check.warning.is_none() && check.error_pct.abs() < 0.2,
+            "{trial}: {check:?}"
+        );
+        assert_eq!(
+            check.read_from,
+            gaitcal::strides::RestSamples::StandingPeriods
+        );
         // The paper's first-stance offset: 5.66 cm there.
         if trial == "2017-11-22-11-40-44" {
             assert!(

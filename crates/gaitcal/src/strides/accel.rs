@@ -3,12 +3,27 @@
 use serde::Serialize;
 
 use super::Gait;
-use crate::stats::{median, norm3};
+use crate::stats::{median_midpoint, norm3};
 
-/// What the accelerometer reads in stance, against g₀ (the in-use check).
+/// Which samples the accelerometer check reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RestSamples {
+    /// The stillest 0.3 s of every standing period (a stance of 0.5 s or more).
+    StandingPeriods,
+    /// The stillest 0.1 s of every stance, when the recording has no standing period.
+    Stances,
+}
+
+/// What the accelerometer reads at rest, against g₀ (the in-use check). It reads the stillest
+/// samples there are: in fast walking a stance is short and not quite still, and its mean
+/// specific force holds the foot's acceleration (PyShoe's fast trial: +1.6 % over the
+/// stances' middle halves, against −0.1 % standing).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GravityCheck {
-    /// |f̄| over the foot-flat middle half of each stance (m/s²).
+    /// The samples read.
+    pub read_from: RestSamples,
+    /// |f̄| over each of them (m/s²).
     pub stance_norms_mps2: Vec<f64>,
     /// Their median (m/s²).
     pub median_mps2: f64,
@@ -57,8 +72,9 @@ pub struct AccCorrection {
 impl Gait {
     /// The accelerometer in stance against g₀.
     pub fn gravity_check(&self) -> GravityCheck {
-        let stance_norms: Vec<f64> = self.stance_means.iter().map(|m| norm3(*m)).collect();
-        let median = median(stance_norms.clone());
+        let (means, standing) = &self.rest_means;
+        let stance_norms: Vec<f64> = means.iter().map(|m| norm3(*m)).collect();
+        let median = median_midpoint(stance_norms.clone());
         let error_pct = (median / self.options.g0 - 1.0) * 100.0;
         let warning = (error_pct.abs() > 1.0).then(|| {
             format!(
@@ -68,6 +84,11 @@ impl Gait {
             )
         });
         GravityCheck {
+            read_from: if *standing {
+                RestSamples::StandingPeriods
+            } else {
+                RestSamples::Stances
+            },
             stance_norms_mps2: stance_norms,
             median_mps2: median,
             error_pct,

@@ -44,13 +44,13 @@ mod options;
 mod stances;
 mod targets;
 
-pub use accel::{AccCorrection, AccModel, GravityCheck};
+pub use accel::{AccCorrection, AccModel, GravityCheck, RestSamples};
 pub use fit::{
     DEFAULT_RECORDING_BRACKET, RecordingFit, RecordingFitOptions, TargetResult,
     calibrate_recording, evaluate_targets, fit_recording,
 };
 pub use offset::GyroOffset;
-use offset::gyro_offset;
+use offset::{gyro_offset, still_windows};
 pub use options::{GaitOptions, Method, ScaledAxes, VelocityError};
 pub use stances::StanceConfig;
 use stances::{detect_stances, foot_flat};
@@ -74,6 +74,9 @@ pub struct Gait {
     gyro_offset: [f64; 3],
     /// f̄ over the middle half of each stance (m/s²): the foot-flat posture.
     stance_means: Vec<[f64; 3]>,
+    /// f̄ over the stillest samples ([`offset::still_windows`]), and whether they are standing
+    /// periods': what the accelerometer check reads.
+    rest_means: (Vec<[f64; 3]>, bool),
     /// The median |f̄| over the whole stances (m/s²), the samples the 3-D impact step takes as
     /// rests: the gravity it subtracts ([`Gait::window`]).
     rest_gravity: f64,
@@ -143,6 +146,8 @@ impl Gait {
             .collect();
         let mean_of = |r: Range<usize>| [0, 1, 2].map(|k| mean(&acc[k][r.clone()]));
         let stance_means = stances.iter().map(|p| mean_of(foot_flat(p))).collect();
+        let (windows, standing) = still_windows(&norm, &stances, rate);
+        let rest_means = (windows.into_iter().map(mean_of).collect(), standing);
         let rest_gravity = median(stances.iter().map(|p| norm3(mean_of(p.range()))).collect());
         Ok(Self {
             name: recording.name().to_string(),
@@ -155,6 +160,7 @@ impl Gait {
             norm,
             gyro_offset,
             stance_means,
+            rest_means,
             rest_gravity,
             options: *options,
             warnings: recording

@@ -43,7 +43,7 @@ const FIDGET_DPS: f64 = 1.0;
 
 /// The window of `len` samples inside `p` with the smallest summed `norm` (the whole stance
 /// when it is shorter).
-fn stillest(norm: &[f64], p: &StillPeriod, len: usize) -> Range<usize> {
+pub(crate) fn stillest(norm: &[f64], p: &StillPeriod, len: usize) -> Range<usize> {
     let r = p.range();
     if r.len() <= len {
         return r;
@@ -113,5 +113,31 @@ pub(crate) fn gyro_offset(
             });
             (offset, warning)
         }
+    }
+}
+
+/// The stillest samples of a recording, for what is read at rest (the accelerometer check):
+/// the stillest 0.3 s of every standing period when there are any (true), else the stillest
+/// 0.1 s of every stance (false).
+pub(crate) fn still_windows(
+    norm: &[f64],
+    stances: &[StillPeriod],
+    rate_hz: f64,
+) -> (Vec<Range<usize>>, bool) {
+    let standing = (STANDING_S * rate_hz).round() as usize;
+    let len = ((STILLEST_S * rate_hz).round() as usize).max(1);
+    let windows: Vec<Range<usize>> = stances
+        .iter()
+        .filter(|p| p.len() >= standing)
+        .map(|p| stillest(norm, p, len))
+        .collect();
+    if windows.is_empty() {
+        let short = ((0.1 * rate_hz).round() as usize).max(1);
+        (
+            stances.iter().map(|p| stillest(norm, p, short)).collect(),
+            false,
+        )
+    } else {
+        (windows, true)
     }
 }

@@ -79,6 +79,7 @@ fn main() {
         .collect();
     trials.sort();
     let (mut all_err, mut all_dz, mut missed_total, mut ff_total) = (Vec::new(), Vec::new(), 0, 0);
+    let mut all_peer = Vec::new();
     println!("PyShoe VICON trials ({:?})", options.stance);
     println!(
         "{:<22} {:>7} {:>8} {:>10} {:>10} {:>9} {:>8} {:>8}",
@@ -129,19 +130,22 @@ fn main() {
             fit.sensitivity,
             mean_abs(&peer).unwrap() * 100.0,
         );
+        all_peer.extend(peer);
         all_err.extend(err);
         all_dz.extend(dz);
         missed_total += missed;
         ff_total += ff.len();
     }
     println!(
-        "{:<22} {:>7} {:>8} {:>10.2} {:>10.2} {:>9.2}",
+        "{:<22} {:>7} {:>8} {:>10.2} {:>10.2} {:>9.2} {:>8} {:>8.2}",
         "pooled",
         all_err.len(),
         format!("{missed_total}/{ff_total}"),
         mean_abs(&all_err).unwrap() * 100.0,
         mean(&all_err) * 100.0,
-        mean(&all_dz) * 100.0
+        mean(&all_dz) * 100.0,
+        "",
+        mean_abs(&all_peer).unwrap() * 100.0
     );
     gaitmap(&options, method);
 }

@@ -33,7 +33,9 @@ use crate::strapdown3d::Displacement3;
 type M9 = SMatrix<f64, 9, 9>;
 type V9 = SVector<f64, 9>;
 
-/// The noise model of the smoother.
+/// The noise model of the smoother. The defaults were chosen on the pooled figures of every
+/// shared recording (PyShoe's six trials, gaitmap's stairs and walk, both feet), over a grid
+/// of the accelerometer noise, κ, the zero-velocity noise and the tilt SD (`docs/accuracy.md`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ZuptOptions {
     /// Gravity (m/s²), as the accelerometer reads it at rest.
@@ -54,11 +56,11 @@ impl Default for ZuptOptions {
     fn default() -> Self {
         Self {
             g0: crate::units::STANDARD_GRAVITY,
-            acc_noise: 0.05,
-            acc_error_per_mps2: 0.02,
+            acc_noise: 0.02,
+            acc_error_per_mps2: 0.05,
             gyro_noise: 0.2_f64.to_radians(),
-            zupt_noise_mps: 0.01,
-            tilt_sd_rad: 1.0_f64.to_radians(),
+            zupt_noise_mps: 0.03,
+            tilt_sd_rad: 3.0_f64.to_radians(),
         }
     }
 }

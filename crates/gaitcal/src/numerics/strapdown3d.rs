@@ -125,6 +125,24 @@ enum ErrorModel {
     },
 }
 
+/// The attitude (body → world, heading arbitrary) that takes a stance's mean specific force
+/// onto +Z: where every stride starts.
+pub fn attitude_from_gravity(gravity_body: [f64; 3]) -> Result<UnitQuaternion<f64>> {
+    ensure_finite("gravity reference", &gravity_body)?;
+    let up = Vector3::from(gravity_body);
+    if up.norm() < 1e-6 {
+        return Err(Error::invalid(
+            "the gravity reference is zero: the stance reads no specific force",
+        ));
+    }
+    // rotation_between is undefined only for opposite vectors: a sensor upside down.
+    Ok(
+        UnitQuaternion::rotation_between(&up, &Vector3::z()).unwrap_or_else(|| {
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+        }),
+    )
+}
+
 /// The fewest rest samples at each end for the impact step (a slope needs two).
 const MIN_REST_SAMPLES: usize = 2;
 
@@ -145,17 +163,7 @@ impl Strapdown3d {
         ensure_positive("g0", options.g0)?;
         ensure_six_axis("3-D strapdown window", gyro_radps, acc_mps2)?;
         let n = gyro_radps[0].len();
-        ensure_finite("gravity reference", &gravity_body)?;
-        let up = Vector3::from(gravity_body);
-        if up.norm() < 1e-6 {
-            return Err(Error::invalid(
-                "the gravity reference is zero: the stance reads no specific force",
-            ));
-        }
-        // rotation_between is undefined only for opposite vectors: a sensor upside down.
-        let q0 = UnitQuaternion::rotation_between(&up, &Vector3::z()).unwrap_or_else(|| {
-            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
-        });
+        let q0 = attitude_from_gravity(gravity_body)?;
         let [rest_start, rest_end] = rest;
         let error_model = match options.drift {
             Drift::None => ErrorModel::None,

@@ -27,8 +27,8 @@
 
 use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector3};
 
-use crate::error::{Error, Result, ensure_finite, ensure_positive, ensure_six_axis};
-use crate::strapdown3d::Displacement3;
+use crate::error::{Result, ensure_positive, ensure_six_axis};
+use crate::strapdown3d::{Displacement3, attitude_from_gravity};
 
 type M9 = SMatrix<f64, 9, 9>;
 type V9 = SVector<f64, 9>;
@@ -106,16 +106,7 @@ impl ZuptSmoother {
             ensure_positive(what, v)?;
         }
         ensure_six_axis("ZUPT smoother window", gyro_radps, acc_mps2)?;
-        ensure_finite("gravity reference", &gravity_body)?;
-        let up = Vector3::from(gravity_body);
-        if up.norm() < 1e-6 {
-            return Err(Error::invalid(
-                "the gravity reference is zero: the stance reads no specific force",
-            ));
-        }
-        let q0 = UnitQuaternion::rotation_between(&up, &Vector3::z()).unwrap_or_else(|| {
-            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
-        });
+        let q0 = attitude_from_gravity(gravity_body)?;
         let n = gyro_radps[0].len();
         let dt = 1.0 / rate_hz;
         let acc: Vec<Vector3<f64>> = (0..n)

@@ -99,3 +99,11 @@ impl<T> IntoPy<T> for gaitcal::Result<T> {
         self.map_err(|e| py_err(py, e))
     }
 }
+
+/// A fit that did not find what was asked: a `FitError` naming why, with the whole report
+/// attached as `report` (a `FitReport` or a dict).
+pub(crate) fn fit_failed(py: Python<'_>, error: gaitcal::Error, report: Py<PyAny>) -> PyErr {
+    let err = py_err(py, error);
+    let _ = err.value(py).setattr("report", report);
+    err
+}

@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyList;
 
 use crate::arrays::parse;
-use crate::errors::{IntoPy, SensorFileError};
+use crate::errors::{IntoPy, SensorFileError, fit_failed};
 use crate::sensor::sensor_arg;
 use crate::trial::PyTrial;
 
@@ -113,9 +113,10 @@ impl gaitcal::trial::TrialSource for Items {
 /// decimation; `bracket` is (lo, hi) in the sensor's unit; `stop_at_error` (m) is the paper's
 /// early stop. `sensor` (path, dict or Sensor) overrides the trials' own. `jobs` worker threads
 /// (None: all cores); the default 1 leaves parallelism to the caller's threads, since the fit
-/// releases the GIL.
+/// releases the GIL. When no trial converges at some rate it raises `FitError`, the report
+/// attached as `report`; `strict=False` returns the report instead.
 #[pyfunction]
-#[pyo3(signature = (trials, height = None, distance = None, zero_velocity = false, rates = None, bracket = None, sensor = None, *, stop_at_error = None, cutoff_hz = 15.0, padding = "scipy", drift = "linear", rate_hz = None, jobs = 1))]
+#[pyo3(signature = (trials, height = None, distance = None, zero_velocity = false, rates = None, bracket = None, sensor = None, *, stop_at_error = None, cutoff_hz = 15.0, padding = "scipy", drift = "linear", rate_hz = None, jobs = 1, strict = true))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn fit(
     py: Python<'_>,
@@ -132,6 +133,7 @@ pub(crate) fn fit(
     drift: &str,
     rate_hz: Option<f64>,
     jobs: Option<usize>,
+    strict: bool,
 ) -> PyResult<PyFitReport> {
     let mut items = Vec::new();
     let mut attached: Option<SensorFile> = None;
@@ -191,5 +193,9 @@ pub(crate) fn fit(
     let report = py
         .detach(|| gaitcal::fit::fit(&source, &sensor, &options))
         .py(py)?;
+    if strict && let Err(e) = report.ensure_converged() {
+        let report = Py::new(py, PyFitReport { inner: report })?.into_any();
+        return Err(fit_failed(py, e, report));
+    }
     Ok(PyFitReport { inner: report })
 }

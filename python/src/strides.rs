@@ -12,7 +12,7 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
 use crate::arrays::{parse, to_dict};
-use crate::errors::{IntoPy, ParameterError};
+use crate::errors::{IntoPy, ParameterError, fit_failed};
 use crate::recording::PyRecording;
 
 /// The stride pipeline's options, from the keyword arguments both functions share.
@@ -128,9 +128,11 @@ pub(crate) fn targets_arg(
 /// and/or dz_m; `total_height` / `total_distance` (the distance walked, summed over strides)
 /// add one target over the whole recording. `method` is "3d" or "2d"; `axes` the gyroscope
 /// axes S scales; `bracket` is (lo, hi), by default (0.8, 1.2). The dict has `sensitivity_se` and `sensitivity_ci95` (from the targets'
-/// scatter) besides the slope and the errors; `impact_step` as for `reconstruct_strides`.
+/// scatter) besides the slope and the errors; `impact_step` as for `reconstruct_strides`. A fit
+/// that did not converge (or whose targets no S reaches) raises `FitError`, the dict attached as
+/// `report`; `strict=False` returns the dict instead.
 #[pyfunction]
-#[pyo3(signature = (recording, targets = None, *, total_height = None, total_distance = None, method = "3d", axes = "pitch", bracket = None, cutoff_hz = None, stance_dps = 30.0, tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665))]
+#[pyo3(signature = (recording, targets = None, *, total_height = None, total_distance = None, method = "3d", axes = "pitch", bracket = None, cutoff_hz = None, stance_dps = 30.0, tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665, strict = true))]
 #[allow(clippy::too_many_arguments)]
 pub fn fit_recording<'py>(
     py: Python<'py>,
@@ -147,6 +149,7 @@ pub fn fit_recording<'py>(
     impact_step: bool,
     drift: &str,
     g0: f64,
+    strict: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let options = RecordingFitOptions {
         gait: gait_options(
@@ -169,5 +172,9 @@ pub fn fit_recording<'py>(
     let fit = py
         .detach(|| calibrate_recording(rec, &list, &options))
         .py(py)?;
-    to_dict(py, &fit)
+    let dict = to_dict(py, &fit)?;
+    if strict && let Err(e) = fit.ensure_converged() {
+        return Err(fit_failed(py, e, dict.unbind()));
+    }
+    Ok(dict)
 }

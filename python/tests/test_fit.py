@@ -74,7 +74,11 @@ def test_the_report_carries_the_papers_table_2_and_per_trial_detail():
 
 
 def test_a_bracket_without_the_optimum_is_not_converged():
-    report = gaitcal.fit(session(0.74, 23)[:2], height=0.202, distance=0.3, bracket=(0.40, 0.50))
+    trials = session(0.74, 23)[:2]
+    with pytest.raises(gaitcal.FitError, match="outside the bracket") as failed:
+        gaitcal.fit(trials, height=0.202, distance=0.3, bracket=(0.40, 0.50))
+    assert not failed.value.report.converged
+    report = gaitcal.fit(trials, height=0.202, distance=0.3, bracket=(0.40, 0.50), strict=False)
     assert not report.converged and report.sensitivity is None
     with pytest.raises(gaitcal.FitError, match="outside the bracket"):
         report.raise_for_status()

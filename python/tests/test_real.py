@@ -30,9 +30,9 @@ def test_left_foot_climb_both_velocity_error_models_and_both_methods_reported():
 def test_level_walk_stride_lengths_within_3_cm_of_motion_capture():
     walk = gaitcal.read_recording(WALK, format="gaitmap-right", rate_hz=204.8)
     targets = REAL / "gaitmap" / "level_walk_targets_right.csv"
-    at_1 = gaitcal.fit_recording(walk, targets, axes="all", bracket=(1 - 1e-9, 1 + 1e-9))
+    at_1 = gaitcal.fit_recording(walk, targets, axes="all", bracket=(1 - 1e-9, 1 + 1e-9), strict=False)
     assert at_1["velocity_error"] == "ramp+impact" and at_1["error_dx_mae_m"] <= 0.03
-    ramp = gaitcal.fit_recording(walk, targets, axes="all", bracket=(1 - 1e-9, 1 + 1e-9), impact_step=False)
+    ramp = gaitcal.fit_recording(walk, targets, axes="all", bracket=(1 - 1e-9, 1 + 1e-9), impact_step=False, strict=False)
     assert ramp["error_dx_mae_m"] > 0.04
 
 
@@ -91,3 +91,13 @@ def test_recording_errors():
         gaitcal.read_recording(WALK, format="gaitmap-left", map=["nonsense"], rate_hz=204.8)
     with pytest.raises(TypeError):
         gaitcal.Recording.from_arrays([[0.0] * 5] * 2, [[0.0] * 5] * 3, 100.0)
+
+
+def test_an_unreachable_distance_raises_with_the_report_attached():
+    fast = REAL / "pyshoe" / "2017-11-22-11-30-14.csv"
+    rec = gaitcal.read_recording(fast, format="pyshoe")
+    with pytest.raises(gaitcal.FitError, match="unreachable") as failed:
+        gaitcal.fit_recording(rec, total_distance=26.9, axes="all")
+    assert failed.value.report["status"] == "unreachable" and not failed.value.report["converged"]
+    report = gaitcal.fit_recording(rec, total_distance=26.9, axes="all", strict=False)
+    assert report["status"] == "unreachable"

@@ -14,7 +14,7 @@ def test_fit_recovers_the_sensitivity_of_a_simulated_walk_through_lost_landings(
     # The simulated foot creeps out of its stances: a strict stance threshold keeps the rests still.
     step = gaitcal.fit_recording(rec, strides, axes="all", bracket=(0.7, 1.4), stance_dps=2.0)
     assert step["converged"] and step["sensitivity"] == pytest.approx(1.05, rel=5e-3)
-    ramp = gaitcal.fit_recording(rec, strides, axes="all", bracket=(0.7, 1.4), stance_dps=2.0, impact_step=False)
+    ramp = gaitcal.fit_recording(rec, strides, axes="all", bracket=(0.7, 1.4), stance_dps=2.0, impact_step=False, strict=False)
     assert abs(ramp["sensitivity"] / 1.05 - 1) > 0.05
 
 

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 
 use gaitcal::stairs::{StairGeometry, climb_recording};
 use gaitcal::strides::{
-    DEFAULT_RECORDING_BRACKET, GaitOptions, Horizontal, RecordingFitOptions, StanceConfig,
-    WindowTarget, calibrate_recording, read_targets,
+    DEFAULT_RECORDING_BRACKET, Detector, GaitOptions, Horizontal, RecordingFitOptions,
+    StanceConfig, WindowTarget, calibrate_recording, read_targets,
 };
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -20,18 +20,25 @@ use crate::recording::PyRecording;
 pub(crate) fn gait_options(
     py: Python<'_>,
     cutoff_hz: Option<f64>,
-    stance_dps: f64,
+    stance_dps: Option<f64>,
+    detector: &str,
     axes: &str,
     tilt_correction: bool,
     impact_step: bool,
     drift: &str,
     g0: f64,
 ) -> PyResult<GaitOptions> {
+    let base: StanceConfig = parse(py, detector)?;
+    if stance_dps.is_some() && base.detector != Detector::GyroNorm {
+        return Err(ParameterError::new_err(
+            "stance_dps sets the gyro detector's threshold; it does not apply to detector='shoe'",
+        ));
+    }
     Ok(GaitOptions {
         cutoff_hz,
         stance: StanceConfig {
-            gyro_dps: stance_dps,
-            ..StanceConfig::default()
+            gyro_dps: stance_dps.unwrap_or(base.gyro_dps),
+            ..base
         },
         scaled_axes: parse(py, axes)?,
         tilt_correction,
@@ -48,7 +55,7 @@ pub(crate) fn gait_options(
 /// CLI's `gaitcal stairs --json`). `impact_step=False` removes each 3-D stride's velocity error
 /// as the paper's ramp alone, without the step at the landing (docs/method.md).
 #[pyfunction]
-#[pyo3(signature = (recording, sensitivity = 1.0, *, rise_m = None, risers = None, correct_accel = false, cutoff_hz = None, stance_dps = 30.0, axes = "pitch", tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665))]
+#[pyo3(signature = (recording, sensitivity = 1.0, *, rise_m = None, risers = None, correct_accel = false, cutoff_hz = None, stance_dps = None, detector = "gyro", axes = "pitch", tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665))]
 #[allow(clippy::too_many_arguments)]
 pub fn reconstruct_strides<'py>(
     py: Python<'py>,
@@ -58,7 +65,8 @@ pub fn reconstruct_strides<'py>(
     risers: Option<usize>,
     correct_accel: bool,
     cutoff_hz: Option<f64>,
-    stance_dps: f64,
+    stance_dps: Option<f64>,
+    detector: &str,
     axes: &str,
     tilt_correction: bool,
     impact_step: bool,
@@ -69,6 +77,7 @@ pub fn reconstruct_strides<'py>(
         py,
         cutoff_hz,
         stance_dps,
+        detector,
         axes,
         tilt_correction,
         impact_step,
@@ -132,7 +141,7 @@ pub(crate) fn targets_arg(
 /// that did not converge (or whose targets no S reaches) raises `FitError`, the dict attached as
 /// `report`; `strict=False` returns the dict instead.
 #[pyfunction]
-#[pyo3(signature = (recording, targets = None, *, total_height = None, total_distance = None, method = "3d", axes = "pitch", bracket = None, cutoff_hz = None, stance_dps = 30.0, tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665, strict = true))]
+#[pyo3(signature = (recording, targets = None, *, total_height = None, total_distance = None, method = "3d", axes = "pitch", bracket = None, cutoff_hz = None, stance_dps = None, detector = "gyro", tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665, strict = true))]
 #[allow(clippy::too_many_arguments)]
 pub fn fit_recording<'py>(
     py: Python<'py>,
@@ -144,7 +153,8 @@ pub fn fit_recording<'py>(
     axes: &str,
     bracket: Option<(f64, f64)>,
     cutoff_hz: Option<f64>,
-    stance_dps: f64,
+    stance_dps: Option<f64>,
+    detector: &str,
     tilt_correction: bool,
     impact_step: bool,
     drift: &str,
@@ -156,6 +166,7 @@ pub fn fit_recording<'py>(
             py,
             cutoff_hz,
             stance_dps,
+            detector,
             axes,
             tilt_correction,
             impact_step,

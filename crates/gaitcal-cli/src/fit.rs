@@ -269,7 +269,7 @@ fn recording(a: &FitArgs, map: &ColumnMap) -> Result<(), Failure> {
         None => Vec::new(),
     };
     let options = RecordingFitOptions {
-        gait: a.pipeline.gait_options(),
+        gait: a.pipeline.gait_options()?,
         method: a.method,
         bracket: a.bracket.unwrap_or(DEFAULT_RECORDING_BRACKET),
         total_height_m: a.total_height,

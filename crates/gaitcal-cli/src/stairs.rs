@@ -158,7 +158,7 @@ fn recording(
     let rec = a.pipeline.read_recording(&a.file, map)?;
     let r = climb_recording(
         &rec,
-        &a.pipeline.gait_options(),
+        &a.pipeline.gait_options()?,
         sensitivity,
         geometry,
         a.correct_accel,

@@ -7,7 +7,7 @@ use gaitcal::filter::{PAPER_CUTOFF_HZ, Padding};
 use gaitcal::recording::{ColumnMap, Format, Recording, read_recording};
 use gaitcal::sensor::SensorFile;
 use gaitcal::strapdown::Drift;
-use gaitcal::strides::{GaitOptions, ScaledAxes, StanceConfig};
+use gaitcal::strides::{Detector, GaitOptions, ScaledAxes, StanceConfig};
 use gaitcal::trial::{PrepareOptions, ReadOptions, Trial, read_trial};
 use gaitcal::units::STANDARD_GRAVITY;
 
@@ -48,9 +48,14 @@ pub struct PipelineArgs {
     /// Header rows of a mapped file (names joined by '/').
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub header_rows: usize,
-    /// Six-axis: stance when the gyroscope norm stays below this over 0.05 s (deg/s).
-    #[arg(long, value_name = "DPS", default_value_t = 30.0)]
-    pub stance_dps: f64,
+    /// Six-axis: stance when the gyroscope norm stays below this over 0.05 s (deg/s; default
+    /// 30), with the gyro detector.
+    #[arg(long, value_name = "DPS")]
+    pub stance_dps: Option<f64>,
+    /// Six-axis: the stance detector, gyro (the gyroscope norm under --stance-dps) or shoe
+    /// (SHOE, the accelerometer and gyroscope likelihood ratio of Skog et al. 2010).
+    #[arg(long, value_name = "KIND", default_value = "gyro", value_parser = parse::<StanceConfig>)]
+    pub detector: StanceConfig,
     /// Six-axis: the gyroscope axes a sensitivity scales, pitch (y) or all.
     #[arg(long, value_name = "AXES", default_value = "pitch", value_parser = parse::<ScaledAxes>)]
     pub axes: ScaledAxes,
@@ -95,12 +100,19 @@ impl PipelineArgs {
         Ok(read_recording(path, map, self.rate)?)
     }
 
-    pub fn gait_options(&self) -> GaitOptions {
-        GaitOptions {
+    pub fn gait_options(&self) -> Result<GaitOptions, Failure> {
+        if self.stance_dps.is_some() && self.detector.detector != Detector::GyroNorm {
+            return Err(Failure::Usage(
+                "--stance-dps sets the gyro detector's threshold; it does not apply to \
+                 --detector shoe"
+                    .into(),
+            ));
+        }
+        Ok(GaitOptions {
             cutoff_hz: self.cutoff,
             stance: StanceConfig {
-                gyro_dps: self.stance_dps,
-                ..StanceConfig::default()
+                gyro_dps: self.stance_dps.unwrap_or(self.detector.gyro_dps),
+                ..self.detector
             },
             g0: self.g0,
             drift: self.drift,
@@ -108,7 +120,7 @@ impl PipelineArgs {
             impact_step: !self.no_impact_step,
             tilt_correction: !self.no_tilt_correction,
             ..GaitOptions::default()
-        }
+        })
     }
 
     pub fn sensor_file(&self) -> Result<SensorFile, Failure> {

@@ -913,3 +913,52 @@ fn jittered_stamps_are_read_and_an_unreachable_target_exits_1() {
     );
     assert!(stderr.contains("unreachable"), "{stderr}");
 }
+
+/// A flag that does not apply is refused: --stance-dps is the gyro detector's threshold.
+#[test]
+fn the_gyro_threshold_is_refused_with_the_shoe_detector() {
+    let stairs = root().join("fixtures/real/gaitmap/stair_up_instep.csv");
+    let out = gaitcal()
+        .args([
+            "stairs",
+            "--format",
+            "gaitmap-left",
+            "--detector",
+            "shoe",
+            "--stance-dps",
+            "20",
+        ])
+        .arg(&stairs)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("does not apply to --detector shoe"));
+    let out = gaitcal()
+        .args([
+            "stairs",
+            "--format",
+            "gaitmap-left",
+            "--detector",
+            "shoe",
+            "--rise",
+            "0.145",
+            "--risers",
+            "29",
+            "--json",
+        ])
+        .arg(&stairs)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j: Value = serde_json::from_slice(&out.stdout).unwrap();
+    // SHOE's stances put the left climb within 1 % (docs/accuracy.md).
+    assert!(
+        j["error"]["vertical_pct"].as_f64().unwrap().abs() < 1.5,
+        "{}",
+        j["error"]
+    );
+}

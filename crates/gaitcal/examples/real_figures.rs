@@ -47,6 +47,14 @@ fn options_from_args() -> GaitOptions {
             "--stance-dps" => o.stance.gyro_dps = w[1].parse().unwrap(),
             "--axes" => o.scaled_axes = w[1].parse().unwrap(),
             "--impact" => o.impact_step = w[1] == "on",
+            "--gamma" => {
+                o.stance.detector = gaitcal::strides::Detector::Shoe {
+                    acc_sd_mps2: 0.01,
+                    gyro_sd_dps: 0.1,
+                    threshold: w[1].parse().unwrap(),
+                }
+            }
+            "--window" => o.stance.window_s = w[1].parse().unwrap(),
             "--acc-noise" => o.zupt.acc_noise = w[1].parse().unwrap(),
             "--kappa" => o.zupt.acc_error_per_mps2 = w[1].parse().unwrap(),
             "--gyro-noise" => o.zupt.gyro_noise = w[1].parse::<f64>().unwrap().to_radians(),

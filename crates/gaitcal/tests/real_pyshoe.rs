@@ -172,3 +172,29 @@ fn a_known_gyroscope_scale_is_recovered_from_the_vicon_strides() {
         }
     }
 }
+
+/// SHOE (`--detector shoe`) finds 166 of the 167 footfalls the gyroscope detector finds 160 of.
+#[test]
+fn shoe_finds_the_footfalls_of_the_fast_walk() {
+    let options = GaitOptions {
+        stance: gaitcal::strides::StanceConfig::SHOE,
+        ..GaitOptions::default()
+    };
+    let mut missed = 0;
+    for trial in TRIALS {
+        let rec = recording(trial);
+        let gait = Gait::new(&rec, &options).unwrap();
+        let tol = (0.15 * rec.rate_hz()).round() as usize;
+        missed += footfalls(trial)
+            .iter()
+            .filter(|(s, _, _)| {
+                !gait
+                    .stances()
+                    .iter()
+                    .any(|p| p.start <= s + tol && s.saturating_sub(tol) < p.end)
+            })
+            .count();
+    }
+    eprintln!("SHOE: {missed} of 167 footfalls missed");
+    assert!(missed <= 1, "{missed}");
+}

@@ -52,8 +52,8 @@ pub use fit::{
 pub use offset::GyroOffset;
 use offset::{gyro_offset, still_windows};
 pub use options::{GaitOptions, Method, ScaledAxes, VelocityError};
-pub use stances::StanceConfig;
-use stances::{detect_stances, foot_flat};
+pub use stances::{Detector, StanceConfig};
+use stances::{detect_stances, foot_flat, shoe_stances};
 pub use targets::{
     Horizontal, MAX_STRIDE_DX_M, MAX_STRIDE_DZ_M, WindowTarget, read_targets,
     whole_recording_target,
@@ -111,7 +111,10 @@ impl Gait {
         let norm: Vec<f64> = (0..n)
             .map(|i| (gyro[0][i].powi(2) + gyro[1][i].powi(2) + gyro[2][i].powi(2)).sqrt())
             .collect();
-        let stances = detect_stances(&norm, rate, &options.stance);
+        let stances = match options.stance.detector {
+            Detector::GyroNorm => detect_stances(&norm, rate, &options.stance),
+            Detector::Shoe { .. } => shoe_stances(&gyro, &acc, rate, &options.stance, options.g0),
+        };
         if stances.len() < 2 {
             return Err(Error::Segmentation {
                 what: recording.name().to_string(),
@@ -456,6 +459,7 @@ pub struct GaitReconstruction {
 #[cfg(test)]
 mod tests {
     use super::accel::offset_along_gravity;
+    use super::stances::shoe_stances;
     use super::*;
     use crate::units::STANDARD_GRAVITY;
     use nalgebra::{UnitQuaternion, Vector3};
@@ -526,6 +530,34 @@ mod tests {
     }
 
     #[test]
+    fn shoe_finds_the_stance_where_the_foot_is_still_and_not_where_it_swings() {
+        // 1 s still (gravity along z, sensor noise-free), 0.5 s of swing, 1 s still, at 200 Hz.
+        let (fs, n) = (200.0, 500);
+        let swing = |i: usize| (200..300).contains(&i);
+        let gyro: [Vec<f64>; 3] = [
+            vec![0.0; n],
+            (0..n).map(|i| if swing(i) { 3.0 } else { 0.0 }).collect(),
+            vec![0.0; n],
+        ];
+        let acc: [Vec<f64>; 3] = [
+            (0..n).map(|i| if swing(i) { 4.0 } else { 0.0 }).collect(),
+            vec![0.0; n],
+            vec![9.81; n],
+        ];
+        let p = shoe_stances(&gyro, &acc, fs, &StanceConfig::SHOE, 9.81);
+        assert_eq!(p.len(), 2, "{p:?}");
+        assert!(p[0].start == 0 && (197..=200).contains(&p[0].end), "{p:?}");
+        assert!((300..=303).contains(&p[1].start) && p[1].end == n, "{p:?}");
+        // A steady turn of 46 deg/s is no stance, whatever the accelerometer reads (γ = 10⁵
+        // with σ_ω = 0.1 deg/s lets a pure rotation of up to 32 deg/s pass, as the gyro
+        // detector's 30 deg/s).
+        let turning = [vec![0.0; n], vec![0.8; n], vec![0.0; n]];
+        assert!(shoe_stances(&turning, &acc, fs, &StanceConfig::SHOE, 9.81).is_empty());
+        assert_eq!("shoe".parse::<StanceConfig>().unwrap(), StanceConfig::SHOE);
+        assert!("hmm".parse::<StanceConfig>().is_err());
+    }
+
+    #[test]
     fn stances_need_the_whole_window_quiet() {
         let mut norm = vec![0.0; 100];
         norm[50] = 1.0;
@@ -533,6 +565,7 @@ mod tests {
             window_s: 0.1,
             gyro_dps: 30.0,
             min_duration_s: 0.1,
+            detector: Detector::GyroNorm,
         };
         let p = detect_stances(&norm, 100.0, &c);
         assert_eq!(

@@ -37,7 +37,7 @@
 //! | [`lab`] | the lab calibrations: ±1 g poses, a known turn, offset against temperature |
 //! | [`sensor`] | the sensor file `gaitcal.sensor.v1` |
 //! | [`simulate`] | simulators with known truth (step-ups, stairs, lab recordings, walks) |
-//! | [`filter`], [`segment`], [`strapdown`], [`strapdown3d`], [`optimize`], [`stats`], [`sensitivity`] | the shared numerics (S as a parameter: bracket, slope, information) |
+//! | [`filter`], [`segment`], [`strapdown`], [`strapdown3d`], [`zupt`], [`optimize`], [`stats`], [`sensitivity`] | the shared numerics (`zupt`: the ZUPT-aided Kalman smoother; `sensitivity`: S as a parameter, its bracket, slope and information) |
 //! | [`units`], [`io`], [`schema`], [`error`] | units and gravity; guarded reads and atomic writes; schema tags; the one error enum |
 //!
 //! ```

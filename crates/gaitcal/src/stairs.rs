@@ -124,7 +124,7 @@ pub struct StairError {
 /// A reconstructed stair climb: `gaitcal.stairs.v1`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StairsReport {
-    /// Always [`schema::STAIRS`](crate::schema::STAIRS).
+    /// Always [`crate::schema::STAIRS`].
     pub schema: &'static str,
     /// The trial.
     pub path: String,
@@ -170,7 +170,7 @@ pub struct Climb {
 /// at the top level, the paper's sagittal ones under `sagittal`, and the accelerometer check.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RecordingStairsReport {
-    /// Always [`schema::STAIRS`](crate::schema::STAIRS).
+    /// Always [`crate::schema::STAIRS`].
     pub schema: &'static str,
     /// The recording.
     pub path: String,

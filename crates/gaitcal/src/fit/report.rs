@@ -97,7 +97,7 @@ pub struct RateFit {
     pub trials: Vec<TrialFit>,
     /// Anything to know about this rate.
     pub warnings: Vec<String>,
-    /// Displacement against S for each trial, when [`FitOptions::curve_points`] asks for it.
+    /// Displacement against S for each trial, when [`FitOptions::curve_points`](super::FitOptions::curve_points) asks for it.
     #[serde(skip)]
     pub curves: Vec<SensitivityCurve>,
 }

@@ -8,7 +8,7 @@ use crate::error::{Error, Result, ensure_positive};
 use crate::units::STANDARD_GRAVITY;
 
 /// A six-axis walk or stair climb with known truth, for the stride pipeline
-/// ([`crate::gait`]).
+/// ([`crate::strides`]).
 ///
 /// The foot rests, swings and rests again, `strides` times. In each swing the phase u goes
 /// from 0 to 1 by minimum jerk over `swing_s`; the foot moves `stride_m` along its heading and

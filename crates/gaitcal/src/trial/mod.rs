@@ -218,7 +218,7 @@ impl Trial {
 
 /// Where the trials of a fit come from. A fit reads each trial when it processes it, and reads
 /// it again for the errors at the mean sensitivity unless its prepared data fit in
-/// [`FitOptions::memory_budget_bytes`]: memory stays bounded however many trials there are.
+/// [`FitOptions::memory_budget_bytes`](crate::fit::FitOptions::memory_budget_bytes): memory stays bounded however many trials there are.
 pub trait TrialSource: Sync {
     /// Number of trials.
     fn len(&self) -> usize;
@@ -251,7 +251,7 @@ impl TrialSource for Vec<Trial> {
 }
 
 /// Trial CSV files, read one at a time as a fit processes them (see
-/// [`crate::fit::TrialSource`]).
+/// [`TrialSource`]).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct CsvFiles {
     /// The files.

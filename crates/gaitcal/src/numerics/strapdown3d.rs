@@ -143,6 +143,13 @@ pub fn attitude_from_gravity(gravity_body: [f64; 3]) -> Result<UnitQuaternion<f6
     )
 }
 
+/// Three axes as one vector per sample.
+pub(crate) fn vectors(axes: [&[f64]; 3]) -> Vec<Vector3<f64>> {
+    (0..axes[0].len())
+        .map(|i| Vector3::new(axes[0][i], axes[1][i], axes[2][i]))
+        .collect()
+}
+
 /// The fewest rest samples at each end for the impact step (a slope needs two).
 const MIN_REST_SAMPLES: usize = 2;
 
@@ -189,12 +196,8 @@ impl Strapdown3d {
             Drift::Linear => ErrorModel::Ramp,
         };
         Ok(Self {
-            gyro: (0..n)
-                .map(|i| Vector3::new(gyro_radps[0][i], gyro_radps[1][i], gyro_radps[2][i]))
-                .collect(),
-            acc: (0..n)
-                .map(|i| Vector3::new(acc_mps2[0][i], acc_mps2[1][i], acc_mps2[2][i]))
-                .collect(),
+            gyro: vectors(gyro_radps),
+            acc: vectors(acc_mps2),
             dt: 1.0 / rate_hz,
             q0,
             options,

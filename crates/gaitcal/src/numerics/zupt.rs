@@ -28,7 +28,7 @@
 use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector3};
 
 use crate::error::{Result, ensure_positive, ensure_six_axis};
-use crate::strapdown3d::{Displacement3, attitude_from_gravity};
+use crate::strapdown3d::{Displacement3, attitude_from_gravity, vectors};
 
 type M9 = SMatrix<f64, 9, 9>;
 type V9 = SVector<f64, 9>;
@@ -109,9 +109,7 @@ impl ZuptSmoother {
         let q0 = attitude_from_gravity(gravity_body)?;
         let n = gyro_radps[0].len();
         let dt = 1.0 / rate_hz;
-        let acc: Vec<Vector3<f64>> = (0..n)
-            .map(|i| Vector3::new(acc_mps2[0][i], acc_mps2[1][i], acc_mps2[2][i]))
-            .collect();
+        let acc = vectors(acc_mps2);
         let q_v = acc
             .iter()
             .map(|f| {
@@ -120,9 +118,7 @@ impl ZuptSmoother {
             })
             .collect();
         Ok(Self {
-            gyro: (0..n)
-                .map(|i| Vector3::new(gyro_radps[0][i], gyro_radps[1][i], gyro_radps[2][i]))
-                .collect(),
+            gyro: vectors(gyro_radps),
             acc,
             dt,
             q0,

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 
 use gaitcal::stairs::{StairGeometry, climb_recording};
 use gaitcal::strides::{
-    DEFAULT_RECORDING_BRACKET, Detector, GaitOptions, Horizontal, RecordingFitOptions,
-    StanceConfig, WindowTarget, calibrate_recording, read_targets,
+    DEFAULT_RECORDING_BRACKET, GaitOptions, Horizontal, RecordingFitOptions, StanceConfig,
+    WindowTarget, calibrate_recording, read_targets,
 };
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -29,11 +29,6 @@ pub(crate) fn gait_options(
     g0: f64,
 ) -> PyResult<GaitOptions> {
     let base: StanceConfig = parse(py, detector)?;
-    if stance_dps.is_some() && base.detector != Detector::GyroNorm {
-        return Err(ParameterError::new_err(
-            "stance_dps sets the gyro detector's threshold; it does not apply to detector='shoe'",
-        ));
-    }
     Ok(GaitOptions {
         cutoff_hz,
         stance: StanceConfig {
@@ -53,9 +48,11 @@ pub(crate) fn gait_options(
 /// in the sagittal plane: a dict with the strides and both totals, the accelerometer check in
 /// stance and, with `correct_accel`, the in-use accelerometer correction applied first (the
 /// CLI's `gaitcal stairs --json`). `impact_step=False` removes each 3-D stride's velocity error
-/// as the paper's ramp alone, without the step at the landing (docs/method.md).
+/// as the paper's ramp alone, without the step at the landing (docs/method.md). Stances come
+/// from `detector="shoe"` (SHOE, resting where the gyroscope norm is under `stance_dps`, 30) or
+/// `"gyro"` (stances where it is under `stance_dps` over 0.05 s).
 #[pyfunction]
-#[pyo3(signature = (recording, sensitivity = 1.0, *, rise_m = None, risers = None, correct_accel = false, cutoff_hz = None, stance_dps = None, detector = "gyro", axes = "pitch", tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665))]
+#[pyo3(signature = (recording, sensitivity = 1.0, *, rise_m = None, risers = None, correct_accel = false, cutoff_hz = None, stance_dps = None, detector = "shoe", axes = "pitch", tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665))]
 #[allow(clippy::too_many_arguments)]
 pub fn reconstruct_strides<'py>(
     py: Python<'py>,
@@ -135,13 +132,14 @@ pub(crate) fn targets_arg(
 /// error of every known displacement. `targets` is a targets-file path or a list of dicts with
 /// start_s, end_s and dx_m (the straight-line horizontal distance between the window's ends)
 /// and/or dz_m; `total_height` / `total_distance` (the distance walked, summed over strides)
-/// add one target over the whole recording. `method` is "3d" or "2d"; `axes` the gyroscope
+/// add one target over the whole recording. `method` is "3d", "2d" or "ekf"; `axes` the gyroscope
 /// axes S scales; `bracket` is (lo, hi), by default (0.8, 1.2). The dict has `sensitivity_se` and `sensitivity_ci95` (from the targets'
-/// scatter) besides the slope and the errors; `impact_step` as for `reconstruct_strides`. A fit
+/// scatter) besides the slope and the errors; `detector`, `stance_dps` and `impact_step` as for
+/// `reconstruct_strides`. A fit
 /// that did not converge (or whose targets no S reaches) raises `FitError`, the dict attached as
 /// `report`; `strict=False` returns the dict instead.
 #[pyfunction]
-#[pyo3(signature = (recording, targets = None, *, total_height = None, total_distance = None, method = "3d", axes = "pitch", bracket = None, cutoff_hz = None, stance_dps = None, detector = "gyro", tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665, strict = true))]
+#[pyo3(signature = (recording, targets = None, *, total_height = None, total_distance = None, method = "3d", axes = "pitch", bracket = None, cutoff_hz = None, stance_dps = None, detector = "shoe", tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665, strict = true))]
 #[allow(clippy::too_many_arguments)]
 pub fn fit_recording<'py>(
     py: Python<'py>,

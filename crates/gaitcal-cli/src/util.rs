@@ -7,7 +7,7 @@ use gaitcal::filter::{PAPER_CUTOFF_HZ, Padding};
 use gaitcal::recording::{ColumnMap, Format, Recording, read_recording};
 use gaitcal::sensor::SensorFile;
 use gaitcal::strapdown::Drift;
-use gaitcal::strides::{Detector, GaitOptions, ScaledAxes, StanceConfig};
+use gaitcal::strides::{GaitOptions, ScaledAxes, StanceConfig};
 use gaitcal::trial::{PrepareOptions, ReadOptions, Trial, read_trial};
 use gaitcal::units::STANDARD_GRAVITY;
 
@@ -48,13 +48,14 @@ pub struct PipelineArgs {
     /// Header rows of a mapped file (names joined by '/').
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub header_rows: usize,
-    /// Six-axis: stance when the gyroscope norm stays below this over 0.05 s (deg/s; default
-    /// 30), with the gyro detector.
+    /// Six-axis: the gyroscope norm (deg/s; default 30) that the samples at rest stay below
+    /// over the detector's window: the gyro detector's stances, or the rests within SHOE's.
     #[arg(long, value_name = "DPS")]
     pub stance_dps: Option<f64>,
-    /// Six-axis: the stance detector, gyro (the gyroscope norm under --stance-dps) or shoe
-    /// (SHOE, the accelerometer and gyroscope likelihood ratio of Skog et al. 2010).
-    #[arg(long, value_name = "KIND", default_value = "gyro", value_parser = parse::<StanceConfig>)]
+    /// Six-axis: the stance detector, shoe (SHOE, the accelerometer and gyroscope likelihood
+    /// ratio of Skog et al. 2010, resting where the gyroscope norm is under --stance-dps) or
+    /// gyro (stances where the gyroscope norm is under --stance-dps over 0.05 s).
+    #[arg(long, value_name = "KIND", default_value = "shoe", value_parser = parse::<StanceConfig>)]
     pub detector: StanceConfig,
     /// Six-axis: the gyroscope axes a sensitivity scales, pitch (y) or all.
     #[arg(long, value_name = "AXES", default_value = "pitch", value_parser = parse::<ScaledAxes>)]
@@ -101,13 +102,6 @@ impl PipelineArgs {
     }
 
     pub fn gait_options(&self) -> Result<GaitOptions, Failure> {
-        if self.stance_dps.is_some() && self.detector.detector != Detector::GyroNorm {
-            return Err(Failure::Usage(
-                "--stance-dps sets the gyro detector's threshold; it does not apply to \
-                 --detector shoe"
-                    .into(),
-            ));
-        }
         Ok(GaitOptions {
             cutoff_hz: self.cutoff,
             stance: StanceConfig {

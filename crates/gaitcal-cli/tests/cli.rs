@@ -914,51 +914,43 @@ fn jittered_stamps_are_read_and_an_unreachable_target_exits_1() {
     assert!(stderr.contains("unreachable"), "{stderr}");
 }
 
-/// A flag that does not apply is refused: --stance-dps is the gyro detector's threshold.
+/// The default detector is SHOE, and --stance-dps applies to it (its rests): the left climb is
+/// within 3 % with the defaults, and a stricter rest gives another climb, not the same one.
 #[test]
-fn the_gyro_threshold_is_refused_with_the_shoe_detector() {
+fn stance_dps_sets_the_rests_of_the_shoe_detector() {
     let stairs = root().join("fixtures/real/gaitmap/stair_up_instep.csv");
-    let out = gaitcal()
-        .args([
-            "stairs",
-            "--format",
-            "gaitmap-left",
-            "--detector",
-            "shoe",
-            "--stance-dps",
-            "20",
-        ])
-        .arg(&stairs)
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("does not apply to --detector shoe"));
-    let out = gaitcal()
-        .args([
-            "stairs",
-            "--format",
-            "gaitmap-left",
-            "--detector",
-            "shoe",
-            "--rise",
-            "0.145",
-            "--risers",
-            "29",
-            "--json",
-        ])
-        .arg(&stairs)
-        .output()
-        .unwrap();
+    let climb = |extra: &[&str]| -> Value {
+        let out = gaitcal()
+            .args([
+                "stairs",
+                "--format",
+                "gaitmap-left",
+                "--rise",
+                "0.145",
+                "--risers",
+                "29",
+            ])
+            .args(extra)
+            .arg("--json")
+            .arg(&stairs)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let default = climb(&[]);
+    assert_eq!(default, climb(&["--detector", "shoe"]));
+    let pct = |j: &Value| j["error"]["vertical_pct"].as_f64().unwrap();
+    assert!(pct(&default).abs() < 3.0, "{}", default["error"]);
+    let strict = climb(&["--stance-dps", "10"]);
     assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+        (pct(&strict) - pct(&default)).abs() > 0.1,
+        "{strict} {default}"
     );
-    let j: Value = serde_json::from_slice(&out.stdout).unwrap();
-    // SHOE's stances put the left climb within 1 % (docs/accuracy.md).
-    assert!(
-        j["error"]["vertical_pct"].as_f64().unwrap().abs() < 1.5,
-        "{}",
-        j["error"]
-    );
+    // The gyro detector: +4.2 % (docs/accuracy.md, "Stance detection").
+    assert!(pct(&climb(&["--detector", "gyro"])) > 3.0);
 }

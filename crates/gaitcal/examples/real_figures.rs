@@ -1,6 +1,7 @@
 //! The figures of every shared real recording, per recording and pooled, with one set of
 //! options: what the defaults are chosen on (`docs/accuracy.md`). Run from the repository root:
-//! `cargo run --release -p gaitcal --example real_figures [-- --stance-dps 30 --detector gyro]`.
+//! `cargo run --release -p gaitcal --example real_figures [-- --detector gyro --stance-dps 30]`
+//! (options apply in the order given).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use std::path::{Path, PathBuf};
@@ -44,6 +45,7 @@ fn options_from_args() -> GaitOptions {
     let args: Vec<String> = std::env::args().collect();
     for w in args.windows(2) {
         match w[0].as_str() {
+            "--detector" => o.stance = w[1].parse().unwrap(),
             "--stance-dps" => o.stance.gyro_dps = w[1].parse().unwrap(),
             "--axes" => o.scaled_axes = w[1].parse().unwrap(),
             "--impact" => o.impact_step = w[1] == "on",

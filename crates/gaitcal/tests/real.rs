@@ -109,14 +109,13 @@ fn left_foot_climb_in_3d_and_its_29_cm_strides() {
             .map(|v| (v * 1000.0).round() / 1000.0)
             .collect::<Vec<_>>()
     );
-    // The ramp alone and the impact step without the tilt correction are within 3 % (two
-    // flights' errors cancelling, docs/accuracy.md); the default is +4.2 % (+3.7 % with the
-    // paper's first-stance offset, which the pooled evidence of all the shared recordings
-    // rejects: docs/accuracy.md, "The gyroscope offset"). Regression bounds on those figures.
+    // The default is within 3 % (+0.1 %; +4.2 % with the gyro detector, whose stances are
+    // their own rests: docs/accuracy.md, "Stance detection"), and so are the ramp alone and the
+    // impact step without the tilt correction (two flights' errors cancelling).
     assert!(err(v3_ramp).abs() < 3.0, "{v3_ramp}");
     assert!(err(v3_no_tilt).abs() < 3.0, "{v3_no_tilt}");
     assert!(
-        err(v3).abs() < 4.5 && err(v3).abs() < err(v2).abs(),
+        err(v3).abs() < 3.0 && err(v3).abs() < err(v2).abs(),
         "{v3} {v2}"
     );
     assert!(
@@ -221,8 +220,14 @@ fn stance_gravity_is_the_accelerometers_not_the_detectors() {
         let medians: Vec<f64> = [15.0, 20.0, 30.0, 40.0, 50.0]
             .iter()
             .map(|&gyro_dps| {
-                let mut options = GaitOptions::default();
-                options.stance.gyro_dps = gyro_dps;
+                // The gyro detector, whose stances move with the threshold.
+                let options = GaitOptions {
+                    stance: gaitcal::strides::StanceConfig {
+                        gyro_dps,
+                        ..gaitcal::strides::StanceConfig::GYRO
+                    },
+                    ..GaitOptions::default()
+                };
                 Gait::new(&rec, &options)
                     .unwrap()
                     .gravity_check()

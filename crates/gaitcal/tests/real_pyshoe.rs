@@ -137,9 +137,10 @@ fn footfalls_strides_and_the_fidgety_start() {
         errors.len(),
         mae * 100.0
     );
-    // 2.80 cm (3.46 with the paper's first-stance offset; PyShoe's own EKF: 2.68 cm).
+    // 2.81 cm (3.46 with the paper's first-stance offset; PyShoe's own EKF: 2.68 cm); SHOE
+    // misses one footfall of 167, the gyro detector seven (below).
     assert!(mae < 0.03, "{mae}");
-    assert!(missed <= 7, "{missed}");
+    assert!(missed <= 1, "{missed}");
 }
 
 #[test]
@@ -161,23 +162,19 @@ fn a_known_gyroscope_scale_is_recovered_from_the_vicon_strides() {
         for k in [0.93, 1.06] {
             let ratio = s(&rec.with_gyro_scaled([k; 3])) / base;
             eprintln!("{trial}: S {base:.4}; ×{k}: ratio {ratio:.4}");
-            // Within 1 % on five trials; the fast walk, whose short stances the detector partly
-            // misses (7 of its 36 footfalls), is 1.5 % off at ×1.06 (docs/accuracy.md).
-            let bound = if trial == "2017-11-22-11-30-14" {
-                0.02
-            } else {
-                0.01
-            };
-            assert!((ratio / k - 1.0).abs() < bound, "{trial} ×{k}: {ratio}");
+            // Within 1 % on every trial (the gyro detector, missing 7 of the fast walk's 36
+            // footfalls, is 1.5 % off there at ×1.06: docs/accuracy.md).
+            assert!((ratio / k - 1.0).abs() < 0.01, "{trial} ×{k}: {ratio}");
         }
     }
 }
 
-/// SHOE (`--detector shoe`) finds 166 of the 167 footfalls the gyroscope detector finds 160 of.
+/// Why the default is SHOE: the gyroscope detector (`--detector gyro`) misses 7 of the 167
+/// footfalls, all in the fast walk, whose short stances are not quite still; SHOE misses one.
 #[test]
-fn shoe_finds_the_footfalls_of_the_fast_walk() {
+fn the_gyro_detector_misses_the_footfalls_of_the_fast_walk() {
     let options = GaitOptions {
-        stance: gaitcal::strides::StanceConfig::SHOE,
+        stance: gaitcal::strides::StanceConfig::GYRO,
         ..GaitOptions::default()
     };
     let mut missed = 0;
@@ -195,6 +192,6 @@ fn shoe_finds_the_footfalls_of_the_fast_walk() {
             })
             .count();
     }
-    eprintln!("SHOE: {missed} of 167 footfalls missed");
-    assert!(missed <= 1, "{missed}");
+    eprintln!("gyro detector: {missed} of 167 footfalls missed");
+    assert!(missed >= 5, "{missed}");
 }

@@ -46,7 +46,7 @@ fn strict(impact_step: bool) -> GaitOptions {
         impact_step,
         stance: StanceConfig {
             gyro_dps: 2.0,
-            ..StanceConfig::default()
+            ..StanceConfig::GYRO
         },
         ..GaitOptions::default()
     }
@@ -201,8 +201,10 @@ fn the_total_rise_of_a_climb_gives_the_sensitivity_through_lost_landings() {
     }
 }
 
-/// The default detector (30 deg/s) counts the slow start and end of each minimum-jerk swing as
-/// rest: the impact step then takes real motion for error, and S comes out up to 1 % off.
+/// The default detector (SHOE, resting where the gyroscope norm stays under 30 deg/s over its
+/// 0.025 s window) counts the slow start and end of each minimum-jerk swing as rest: the impact
+/// step then takes real motion for error, and S comes out up to 2 % off (the gyro detector's
+/// 0.05 s window: up to 1 %).
 #[test]
 fn the_default_detector_lets_the_creeping_start_in() {
     let mut worst: f64 = 0.0;
@@ -222,14 +224,14 @@ fn the_default_detector_lets_the_creeping_start_in() {
             let r = fit_recording(&gait, &walk.strides, Method::Spatial, (0.7, 1.4)).unwrap();
             let e = r.sensitivity / 1.05 - 1.0;
             eprintln!(
-                "{name}, lost {lost:?} m/s, default 30 deg/s detector: S {:.4} ({:+.2} %)",
+                "{name}, lost {lost:?} m/s, default detector: S {:.4} ({:+.2} %)",
                 r.sensitivity,
                 e * 100.0
             );
             worst = worst.max(e.abs());
         }
     }
-    assert!(worst > 0.002 && worst < 0.015, "{worst}");
+    assert!(worst > 0.002 && worst < 0.025, "{worst}");
 }
 
 /// The ZUPT-aided smoother (`ekf`) on the simulator: without lost landings it finds S within

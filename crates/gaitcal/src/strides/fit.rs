@@ -486,7 +486,7 @@ mod tests {
             scaled_axes: ScaledAxes::All,
             stance: StanceConfig {
                 gyro_dps: 2.0,
-                ..StanceConfig::default()
+                ..StanceConfig::GYRO
             },
             ..GaitOptions::default()
         };

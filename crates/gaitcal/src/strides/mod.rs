@@ -2,25 +2,28 @@
 //! sagittal plane (the paper's method) and in 3-D, the accelerometer check in stance, and the
 //! in-use fit over many strides.
 //!
-//! * **Stances** (zero velocity): samples where the largest gyroscope norm over a centred
-//!   `window_s` window is below `gyro_dps`, in runs of at least `min_duration_s`. The defaults
-//!   (0.05 s, 30 deg/s ≈ 0.5 rad/s, 0.06 s) are the usual angular-rate ZUPT detector of
-//!   foot-mounted navigation, not tuned to any one data set.
-//! * **Strides** run from anchor to anchor, one anchor per stance: its middle sample (the first
-//!   stance's last sample and the last stance's first, at the ends of the recording).
-//!   Anchoring mid-stance keeps the landing impacts inside the stride, whereas the quietest
-//!   sample or a stance's edge can fall before the foot has settled. The gravity reference of a stride is the mean specific force over
-//!   ±`gravity_s` around its start anchor. The anchors of a target (a targets-file row) are the
-//!   quietest samples within ±0.15 s of its start and end times.
-//! * The gyroscope offset is the mean over the first stance less 0.1 s at each edge (paper
-//!   §3.2: the subject stands before walking), when that leaves at least 0.3 s; else none.
+//! * **Stances** (zero velocity) by SHOE ([`StanceConfig::SHOE`], the default) or the
+//!   gyroscope norm ([`StanceConfig::GYRO`]); within each stance the strides rest on its
+//!   longest run where the gyroscope norm stays below `gyro_dps` over the window
+//!   (`stances::rests_within`): a liberal segmentation that misses no footfall, and quiet
+//!   rests for everything that takes the foot as still.
+//! * **Strides** run from anchor to anchor, one anchor per stance: its rest's middle sample
+//!   (the first rest's last sample and the last rest's first, 0.1 s inside, at the ends of the
+//!   recording). Anchoring mid-stance keeps the landing impacts inside the stride, whereas the
+//!   quietest sample or a stance's edge can fall before the foot has settled. The gravity
+//!   reference of a stride is the mean specific force over ±`gravity_s` around its start
+//!   anchor. The anchors of a target (a targets-file row) are the quietest samples within
+//!   ±0.15 s of its start and end times.
+//! * The gyroscope offset is taken from the stillest 0.3 s of every standing period
+//!   ([`GyroOffset::Stillness`]; the paper's first stance is [`GyroOffset::FirstStance`]).
 //! * No low-pass by default: the recordings come from digital IMUs with their own anti-alias
 //!   filters, and a zero-phase low-pass smears landing impacts across the stride ends, into
 //!   the rests that the impact step takes as still. `cutoff_hz` adds it.
 //! * Sagittal strides use −gyro_y, acc_x, acc_z, θ₀ from gravity and the linear de-drift
 //!   ([`crate::strapdown`]); 3-D strides use all six axes ([`crate::strapdown3d`]) and take
-//!   gravity as the median |f̄| over the whole stances, the rests of their impact step. The
-//!   accelerometer check and its correction read the stances' foot-flat middle halves. In 3-D
+//!   gravity as the median |f̄| over the rests, those of their impact step. The
+//!   accelerometer check reads the stillest samples (standing periods first), its correction
+//!   the stances' foot-flat middle halves. In 3-D
 //!   each stride starts with yaw 0, so horizontal distances are per-stride norms and totals are
 //!   sums of them (path length), while vertical displacements add directly.
 
@@ -53,7 +56,7 @@ pub use offset::GyroOffset;
 use offset::{gyro_offset, still_windows};
 pub use options::{GaitOptions, Method, ScaledAxes, VelocityError};
 pub use stances::{Detector, StanceConfig};
-use stances::{detect_stances, foot_flat, shoe_stances};
+use stances::{detect_stances, foot_flat, rests_within, shoe_stances};
 pub use targets::{
     Horizontal, MAX_STRIDE_DX_M, MAX_STRIDE_DZ_M, WindowTarget, read_targets,
     whole_recording_target,
@@ -68,6 +71,8 @@ pub struct Gait {
     gyro: [Vec<f64>; 3],
     acc: [Vec<f64>; 3],
     stances: Vec<StillPeriod>,
+    /// The part of each stance the strides take as at rest (zero velocity).
+    rests: Vec<StillPeriod>,
     anchors: Vec<usize>,
     /// The gyroscope norm (rad/s), for anchors near a given time.
     norm: Vec<f64>,
@@ -77,8 +82,8 @@ pub struct Gait {
     /// f̄ over the stillest samples ([`offset::still_windows`]), and whether they are standing
     /// periods': what the accelerometer check reads.
     rest_means: (Vec<[f64; 3]>, bool),
-    /// The median |f̄| over the whole stances (m/s²), the samples the 3-D impact step takes as
-    /// rests: the gravity it subtracts ([`Gait::window`]).
+    /// The median |f̄| over the rests (m/s²), the samples the 3-D impact step takes as still:
+    /// the gravity it subtracts ([`Gait::window`]).
     rest_gravity: f64,
     options: GaitOptions,
     /// What the preparation found worth knowing (jittered time stamps, …).
@@ -116,18 +121,24 @@ impl Gait {
             Detector::Shoe { .. } => shoe_stances(&gyro, &acc, rate, &options.stance, options.g0),
         };
         if stances.len() < 2 {
+            let test = match options.stance.detector {
+                Detector::GyroNorm => format!("gyroscope norm < {} deg/s", options.stance.gyro_dps),
+                Detector::Shoe { threshold, .. } => format!("SHOE statistic < {threshold:e}"),
+            };
             return Err(Error::Segmentation {
                 what: recording.name().to_string(),
                 message: format!(
-                    "found {} stance(s); strides need at least two (stance: gyroscope norm < {} deg/s for {} s)",
+                    "found {} stance{}; strides need at least two (stance: {test} for {} s; \
+                     is the file a foot IMU's, and --format right?)",
                     stances.len(),
-                    options.stance.gyro_dps,
+                    if stances.len() == 1 { "" } else { "s" },
                     options.stance.min_duration_s
                 ),
             });
         }
+        let rests = rests_within(&stances, &norm, rate, &options.stance);
         let (gyro_offset, offset_warning) =
-            gyro_offset(&gyro, &norm, &stances, rate, options.gyro_offset);
+            gyro_offset(&gyro, &norm, &rests, rate, options.gyro_offset);
         for (axis, o) in gyro.iter_mut().zip(gyro_offset) {
             axis.iter_mut().for_each(|v| *v -= o);
         }
@@ -135,7 +146,7 @@ impl Gait {
         // motion, EDGE_REST_S inside, so that the first and last strides have rests too.
         let last = stances.len() - 1;
         let edge = (EDGE_REST_S * rate).round() as usize;
-        let anchors = stances
+        let anchors = rests
             .iter()
             .enumerate()
             .map(|(k, p)| {
@@ -151,7 +162,7 @@ impl Gait {
         let stance_means = stances.iter().map(|p| mean_of(foot_flat(p))).collect();
         let (windows, standing) = still_windows(&norm, &stances, rate);
         let rest_means = (windows.into_iter().map(mean_of).collect(), standing);
-        let rest_gravity = median(stances.iter().map(|p| norm3(mean_of(p.range()))).collect());
+        let rest_gravity = median(rests.iter().map(|p| norm3(mean_of(p.range()))).collect());
         Ok(Self {
             name: recording.name().to_string(),
             rate_hz: rate,
@@ -159,6 +170,7 @@ impl Gait {
             gyro,
             acc,
             stances,
+            rests,
             anchors,
             norm,
             gyro_offset,
@@ -230,7 +242,7 @@ impl Gait {
     }
 
     fn stance_at(&self, i: usize) -> Option<&StillPeriod> {
-        self.stances.iter().find(|p| p.range().contains(&i))
+        self.rests.iter().find(|p| p.range().contains(&i))
     }
 
     /// The two models of the window `i0..=i1`.
@@ -459,7 +471,6 @@ pub struct GaitReconstruction {
 #[cfg(test)]
 mod tests {
     use super::accel::offset_along_gravity;
-    use super::stances::shoe_stances;
     use super::*;
     use crate::units::STANDARD_GRAVITY;
     use nalgebra::{UnitQuaternion, Vector3};
@@ -527,56 +538,5 @@ mod tests {
             assert!(r.abs() < 2e-3, "{r}");
         }
         assert_eq!(offset_along_gravity(&[[0.0; 3]], g0), [0.0; 3]);
-    }
-
-    #[test]
-    fn shoe_finds_the_stance_where_the_foot_is_still_and_not_where_it_swings() {
-        // 1 s still (gravity along z, sensor noise-free), 0.5 s of swing, 1 s still, at 200 Hz.
-        let (fs, n) = (200.0, 500);
-        let swing = |i: usize| (200..300).contains(&i);
-        let gyro: [Vec<f64>; 3] = [
-            vec![0.0; n],
-            (0..n).map(|i| if swing(i) { 3.0 } else { 0.0 }).collect(),
-            vec![0.0; n],
-        ];
-        let acc: [Vec<f64>; 3] = [
-            (0..n).map(|i| if swing(i) { 4.0 } else { 0.0 }).collect(),
-            vec![0.0; n],
-            vec![9.81; n],
-        ];
-        let p = shoe_stances(&gyro, &acc, fs, &StanceConfig::SHOE, 9.81);
-        assert_eq!(p.len(), 2, "{p:?}");
-        assert!(p[0].start == 0 && (197..=200).contains(&p[0].end), "{p:?}");
-        assert!((300..=303).contains(&p[1].start) && p[1].end == n, "{p:?}");
-        // A steady turn of 46 deg/s is no stance, whatever the accelerometer reads (γ = 10⁵
-        // with σ_ω = 0.1 deg/s lets a pure rotation of up to 32 deg/s pass, as the gyro
-        // detector's 30 deg/s).
-        let turning = [vec![0.0; n], vec![0.8; n], vec![0.0; n]];
-        assert!(shoe_stances(&turning, &acc, fs, &StanceConfig::SHOE, 9.81).is_empty());
-        assert_eq!("shoe".parse::<StanceConfig>().unwrap(), StanceConfig::SHOE);
-        assert!("hmm".parse::<StanceConfig>().is_err());
-    }
-
-    #[test]
-    fn stances_need_the_whole_window_quiet() {
-        let mut norm = vec![0.0; 100];
-        norm[50] = 1.0;
-        let c = StanceConfig {
-            window_s: 0.1,
-            gyro_dps: 30.0,
-            min_duration_s: 0.1,
-            detector: Detector::GyroNorm,
-        };
-        let p = detect_stances(&norm, 100.0, &c);
-        assert_eq!(
-            p,
-            vec![
-                StillPeriod { start: 0, end: 45 },
-                StillPeriod {
-                    start: 56,
-                    end: 100
-                }
-            ]
-        );
     }
 }

@@ -5,11 +5,10 @@ use std::ops::Range;
 use crate::segment::{StillPeriod, runs_of_at_least};
 
 /// Which zero-velocity test a sample passes.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Detector {
     /// The largest gyroscope norm over the window is below `gyro_dps` (the angular-rate
     /// detector of foot-mounted navigation).
-    #[default]
     GyroNorm,
     /// SHOE, the stance hypothesis optimal detector (Skog, Händel, Nilsson and Rantakokko,
     /// "Zero-velocity detection — an algorithm evaluation", IEEE TBME 2010): the generalised
@@ -26,9 +25,11 @@ pub enum Detector {
 }
 
 impl StanceConfig {
-    /// SHOE with OpenShoe's noise figures (σ_a = 0.01 m/s², σ_ω = 0.1 deg/s), PyShoe's window
-    /// (5 samples at 200 Hz: 0.025 s) and γ = 10⁵, the best of a grid of γ and windows on the
-    /// pooled figures of every shared recording (`docs/accuracy.md`).
+    /// The default: SHOE with OpenShoe's noise figures (σ_a = 0.01 m/s², σ_ω = 0.1 deg/s),
+    /// PyShoe's window (5 samples at 200 Hz: 0.025 s) and γ = 10⁵, its rests the samples
+    /// within each stance whose gyroscope norm stays below 30 deg/s over the window
+    /// ([`rests_within`]). γ and the window are the best of a grid on the pooled figures of
+    /// every shared recording (`docs/accuracy.md`).
     pub const SHOE: StanceConfig = StanceConfig {
         window_s: 0.025,
         gyro_dps: 30.0,
@@ -39,14 +40,24 @@ impl StanceConfig {
             threshold: 1e5,
         },
     };
+
+    /// The angular-rate detector of foot-mounted navigation: the gyroscope norm below
+    /// 30 deg/s (≈ 0.5 rad/s) over a 0.05 s window, for at least 0.06 s. Its stances are
+    /// their own rests.
+    pub const GYRO: StanceConfig = StanceConfig {
+        window_s: 0.05,
+        gyro_dps: 30.0,
+        min_duration_s: 0.06,
+        detector: Detector::GyroNorm,
+    };
 }
 
 impl std::str::FromStr for StanceConfig {
     type Err = crate::Error;
-    /// `gyro` (the default detector) or `shoe` ([`StanceConfig::SHOE`]).
+    /// `shoe` (the default, [`StanceConfig::SHOE`]) or `gyro` ([`StanceConfig::GYRO`]).
     fn from_str(s: &str) -> crate::Result<Self> {
         match s.trim() {
-            "gyro" => Ok(Self::default()),
+            "gyro" => Ok(Self::GYRO),
             "shoe" => Ok(Self::SHOE),
             other => Err(crate::Error::invalid(format!(
                 "the stance detector must be gyro or shoe, not '{other}'"
@@ -60,7 +71,8 @@ impl std::str::FromStr for StanceConfig {
 pub struct StanceConfig {
     /// Centred window (s): of the largest gyroscope norm, or of SHOE's sum.
     pub window_s: f64,
-    /// Largest gyroscope norm in the window (deg/s), for [`Detector::GyroNorm`].
+    /// Largest gyroscope norm in the window (deg/s): the stances of [`Detector::GyroNorm`], the
+    /// rests within the stances of [`Detector::Shoe`].
     pub gyro_dps: f64,
     /// Shortest stance (s).
     pub min_duration_s: f64,
@@ -70,12 +82,7 @@ pub struct StanceConfig {
 
 impl Default for StanceConfig {
     fn default() -> Self {
-        Self {
-            window_s: 0.05,
-            gyro_dps: 30.0,
-            min_duration_s: 0.06,
-            detector: Detector::GyroNorm,
-        }
+        Self::SHOE
     }
 }
 
@@ -147,6 +154,46 @@ pub(crate) fn detect_stances(
     )
 }
 
+/// The rest of each stance: its longest run of samples whose gyroscope norm stays below
+/// `gyro_dps` over the centred window (the stance itself when it has none).
+///
+/// Segmenting and resting ask different things of a detector. A stride must not run across a
+/// footfall, so stances are found liberally (SHOE finds the short, not quite still stances of
+/// fast walking and descents). But the 3-D strides take their rests as at zero velocity
+/// (the impact step, the smoother's updates, gravity and the gyroscope offset), so the rests
+/// are only the quiet part of a stance: with SHOE's whole stances as rests, level strides
+/// climb and the stairs overshoot (`docs/accuracy.md`, "Stance detection"). A gyroscope
+/// detector's stances are already such runs, and are their own rests.
+pub(crate) fn rests_within(
+    stances: &[StillPeriod],
+    norm: &[f64],
+    rate_hz: f64,
+    config: &StanceConfig,
+) -> Vec<StillPeriod> {
+    let quiet = detect_stances(
+        norm,
+        rate_hz,
+        &StanceConfig {
+            min_duration_s: 0.0,
+            ..*config
+        },
+    );
+    stances
+        .iter()
+        .map(|p| {
+            quiet
+                .iter()
+                .map(|q| StillPeriod {
+                    start: q.start.max(p.start),
+                    end: q.end.min(p.end),
+                })
+                .filter(|q| q.start < q.end)
+                .max_by_key(StillPeriod::len)
+                .unwrap_or(*p)
+        })
+        .collect()
+}
+
 /// The middle half of a stance, where the foot is flat: a gyroscope detector's stance also
 /// holds the settling after the landing and the roll before the push-off, which would make the
 /// accelerometer check read the detector's threshold rather than the accelerometer
@@ -154,4 +201,96 @@ pub(crate) fn detect_stances(
 pub(crate) fn foot_flat(p: &StillPeriod) -> Range<usize> {
     let q = p.len() / 4;
     p.start + q..p.end - q
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shoe_finds_the_stance_where_the_foot_is_still_and_not_where_it_swings() {
+        // 1 s still (gravity along z, sensor noise-free), 0.5 s of swing, 1 s still, at 200 Hz.
+        let (fs, n) = (200.0, 500);
+        let swing = |i: usize| (200..300).contains(&i);
+        let gyro: [Vec<f64>; 3] = [
+            vec![0.0; n],
+            (0..n).map(|i| if swing(i) { 3.0 } else { 0.0 }).collect(),
+            vec![0.0; n],
+        ];
+        let acc: [Vec<f64>; 3] = [
+            (0..n).map(|i| if swing(i) { 4.0 } else { 0.0 }).collect(),
+            vec![0.0; n],
+            vec![9.81; n],
+        ];
+        let p = shoe_stances(&gyro, &acc, fs, &StanceConfig::SHOE, 9.81);
+        assert_eq!(p.len(), 2, "{p:?}");
+        assert!(p[0].start == 0 && (197..=200).contains(&p[0].end), "{p:?}");
+        assert!((300..=303).contains(&p[1].start) && p[1].end == n, "{p:?}");
+        // A steady turn of 46 deg/s is no stance, whatever the accelerometer reads (γ = 10⁵
+        // with σ_ω = 0.1 deg/s lets a pure rotation of up to 32 deg/s pass, as the gyro
+        // detector's 30 deg/s).
+        let turning = [vec![0.0; n], vec![0.8; n], vec![0.0; n]];
+        assert!(shoe_stances(&turning, &acc, fs, &StanceConfig::SHOE, 9.81).is_empty());
+        assert_eq!("shoe".parse::<StanceConfig>().unwrap(), StanceConfig::SHOE);
+        assert!("hmm".parse::<StanceConfig>().is_err());
+    }
+
+    #[test]
+    fn stances_need_the_whole_window_quiet() {
+        let mut norm = vec![0.0; 100];
+        norm[50] = 1.0;
+        let c = StanceConfig {
+            window_s: 0.1,
+            gyro_dps: 30.0,
+            min_duration_s: 0.1,
+            detector: Detector::GyroNorm,
+        };
+        let p = detect_stances(&norm, 100.0, &c);
+        assert_eq!(
+            p,
+            vec![
+                StillPeriod { start: 0, end: 45 },
+                StillPeriod {
+                    start: 56,
+                    end: 100
+                }
+            ]
+        );
+    }
+
+    #[test]
+    fn the_rest_of_a_stance_is_its_longest_quiet_run() {
+        // One stance of 100 samples at 100 Hz whose first 30 samples roll at 35 deg/s and
+        // whose 60–64 twitch at 40 deg/s: the rest is 68..100 (the twitch spoils ±3 samples
+        // of a 0.05 s window), not the stance; a stance with no quiet sample is its own rest.
+        let mut norm = vec![0.0_f64; 200];
+        norm[..30].iter_mut().for_each(|v| *v = 35_f64.to_radians());
+        norm[60..65]
+            .iter_mut()
+            .for_each(|v| *v = 40_f64.to_radians());
+        norm[150..200]
+            .iter_mut()
+            .for_each(|v| *v = 50_f64.to_radians());
+        let stances = [
+            StillPeriod { start: 0, end: 100 },
+            StillPeriod {
+                start: 150,
+                end: 200,
+            },
+        ];
+        let rests = rests_within(&stances, &norm, 100.0, &StanceConfig::GYRO);
+        assert_eq!(
+            rests,
+            vec![
+                StillPeriod {
+                    start: 68,
+                    end: 100
+                },
+                stances[1]
+            ]
+        );
+        // The gyroscope detector's own stances are their rests.
+        let own = detect_stances(&norm, 100.0, &StanceConfig::GYRO);
+        assert_eq!(rests_within(&own, &norm, 100.0, &StanceConfig::GYRO), own);
+    }
 }

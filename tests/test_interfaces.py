@@ -45,24 +45,24 @@ def test_recording_fit_on_the_stairs_and_the_walk(gaitcal_cli, tmp_path):
     stairs = str(GAITMAP / "stair_up_instep.csv")
     cli = cli_json(gaitcal_cli, "fit", stairs, "--format", "gaitmap-left", "--total-height", "4.205")
     rec = gaitcal.read_recording(stairs, format="gaitmap-left")
-    assert gaitcal.fit_recording(rec, total_height=4.205) == cli
+    assert gaitcal.fit_recording(rec, total_height=4.205).to_dict() == cli
     assert cli["method"] == "3d" and cli["scaled_axes"] == "pitch" and cli["status"] == "converged"
     walk, targets = str(GAITMAP / "level_walk_lateral.csv"), str(GAITMAP / "level_walk_targets_right.csv")
     cli = cli_json(gaitcal_cli, "fit", walk, "--format", "gaitmap-right", "--rate", "204.8", "--targets", targets, "--axes", "all")
     rec = gaitcal.read_recording(walk, format="gaitmap-right", rate_hz=204.8)
-    assert gaitcal.fit_recording(rec, targets, axes="all") == cli
+    assert gaitcal.fit_recording(rec, targets, axes="all").to_dict() == cli
     # The ZUPT smoother, on three of the walk's strides (a debug CLI is slow on all 28).
     three = tmp_path / "three.csv"
     three.write_text("".join(open(targets).readlines()[:5]))
     cli = cli_json(gaitcal_cli, "fit", walk, "--format", "gaitmap-right", "--rate", "204.8", "--targets", str(three), "--method", "ekf")
-    assert gaitcal.fit_recording(rec, three, method="ekf") == cli and cli["method"] == "ekf"
+    assert gaitcal.fit_recording(rec, three, method="ekf").to_dict() == cli and cli["method"] == "ekf"
 
 
 def test_recording_stairs_with_the_accelerometer_correction(gaitcal_cli):
     stairs = str(GAITMAP / "stair_up_instep.csv")
     cli = cli_json(gaitcal_cli, "stairs", stairs, "--format", "gaitmap-right", "--rise", "0.145", "--risers", "29", "--correct-accel")
     rec = gaitcal.read_recording(stairs, format="gaitmap-right")
-    ours = gaitcal.reconstruct_strides(rec, rise_m=0.145, risers=29, correct_accel=True)
+    ours = gaitcal.reconstruct_strides(rec, rise_m=0.145, risers=29, correct_accel=True).to_dict()
     assert ours == cli
     assert cli["accel_correction"]["model"] == "offset" and cli["gravity_uncorrected"]["warning"]
 

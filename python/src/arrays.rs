@@ -1,7 +1,7 @@
 //! Arguments in, results out: array-likes to `Vec<f64>`, numpy arrays, option strings through
 //! the core's `FromStr`, reports to dicts through their serde form (the CLI's JSON).
 
-use numpy::{AllowTypeChange, PyArray1, PyArrayLike1};
+use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayLike2, PyArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
@@ -18,6 +18,39 @@ pub(crate) fn floats(x: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
             e.value(x.py())
         ))),
     }
+}
+
+/// Three columns from an (n, 3) array-like (one row per sample, numpy's and pandas' habit).
+/// A (3, n) array is refused with the transpose named, as is any other shape.
+pub(crate) fn columns3(x: &Bound<'_, PyAny>, name: &str) -> PyResult<[Vec<f64>; 3]> {
+    let a = x
+        .extract::<PyArrayLike2<'_, f64, AllowTypeChange>>()
+        .map_err(|e| {
+            PyTypeError::new_err(format!(
+                "{name} must be a 2-D array of numbers of shape (n, 3) ({})",
+                e.value(x.py())
+            ))
+        })?;
+    let v = a.as_array();
+    match v.shape() {
+        [_, 3] => Ok([0, 1, 2].map(|k| v.column(k).to_vec())),
+        [3, n] => Err(PyValueError::new_err(format!(
+            "{name} has shape (3, {n}); samples are rows: give an (n, 3) array ({name}.T)"
+        ))),
+        shape => Err(PyValueError::new_err(format!(
+            "{name} must have shape (n, 3) (x, y, z per sample), got {shape:?}"
+        ))),
+    }
+}
+
+/// Three columns as one (n, 3) float64 array.
+pub(crate) fn array3<'py>(
+    py: Python<'py>,
+    c: &[Vec<f64>; 3],
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let n = c[0].len();
+    let flat: Vec<f64> = (0..n).flat_map(|i| [c[0][i], c[1][i], c[2][i]]).collect();
+    PyArray1::from_vec(py, flat).reshape([n, 3])
 }
 
 /// A float64 numpy array.

@@ -2,7 +2,7 @@
 //! carrying `path`, `line`, `column` and `column_name` (None where they do not apply).
 
 use pyo3::create_exception;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 
 create_exception!(
@@ -60,6 +60,25 @@ create_exception!(
     GaitcalError,
     "The in-use calibration did not converge."
 );
+
+create_exception!(
+    gaitcal,
+    GaitcalWarning,
+    PyUserWarning,
+    "What gaitcal found worth knowing about a result (too little information, a bracket edge, \
+     jittered time stamps, …): issued through `warnings.warn`, and listed in the report."
+);
+
+/// Issues every line through `warnings.warn` as a `GaitcalWarning`, pointing at the caller
+/// (stack level 1: the Python line that called the native function).
+pub(crate) fn warn_all(py: Python<'_>, lines: &[String]) -> PyResult<()> {
+    let category = py.get_type::<GaitcalWarning>();
+    for line in lines {
+        let text = std::ffi::CString::new(line.replace('\0', " "))?;
+        PyErr::warn(py, &category, &text, 1)?;
+    }
+    Ok(())
+}
 
 /// The core's error as a Python exception of the matching class, with the file location as
 /// attributes (`path`, `line`, `column`, `column_name`; None where unknown).

@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyList;
 
 use crate::arrays::parse;
-use crate::errors::{IntoPy, SensorFileError, fit_failed};
+use crate::errors::{IntoPy, SensorFileError, fit_failed, warn_all};
 use crate::sensor::sensor_arg;
 use crate::trial::PyTrial;
 
@@ -51,13 +51,37 @@ impl PyFitReport {
         self.inner.rates.iter().map(|r| r.rate_hz).collect()
     }
 
-    /// True when every rate produced a sensitivity.
+    /// True when the fit found what was asked: at every rate at least `min_converged` trials
+    /// (by default all) converged, and the mean S is not on the bracket's edge.
     #[getter]
     fn converged(&self) -> bool {
         self.inner.ensure_converged().is_ok()
     }
 
-    /// Raises FitError unless every rate produced a sensitivity.
+    /// Every warning, one line each, the same warning of several trials grouped (as `gaitcal
+    /// fit` prints them); each was also issued through `warnings.warn` as a `GaitcalWarning`.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.inner.warning_lines()
+    }
+
+    /// One row per trial and rate (`rate_hz` first, then the trial's JSON fields, nested keys
+    /// joined by `_`) as a pandas DataFrame.
+    fn trials_frame<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let rows: Vec<serde_json::Value> = self
+            .inner
+            .rates
+            .iter()
+            .flat_map(|r| {
+                r.trials
+                    .iter()
+                    .map(|t| crate::frames::with_key("rate_hz", r.rate_hz.into(), t))
+            })
+            .collect();
+        crate::frames::frame(py, &rows)
+    }
+
+    /// Raises FitError unless `converged`.
     fn raise_for_status(&self, py: Python<'_>) -> PyResult<()> {
         self.inner.ensure_converged().py(py)
     }
@@ -111,12 +135,15 @@ impl gaitcal::trial::TrialSource for Items {
 /// which the reconstructed displacement matches `height` and/or `distance` (m), or, with
 /// `zero_velocity`, at which the foot's terminal velocity vanishes. `rates` (Hz) are reached by
 /// decimation; `bracket` is (lo, hi) in the sensor's unit; `stop_at_error` (m) is the paper's
-/// early stop. `sensor` (path, dict or Sensor) overrides the trials' own. `jobs` worker threads
+/// early stop; `min_converged` trials (default: all) must converge at every rate. `sensor`
+/// (path, dict or Sensor) overrides the trials' own. `jobs` worker threads
 /// (None: all cores); the default 1 leaves parallelism to the caller's threads, since the fit
-/// releases the GIL. When no trial converges at some rate it raises `FitError`, the report
+/// releases the GIL. `trials` is one path (str or os.PathLike) or Trial, or a list of them.
+/// Every warning is issued through `warnings.warn` as a `GaitcalWarning`. When the fit did not
+/// find what was asked (`FitReport.converged` is False) it raises `FitError`, the report
 /// attached as `report`; `strict=False` returns the report instead.
 #[pyfunction]
-#[pyo3(signature = (trials, height = None, distance = None, zero_velocity = false, rates = None, bracket = None, sensor = None, *, stop_at_error = None, cutoff_hz = 15.0, padding = "scipy", drift = "linear", rate_hz = None, jobs = 1, strict = true))]
+#[pyo3(signature = (trials, height = None, distance = None, zero_velocity = false, rates = None, bracket = None, sensor = None, *, stop_at_error = None, min_converged = None, cutoff_hz = 15.0, padding = "scipy", drift = "linear", rate_hz = None, jobs = 1, strict = true))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn fit(
     py: Python<'_>,
@@ -128,6 +155,7 @@ pub(crate) fn fit(
     bracket: Option<(f64, f64)>,
     sensor: Option<&Bound<'_, PyAny>>,
     stop_at_error: Option<f64>,
+    min_converged: Option<usize>,
     cutoff_hz: f64,
     padding: &str,
     drift: &str,
@@ -137,14 +165,16 @@ pub(crate) fn fit(
 ) -> PyResult<PyFitReport> {
     let mut items = Vec::new();
     let mut attached: Option<SensorFile> = None;
-    let list: Vec<Bound<'_, PyAny>> =
-        if trials.is_instance_of::<PyList>() || trials.hasattr("__iter__")? {
-            trials.try_iter()?.collect::<PyResult<_>>()?
-        } else {
-            return Err(PyTypeError::new_err(
-                "trials must be a list of paths or gaitcal.Trial",
-            ));
-        };
+    let single = trials.cast::<PyTrial>().is_ok() || trials.extract::<PathBuf>().is_ok();
+    let list: Vec<Bound<'_, PyAny>> = if single {
+        vec![trials.clone()]
+    } else if trials.is_instance_of::<PyList>() || trials.hasattr("__iter__")? {
+        trials.try_iter()?.collect::<PyResult<_>>()?
+    } else {
+        return Err(PyTypeError::new_err(
+            "trials must be a list of paths or gaitcal.Trial",
+        ));
+    };
     for obj in &list {
         if let Ok(t) = obj.cast::<PyTrial>() {
             // A reference, not a copy: the trial is frozen, so the fit can read it without the GIL.
@@ -177,6 +207,7 @@ pub(crate) fn fit(
         rates_hz: rates.unwrap_or_default(),
         bracket,
         stop_at_error_m: stop_at_error,
+        min_converged,
         drift: parse(py, drift)?,
         prepare: PrepareOptions {
             cutoff_hz,
@@ -193,6 +224,7 @@ pub(crate) fn fit(
     let report = py
         .detach(|| gaitcal::fit::fit(&source, &sensor, &options))
         .py(py)?;
+    warn_all(py, &report.warning_lines())?;
     if strict && let Err(e) = report.ensure_converged() {
         let report = Py::new(py, PyFitReport { inner: report })?.into_any();
         return Err(fit_failed(py, e, report));

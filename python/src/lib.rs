@@ -9,6 +9,7 @@
 //! | `arrays` | array-likes in, numpy arrays and dicts out, option strings |
 //! | `sensor`, `trial`, `fit` | the paper's trials and their in-use fit |
 //! | `recording`, `strides` | six-axis recordings, their strides, stairs and fit |
+//! | `frames` | per-row tables as pandas DataFrames (optional) |
 //! | `filter`, `strapdown` | the shared numerics |
 //! | `lab`, `simulate` | the lab calibrations and the simulators |
 
@@ -18,6 +19,7 @@ mod arrays;
 mod errors;
 mod filter;
 mod fit;
+mod frames;
 mod lab;
 mod recording;
 mod sensor;
@@ -41,6 +43,7 @@ fn _gaitcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
         py.get_type::<errors::SegmentationError>(),
     )?;
     m.add("FitError", py.get_type::<errors::FitError>())?;
+    m.add("GaitcalWarning", py.get_type::<errors::GaitcalWarning>())?;
     m.add_class::<sensor::PySensor>()?;
     m.add_class::<trial::PyTrial>()?;
     m.add_class::<strapdown::PyTrajectory>()?;
@@ -50,6 +53,8 @@ fn _gaitcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(strides::reconstruct_strides, m)?)?;
     m.add_function(wrap_pyfunction!(strides::fit_recording, m)?)?;
     m.add_class::<fit::PyFitReport>()?;
+    m.add_class::<strides::PyRecordingFitReport>()?;
+    m.add_class::<strides::PyStairsReport>()?;
     m.add_function(wrap_pyfunction!(trial::read_trial, m)?)?;
     m.add_function(wrap_pyfunction!(trial::track, m)?)?;
     m.add_function(wrap_pyfunction!(strapdown::strapdown, m)?)?;

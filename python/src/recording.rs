@@ -2,11 +2,11 @@
 
 use std::path::PathBuf;
 
-use pyo3::exceptions::PyTypeError;
+use numpy::PyArray2;
 use pyo3::prelude::*;
 
-use crate::arrays::{Array, array, floats, parse};
-use crate::errors::IntoPy;
+use crate::arrays::{array3, columns3, floats, parse};
+use crate::errors::{IntoPy, ParameterError};
 use crate::trial::PyTrial;
 
 /// A six-axis recording in SI units (gyroscope rad/s, accelerometer m/s²), sensor frame x
@@ -18,7 +18,8 @@ pub(crate) struct PyRecording {
 
 #[pymethods]
 impl PyRecording {
-    /// A recording from arrays: gyro_radps and acc_mps2 of shape (3, n) (or three sequences).
+    /// A recording from arrays: `gyro_radps` and `acc_mps2` of shape (n, 3), one row per
+    /// sample (x, y, z), in rad/s and m/s².
     #[staticmethod]
     #[pyo3(signature = (gyro_radps, acc_mps2, rate_hz, name = "array"))]
     fn from_arrays(
@@ -28,25 +29,72 @@ impl PyRecording {
         rate_hz: f64,
         name: &str,
     ) -> PyResult<Self> {
-        let three = |obj: &Bound<'_, PyAny>, what: &str| -> PyResult<[Vec<f64>; 3]> {
-            let rows: Vec<Bound<'_, PyAny>> = obj.try_iter()?.collect::<PyResult<_>>()?;
-            if rows.len() != 3 {
-                return Err(PyTypeError::new_err(format!(
-                    "{what} must have 3 rows (x, y, z), got {}",
-                    rows.len()
+        let inner = gaitcal::recording::Recording::new(
+            name,
+            rate_hz,
+            columns3(gyro_radps, "gyro_radps")?,
+            columns3(acc_mps2, "acc_mps2")?,
+        )
+        .py(py)?;
+        Ok(Self { inner })
+    }
+
+    /// A recording from a pandas DataFrame with one row per sample, in gaitmap's habit by
+    /// default: `columns` names the gyroscope x, y, z then the accelerometer x, y, z columns
+    /// (default `gyr_x`, `gyr_y`, `gyr_z`, `acc_x`, `acc_y`, `acc_z`), the gyroscope in
+    /// `gyro_unit` ("dps", gaitmap's, or "radps") and the accelerometer in m/s².
+    #[staticmethod]
+    #[pyo3(signature = (df, rate_hz, columns = None, *, gyro_unit = "dps", name = "dataframe"))]
+    fn from_dataframe(
+        py: Python<'_>,
+        df: &Bound<'_, PyAny>,
+        rate_hz: f64,
+        columns: Option<Vec<String>>,
+        gyro_unit: &str,
+        name: &str,
+    ) -> PyResult<Self> {
+        let names = columns.unwrap_or_else(|| {
+            ["gyr_x", "gyr_y", "gyr_z", "acc_x", "acc_y", "acc_z"]
+                .map(String::from)
+                .to_vec()
+        });
+        let [gx, gy, gz, ax, ay, az] = names.as_slice() else {
+            return Err(ParameterError::new_err(format!(
+                "columns must name six columns (gyroscope x, y, z, accelerometer x, y, z), got {}",
+                names.len()
+            )));
+        };
+        let k = match gyro_unit {
+            "dps" => std::f64::consts::PI / 180.0,
+            "radps" => 1.0,
+            other => {
+                return Err(ParameterError::new_err(format!(
+                    "gyro_unit must be dps or radps, not '{other}'"
                 )));
             }
-            Ok([
-                floats(&rows[0], what)?,
-                floats(&rows[1], what)?,
-                floats(&rows[2], what)?,
-            ])
+        };
+        let available: Vec<String> = df
+            .getattr("columns")?
+            .call_method0("tolist")?
+            .extract()
+            .unwrap_or_default();
+        let column = |c: &String| -> PyResult<Vec<f64>> {
+            if !available.contains(c) {
+                return Err(ParameterError::new_err(format!(
+                    "the DataFrame has no column '{c}' (it has {}): name yours with columns=[...]",
+                    available.join(", ")
+                )));
+            }
+            floats(&df.get_item(c)?.call_method1("to_numpy", ("float64",))?, c)
+        };
+        let scaled = |c: &String| -> PyResult<Vec<f64>> {
+            Ok(column(c)?.into_iter().map(|v| v * k).collect())
         };
         let inner = gaitcal::recording::Recording::new(
             name,
             rate_hz,
-            three(gyro_radps, "gyro_radps")?,
-            three(acc_mps2, "acc_mps2")?,
+            [scaled(gx)?, scaled(gy)?, scaled(gz)?],
+            [column(ax)?, column(ay)?, column(az)?],
         )
         .py(py)?;
         Ok(Self { inner })
@@ -62,17 +110,15 @@ impl PyRecording {
     fn rate_hz(&self) -> f64 {
         self.inner.rate_hz()
     }
-    /// The gyroscope (rad/s), shape (3, n).
+    /// The gyroscope (rad/s), shape (n, 3): one row per sample.
     #[getter]
-    fn gyro<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let rows: Vec<Array<'py>> = self.inner.gyro().iter().map(|v| array(py, v)).collect();
-        py.import("numpy")?.call_method1("vstack", (rows,))
+    fn gyro<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        array3(py, self.inner.gyro())
     }
-    /// The accelerometer (m/s²), shape (3, n).
+    /// The accelerometer (m/s²), shape (n, 3): one row per sample.
     #[getter]
-    fn acc<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let rows: Vec<Array<'py>> = self.inner.acc().iter().map(|v| array(py, v)).collect();
-        py.import("numpy")?.call_method1("vstack", (rows,))
+    fn acc<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        array3(py, self.inner.acc())
     }
     /// The sagittal trial of the paper's method (−gyro_y, acc_x, acc_z).
     fn sagittal(&self, py: Python<'_>) -> PyResult<PyTrial> {

@@ -1,18 +1,19 @@
 //! The stride pipeline of six-axis recordings: `reconstruct_strides` and `fit_recording`, each
-//! one core call ([`gaitcal::stairs::climb_recording`], [`gaitcal::strides::calibrate_recording`]).
+//! one core call ([`gaitcal::stairs::climb_recording`], [`gaitcal::strides::calibrate_recording`]),
+//! and their reports, `StairsReport` and `RecordingFitReport`.
 
 use std::path::PathBuf;
 
-use gaitcal::stairs::{StairGeometry, climb_recording};
+use gaitcal::stairs::{RecordingStairsReport, StairGeometry, climb_recording};
 use gaitcal::strides::{
-    DEFAULT_RECORDING_BRACKET, GaitOptions, Horizontal, RecordingFitOptions, StanceConfig,
-    WindowTarget, calibrate_recording, read_targets,
+    DEFAULT_RECORDING_BRACKET, GaitOptions, Horizontal, RecordingFit, RecordingFitOptions,
+    StanceConfig, WindowTarget, calibrate_recording, read_targets,
 };
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
 use crate::arrays::{parse, to_dict};
-use crate::errors::{IntoPy, ParameterError, fit_failed};
+use crate::errors::{IntoPy, ParameterError, fit_failed, warn_all};
 use crate::recording::PyRecording;
 
 /// The stride pipeline's options, from the keyword arguments both functions share.
@@ -50,12 +51,13 @@ pub(crate) fn gait_options(
 /// CLI's `gaitcal stairs --json`). `impact_step=False` removes each 3-D stride's velocity error
 /// as the paper's ramp alone, without the step at the landing (docs/method.md). Stances come
 /// from `detector="shoe"` (SHOE, resting where the gyroscope norm is under `stance_dps`, 30) or
-/// `"gyro"` (stances where it is under `stance_dps` over 0.05 s).
+/// `"gyro"` (stances where it is under `stance_dps` over 0.05 s). Every warning is also issued
+/// through `warnings.warn` as a `GaitcalWarning`.
 #[pyfunction]
 #[pyo3(signature = (recording, sensitivity = 1.0, *, rise_m = None, risers = None, correct_accel = false, cutoff_hz = None, stance_dps = None, detector = "shoe", axes = "pitch", tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665))]
 #[allow(clippy::too_many_arguments)]
-pub fn reconstruct_strides<'py>(
-    py: Python<'py>,
+pub fn reconstruct_strides(
+    py: Python<'_>,
     recording: &PyRecording,
     sensitivity: f64,
     rise_m: Option<f64>,
@@ -69,7 +71,7 @@ pub fn reconstruct_strides<'py>(
     impact_step: bool,
     drift: &str,
     g0: f64,
-) -> PyResult<Bound<'py, PyAny>> {
+) -> PyResult<PyStairsReport> {
     let options = gait_options(
         py,
         cutoff_hz,
@@ -90,7 +92,8 @@ pub fn reconstruct_strides<'py>(
     let report = py
         .detach(|| climb_recording(rec, &options, sensitivity, geometry.as_ref(), correct_accel))
         .py(py)?;
-    to_dict(py, &report)
+    warn_all(py, &report.warnings)?;
+    Ok(PyStairsReport { inner: report })
 }
 
 /// Targets from a path (a targets file) or from a list of dicts with start_s, end_s and dx_m
@@ -137,7 +140,8 @@ pub(crate) fn targets_arg(
 /// scatter) besides the slope and the errors; `detector`, `stance_dps` and `impact_step` as for
 /// `reconstruct_strides`. A fit
 /// that did not converge (or whose targets no S reaches) raises `FitError`, the dict attached as
-/// `report`; `strict=False` returns the dict instead.
+/// `report`; `strict=False` returns the dict instead. Every warning is also issued through
+/// `warnings.warn` as a `GaitcalWarning`.
 #[pyfunction]
 #[pyo3(signature = (recording, targets = None, *, total_height = None, total_distance = None, method = "3d", axes = "pitch", bracket = None, cutoff_hz = None, stance_dps = None, detector = "shoe", tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665, strict = true))]
 #[allow(clippy::too_many_arguments)]
@@ -158,7 +162,7 @@ pub fn fit_recording<'py>(
     drift: &str,
     g0: f64,
     strict: bool,
-) -> PyResult<Bound<'py, PyAny>> {
+) -> PyResult<PyRecordingFitReport> {
     let options = RecordingFitOptions {
         gait: gait_options(
             py,
@@ -181,9 +185,146 @@ pub fn fit_recording<'py>(
     let fit = py
         .detach(|| calibrate_recording(rec, &list, &options))
         .py(py)?;
-    let dict = to_dict(py, &fit)?;
+    warn_all(py, &fit.warnings)?;
     if strict && let Err(e) = fit.ensure_converged() {
-        return Err(fit_failed(py, e, dict.unbind()));
+        let report = Py::new(py, PyRecordingFitReport { inner: fit })?.into_any();
+        return Err(fit_failed(py, e, report));
     }
-    Ok(dict)
+    Ok(PyRecordingFitReport { inner: fit })
+}
+
+/// The in-use fit of one recording, gaitcal.recording_fit.v1.
+#[pyclass(module = "gaitcal", name = "RecordingFitReport", frozen)]
+pub(crate) struct PyRecordingFitReport {
+    inner: RecordingFit,
+}
+
+#[pymethods]
+impl PyRecordingFitReport {
+    /// The report as a dict: equal to `gaitcal fit REC --json`.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_dict(py, &self.inner)
+    }
+    /// The sensitivity (recorded/true rate).
+    #[getter]
+    fn sensitivity(&self) -> f64 {
+        self.inner.sensitivity
+    }
+    /// The search status: converged, on_boundary, unreachable, ….
+    #[getter]
+    fn status(&self) -> String {
+        self.inner.status.to_string()
+    }
+    /// True when the fit found what was asked.
+    #[getter]
+    fn converged(&self) -> bool {
+        self.inner.ensure_converged().is_ok()
+    }
+    /// The standard error of S from the targets' scatter, when there is one.
+    #[getter]
+    fn sensitivity_se(&self) -> Option<f64> {
+        self.inner.sensitivity_se
+    }
+    /// The 95 % interval of S, when there is one.
+    #[getter]
+    fn sensitivity_ci95(&self) -> Option<(f64, f64)> {
+        self.inner.sensitivity_ci95.map(|[a, b]| (a, b))
+    }
+    /// d(Σ known displacement)/dS at the solution (m per unit).
+    #[getter]
+    fn slope_m_per_unit(&self) -> f64 {
+        self.inner.slope_m_per_unit
+    }
+    /// Every warning (each also issued through `warnings.warn` as a `GaitcalWarning`).
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.inner.warnings.clone()
+    }
+    /// One row per target (its window, strides, known and estimated displacements, errors) as
+    /// a pandas DataFrame.
+    fn targets_frame<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let rows: Vec<serde_json::Value> = self
+            .inner
+            .targets
+            .iter()
+            .enumerate()
+            .map(|(k, t)| crate::frames::with_key("target", k.into(), t))
+            .collect();
+        crate::frames::frame(py, &rows)
+    }
+    /// Raises FitError unless `converged`.
+    fn raise_for_status(&self, py: Python<'_>) -> PyResult<()> {
+        self.inner.ensure_converged().py(py)
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "RecordingFitReport(S = {:.4}, {}, {} targets)",
+            self.inner.sensitivity,
+            self.inner.status,
+            self.inner.targets.len()
+        )
+    }
+}
+
+/// A recording reconstructed stride by stride, gaitcal.recording_stairs.v1.
+#[pyclass(module = "gaitcal", name = "StairsReport", frozen)]
+pub(crate) struct PyStairsReport {
+    inner: RecordingStairsReport,
+}
+
+#[pymethods]
+impl PyStairsReport {
+    /// The report as a dict: equal to `gaitcal stairs REC --json`.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_dict(py, &self.inner)
+    }
+    /// The 3-D vertical displacement over the recording (m).
+    #[getter]
+    fn vertical_m(&self) -> f64 {
+        self.inner.spatial.vertical_m
+    }
+    /// The 3-D horizontal path (m).
+    #[getter]
+    fn horizontal_m(&self) -> f64 {
+        self.inner.spatial.horizontal_m
+    }
+    /// The stances found.
+    #[getter]
+    fn stances(&self) -> usize {
+        self.inner.stances
+    }
+    /// Every warning (each also issued through `warnings.warn` as a `GaitcalWarning`).
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.inner.warnings.clone()
+    }
+    /// One row per stride (3-D, with the sagittal figures as `sagittal_dx_m`, `sagittal_dz_m`)
+    /// as a pandas DataFrame.
+    fn strides_frame<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let rows: Vec<serde_json::Value> = self
+            .inner
+            .spatial
+            .strides
+            .iter()
+            .zip(&self.inner.sagittal.strides)
+            .enumerate()
+            .map(|(k, (s3, s2))| {
+                let mut row = crate::frames::with_key("stride", (k + 1).into(), s3);
+                if let serde_json::Value::Object(m) = &mut row {
+                    m.insert("sagittal_dx_m".into(), s2.dx_m.into());
+                    m.insert("sagittal_dz_m".into(), s2.dz_m.into());
+                }
+                row
+            })
+            .collect();
+        crate::frames::frame(py, &rows)
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "StairsReport({} strides, vertical {:.3} m, horizontal {:.3} m)",
+            self.inner.spatial.strides.len(),
+            self.inner.spatial.vertical_m,
+            self.inner.spatial.horizontal_m
+        )
+    }
 }

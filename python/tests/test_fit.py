@@ -20,7 +20,10 @@ def session(s_true, seed):
 
 @pytest.mark.parametrize("s_true,seed", CASES)
 def test_height_ci95_covers_the_truth_at_every_rate(s_true, seed):
-    report = gaitcal.fit(session(s_true, seed), height=0.202, rates=RATES).to_dict()
+    # Height alone carries little information: now and then a trial's target lies at an
+    # extremum of its displacement (unreachable), and the mean is over the others.
+    with pytest.warns(gaitcal.GaitcalWarning):
+        report = gaitcal.fit(session(s_true, seed), height=0.202, rates=RATES, min_converged=3).to_dict()
     for r in report["rates"]:
         lo, hi = r["sensitivity_ci95"]
         assert lo <= s_true <= hi, (r["rate_hz"], lo, hi)
@@ -62,7 +65,7 @@ def test_from_arrays_builds_the_same_trial_as_the_file(stepup_files):
 
 
 def test_the_report_carries_the_papers_table_2_and_per_trial_detail():
-    report = gaitcal.fit(session(0.74, 23), height=0.202).to_dict()
+    report = gaitcal.fit(session(0.74, 23), height=0.202, strict=False).to_dict()
     assert report["schema"] == "gaitcal.fit.v1"
     rate = report["rates"][0]
     for key in ["rate_hz", "sensitivity", "sensitivity_sd", "sensitivity_ci95", "error_mean_m", "error_sd_m", "trials"]:

@@ -17,11 +17,11 @@ WALK = REAL / "gaitmap" / "level_walk_lateral.csv"
 
 def test_left_foot_climb_both_velocity_error_models_and_both_methods_reported():
     rec = gaitcal.read_recording(STAIRS, format="gaitmap-left")
-    assert rec.gyro.shape == (3, len(rec)) and rec.rate_hz == pytest.approx(204.8)
-    r = gaitcal.reconstruct_strides(rec, rise_m=0.145, risers=29)
+    assert rec.gyro.shape == (len(rec), 3) and rec.rate_hz == pytest.approx(204.8)
+    r = gaitcal.reconstruct_strides(rec, rise_m=0.145, risers=29).to_dict()
     assert r["schema"] == "gaitcal.stairs.v1" and r["velocity_error"] == "ramp+impact"
-    assert abs(r["error"]["vertical_pct"]) < 4.5  # 4.2 % (docs/accuracy.md)
-    ramp = gaitcal.reconstruct_strides(rec, rise_m=0.145, risers=29, impact_step=False)
+    assert abs(r["error"]["vertical_pct"]) < 3.0  # +0.1 % (docs/accuracy.md)
+    ramp = gaitcal.reconstruct_strides(rec, rise_m=0.145, risers=29, impact_step=False).to_dict()
     assert ramp["velocity_error"] == "ramp" and abs(ramp["error"]["vertical_pct"]) < 3.0
     assert r["sagittal"]["vertical_m"] == ramp["sagittal"]["vertical_m"] > 0  # 2-D keeps the ramp
     assert r["gravity"]["warning"] is None
@@ -30,9 +30,9 @@ def test_left_foot_climb_both_velocity_error_models_and_both_methods_reported():
 def test_level_walk_stride_lengths_within_3_cm_of_motion_capture():
     walk = gaitcal.read_recording(WALK, format="gaitmap-right", rate_hz=204.8)
     targets = REAL / "gaitmap" / "level_walk_targets_right.csv"
-    at_1 = gaitcal.fit_recording(walk, targets, axes="all", bracket=(1 - 1e-9, 1 + 1e-9), strict=False)
+    at_1 = gaitcal.fit_recording(walk, targets, axes="all", bracket=(1 - 1e-9, 1 + 1e-9), strict=False).to_dict()
     assert at_1["velocity_error"] == "ramp+impact" and at_1["error_dx_mae_m"] <= 0.03
-    ramp = gaitcal.fit_recording(walk, targets, axes="all", bracket=(1 - 1e-9, 1 + 1e-9), impact_step=False, strict=False)
+    ramp = gaitcal.fit_recording(walk, targets, axes="all", bracket=(1 - 1e-9, 1 + 1e-9), impact_step=False, strict=False).to_dict()
     assert ramp["error_dx_mae_m"] > 0.04
 
 
@@ -42,14 +42,14 @@ def test_a_generic_map_reads_the_same_recording():
     preset = gaitcal.read_recording(STAIRS, format="gaitmap-left")
     np.testing.assert_array_equal(by_map.gyro, preset.gyro)
     flipped = gaitcal.read_recording(STAIRS, format="gaitmap-left", map=["gyro_y=left_sensor/gyr_y:dps:-1"])
-    np.testing.assert_array_equal(flipped.gyro[1], -preset.gyro[1])
+    np.testing.assert_array_equal(flipped.gyro[:, 1], -preset.gyro[:, 1])
 
 
 def test_right_foot_gravity_warning_and_correction():
     rec = gaitcal.read_recording(STAIRS, format="gaitmap-right")
-    plain = gaitcal.reconstruct_strides(rec, rise_m=0.145, risers=29)
+    plain = gaitcal.reconstruct_strides(rec, rise_m=0.145, risers=29).to_dict()
     assert plain["gravity"]["warning"] and plain["gravity"]["error_pct"] < -1.0
-    corrected = gaitcal.reconstruct_strides(rec, rise_m=0.145, risers=29, correct_accel=True)
+    corrected = gaitcal.reconstruct_strides(rec, rise_m=0.145, risers=29, correct_accel=True).to_dict()
     assert corrected["accel_correction"]["model"] == "offset"
     assert abs(corrected["error"]["vertical_pct"]) < abs(plain["error"]["vertical_pct"])
     assert abs(corrected["gravity"]["error_pct"]) < 0.5
@@ -57,16 +57,16 @@ def test_right_foot_gravity_warning_and_correction():
 
 def test_known_gyroscope_scale_is_recovered_from_the_total_rise_and_from_mocap_strides():
     rec = gaitcal.read_recording(STAIRS, format="gaitmap-left")
-    s0 = gaitcal.fit_recording(rec, total_height=4.205, axes="all", bracket=(0.7, 1.4))["sensitivity"]
-    s1 = gaitcal.fit_recording(rec.with_gyro_scaled(0.93), total_height=4.205, axes="all", bracket=(0.7, 1.4))["sensitivity"]
+    s0 = gaitcal.fit_recording(rec, total_height=4.205, axes="all", bracket=(0.7, 1.4)).sensitivity
+    s1 = gaitcal.fit_recording(rec.with_gyro_scaled(0.93), total_height=4.205, axes="all", bracket=(0.7, 1.4)).sensitivity
     assert abs(s1 / s0 / 0.93 - 1) < 0.01
     walk = gaitcal.read_recording(WALK, format="gaitmap-left", rate_hz=204.8)
     targets = REAL / "gaitmap" / "level_walk_targets_left.csv"
-    w0 = gaitcal.fit_recording(walk, targets, axes="all", bracket=(0.7, 1.4))
-    w1 = gaitcal.fit_recording(walk.with_gyro_scaled(1.06), targets, axes="all", bracket=(0.7, 1.4))
+    w0 = gaitcal.fit_recording(walk, targets, axes="all", bracket=(0.7, 1.4)).to_dict()
+    w1 = gaitcal.fit_recording(walk.with_gyro_scaled(1.06), targets, axes="all", bracket=(0.7, 1.4)).to_dict()
     assert w0["converged"] and abs(w1["sensitivity"] / w0["sensitivity"] / 1.06 - 1) < 0.01
     as_dicts = [{"start_s": t["target"]["start_s"], "end_s": t["target"]["end_s"], "dx_m": t["target"]["dx_m"]} for t in w0["targets"]]
-    assert gaitcal.fit_recording(walk, as_dicts, axes="all", bracket=(0.7, 1.4))["sensitivity"] == w0["sensitivity"]
+    assert gaitcal.fit_recording(walk, as_dicts, axes="all", bracket=(0.7, 1.4)).sensitivity == w0["sensitivity"]
 
 
 def test_imucal_turns():
@@ -75,7 +75,7 @@ def test_imucal_turns():
     still = [(v["start"], v["end"]) for k, v in sections.items() if not k.endswith("_rot")]
     for axis, name in enumerate(["x_rot", "y_rot", "z_rot"]):
         turn = (sections[name]["start"], sections[name]["end"])
-        c = gaitcal.calibrate_gyro(np.degrees(rec.gyro[axis]), 102.4, -360.0, unit="dps", window=turn, still=still)
+        c = gaitcal.calibrate_gyro(np.degrees(rec.gyro[:, axis]), 102.4, -360.0, unit="dps", window=turn, still=still)
         assert 0.95 < c["sensitivity_per_dps"] < 1.05
         assert c["angle_at_nominal_deg"] == pytest.approx([-370.0, -353.7, -359.4][axis], abs=0.2)
 
@@ -89,8 +89,10 @@ def test_recording_errors():
         gaitcal.read_recording(WALK, format="nope")
     with pytest.raises(gaitcal.ParameterError, match="QUANTITY=COLUMN"):
         gaitcal.read_recording(WALK, format="gaitmap-left", map=["nonsense"], rate_hz=204.8)
-    with pytest.raises(TypeError):
-        gaitcal.Recording.from_arrays([[0.0] * 5] * 2, [[0.0] * 5] * 3, 100.0)
+    with pytest.raises(ValueError, match=r"\(n, 3\)"):
+        gaitcal.Recording.from_arrays([[0.0] * 2] * 5, [[0.0] * 3] * 5, 100.0)
+    with pytest.raises(ValueError, match=r"gyro_radps.T"):
+        gaitcal.Recording.from_arrays(np.zeros((3, 50)), np.zeros((50, 3)), 100.0)
 
 
 def test_an_unreachable_distance_raises_with_the_report_attached():
@@ -98,6 +100,6 @@ def test_an_unreachable_distance_raises_with_the_report_attached():
     rec = gaitcal.read_recording(fast, format="pyshoe")
     with pytest.raises(gaitcal.FitError, match="unreachable") as failed:
         gaitcal.fit_recording(rec, total_distance=26.9, axes="all")
-    assert failed.value.report["status"] == "unreachable" and not failed.value.report["converged"]
+    assert failed.value.report.status == "unreachable" and not failed.value.report.converged
     report = gaitcal.fit_recording(rec, total_distance=26.9, axes="all", strict=False)
-    assert report["status"] == "unreachable"
+    assert report.status == "unreachable" and report.to_dict()["status"] == "unreachable"

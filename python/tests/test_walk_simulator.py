@@ -10,12 +10,12 @@ def test_fit_recovers_the_sensitivity_of_a_simulated_walk_through_lost_landings(
         3, sensitivity=1.05, turn_deg=10.0, lost_impact_mps=(0.3, 0.2), gyro_noise_dps=0.1, acc_noise_mps2=0.02
     )
     assert len(strides) == 6 and {"start_s", "end_s", "dx_m", "dz_m"} <= set(strides[0])
-    assert rec.gyro.shape == (3, len(rec)) and rec.rate_hz == 200.0
+    assert rec.gyro.shape == (len(rec), 3) and rec.rate_hz == 200.0
     # The simulated foot creeps out of its stances: a strict stance threshold keeps the rests still.
     step = gaitcal.fit_recording(rec, strides, axes="all", bracket=(0.7, 1.4), stance_dps=2.0, detector="gyro")
-    assert step["converged"] and step["sensitivity"] == pytest.approx(1.05, rel=5e-3)
+    assert step.converged and step.sensitivity == pytest.approx(1.05, rel=5e-3)
     ramp = gaitcal.fit_recording(rec, strides, axes="all", bracket=(0.7, 1.4), stance_dps=2.0, detector="gyro", impact_step=False, strict=False)
-    assert abs(ramp["sensitivity"] / 1.05 - 1) > 0.05
+    assert abs(ramp.sensitivity / 1.05 - 1) > 0.05
 
 
 def test_a_bad_walk_is_an_error():

@@ -210,6 +210,14 @@ fn temperature(a: TemperatureArgs) -> Result<(), Failure> {
 /// One gyroscope axis of a six-axis session: the known angle over a named turn, the offset from
 /// the still sections. The sensitivity is dimensionless (recorded/true rate).
 fn gyro_axis(a: &GyroArgs, format: &str) -> Result<(), Failure> {
+    if a.sensor.is_some() {
+        return Err(Failure::Usage(
+            "--sensor writes the paper's one-axis trial sensor file, which has no place for one \
+             axis of a six-axis IMU; use the sensitivity printed here as --sensitivity with \
+             `gaitcal stairs` (or fit it in use with `gaitcal fit`)"
+                .into(),
+        ));
+    }
     let axis = match a.axis.as_deref() {
         Some("x") => 0,
         Some("y") => 1,

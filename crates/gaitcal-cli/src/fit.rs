@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 use std::io::IsTerminal;
 
-use gaitcal::fit::{FitOptions, FitReport, Target, fit_with_progress};
+use gaitcal::fit::{FitOptions, FitReport, Target, fit_with_progress, plural};
 use gaitcal::recording::ColumnMap;
 use gaitcal::strides::{
     DEFAULT_RECORDING_BRACKET, Method, RecordingFit, RecordingFitOptions, ScaledAxes,
@@ -15,7 +15,7 @@ use gaitcal::trial::{CsvFiles, ReadOptions};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::util::{
-    PipelineArgs, Rates, check_output, parse, parse_pair, parse_rates, print_json, write,
+    PipelineArgs, Rates, check_plot, parse, parse_pair, parse_rates, print_json, refuse, write_plot,
 };
 use crate::{Failure, plot};
 
@@ -53,16 +53,21 @@ pub struct FitArgs {
     /// Print the gaitcal.fit.v1 JSON report instead of the table.
     #[arg(long)]
     json: bool,
-    /// Draw displacement against S for every trial (first rate), with target and solution.
-    #[arg(long, value_name = "OUT.svg")]
+    /// Draw displacement against S for every trial (first rate), with target and solution; for
+    /// a recording, the RMS target error against S and every target's estimate against the
+    /// known value. SVG, or PNG when the path ends in .png.
+    #[arg(long, value_name = "OUT.svg|png")]
     plot: Option<PathBuf>,
     /// Worker threads (default: all cores). Trials are read as they are processed.
     #[arg(long, value_name = "N")]
     jobs: Option<usize>,
-    /// Memory kept between the search and the errors at the mean S (MiB); trials beyond it are
-    /// read again, so memory stays bounded however many files there are.
-    #[arg(long, value_name = "MIB", default_value_t = 32)]
-    memory_mib: usize,
+    /// Memory kept between the search and the errors at the mean S (MiB, default 32); trials
+    /// beyond it are read again, so memory stays bounded however many files there are.
+    #[arg(long, value_name = "MIB")]
+    memory_mib: Option<usize>,
+    /// The fewest trials that must converge at every rate (default: all); fewer exits 1.
+    #[arg(long, value_name = "N")]
+    min_converged: Option<usize>,
     /// Six-axis recording: the known total vertical displacement from its first stance to its
     /// last, through every stance between (a staircase's rise), in m.
     #[arg(long, value_name = "M")]
@@ -78,8 +83,8 @@ pub struct FitArgs {
     targets: Option<PathBuf>,
     /// Six-axis recording: the stride reconstruction: 3d (the velocity error as a ramp and a
     /// step), ekf (a ZUPT-aided error-state Kalman smoother) or 2d (the paper's sagittal method).
-    #[arg(long, value_name = "METHOD", default_value = "3d", value_parser = parse::<Method>)]
-    method: Method,
+    #[arg(long, value_name = "METHOD", value_parser = parse::<Method>)]
+    method: Option<Method>,
     #[command(flatten)]
     pipeline: PipelineArgs,
     /// Trial CSV files (or one six-axis recording, with --format or --map).
@@ -89,8 +94,38 @@ pub struct FitArgs {
 
 pub fn run(a: FitArgs) -> Result<(), Failure> {
     if let Some(map) = a.pipeline.recording_map()? {
+        let mut flags = a.pipeline.trial_flags();
+        flags.extend([
+            ("--height", a.height.is_some()),
+            ("--distance", a.distance.is_some()),
+            ("--zero-velocity", a.zero_velocity),
+            ("--rates", a.rates.is_some()),
+            ("--stop-at-error", a.stop_at_error.is_some()),
+            ("--jobs", a.jobs.is_some()),
+            ("--memory-mib", a.memory_mib.is_some()),
+            ("--min-converged", a.min_converged.is_some()),
+        ]);
+        refuse(
+            &flags,
+            "a six-axis recording",
+            "its fit takes --targets FILE, --total-height M or --total-distance M, and the \
+             stride options (--method, --axes, --detector, --stance-dps, --bracket)",
+        )?;
         return recording(&a, &map);
     }
+    let mut flags = a.pipeline.recording_flags();
+    flags.extend([
+        ("--total-height", a.total_height.is_some()),
+        ("--total-distance", a.total_distance.is_some()),
+        ("--targets", a.targets.is_some()),
+        ("--method", a.method.is_some()),
+    ]);
+    refuse(
+        &flags,
+        "the paper's trials",
+        "they are fitted with --height, --distance or --zero-velocity (for a six-axis \
+         recording give its --format or --map)",
+    )?;
     if a.height.is_none() && a.distance.is_none() && !a.zero_velocity {
         return Err(Failure::Usage(
             "give at least one objective: --height M, --distance M or --zero-velocity".into(),
@@ -98,7 +133,7 @@ pub fn run(a: FitArgs) -> Result<(), Failure> {
     }
     let inputs: Vec<&std::path::Path> = a.files.iter().map(PathBuf::as_path).collect();
     if let Some(p) = &a.plot {
-        check_output(p, &inputs)?;
+        check_plot(p, &inputs)?;
     }
     let sensor = a.pipeline.sensor_file()?;
     let source = CsvFiles {
@@ -116,11 +151,12 @@ pub fn run(a: FitArgs) -> Result<(), Failure> {
         rates_hz: a.rates.clone().map(|r| r.0).unwrap_or_default(),
         bracket: a.bracket,
         stop_at_error_m: a.stop_at_error,
+        min_converged: a.min_converged,
         drift: a.pipeline.drift,
         prepare: a.pipeline.prepare_options(),
         curve_points: if a.plot.is_some() { 41 } else { 0 },
         jobs: a.jobs,
-        memory_budget_bytes: a.memory_mib.saturating_mul(1 << 20),
+        memory_budget_bytes: a.memory_mib.unwrap_or(32).saturating_mul(1 << 20),
         ..FitOptions::default()
     };
     // A progress bar for long batches, on stderr, only when it is a terminal, never with --json.
@@ -151,7 +187,7 @@ pub fn run(a: FitArgs) -> Result<(), Failure> {
         print!("{}", table(&report));
     }
     if let Some(p) = &a.plot {
-        write(p, &plot::fit_curves(&report))?;
+        write_plot(p, &plot::fit_curves(&report))?;
     }
     report.ensure_converged()?;
     Ok(())
@@ -178,8 +214,10 @@ pub fn table(r: &FitReport) -> String {
     .join(" + ");
     let n = r.rates.first().map_or(0, |x| x.n_trials);
     out += &format!(
-        "gaitcal fit: {n} trials, target {target}, bracket [{:.4}, {:.4}] {unit}\n\n",
-        r.bracket[0], r.bracket[1]
+        "gaitcal fit: {n} {}, target {target}, bracket [{:.4}, {:.4}] {unit}\n\n",
+        plural(n, "trial", "trials"),
+        r.bracket[0],
+        r.bracket[1]
     );
     out += &format!(
         "{:>8}  {:>20}  {:>19}  {:>16}  {:>9}\n",
@@ -228,21 +266,7 @@ pub fn table(r: &FitReport) -> String {
             );
         }
     }
-    let mut warnings: Vec<String> = r.warnings.clone();
-    for rate in &r.rates {
-        warnings.extend(
-            rate.warnings
-                .iter()
-                .map(|w| format!("{} Hz: {w}", rate.rate_hz)),
-        );
-        for t in &rate.trials {
-            warnings.extend(
-                t.warnings
-                    .iter()
-                    .map(|w| format!("{} Hz, {}: {w}", rate.rate_hz, t.path)),
-            );
-        }
-    }
+    let warnings = r.warning_lines();
     if !warnings.is_empty() {
         out += "\nWarnings:\n";
         for w in warnings {
@@ -263,6 +287,9 @@ fn recording(a: &FitArgs, map: &ColumnMap) -> Result<(), Failure> {
                 .into(),
         ));
     }
+    if let Some(p) = &a.plot {
+        check_plot(p, &[file.as_path()])?;
+    }
     let rec = a.pipeline.read_recording(file, map)?;
     let targets = match &a.targets {
         Some(p) => read_targets(p)?,
@@ -270,7 +297,7 @@ fn recording(a: &FitArgs, map: &ColumnMap) -> Result<(), Failure> {
     };
     let options = RecordingFitOptions {
         gait: a.pipeline.gait_options()?,
-        method: a.method,
+        method: a.method.unwrap_or_default(),
         bracket: a.bracket.unwrap_or(DEFAULT_RECORDING_BRACKET),
         total_height_m: a.total_height,
         total_distance_m: a.total_distance,
@@ -280,6 +307,9 @@ fn recording(a: &FitArgs, map: &ColumnMap) -> Result<(), Failure> {
         print_json(&serde_json::to_string_pretty(&r).unwrap_or_default());
     } else {
         print!("{}", recording_table(&r));
+    }
+    if let Some(p) = &a.plot {
+        write_plot(p, &plot::recording_fit(&r))?;
     }
     Ok(r.ensure_converged()?)
 }
@@ -296,11 +326,11 @@ fn recording_table(r: &RecordingFit) -> String {
         (Method::Sagittal, _) | (_, ScaledAxes::Pitch) => "the pitch axis",
         (_, ScaledAxes::All) => "all three axes",
     };
-    let plural = |n: usize, one: &str| format!("{n} {one}{}", if n == 1 { "" } else { "s" });
+    let count = |n: usize, one: &str| format!("{n} {one}{}", plural(n, "", "s"));
     out += &format!(
         "gaitcal fit: {} ({method}, S on {axes}), {}, bracket [{}, {}]\n",
         r.path,
-        plural(r.targets.len(), "target"),
+        count(r.targets.len(), "target"),
         r.bracket[0],
         r.bracket[1]
     );
@@ -336,7 +366,7 @@ fn recording_table(r: &RecordingFit) -> String {
             "  {:>8.3}–{:<8.3} s  {:<10}  known {known}  estimated dx {:.3}, dz {:.3} m\n",
             t.window_s[0],
             t.window_s[1],
-            plural(t.strides, "stride"),
+            count(t.strides, "stride"),
             t.dx_m,
             t.dz_m
         );

@@ -1,9 +1,71 @@
-//! SVG figures (plotters): displacement against sensitivity, and sagittal paths in the style
-//! of the paper's Fig. 3 and Fig. 4.
+//! Figures (plotters, as SVG): displacement against sensitivity, and sagittal paths in the style
+//! of the paper's Fig. 3 and Fig. 4; written as SVG, or as PNG (the SVG rendered by resvg).
 
 use gaitcal::fit::FitReport;
 use gaitcal::stairs::StairGeometry;
+use gaitcal::strides::RecordingFit;
 use plotters::prelude::*;
+
+use crate::Failure;
+
+/// The file type of a `--plot` path, from its extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlotFormat {
+    Svg,
+    Png,
+}
+
+impl PlotFormat {
+    /// `.svg` or `.png`; anything else is refused before any work (exit 2).
+    pub fn of(path: &std::path::Path) -> Result<Self, Failure> {
+        match path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
+            Some("svg") => Ok(Self::Svg),
+            Some("png") => Ok(Self::Png),
+            _ => Err(Failure::Usage(format!(
+                "{}: --plot writes SVG (a path ending in .svg) or PNG (.png)",
+                path.display()
+            ))),
+        }
+    }
+}
+
+/// The figure's bytes in the path's format. PNG text uses the system's sans-serif font (DejaVu
+/// Sans, Liberation Sans, Arial or Helvetica, else any font there is); with no font at all the
+/// PNG has no text, and a warning says so.
+pub fn encode(svg: &str, format: PlotFormat) -> Result<Vec<u8>, Failure> {
+    if format == PlotFormat::Svg {
+        return Ok(svg.as_bytes().to_vec());
+    }
+    use resvg::{tiny_skia, usvg};
+    let mut options = usvg::Options::default();
+    let fonts = options.fontdb_mut();
+    fonts.load_system_fonts();
+    let families: Vec<String> = fonts
+        .faces()
+        .flat_map(|f| f.families.iter().map(|(name, _)| name.clone()))
+        .collect();
+    let sans = ["DejaVu Sans", "Liberation Sans", "Arial", "Helvetica"]
+        .iter()
+        .map(|s| s.to_string())
+        .find(|s| families.contains(s))
+        .or_else(|| families.first().cloned());
+    match sans {
+        Some(family) => fonts.set_sans_serif_family(family),
+        None => eprintln!("gaitcal: warning: no font found on this system: the PNG has no text"),
+    }
+    let failed = |what: &str| Failure::Usage(format!("the PNG could not be {what}"));
+    let tree = usvg::Tree::from_str(svg, &options).map_err(|_| failed("drawn"))?;
+    let size = tree.size().to_int_size();
+    let mut pixmap =
+        tiny_skia::Pixmap::new(size.width(), size.height()).ok_or_else(|| failed("allocated"))?;
+    resvg::render(&tree, tiny_skia::Transform::default(), &mut pixmap.as_mut());
+    pixmap.encode_png().map_err(|_| failed("encoded"))
+}
 
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
@@ -180,4 +242,85 @@ pub fn sagittal_path(title: &str, x: &[f64], z: &[f64], stairs: Option<&StairGeo
         let _ = root.present();
     }
     svg
+}
+
+/// A recording's fit: the RMS target error against S over the bracket's scan, with the
+/// solution; and every target's estimated displacement against the known one (dx red, dz
+/// blue), on the line of equality.
+pub fn recording_fit(r: &RecordingFit) -> String {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1000, 420)).into_drawing_area();
+        let _ = root.fill(&WHITE);
+        let (left, right) = root.split_horizontally(500);
+        let cm: Vec<(f64, f64)> = r.scan.iter().map(|p| (p[0], p[1] * 100.0)).collect();
+        let (ylo, yhi) = range(cm.iter().map(|p| p.1).chain([r.rms_error_m * 100.0, 0.0]));
+        if let Ok(mut chart) = ChartBuilder::on(&left)
+            .caption(
+                format!(
+                    "{}: S = {:.4} ({})",
+                    short(&r.path),
+                    r.sensitivity,
+                    r.status
+                ),
+                ("sans-serif", 14),
+            )
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(50)
+            .build_cartesian_2d(r.bracket[0]..r.bracket[1], ylo..yhi)
+        {
+            let _ = chart
+                .configure_mesh()
+                .x_desc("S (recorded/true rate)")
+                .y_desc("RMS target error (cm)")
+                .draw();
+            let _ = chart.draw_series(LineSeries::new(cm, BLUE.stroke_width(2)));
+            let _ = chart.draw_series(std::iter::once(Circle::new(
+                (r.sensitivity, r.rms_error_m * 100.0),
+                5,
+                RED.filled(),
+            )));
+        }
+        let pairs: Vec<(f64, f64, RGBColor)> = r
+            .targets
+            .iter()
+            .flat_map(|t| {
+                [
+                    t.target.dx_m.map(|k| (k, t.dx_m, RED)),
+                    t.target.dz_m.map(|k| (k, t.dz_m, BLUE)),
+                ]
+            })
+            .flatten()
+            .collect();
+        let (lo, hi) = range(pairs.iter().flat_map(|p| [p.0, p.1]));
+        if let Ok(mut chart) = ChartBuilder::on(&right)
+            .caption("targets at S: estimated against known", ("sans-serif", 14))
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(50)
+            .build_cartesian_2d(lo..hi, lo..hi)
+        {
+            let _ = chart
+                .configure_mesh()
+                .x_desc("known (m): dx red, dz blue")
+                .y_desc("estimated (m)")
+                .draw();
+            let _ = chart.draw_series(LineSeries::new(vec![(lo, lo), (hi, hi)], BLACK.mix(0.4)));
+            let _ = chart.draw_series(
+                pairs
+                    .into_iter()
+                    .map(|(k, e, c)| Circle::new((k, e), 3, c.filled())),
+            );
+        }
+        let _ = root.present();
+    }
+    svg
+}
+
+/// A path's file name.
+fn short(path: &str) -> String {
+    std::path::Path::new(path)
+        .file_name()
+        .map_or(path.to_string(), |f| f.to_string_lossy().into_owned())
 }

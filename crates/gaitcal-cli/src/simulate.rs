@@ -100,7 +100,7 @@ pub fn run(a: SimulateArgs) -> Result<(), Failure> {
         write(&a.out.join(name), contents)?;
     }
     println!(
-        "wrote {} files, sensor.json and truth.json to {} (true S = {} mV/(deg/s))",
+        "wrote {} recordings, sensor.json and truth.json to {} (true S = {} mV/(deg/s))",
         session.recordings,
         a.out.display(),
         a.sensitivity

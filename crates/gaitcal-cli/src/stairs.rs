@@ -7,7 +7,7 @@ use gaitcal::recording::ColumnMap;
 use gaitcal::stairs::{Direction, StairGeometry, climb_recording, reconstruct_stairs};
 use gaitcal::trial::PreparedTrial;
 
-use crate::util::{PipelineArgs, check_output, print_json, write};
+use crate::util::{PipelineArgs, check_plot, print_json, refuse, write_plot};
 use crate::{Failure, plot};
 
 /// Reconstruct a stair climb stride by stride (the paper's Fig. 4): the total rise and run,
@@ -47,7 +47,7 @@ pub struct StairsArgs {
     #[arg(long)]
     json: bool,
     /// Draw the climb in the sagittal plane, with the real steps.
-    #[arg(long, value_name = "OUT.svg")]
+    #[arg(long, value_name = "OUT.svg|png")]
     plot: Option<PathBuf>,
     #[command(flatten)]
     pipeline: PipelineArgs,
@@ -55,7 +55,7 @@ pub struct StairsArgs {
 
 pub fn run(a: StairsArgs) -> Result<(), Failure> {
     if let Some(p) = &a.plot {
-        check_output(p, &[a.file.as_path()])?;
+        check_plot(p, &[a.file.as_path()])?;
     }
     let geometry = match (a.rise, a.risers, a.steps, a.run) {
         (Some(rise_m), Some(risers), None, None) => Some(StairGeometry::Risers { rise_m, risers }),
@@ -72,13 +72,28 @@ pub fn run(a: StairsArgs) -> Result<(), Failure> {
         }
     };
     if let Some(map) = a.pipeline.recording_map()? {
+        let mut flags = a.pipeline.trial_flags();
+        flags.push(("--decimate-to", a.decimate_to.is_some()));
+        refuse(
+            &flags,
+            "a six-axis recording",
+            "it is reconstructed at its own rate, in the units its --format or --map gives",
+        )?;
         return recording(&a, &map, geometry.as_ref());
     }
+    let mut flags = a.pipeline.recording_flags();
+    flags.push(("--correct-accel", a.correct_accel));
+    refuse(
+        &flags,
+        "a trial",
+        "they are for six-axis recordings, given with --format or --map",
+    )?;
+    // Read first: a six-axis file given without --format gets the format to give.
+    let trial = a.pipeline.read(&a.file)?;
     let sensitivity = a
         .sensitivity
         .ok_or_else(|| Failure::Usage("--sensitivity S is required for a trial".into()))?;
     let sensor = a.pipeline.sensor_file()?;
-    let trial = a.pipeline.read(&a.file)?;
     let p = PreparedTrial::new(
         &trial,
         &sensor,
@@ -140,7 +155,7 @@ pub fn run(a: StairsArgs) -> Result<(), Failure> {
     if let Some(out) = &a.plot {
         let x: Vec<f64> = r.path_xz.iter().map(|p| p[1]).collect();
         let z: Vec<f64> = r.path_xz.iter().map(|p| p[2]).collect();
-        write(
+        write_plot(
             out,
             &plot::sagittal_path(&r.path, &x, &z, geometry.as_ref()),
         )?;
@@ -241,7 +256,7 @@ fn recording(
             x.push(x[x.len() - 1] + s.dx_m);
             z.push(z[z.len() - 1] + s.dz_m);
         }
-        write(out, &plot::sagittal_path(&r.path, &x, &z, geometry))?;
+        write_plot(out, &plot::sagittal_path(&r.path, &x, &z, geometry))?;
     }
     Ok(())
 }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 use gaitcal::trial::track;
 
-use crate::util::{PipelineArgs, check_output, print_json, write};
+use crate::util::{PipelineArgs, check_output, check_plot, print_json, refuse, write, write_plot};
 use crate::{Failure, plot};
 
 /// Reconstruct one trial's foot trajectory in the sagittal plane (the paper's Fig. 3).
@@ -28,7 +28,7 @@ pub struct TrackArgs {
     #[arg(long, value_name = "OUT.csv")]
     csv: Option<PathBuf>,
     /// Draw the path in the sagittal plane.
-    #[arg(long, value_name = "OUT.svg")]
+    #[arg(long, value_name = "OUT.svg|png")]
     plot: Option<PathBuf>,
     /// Print the displacement and the motion window as JSON.
     #[arg(long)]
@@ -38,8 +38,24 @@ pub struct TrackArgs {
 }
 
 pub fn run(a: TrackArgs) -> Result<(), Failure> {
-    for out in a.csv.iter().chain(a.plot.iter()) {
+    if a.pipeline.recording_map()?.is_some() {
+        return Err(Failure::Usage(
+            "track reconstructs one of the paper's trials; a six-axis recording (--format, \
+             --map) is reconstructed stride by stride by `gaitcal stairs FILE --format …` \
+             (with --json for every stride)"
+                .into(),
+        ));
+    }
+    refuse(
+        &a.pipeline.recording_flags(),
+        "a trial",
+        "they are for six-axis recordings (gaitcal stairs, gaitcal fit)",
+    )?;
+    if let Some(out) = &a.csv {
         check_output(out, &[a.file.as_path()])?;
+    }
+    if let Some(p) = &a.plot {
+        check_plot(p, &[a.file.as_path()])?;
     }
     if let (Some(c), Some(p)) = (&a.csv, &a.plot)
         && c == p
@@ -68,7 +84,7 @@ pub fn run(a: TrackArgs) -> Result<(), Failure> {
     }
     if let Some(out) = &a.plot {
         let tr = &t.trajectory;
-        write(
+        write_plot(
             out,
             &plot::sagittal_path(&report.path, &tr.x_m, &tr.z_m, None),
         )?;

@@ -25,8 +25,8 @@ pub struct PipelineArgs {
     #[arg(long, value_name = "HZ")]
     pub cutoff: Option<f64>,
     /// filtfilt padding: scipy (9 samples) or matlab (6, the paper's tool).
-    #[arg(long, value_name = "KIND", default_value = "scipy", value_parser = parse::<Padding>)]
-    pub padding: Padding,
+    #[arg(long, value_name = "KIND", value_parser = parse::<Padding>)]
+    pub padding: Option<Padding>,
     /// Velocity drift handling: linear (v = 0 at both ends of the motion) or none.
     #[arg(long, value_name = "KIND", default_value = "linear", value_parser = parse::<Drift>)]
     pub drift: Drift,
@@ -55,11 +55,11 @@ pub struct PipelineArgs {
     /// Six-axis: the stance detector, shoe (SHOE, the accelerometer and gyroscope likelihood
     /// ratio of Skog et al. 2010, resting where the gyroscope norm is under --stance-dps) or
     /// gyro (stances where the gyroscope norm is under --stance-dps over 0.05 s).
-    #[arg(long, value_name = "KIND", default_value = "shoe", value_parser = parse::<StanceConfig>)]
-    pub detector: StanceConfig,
-    /// Six-axis: the gyroscope axes a sensitivity scales, pitch (y) or all.
-    #[arg(long, value_name = "AXES", default_value = "pitch", value_parser = parse::<ScaledAxes>)]
-    pub axes: ScaledAxes,
+    #[arg(long, value_name = "KIND", value_parser = parse::<StanceConfig>)]
+    pub detector: Option<StanceConfig>,
+    /// Six-axis: the gyroscope axes a sensitivity scales, pitch (y, default) or all.
+    #[arg(long, value_name = "AXES", value_parser = parse::<ScaledAxes>)]
+    pub axes: Option<ScaledAxes>,
     /// Six-axis, 3-D: take the velocity error as the paper's ramp only, without the step at
     /// the landing impact.
     #[arg(long)]
@@ -74,7 +74,7 @@ impl PipelineArgs {
     pub fn prepare_options(&self) -> PrepareOptions {
         PrepareOptions {
             cutoff_hz: self.cutoff.unwrap_or(PAPER_CUTOFF_HZ),
-            padding: self.padding,
+            padding: self.padding.unwrap_or_default(),
             g0: self.g0,
             ..PrepareOptions::default()
         }
@@ -104,13 +104,16 @@ impl PipelineArgs {
     pub fn gait_options(&self) -> Result<GaitOptions, Failure> {
         Ok(GaitOptions {
             cutoff_hz: self.cutoff,
-            stance: StanceConfig {
-                gyro_dps: self.stance_dps.unwrap_or(self.detector.gyro_dps),
-                ..self.detector
+            stance: {
+                let detector = self.detector.unwrap_or_default();
+                StanceConfig {
+                    gyro_dps: self.stance_dps.unwrap_or(detector.gyro_dps),
+                    ..detector
+                }
             },
             g0: self.g0,
             drift: self.drift,
-            scaled_axes: self.axes,
+            scaled_axes: self.axes.unwrap_or_default(),
             impact_step: !self.no_impact_step,
             tilt_correction: !self.no_tilt_correction,
             ..GaitOptions::default()
@@ -122,6 +125,26 @@ impl PipelineArgs {
             Some(p) => SensorFile::read(p)?,
             None => SensorFile::default(),
         })
+    }
+
+    /// The six-axis options given (which a sagittal trial has no use for).
+    pub fn recording_flags(&self) -> Vec<(&'static str, bool)> {
+        vec![
+            ("--stance-dps", self.stance_dps.is_some()),
+            ("--detector", self.detector.is_some()),
+            ("--axes", self.axes.is_some()),
+            ("--no-impact-step", self.no_impact_step),
+            ("--no-tilt-correction", self.no_tilt_correction),
+        ]
+    }
+
+    /// The trial options given (which a six-axis recording has no use for: it is read in
+    /// physical units through --format or --map, and not low-pass filtered unless --cutoff).
+    pub fn trial_flags(&self) -> Vec<(&'static str, bool)> {
+        vec![
+            ("--sensor", self.sensor.is_some()),
+            ("--padding", self.padding.is_some()),
+        ]
     }
 
     pub fn read(&self, path: &Path) -> Result<Trial, Failure> {
@@ -152,6 +175,22 @@ pub fn parse_rates(s: &str) -> Result<Rates, String> {
         return Err("rates must be positive numbers of Hz".into());
     }
     Ok(Rates(rates))
+}
+
+/// Refuses the options given that do not apply to this input (exit 2), naming them all and
+/// saying what applies instead.
+pub fn refuse(flags: &[(&str, bool)], input: &str, instead: &str) -> Result<(), Failure> {
+    let given: Vec<&str> = flags.iter().filter(|f| f.1).map(|f| f.0).collect();
+    match given.as_slice() {
+        [] => Ok(()),
+        [one] => Err(Failure::Usage(format!(
+            "{one} does not apply to {input}; {instead}"
+        ))),
+        many => Err(Failure::Usage(format!(
+            "{} do not apply to {input}; {instead}",
+            many.join(", ")
+        ))),
+    }
 }
 
 /// `LO,HI` → (LO, HI).
@@ -194,6 +233,18 @@ pub fn check_output(output: &Path, inputs: &[&Path]) -> Result<(), Failure> {
 /// Writes an output file atomically.
 pub fn write(path: &Path, contents: &str) -> Result<(), Failure> {
     Ok(gaitcal::io::write_atomic(path, contents.as_bytes())?)
+}
+
+/// Checks a `--plot` path before any work: not an input, and .svg or .png.
+pub fn check_plot(path: &Path, inputs: &[&Path]) -> Result<(), Failure> {
+    check_output(path, inputs)?;
+    crate::plot::PlotFormat::of(path).map(|_| ())
+}
+
+/// Writes a figure, made as SVG, in the format its path names, atomically.
+pub fn write_plot(path: &Path, svg: &str) -> Result<(), Failure> {
+    let bytes = crate::plot::encode(svg, crate::plot::PlotFormat::of(path)?)?;
+    Ok(gaitcal::io::write_atomic(path, &bytes)?)
 }
 
 /// Prints JSON to stdout.

@@ -734,8 +734,8 @@ fn real_stairs_fit_and_gyro_calibration_from_the_command_line() {
     assert_eq!(j["schema"], "gaitcal.stairs.v1");
     assert_eq!(j["method"], "3d");
     assert_eq!(j["velocity_error"], "ramp+impact");
-    // 4.2 % over with the impact step (docs/accuracy.md), 1.8 % with the ramp alone.
-    assert!(j["error"]["vertical_pct"].as_f64().unwrap().abs() < 4.5);
+    // +0.1 % with the impact step (docs/accuracy.md), +2.3 % with the ramp alone.
+    assert!(j["error"]["vertical_pct"].as_f64().unwrap().abs() < 3.0);
     assert!(j["sagittal"]["vertical_m"].as_f64().unwrap() > 4.0);
     assert!(j["strides"].as_array().unwrap().len() > 15);
     let ramp_only = left_json(&["--no-impact-step"]);
@@ -762,7 +762,8 @@ fn real_stairs_fit_and_gyro_calibration_from_the_command_line() {
         .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
-        text.contains("warning: the accelerometer reads")
+        text.contains("warning: before the in-use correction the accelerometer read")
+            && !text.contains("check its calibration")
             && text.contains("corrected: offset model"),
         "{text}"
     );

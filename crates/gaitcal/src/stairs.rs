@@ -275,11 +275,15 @@ pub fn recording_stairs(
             .warnings()
             .iter()
             .cloned()
-            .chain(
-                correction
-                    .as_ref()
-                    .and_then(|(_, before)| before.warning.clone()),
-            )
+            .chain(correction.as_ref().and_then(|(_, before)| {
+                before.warning.as_ref().map(|_| {
+                    format!(
+                        "before the in-use correction the accelerometer read {:.3} m/s² in \
+                             stance ({:+.1} % from g): the figures here are corrected",
+                        before.median_mps2, before.error_pct
+                    )
+                })
+            }))
             .chain(gravity.warning.iter().cloned())
             .collect(),
         gravity,

@@ -8,7 +8,7 @@ the known one.
 Arrays go in as any numeric array-like (lists, int arrays, strided views) and come out as
 float64 numpy arrays. Units are in the names: ``cutoff_hz``, ``fx_mps2``, ``height`` in m.
 Every error is a :class:`GaitcalError` (a ``ValueError``), or a ``TypeError`` for arguments of
-the wrong type. The heavy work runs without the GIL, so threads run in parallel.
+the wrong type; every warning a :class:`GaitcalWarning` through :func:`warnings.warn`. The heavy work runs without the GIL, so threads run in parallel.
 
 >>> import gaitcal
 >>> trial, truth = gaitcal.simulate_stepup(seed=1, sensitivity=0.62)
@@ -22,13 +22,16 @@ from ._gaitcal import (
     FitError,
     FitReport,
     GaitcalError,
+    GaitcalWarning,
     ParameterError,
     ParseError,
     Recording,
+    RecordingFitReport,
     SegmentationError,
     Sensor,
     SensorFileError,
     SignalError,
+    StairsReport,
     Strapdown,
     Trajectory,
     Trial,
@@ -58,13 +61,16 @@ __all__ = [
     "FitError",
     "FitReport",
     "GaitcalError",
+    "GaitcalWarning",
     "ParameterError",
     "ParseError",
     "Recording",
+    "RecordingFitReport",
     "SegmentationError",
     "Sensor",
     "SensorFileError",
     "SignalError",
+    "StairsReport",
     "Strapdown",
     "Trajectory",
     "Trial",

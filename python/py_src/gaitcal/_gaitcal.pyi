@@ -13,13 +13,16 @@ __all__ = [
     "FitError",
     "FitReport",
     "GaitcalError",
+    "GaitcalWarning",
     "ParameterError",
     "ParseError",
     "Recording",
+    "RecordingFitReport",
     "SegmentationError",
     "Sensor",
     "SensorFileError",
     "SignalError",
+    "StairsReport",
     "Strapdown",
     "Trajectory",
     "Trial",
@@ -65,6 +68,8 @@ class ParameterError(GaitcalError): ...
 class SegmentationError(GaitcalError): ...
 class FitError(GaitcalError):
     report: Any
+
+class GaitcalWarning(UserWarning): ...
 
 @final
 class Sensor:
@@ -174,6 +179,9 @@ class FitReport:
     def rates_hz(self) -> list[float]: ...
     @property
     def converged(self) -> bool: ...
+    @property
+    def warnings(self) -> list[str]: ...
+    def trials_frame(self) -> Any: ...
     def raise_for_status(self) -> None: ...
 
 @final
@@ -182,6 +190,15 @@ class Recording:
 
     @staticmethod
     def from_arrays(gyro_radps: _ArrayLike, acc_mps2: _ArrayLike, rate_hz: float, name: str = "array") -> Recording: ...
+    @staticmethod
+    def from_dataframe(
+        df: Any,
+        rate_hz: float,
+        columns: Optional[Sequence[str]] = None,
+        *,
+        gyro_unit: str = "dps",
+        name: str = "dataframe",
+    ) -> Recording: ...
     @property
     def name(self) -> str: ...
     @property
@@ -193,6 +210,43 @@ class Recording:
     def sagittal(self) -> Trial: ...
     def with_gyro_scaled(self, factor: Union[float, Sequence[float]]) -> Recording: ...
     def __len__(self) -> int: ...
+
+@final
+class RecordingFitReport:
+    """The in-use fit of one recording, gaitcal.recording_fit.v1."""
+
+    def to_dict(self) -> dict[str, Any]: ...
+    @property
+    def sensitivity(self) -> float: ...
+    @property
+    def status(self) -> str: ...
+    @property
+    def converged(self) -> bool: ...
+    @property
+    def sensitivity_se(self) -> Optional[float]: ...
+    @property
+    def sensitivity_ci95(self) -> Optional[Tuple[float, float]]: ...
+    @property
+    def slope_m_per_unit(self) -> float: ...
+    @property
+    def warnings(self) -> list[str]: ...
+    def targets_frame(self) -> Any: ...
+    def raise_for_status(self) -> None: ...
+
+@final
+class StairsReport:
+    """A recording reconstructed stride by stride, gaitcal.stairs.v1."""
+
+    def to_dict(self) -> dict[str, Any]: ...
+    @property
+    def vertical_m(self) -> float: ...
+    @property
+    def horizontal_m(self) -> float: ...
+    @property
+    def stances(self) -> int: ...
+    @property
+    def warnings(self) -> list[str]: ...
+    def strides_frame(self) -> Any: ...
 
 def read_recording(
     path: _PathLike,
@@ -216,7 +270,7 @@ def reconstruct_strides(
     impact_step: bool = True,
     drift: str = "linear",
     g0: float = 9.80665,
-) -> dict[str, Any]: ...
+) -> StairsReport: ...
 def fit_recording(
     recording: Recording,
     targets: Union[None, _PathLike, Sequence[dict[str, Any]]] = None,
@@ -234,7 +288,7 @@ def fit_recording(
     drift: str = "linear",
     g0: float = 9.80665,
     strict: bool = True,
-) -> dict[str, Any]: ...
+) -> RecordingFitReport: ...
 def read_trial(path: _PathLike, sensor: _SensorLike = None, rate_hz: Optional[float] = None) -> Trial: ...
 def track(
     trial: Union[_PathLike, Trial],
@@ -262,7 +316,7 @@ def butter_lowpass(cutoff_hz: float, fs: float, order: int = 2) -> Tuple[_FloatA
 def filtfilt(x: _ArrayLike, fs: float, cutoff_hz: float = 15.0, order: int = 2, padding: str = "scipy") -> _FloatArray: ...
 def decimate(x: _ArrayLike, q: int) -> _FloatArray: ...
 def fit(
-    trials: Sequence[Union[Trial, _PathLike]],
+    trials: Union[Trial, _PathLike, Sequence[Union[Trial, _PathLike]]],
     height: Optional[float] = None,
     distance: Optional[float] = None,
     zero_velocity: bool = False,
@@ -271,6 +325,7 @@ def fit(
     sensor: _SensorLike = None,
     *,
     stop_at_error: Optional[float] = None,
+    min_converged: Optional[int] = None,
     cutoff_hz: float = 15.0,
     padding: str = "scipy",
     drift: str = "linear",

@@ -49,7 +49,7 @@ use crate::sensitivity::check_bracket;
 pub use objective::{MAX_DISTANCE_M, MAX_HEIGHT_M, Target, default_bracket};
 use objective::{Objective, check_stop};
 pub use report::{
-    DisplacementReport, FitReport, RateFit, ReportOptions, SensitivityCurve, TrialFit,
+    DisplacementReport, FitReport, RateFit, ReportOptions, SensitivityCurve, TrialFit, plural,
     sensitivity_curve,
 };
 use report::{mean_sensitivity, summarize, trial_fit};
@@ -67,6 +67,9 @@ pub struct FitOptions {
     pub bracket: Option<(f64, f64)>,
     /// The paper's early stop: end the search once the mean |error| is below this (m).
     pub stop_at_error_m: Option<f64>,
+    /// The fewest trials that must converge at every rate for the fit to succeed
+    /// ([`FitReport::ensure_converged`]); None: all of them.
+    pub min_converged: Option<usize>,
     /// Velocity drift handling in the strapdown.
     pub drift: Drift,
     /// The S-independent pipeline.
@@ -94,6 +97,7 @@ impl Default for FitOptions {
             rates_hz: Vec::new(),
             bracket: None,
             stop_at_error_m: None,
+            min_converged: None,
             drift: Drift::Linear,
             prepare: PrepareOptions::default(),
             xatol_relative: 1e-5,
@@ -155,6 +159,7 @@ pub fn fit_with_progress<S: TrialSource + ?Sized>(
             padding: format!("{:?}", options.prepare.padding).to_lowercase(),
             drift: options.drift.to_string(),
             stop_at_error_m: options.stop_at_error_m,
+            min_converged: options.min_converged,
             g0: options.prepare.g0,
         },
         rates: fits,

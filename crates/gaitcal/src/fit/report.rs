@@ -151,6 +151,8 @@ pub struct ReportOptions {
     pub drift: String,
     /// The early-stop tolerance (m), when used.
     pub stop_at_error_m: Option<f64>,
+    /// The fewest trials that must converge at every rate; None: all of them.
+    pub min_converged: Option<usize>,
     /// Gravity (m/s²).
     pub g0: f64,
 }
@@ -182,35 +184,173 @@ impl FitReport {
         serde_json::to_string_pretty(self).unwrap_or_default()
     }
 
-    /// An error unless every rate produced a sensitivity: the command line exits with 1 then.
+    /// An error, with a one-line reason, unless at every rate at least `min_converged` trials
+    /// (by default all) converged and the mean S is inside the bracket, not on its edge: the
+    /// command line exits with 1 then, and Python raises `FitError`. A mean over the few trials
+    /// that happened to converge inside a bracket that holds the others' optimum is no answer.
     pub fn ensure_converged(&self) -> Result<()> {
+        let [lo, hi] = self.bracket;
+        let edge = 1e-3 * (hi - lo);
         let failed: Vec<String> = self
             .rates
             .iter()
-            .filter(|r| r.sensitivity.is_none())
-            .map(|r| {
-                let reasons: Vec<String> = r
-                    .trials
-                    .iter()
-                    .map(|t| format!("{}: {}", t.path, t.status))
-                    .collect();
-                format!(
-                    "at {} Hz no trial converged ({})",
-                    r.rate_hz,
-                    reasons.join("; ")
-                )
+            .filter_map(|r| {
+                let need = self.options.min_converged.unwrap_or(r.n_trials).max(1);
+                match r.sensitivity {
+                    None => Some(format!("at {} Hz no trial converged", r.rate_hz)),
+                    Some(_) if r.n_converged < need => Some(format!(
+                        "at {} Hz {} of {} {} converged ({} needed; --min-converged / \
+                         min_converged sets how many)",
+                        r.rate_hz,
+                        r.n_converged,
+                        r.n_trials,
+                        plural(r.n_trials, "trial", "trials"),
+                        need
+                    )),
+                    Some(s) if s - lo < edge || hi - s < edge => Some(format!(
+                        "at {} Hz the mean S {s:.4} is on the edge of the bracket",
+                        r.rate_hz
+                    )),
+                    Some(_) => None,
+                }
             })
             .collect();
         if failed.is_empty() {
             Ok(())
         } else {
             Err(Error::FitFailed(format!(
-                "{}; the optimum may lie outside the bracket [{}, {}]",
+                "{}; the optimum may lie outside the bracket [{lo}, {hi}]: widen it (--bracket)",
                 failed.join("; "),
-                self.bracket[0],
-                self.bracket[1]
             )))
         }
+    }
+
+    /// Every warning of the report, one line each, with the same warning of several trials
+    /// or rates grouped: "6 trials × 4 rates: too little information: … by only 0.25–0.41 mm
+    /// …", the numbers that differ shown as their range.
+    pub fn warning_lines(&self) -> Vec<String> {
+        let mut lines = self.warnings.clone();
+        let mut groups: Vec<WarningGroup> = Vec::new();
+        for rate in &self.rates {
+            for w in &rate.warnings {
+                lines.push(format!("{} Hz: {w}", rate.rate_hz));
+            }
+            for t in &rate.trials {
+                for w in &t.warnings {
+                    let (key, numbers) = template(w);
+                    match groups.iter_mut().find(|g| g.key == key) {
+                        Some(g) => g.add(rate.rate_hz, &t.path, w, numbers),
+                        None => {
+                            groups.push(WarningGroup::new(key, rate.rate_hz, &t.path, w, numbers))
+                        }
+                    }
+                }
+            }
+        }
+        lines.extend(groups.iter().map(WarningGroup::line));
+        lines
+    }
+}
+
+/// `one` or `many` by the count.
+pub fn plural<'a>(n: usize, one: &'a str, many: &'a str) -> &'a str {
+    if n == 1 { one } else { many }
+}
+
+/// A warning's text with every number replaced by `#`, and the numbers.
+fn template(text: &str) -> (String, Vec<String>) {
+    let (mut key, mut numbers, mut current) = (String::new(), Vec::new(), String::new());
+    for c in text.chars() {
+        if c.is_ascii_digit() || (c == '.' && !current.is_empty()) {
+            current.push(c);
+            continue;
+        }
+        if !current.is_empty() {
+            key.push('#');
+            numbers.push(std::mem::take(&mut current));
+        }
+        key.push(c);
+    }
+    if !current.is_empty() {
+        key.push('#');
+        numbers.push(current);
+    }
+    (key, numbers)
+}
+
+/// One warning over several trials and rates.
+struct WarningGroup {
+    key: String,
+    rates: Vec<f64>,
+    paths: Vec<String>,
+    first: String,
+    numbers: Vec<Vec<String>>,
+}
+
+impl WarningGroup {
+    fn new(key: String, rate: f64, path: &str, text: &str, numbers: Vec<String>) -> Self {
+        Self {
+            key,
+            rates: vec![rate],
+            paths: vec![path.to_string()],
+            first: text.to_string(),
+            numbers: numbers.into_iter().map(|n| vec![n]).collect(),
+        }
+    }
+
+    fn add(&mut self, rate: f64, path: &str, _text: &str, numbers: Vec<String>) {
+        if !self.rates.contains(&rate) {
+            self.rates.push(rate);
+        }
+        if !self.paths.iter().any(|p| p == path) {
+            self.paths.push(path.to_string());
+        }
+        for (all, n) in self.numbers.iter_mut().zip(numbers) {
+            all.push(n);
+        }
+    }
+
+    fn line(&self) -> String {
+        let count = self.numbers.first().map_or(1, Vec::len);
+        if count == 1 {
+            return format!("{} Hz, {}: {}", self.rates[0], self.paths[0], self.first);
+        }
+        let mut numbers = self.numbers.iter().map(|all| {
+            let values: Vec<f64> = all.iter().filter_map(|v| v.parse().ok()).collect();
+            let (lo, hi) = values
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+                    (l.min(v), h.max(v))
+                });
+            let text = |v: f64| {
+                all.iter()
+                    .find(|t| t.parse::<f64>().ok() == Some(v))
+                    .cloned()
+            };
+            match (text(lo), text(hi)) {
+                (Some(a), Some(b)) if lo < hi => format!("{a}–{b}"),
+                (Some(a), _) => a,
+                _ => all[0].clone(),
+            }
+        });
+        let text: String = self
+            .key
+            .chars()
+            .map(|c| {
+                if c == '#' {
+                    numbers.next().unwrap_or_default()
+                } else {
+                    c.to_string()
+                }
+            })
+            .collect();
+        let who = match (self.paths.len(), self.rates.len()) {
+            (1, 1) => format!("{} Hz, {}", self.rates[0], self.paths[0]),
+            (1, r) => format!("{} × {r} rates", self.paths[0]),
+            (p, 1) => format!("{p} trials at {} Hz", self.rates[0]),
+            (p, r) => format!("{p} trials × {r} rates"),
+        };
+        format!("{who}: {text}")
     }
 }
 

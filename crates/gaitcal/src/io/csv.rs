@@ -277,3 +277,26 @@ fn read_table<T>(
         extra,
     ))
 }
+
+/// The six-axis format a file's first two lines look like, as the `--format` / `format=` value
+/// to give: gaitmap's two-row header, imucal's session export, PyShoe's trials or the
+/// project's six-axis schema. None when it looks like none of them.
+pub fn suggest_format(head: &str) -> Option<&'static str> {
+    let mut lines = head.lines();
+    let first = lines.next().unwrap_or("").trim_start_matches('\u{feff}');
+    let names: Vec<&str> = first.split(',').map(str::trim).collect();
+    let has = |n: &str| names.contains(&n);
+    if first.contains("left_sensor") || first.contains("right_sensor") {
+        Some("gaitmap-left or gaitmap-right")
+    } else if has("n_samples") && has("gyr_x") {
+        Some("imucal")
+    } else if has("timestamp_s") && has("gyro_x") && has("acc_x") {
+        Some("pyshoe")
+    } else if names.iter().any(|n| n.starts_with("gyro_x_"))
+        && names.iter().any(|n| n.starts_with("acc_y_"))
+    {
+        Some("six-axis")
+    } else {
+        None
+    }
+}

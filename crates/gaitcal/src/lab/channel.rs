@@ -44,7 +44,7 @@ pub fn read_channel(path: &Path, prefix: &str, rate_hz: Option<f64>) -> Result<(
             let t = names.iter().position(|n| n == "time_s").ok_or_else(|| {
                 Error::parse(
                     loc.clone(),
-                    "missing column 'time_s' (or give the sampling rate)",
+                    "missing column 'time_s': give the sampling rate with --rate HZ (Python: rate_hz=)",
                 )
             })?;
             picked.push((t, "time_s".to_string()));

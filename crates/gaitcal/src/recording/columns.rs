@@ -36,6 +36,18 @@ impl FromStr for Quantity {
     }
 }
 
+impl std::fmt::Display for Quantity {
+    /// In the user's words: `time`, `gyroscope x`, `accelerometer z`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let axis = |i: usize| ["x", "y", "z"].get(i).copied().unwrap_or("?");
+        match self {
+            Self::Time => write!(f, "time"),
+            Self::Gyro(i) => write!(f, "gyroscope {}", axis(*i)),
+            Self::Acc(i) => write!(f, "accelerometer {}", axis(*i)),
+        }
+    }
+}
+
 /// How time is given.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TimeUnit {

@@ -20,6 +20,7 @@ use crate::units::{STANDARD_GRAVITY, Unit};
 
 mod columns;
 
+pub use crate::io::csv::suggest_format;
 pub use columns::{ColumnMap, ColumnSource, Foot, Format, Quantity, TimeUnit};
 
 /// A six-axis recording in SI units: gyroscope in rad/s, accelerometer in m/s².
@@ -172,7 +173,7 @@ pub fn parse_recording(
                 None => names.iter().position(|n| *n == src.column).ok_or_else(|| {
                     Error::parse(
                         loc.clone(),
-                        format!("missing column '{}' (for {quantity:?})", src.column),
+                        format!("missing column '{}' (the {quantity})", src.column),
                     )
                 })?,
             };
@@ -183,7 +184,15 @@ pub fn parse_recording(
             if !plan.iter().any(|(q, _)| *q == required) {
                 return Err(Error::parse(
                     loc.clone(),
-                    format!("no column mapped to {required:?}"),
+                    format!(
+                        "no column holds the {required}: name it with --map / map= (e.g. \
+                         --map {}=COLUMN:UNIT)",
+                        match required {
+                            Quantity::Gyro(i) => ["gyro_x", "gyro_y", "gyro_z"][i.min(2)],
+                            Quantity::Acc(i) => ["acc_x", "acc_y", "acc_z"][i.min(2)],
+                            Quantity::Time => "time",
+                        }
+                    ),
                 ));
             }
         }
@@ -227,13 +236,13 @@ pub fn parse_recording(
             match unit {
                 TimeUnit::Samples => {
                     return Err(Error::invalid(format!(
-                        "{}: the time column counts samples: give the sampling rate",
+                        "{}: the time column counts samples: give the sampling rate with --rate HZ (Python: rate_hz=)",
                         path.display()
                     )));
                 }
                 TimeUnit::Auto if counts => {
                     return Err(Error::invalid(format!(
-                        "{}: the index counts samples (0, 1, 2, ...): give the sampling rate (gaitmap's NilsPods record at 204.8 Hz)",
+                        "{}: the index counts samples (0, 1, 2, ...): give the sampling rate with --rate HZ (Python: rate_hz=; gaitmap's NilsPods record at 204.8 Hz)",
                         path.display()
                     )));
                 }
@@ -245,7 +254,7 @@ pub fn parse_recording(
         }
         (None, None) => {
             return Err(Error::invalid(format!(
-                "{}: no time column: give the sampling rate",
+                "{}: no time column: give the sampling rate with --rate HZ (Python: rate_hz=)",
                 path.display()
             )));
         }

@@ -76,6 +76,8 @@ pub struct RecordingFit {
     pub error_dz_sd_m: Option<f64>,
     /// Per-target results.
     pub targets: Vec<TargetResult>,
+    /// The coarse scan of the bracket before the search: [S, RMS error (m)] at 21 points.
+    pub scan: Vec<[f64; 2]>,
     /// Anything to know.
     pub warnings: Vec<String>,
 }
@@ -288,6 +290,8 @@ struct Scan {
     /// False when every known component's error keeps one sign over the whole bracket: no S
     /// reaches any target.
     reachable: bool,
+    /// [S, RMS error] at every point scanned.
+    points: Vec<[f64; 2]>,
 }
 
 /// Scans the summed squared error and every component's error at [`SCAN_POINTS`] sensitivities across
@@ -322,6 +326,11 @@ fn scan_bracket(bracket: (f64, f64), errors: &dyn Fn(f64) -> Vec<f64>) -> Scan {
         interior: best != 0 && best != n - 1,
         minima,
         reachable,
+        points: grid
+            .iter()
+            .zip(&cost)
+            .map(|(&s, &c)| [s, (c / components.max(1) as f64).sqrt()])
+            .collect(),
     }
 }
 
@@ -456,6 +465,7 @@ pub fn fit_recording(
         error_dz_mean_m: mz,
         error_dz_sd_m: sz,
         targets: results,
+        scan: scan.points,
         warnings,
     })
 }

@@ -18,7 +18,23 @@ pub struct ReadOptions {
 
 /// Reads a trial CSV.
 pub fn read_trial(path: &Path, options: &ReadOptions) -> Result<Trial> {
-    parse_trial(&read_input(path)?, path, options)
+    let text = read_input(path)?;
+    parse_trial(&text, path, options).map_err(|e| match e {
+        // A six-axis recording read as a trial: say which format it looks like.
+        Error::Parse { location, message } => {
+            let head = String::from_utf8_lossy(&text[..text.len().min(4096)]);
+            let message = match crate::io::csv::suggest_format(&head) {
+                Some(f) => format!(
+                    "{message}; this looks like a six-axis recording: give --format {f} \
+                     (Python: format=\"{}\")",
+                    f.split(' ').next().unwrap_or(f)
+                ),
+                None => message,
+            };
+            Error::Parse { location, message }
+        }
+        other => other,
+    })
 }
 
 #[derive(Debug)]
@@ -126,13 +142,15 @@ pub fn parse_trial(bytes: &[u8], path: &Path, options: &ReadOptions) -> Result<T
     if let Some(rate) = options.rate_hz {
         ensure_positive("sampling rate (Hz)", rate)?;
     }
-    let (mut columns, (signs, units, has_time, has_temp)) =
-        read_columns(bytes, path, |names, loc| {
+    let (mut columns, (signs, units, has_time, has_temp)) = read_columns(
+        bytes,
+        path,
+        |names, loc| {
             let h = parse_header(names, loc)?;
             if h.time.is_none() && options.rate_hz.is_none() {
                 return Err(Error::parse(
                     loc.clone(),
-                    "missing column 'time_s' (or give the sampling rate)",
+                    "missing column 'time_s': give the sampling rate with --rate HZ (Python: rate_hz=)",
                 ));
             }
             let mut picked = vec![
@@ -155,7 +173,8 @@ pub fn parse_trial(bytes: &[u8], path: &Path, options: &ReadOptions) -> Result<T
                     has_temp,
                 ),
             ))
-        })?;
+        },
+    )?;
     if columns.lines.len() < 2 {
         return Err(Error::parse(
             columns.header,

@@ -1,0 +1,318 @@
+//! The user's surface: every option applies or is refused, statuses that cannot be misread,
+//! messages in the user's words, and plots in the format their path names.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::path::PathBuf;
+
+use assert_cmd::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn fixture(p: &str) -> String {
+    root().join("fixtures").join(p).display().to_string()
+}
+
+fn gaitcal(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_gaitcal"))
+        .current_dir(root())
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+const STAIRS: &str = "fixtures/real/gaitmap/stair_up_instep.csv";
+const SENSOR: &str = "fixtures/stepup/sensor.json";
+
+fn trials() -> Vec<String> {
+    (1..=6)
+        .map(|i| fixture(&format!("stepup/trial_{i:02}.csv")))
+        .collect()
+}
+
+/// Trial-only options on a recording, and recording-only options on trials, are refused with
+/// exit 2, before any output, naming every one of them and what applies instead.
+#[test]
+fn options_that_do_not_apply_are_refused() {
+    let recording = |extra: &[&str]| {
+        let mut a = vec![
+            "fit",
+            STAIRS,
+            "--format",
+            "gaitmap-left",
+            "--total-height",
+            "4.205",
+        ];
+        a.extend(extra);
+        gaitcal(&a)
+    };
+    for flags in [
+        vec!["--rates", "100"],
+        vec!["--stop-at-error", "0.02"],
+        vec!["--height", "0.2"],
+        vec!["--sensor", SENSOR],
+        vec!["--padding", "matlab"],
+        vec!["--min-converged", "1"],
+    ] {
+        let (code, stdout, stderr) = recording(&flags);
+        assert_eq!(code, 2, "{flags:?}: {stdout}{stderr}");
+        assert!(stdout.is_empty(), "{stdout}");
+        assert!(
+            stderr.contains(flags[0]) && stderr.contains("does not apply to a six-axis recording"),
+            "{stderr}"
+        );
+    }
+    let (code, _, stderr) = recording(&["--rates", "100", "--height", "0.2"]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("--height, --rates do not apply"),
+        "{stderr}"
+    );
+
+    let t = trials();
+    for flags in [
+        vec!["--total-height", "4"],
+        vec!["--method", "ekf"],
+        vec!["--axes", "all"],
+        vec!["--detector", "gyro"],
+        vec!["--stance-dps", "20"],
+    ] {
+        let mut a = vec!["fit", "--height", "0.202", "--sensor", SENSOR];
+        a.extend(&flags);
+        a.push(&t[0]);
+        let (code, _, stderr) = gaitcal(&a);
+        assert_eq!(code, 2, "{flags:?}");
+        assert!(
+            stderr.contains(flags[0]) && stderr.contains("the paper's trials"),
+            "{stderr}"
+        );
+    }
+    // stairs: --decimate-to on a recording, --correct-accel on a trial.
+    let (code, _, stderr) = gaitcal(&[
+        "stairs",
+        STAIRS,
+        "--format",
+        "gaitmap-left",
+        "--decimate-to",
+        "100",
+    ]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("--decimate-to does not apply"), "{stderr}");
+    let (code, _, stderr) = gaitcal(&[
+        "stairs",
+        "fixtures/stepup/trial_01.csv",
+        "--sensitivity",
+        "0.64",
+        "--sensor",
+        SENSOR,
+        "--correct-accel",
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("--correct-accel does not apply"),
+        "{stderr}"
+    );
+    // track reads trials only, and says what reads a recording.
+    let (code, _, stderr) = gaitcal(&[
+        "track",
+        STAIRS,
+        "--format",
+        "gaitmap-left",
+        "--sensitivity",
+        "1",
+    ]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("gaitcal stairs"), "{stderr}");
+    // calibrate gyro of a six-axis session does not pretend to write a sensor file.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s.json");
+    let (code, _, stderr) = gaitcal(&[
+        "calibrate",
+        "gyro",
+        "fixtures/real/imucal/ferraris_session.csv",
+        "--format",
+        "imucal",
+        "--rate",
+        "102.4",
+        "--axis",
+        "y",
+        "--sections",
+        "fixtures/real/imucal/ferraris_sections.json",
+        "--turn",
+        "y_rot",
+        "--angle",
+        "-360",
+        "--sensor",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(!out.exists());
+}
+
+/// `--plot` writes SVG or PNG by the path's extension (a PNG's magic bytes, not SVG text in a
+/// .png), refuses anything else before any work, and recording fits get their figure.
+#[test]
+fn plots_are_what_their_path_says() {
+    let dir = tempfile::tempdir().unwrap();
+    let t = trials();
+    for (name, magic) in [
+        ("fit.png", &b"\x89PNG\r\n\x1a\n"[..]),
+        ("fit.svg", &b"<svg"[..]),
+    ] {
+        let p = dir.path().join(name);
+        let (code, _, stderr) = gaitcal(&[
+            "fit",
+            "--height",
+            "0.202",
+            "--sensor",
+            SENSOR,
+            "--plot",
+            p.to_str().unwrap(),
+            &t[0],
+            &t[1],
+        ]);
+        assert_eq!(code, 0, "{stderr}");
+        let bytes = std::fs::read(&p).unwrap();
+        assert!(bytes.starts_with(magic), "{name}");
+    }
+    let pdf = dir.path().join("fit.pdf");
+    let (code, stdout, stderr) = gaitcal(&[
+        "fit",
+        "--height",
+        "0.202",
+        "--sensor",
+        SENSOR,
+        "--plot",
+        pdf.to_str().unwrap(),
+        &t[0],
+    ]);
+    assert_eq!(code, 2);
+    assert!(stdout.is_empty() && stderr.contains(".svg") && stderr.contains(".png"));
+    assert!(!pdf.exists());
+    let svg = dir.path().join("walk.svg");
+    let (code, _, stderr) = gaitcal(&[
+        "fit",
+        "fixtures/real/gaitmap/level_walk_lateral.csv",
+        "--format",
+        "gaitmap-left",
+        "--rate",
+        "204.8",
+        "--targets",
+        "fixtures/real/gaitmap/level_walk_targets_left.csv",
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("RMS target error") && text.contains("estimated against known"));
+}
+
+/// Height only in a bracket that holds the optimum of four of the six trials on its edge: the
+/// two that converge inside it do not make an answer (exit 1, one line why); with
+/// --min-converged 2 the edge trials are still left out and the fit stands.
+#[test]
+fn a_fit_with_too_few_converged_trials_fails() {
+    let t = trials();
+    let mut a = vec![
+        "fit",
+        "--height",
+        "0.202",
+        "--bracket",
+        "0.9,1.0",
+        "--sensor",
+        SENSOR,
+    ];
+    a.extend(t.iter().map(String::as_str));
+    let (code, stdout, stderr) = gaitcal(&a);
+    assert_eq!(code, 1, "{stdout}");
+    assert!(
+        stderr.contains("2 of 6 trials converged (6 needed") && stderr.contains("--bracket"),
+        "{stderr}"
+    );
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    a.extend(["--min-converged", "2"]);
+    let (code, _, stderr) = gaitcal(&a);
+    assert_eq!(code, 0, "{stderr}");
+}
+
+/// The same warning of six trials is one line with the range of its figure, not six.
+#[test]
+fn repeated_warnings_are_grouped() {
+    let t = trials();
+    let mut a = vec![
+        "fit",
+        "--height",
+        "0.202",
+        "--bracket",
+        "0.9,1.0",
+        "--min-converged",
+        "2",
+        "--sensor",
+        SENSOR,
+    ];
+    a.extend(t.iter().map(String::as_str));
+    let (_, stdout, _) = gaitcal(&a);
+    let info: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.contains("too little information"))
+        .collect();
+    assert_eq!(info.len(), 1, "{stdout}");
+    assert!(
+        info[0].contains("6 trials at 1000 Hz") && info[0].contains("0.08–0.28 mm"),
+        "{}",
+        info[0]
+    );
+    assert!(stdout.contains("gaitcal fit: 6 trials"));
+    let (_, stdout, _) = gaitcal(&["fit", "--height", "0.202", "--sensor", SENSOR, &t[0]]);
+    assert!(stdout.contains("gaitcal fit: 1 trial,"), "{stdout}");
+}
+
+/// A six-axis file given without --format: the error says which --format to give, and
+/// internal names stay inside.
+#[test]
+fn messages_name_the_format_and_the_quantity() {
+    for (file, format) in [
+        (STAIRS, "--format gaitmap-left or gaitmap-right"),
+        (
+            "fixtures/real/imucal/ferraris_session.csv",
+            "--format imucal",
+        ),
+        (
+            "fixtures/real/pyshoe/2017-11-22-11-22-03.csv",
+            "--format pyshoe",
+        ),
+    ] {
+        for cmd in [
+            vec!["fit", "--height", "0.2", file],
+            vec!["stairs", file],
+            vec!["track", file, "--sensitivity", "1"],
+        ] {
+            let (code, _, stderr) = gaitcal(&cmd);
+            assert_eq!(code, 2, "{cmd:?}");
+            assert!(stderr.contains(format), "{cmd:?}: {stderr}");
+        }
+    }
+    let (code, _, stderr) = gaitcal(&[
+        "fit",
+        "fixtures/real/gaitmap/level_walk_lateral.csv",
+        "--format",
+        "gaitmap-left",
+        "--total-distance",
+        "30",
+        "--map",
+        "gyro_x=nothing:dps",
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("(the gyroscope x)") && !stderr.contains("Gyro("),
+        "{stderr}"
+    );
+    let (_, _, stderr) = gaitcal(&["calibrate", "gyro", "fixtures/lab/gyro_turn_90.csv"]);
+    assert!(!stderr.contains("Gyro("), "{stderr}");
+}

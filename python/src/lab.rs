@@ -1,6 +1,7 @@
 //! The lab calibrations: on arrays (`calibrate_accel`, `calibrate_gyro`, `fit_temperature`) and
 //! from files into a sensor file (`update_sensor_accel`, `update_sensor_gyro`,
-//! `update_sensor_temperature`, the core's `lab::update`).
+//! `update_sensor_temperature`, the core's `lab::update`), and a six-axis IMU's Ferraris
+//! calibration (`calibrate_ferraris`).
 
 use std::path::PathBuf;
 
@@ -180,4 +181,32 @@ pub(crate) fn update_sensor_temperature<'py>(
         },
         to_dict(py, &r)?,
     ))
+}
+
+/// The Ferraris calibration of a six-axis IMU from one session file (`gaitcal calibrate
+/// ferraris`): six static poses and three turns of `angle_deg`, named in `sections` (imucal's
+/// ferraris_sections.json). A dict with `calibration` (gaitcal.imu6.v1: both sensors' offsets
+/// and 3×3 matrices, as `Recording.calibrated` takes it) and the checks on the session.
+#[pyfunction]
+#[pyo3(
+    signature = (path, sections, *, format = "imucal", rate_hz = None, angle_deg = -360.0, g0 = 9.80665),
+    text_signature = "(path, sections, *, format='imucal', rate_hz=None, angle_deg=-360.0, g0=9.80665)"
+)]
+pub(crate) fn calibrate_ferraris<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    sections: PathBuf,
+    format: &str,
+    rate_hz: Option<f64>,
+    angle_deg: f64,
+    g0: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let format = parse(py, format)?;
+    let r = py
+        .detach(|| {
+            update::calibrate_session_ferraris(&path, format, rate_hz, &sections, angle_deg, g0)
+        })
+        .py(py)?;
+    crate::errors::warn_all(py, &r.warnings)?;
+    to_dict(py, &r)
 }

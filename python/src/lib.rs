@@ -70,5 +70,6 @@ fn _gaitcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(lab::update_sensor_accel, m)?)?;
     m.add_function(wrap_pyfunction!(lab::update_sensor_gyro, m)?)?;
     m.add_function(wrap_pyfunction!(lab::update_sensor_temperature, m)?)?;
+    m.add_function(wrap_pyfunction!(lab::calibrate_ferraris, m)?)?;
     Ok(())
 }

@@ -120,6 +120,25 @@ impl PyRecording {
     fn acc<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         array3(py, self.inner.acc())
     }
+    /// The recording in true units through a six-axis calibration: a `gaitcal.imu6.v1` file's
+    /// path, or the `calibration` dict of `calibrate_ferraris`.
+    fn calibrated(&self, py: Python<'_>, calibration: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let cal = match calibration.extract::<PathBuf>() {
+            Ok(p) => gaitcal::lab::ImuCalibration::read(&p).py(py)?,
+            Err(_) => {
+                let text: String = py
+                    .import("json")?
+                    .call_method1("dumps", (calibration,))?
+                    .extract()?;
+                serde_json::from_str(&text).map_err(|e| {
+                    ParameterError::new_err(format!("not a six-axis calibration: {e}"))
+                })?
+            }
+        };
+        Ok(Self {
+            inner: cal.apply(&self.inner).py(py)?,
+        })
+    }
     /// The sagittal trial of the paper's method (−gyro_y, acc_x, acc_z).
     fn sagittal(&self, py: Python<'_>) -> PyResult<PyTrial> {
         Ok(PyTrial {

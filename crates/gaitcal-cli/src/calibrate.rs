@@ -1,12 +1,13 @@
-//! `gaitcal calibrate accel|gyro|temperature`: the paper's standard (lab) calibrations.
-//! Each prints what it found and, with --sensor FILE, creates or updates that sensor file.
+//! `gaitcal calibrate accel|gyro|temperature`: the paper's standard (lab) calibrations, and
+//! `ferraris`, a six-axis IMU's. Each prints what it found and, with --sensor FILE, creates or
+//! updates that sensor file.
 
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
 use gaitcal::lab::update::{
-    calibrate_accel_axis, calibrate_gyro_turn, calibrate_session_turn, calibrate_temperature,
-    sensor_to_update,
+    calibrate_accel_axis, calibrate_gyro_turn, calibrate_session_ferraris, calibrate_session_turn,
+    calibrate_temperature, sensor_to_update,
 };
 use gaitcal::recording::Format;
 use gaitcal::sensor::SensorFile;
@@ -21,6 +22,42 @@ pub enum CalibrateCommand {
     Accel(AccelArgs),
     Gyro(GyroArgs),
     Temperature(TemperatureArgs),
+    Ferraris(FerrarisArgs),
+}
+
+/// A six-axis IMU from one session (Ferraris et al. 1995, as imucal): six static poses and
+/// three turns give both sensors' offsets and 3×3 gain-and-misalignment matrices.
+#[derive(Debug, Args)]
+#[command(after_help = "Example:\n  \
+    gaitcal calibrate ferraris fixtures/real/imucal/ferraris_session.csv --format imucal --rate 102.4 \\\n      \
+    --sections fixtures/real/imucal/ferraris_sections.json --sensor imu.json")]
+pub struct FerrarisArgs {
+    /// The session recording.
+    #[arg(value_name = "FILE")]
+    file: PathBuf,
+    /// Its format (six-axis, gaitmap-left, gaitmap-right, imucal, pyshoe).
+    #[arg(long, value_name = "FORMAT", default_value = "imucal")]
+    format: String,
+    /// Sampling rate (Hz) for files without a time column.
+    #[arg(long, value_name = "HZ")]
+    rate: Option<f64>,
+    /// The session's sections (imucal's ferraris_sections.json): x_p, x_a, y_p, y_a, z_p, z_a
+    /// (each axis up, then down) and x_rot, y_rot, z_rot (a turn about each axis).
+    #[arg(long, value_name = "FILE")]
+    sections: PathBuf,
+    /// The angle of each turn (deg), signed in the recording's frame.
+    #[arg(long, value_name = "DEG", default_value_t = -360.0, allow_negative_numbers = true)]
+    angle: f64,
+    /// Gravity (m/s²).
+    #[arg(long, value_name = "M/S2", default_value_t = gaitcal::units::STANDARD_GRAVITY)]
+    g0: f64,
+    /// Write the calibration (gaitcal.imu6.v1), for `--sensor` of stairs and fit on this IMU's
+    /// recordings.
+    #[arg(long, value_name = "OUT.json")]
+    sensor: Option<PathBuf>,
+    /// Print the calibration and its checks as JSON.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Accelerometer offset and sensitivity from the ±1 g two-point method.
@@ -98,7 +135,67 @@ pub fn run(c: CalibrateCommand) -> Result<(), Failure> {
         CalibrateCommand::Accel(a) => accel(a),
         CalibrateCommand::Gyro(a) => gyro(a),
         CalibrateCommand::Temperature(a) => temperature(a),
+        CalibrateCommand::Ferraris(a) => ferraris(a),
     }
+}
+
+fn ferraris(a: FerrarisArgs) -> Result<(), Failure> {
+    if let Some(p) = &a.sensor {
+        check_output(p, &[&a.file, &a.sections])?;
+    }
+    let format: Format = a.format.parse()?;
+    let r = calibrate_session_ferraris(&a.file, format, a.rate, &a.sections, a.angle, a.g0)?;
+    let c = &r.calibration;
+    if a.json {
+        crate::util::print_json(&serde_json::to_string_pretty(&r).unwrap_or_default());
+    } else {
+        let row = |m: &[f64; 3]| format!("[{:>8.5} {:>8.5} {:>8.5}]", m[0], m[1], m[2]);
+        println!(
+            "{}: Ferraris calibration, reading = M·true + b",
+            a.file.display()
+        );
+        println!(
+            "  accelerometer b = {} m/s²  M = {} {} {}",
+            row(&c.acc_offset_mps2),
+            row(&c.acc_matrix[0]),
+            row(&c.acc_matrix[1]),
+            row(&c.acc_matrix[2])
+        );
+        let b_dps = c.gyro_offset_radps.map(f64::to_degrees);
+        println!(
+            "  gyroscope     b = {} deg/s M = {} {} {}",
+            row(&b_dps),
+            row(&c.gyro_matrix[0]),
+            row(&c.gyro_matrix[1]),
+            row(&c.gyro_matrix[2])
+        );
+        println!(
+            "  calibrated: static poses |f| {:.3}–{:.3} m/s² (at most {:.2} % from g); turns {:.1}°, {:.1}°, {:.1}° (about the other axes at most {:.2}°)",
+            r.pose_norms_mps2
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min),
+            r.pose_norms_mps2
+                .iter()
+                .copied()
+                .fold(f64::NEG_INFINITY, f64::max),
+            r.pose_error_pct,
+            r.turn_angles_deg[0],
+            r.turn_angles_deg[1],
+            r.turn_angles_deg[2],
+            r.turn_cross_deg.iter().copied().fold(0.0, f64::max)
+        );
+        for w in &r.warnings {
+            println!("  warning: {w}");
+        }
+    }
+    if let Some(p) = &a.sensor {
+        write(p, &(c.to_json() + "\n"))?;
+        if !a.json {
+            println!("wrote {}", p.display());
+        }
+    }
+    Ok(())
 }
 
 fn save(path: Option<&Path>, file: &SensorFile, inputs: &[&Path]) -> Result<(), Failure> {
@@ -213,8 +310,8 @@ fn gyro_axis(a: &GyroArgs, format: &str) -> Result<(), Failure> {
     if a.sensor.is_some() {
         return Err(Failure::Usage(
             "--sensor writes the paper's one-axis trial sensor file, which has no place for one \
-             axis of a six-axis IMU; use the sensitivity printed here as --sensitivity with \
-             `gaitcal stairs` (or fit it in use with `gaitcal fit`)"
+             axis of a six-axis IMU; `gaitcal calibrate ferraris` calibrates the whole IMU from \
+             the session and writes a six-axis calibration"
                 .into(),
         ));
     }

@@ -16,8 +16,10 @@ use crate::Failure;
 /// Options of the S-independent pipeline, shared by `fit`, `track` and `stairs`.
 #[derive(Debug, Clone, Args)]
 pub struct PipelineArgs {
-    /// Sensor file (gaitcal.sensor.v1) with the accelerometer calibration and the gyroscope's
-    /// unit and nominal sensitivity. Without it, accelerometer columns must be in g or mps2.
+    /// Sensor file: for trials gaitcal.sensor.v1 (the accelerometer calibration, the gyroscope's
+    /// unit and nominal sensitivity; without it, accelerometer columns must be in g or mps2);
+    /// for six-axis recordings gaitcal.imu6.v1 (`gaitcal calibrate ferraris`), applied to the
+    /// raw recording.
     #[arg(long, value_name = "FILE")]
     pub sensor: Option<PathBuf>,
     /// Low-pass cut-off (Hz) of the zero-phase Butterworth filter: 15 Hz for trials (the
@@ -96,9 +98,14 @@ impl PipelineArgs {
         Ok(Some(map))
     }
 
-    /// Reads a six-axis recording with `map`.
+    /// Reads a six-axis recording with `map`, calibrated by `--sensor` (a `gaitcal.imu6.v1`
+    /// file from `gaitcal calibrate ferraris`) when given.
     pub fn read_recording(&self, path: &Path, map: &ColumnMap) -> Result<Recording, Failure> {
-        Ok(read_recording(path, map, self.rate)?)
+        let rec = read_recording(path, map, self.rate)?;
+        match &self.sensor {
+            Some(s) => Ok(gaitcal::lab::ImuCalibration::read(s)?.apply(&rec)?),
+            None => Ok(rec),
+        }
     }
 
     pub fn gait_options(&self) -> Result<GaitOptions, Failure> {
@@ -140,11 +147,9 @@ impl PipelineArgs {
 
     /// The trial options given (which a six-axis recording has no use for: it is read in
     /// physical units through --format or --map, and not low-pass filtered unless --cutoff).
+    /// `--sensor` applies to both: a trial's sensor file, or a recording's six-axis calibration.
     pub fn trial_flags(&self) -> Vec<(&'static str, bool)> {
-        vec![
-            ("--sensor", self.sensor.is_some()),
-            ("--padding", self.padding.is_some()),
-        ]
+        vec![("--padding", self.padding.is_some())]
     }
 
     pub fn read(&self, path: &Path) -> Result<Trial, Failure> {

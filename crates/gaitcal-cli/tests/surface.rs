@@ -56,7 +56,6 @@ fn options_that_do_not_apply_are_refused() {
         vec!["--rates", "100"],
         vec!["--stop-at-error", "0.02"],
         vec!["--height", "0.2"],
-        vec!["--sensor", SENSOR],
         vec!["--padding", "matlab"],
         vec!["--min-converged", "1"],
     ] {
@@ -315,4 +314,47 @@ fn messages_name_the_format_and_the_quantity() {
     );
     let (_, _, stderr) = gaitcal(&["calibrate", "gyro", "fixtures/lab/gyro_turn_90.csv"]);
     assert!(!stderr.contains("Gyro("), "{stderr}");
+}
+
+/// `calibrate ferraris` writes a six-axis calibration; `--sensor` applies it to a raw
+/// recording (another figure than without), and a trial's sensor file there is refused.
+#[test]
+fn a_ferraris_calibration_applies_to_recordings() {
+    let dir = tempfile::tempdir().unwrap();
+    let imu = dir.path().join("imu.json");
+    let (code, stdout, stderr) = gaitcal(&[
+        "calibrate",
+        "ferraris",
+        "fixtures/real/imucal/ferraris_session.csv",
+        "--rate",
+        "102.4",
+        "--sections",
+        "fixtures/real/imucal/ferraris_sections.json",
+        "--sensor",
+        imu.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("at most 0.15 % from g"), "{stdout}");
+    let cal: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&imu).unwrap()).unwrap();
+    assert_eq!(cal["schema"], "gaitcal.imu6.v1");
+    let climb = |extra: &[&str]| {
+        let mut a = vec!["stairs", STAIRS, "--format", "gaitmap-left", "--json"];
+        a.extend(extra);
+        let (code, stdout, stderr) = gaitcal(&a);
+        assert_eq!(code, 0, "{stderr}");
+        let j: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+        j["vertical_m"].as_f64().unwrap()
+    };
+    assert!((climb(&[]) - climb(&["--sensor", imu.to_str().unwrap()])).abs() > 1e-3);
+    let (code, _, stderr) = gaitcal(&[
+        "stairs",
+        STAIRS,
+        "--format",
+        "gaitmap-left",
+        "--sensor",
+        SENSOR,
+    ]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("gaitcal.imu6.v1"), "{stderr}");
 }

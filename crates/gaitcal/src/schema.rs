@@ -3,6 +3,8 @@
 
 /// The sensor file.
 pub const SENSOR: &str = "gaitcal.sensor.v1";
+/// A six-axis IMU's calibration (`gaitcal calibrate ferraris`).
+pub const IMU6: &str = "gaitcal.imu6.v1";
 /// The in-use fit of trials.
 pub const FIT: &str = "gaitcal.fit.v1";
 /// One trial's trajectory (`gaitcal track`).

@@ -427,3 +427,64 @@ fn imucal_turns_give_the_sensitivity_per_axis() {
         assert!((cal.angle_at(cal.sensitivity_per_dps) + 360.0).abs() < 1e-9);
     }
 }
+
+/// The Ferraris calibration of imucal's session: the calibrated static poses read g within
+/// 0.5 %, the turns 360° (by construction, about their own axis; within 1°), and the matrices
+/// agree with imucal 2.6.0's own on the same session (`scripts/imucal_reference.py`): the
+/// accelerometer's once rescaled to imucal's g = 9.81, the gyroscope's within 5e-4. The
+/// gyroscope's diagonal is the single-axis turn calibration's (above).
+#[test]
+fn ferraris_calibration_of_the_imucal_session() {
+    let r = gaitcal::lab::update::calibrate_session_ferraris(
+        &real("imucal/ferraris_session.csv"),
+        Format::Imucal,
+        Some(102.4),
+        &real("imucal/ferraris_sections.json"),
+        -360.0,
+        gaitcal::units::STANDARD_GRAVITY,
+    )
+    .unwrap();
+    let c = &r.calibration;
+    eprintln!("imucal session, Ferraris: {r:?}");
+    assert!(r.pose_error_pct < 0.5, "{:?}", r.pose_norms_mps2);
+    assert!(r.turn_angles_deg.iter().all(|a| (a + 360.0).abs() < 1.0));
+    let imucal_acc = [
+        [0.99661, -0.01478, -0.00746],
+        [0.0086, 1.0024, 0.00185],
+        [0.01364, 0.00205, 1.0233],
+    ];
+    let imucal_gyro = [
+        [1.0279, -0.00047, -0.00659],
+        [-0.00022, 0.98242, -0.00273],
+        [0.0097, 0.00763, 0.99823],
+    ];
+    let rescale = gaitcal::units::STANDARD_GRAVITY / 9.81;
+    for i in 0..3 {
+        for k in 0..3 {
+            assert!(
+                (c.acc_matrix[i][k] * rescale - imucal_acc[i][k]).abs() < 1e-4,
+                "{:?}",
+                c.acc_matrix
+            );
+            assert!(
+                (c.gyro_matrix[i][k] - imucal_gyro[i][k]).abs() < 5e-4,
+                "{:?}",
+                c.gyro_matrix
+            );
+        }
+    }
+    let diag = [1.0279, 0.9824, 0.9982];
+    assert!((0..3).all(|i| (c.gyro_matrix[i][i] - diag[i]).abs() < 1e-3));
+    // Applied to the session itself, the x-up pose reads g along x.
+    let rec = read_recording(
+        &real("imucal/ferraris_session.csv"),
+        &ColumnMap::of(Format::Imucal),
+        Some(102.4),
+    )
+    .unwrap();
+    let fixed = c.apply(&rec).unwrap();
+    let x_up = 540..1271;
+    let mean = |k: usize| fixed.acc()[k][x_up.clone()].iter().sum::<f64>() / x_up.len() as f64;
+    assert!((mean(0) / gaitcal::units::STANDARD_GRAVITY - 1.0).abs() < 0.005);
+    assert!(mean(1).abs() < 0.05 && mean(2).abs() < 0.05);
+}

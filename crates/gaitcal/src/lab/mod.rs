@@ -6,11 +6,13 @@
 //! | ±1 g two-point, per accelerometer axis | `poses` | offset, sensitivity |
 //! | known-angle turn (turntable, or a turn of a session) | `turn` | gyroscope sensitivity, offset |
 //! | offset against temperature (paper Eq. 1) | `temperature` | β₁, the reference temperature |
+//! | six poses and three turns of a six-axis IMU (Ferraris 1995) | `ferraris` | both sensors' offsets and 3×3 matrices |
 //!
 //! [`update`] holds the user-level operations the CLI and Python call: each reads its
 //! recordings, calibrates, and returns the updated sensor file with what it found.
 
 mod channel;
+mod ferraris;
 mod poses;
 mod sections;
 mod temperature;
@@ -18,6 +20,7 @@ mod turn;
 pub mod update;
 
 pub use channel::read_channel;
+pub use ferraris::{FerrarisReport, ImuCalibration, calibrate_ferraris};
 pub use poses::{PoseCalibration, calibrate_poses};
 pub use sections::read_sections;
 pub use temperature::{TemperatureFit, TemperatureLog, fit_temperature, read_temperature_log};

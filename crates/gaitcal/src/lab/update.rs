@@ -249,3 +249,18 @@ pub fn calibrate_session_turn(
         still_sections: still.len(),
     })
 }
+
+/// The Ferraris calibration of a six-axis session file (`gaitcal calibrate ferraris`): the
+/// recording read in `format`, its sections from imucal's `ferraris_sections.json`, turns of
+/// `angle_deg` each.
+pub fn calibrate_session_ferraris(
+    file: &Path,
+    format: Format,
+    rate_hz: Option<f64>,
+    sections: &Path,
+    angle_deg: f64,
+    g0: f64,
+) -> Result<super::FerrarisReport> {
+    let rec = read_recording(file, &ColumnMap::of(format), rate_hz)?;
+    super::calibrate_ferraris(&rec, &read_sections(sections)?, angle_deg, g0)
+}

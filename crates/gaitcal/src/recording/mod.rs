@@ -105,6 +105,13 @@ impl Recording {
         Ok(t)
     }
 
+    /// The same recording (name, rate, start, time stamps) with other samples of its length.
+    pub(crate) fn with_samples(&self, gyro: [Vec<f64>; 3], acc: [Vec<f64>; 3]) -> Self {
+        let mut r = self.clone();
+        (r.gyro, r.acc) = (gyro, acc);
+        r
+    }
+
     /// The same recording with the gyroscope multiplied by `factor` per axis: a drifted
     /// sensitivity with a known truth.
     pub fn with_gyro_scaled(&self, factor: [f64; 3]) -> Self {

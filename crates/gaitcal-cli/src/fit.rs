@@ -8,8 +8,8 @@ use std::io::IsTerminal;
 use gaitcal::fit::{FitOptions, FitReport, Target, fit_with_progress, plural};
 use gaitcal::recording::ColumnMap;
 use gaitcal::strides::{
-    DEFAULT_RECORDING_BRACKET, Method, RecordingFit, RecordingFitOptions, ScaledAxes,
-    calibrate_recording, read_targets,
+    DEFAULT_RECORDING_BRACKET, Method, RecordingFit, RecordingFitOptions, RecordingRates,
+    ScaledAxes, calibrate_recording, fit_at_rates, read_targets,
 };
 use gaitcal::trial::{CsvFiles, ReadOptions};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -41,7 +41,9 @@ pub struct FitArgs {
     /// No known displacement: require zero terminal velocity (confounded with accelerometer bias).
     #[arg(long)]
     zero_velocity: bool,
-    /// Rates to fit at (Hz), each by decimation of the trials' own rate.
+    /// Rates to fit at (Hz), each by decimation of the trials' own rate; on a recording, a
+    /// decimation study (S, the targets' error and the time at each rate, the rates reached by
+    /// a whole factor within 5 %).
     #[arg(long, value_name = "HZ,...", value_parser = parse_rates)]
     rates: Option<Rates>,
     /// Search bracket for S, in the sensor's unit (default: nominal ± tolerance).
@@ -99,7 +101,6 @@ pub fn run(a: FitArgs) -> Result<(), Failure> {
             ("--height", a.height.is_some()),
             ("--distance", a.distance.is_some()),
             ("--zero-velocity", a.zero_velocity),
-            ("--rates", a.rates.is_some()),
             ("--stop-at-error", a.stop_at_error.is_some()),
             ("--jobs", a.jobs.is_some()),
             ("--memory-mib", a.memory_mib.is_some()),
@@ -108,8 +109,8 @@ pub fn run(a: FitArgs) -> Result<(), Failure> {
         refuse(
             &flags,
             "a six-axis recording",
-            "its fit takes --targets FILE, --total-height M or --total-distance M, and the \
-             stride options (--method, --axes, --detector, --stance-dps, --bracket)",
+            "its fit takes --targets FILE, --total-height M or --total-distance M, the stride \
+             options (--method, --axes, --detector, --stance-dps, --bracket) and --rates",
         )?;
         return recording(&a, &map);
     }
@@ -302,6 +303,18 @@ fn recording(a: &FitArgs, map: &ColumnMap) -> Result<(), Failure> {
         total_height_m: a.total_height,
         total_distance_m: a.total_distance,
     };
+    if let Some(rates) = &a.rates {
+        let r = fit_at_rates(&rec, &targets, &options, &rates.0)?;
+        if a.json {
+            print_json(&serde_json::to_string_pretty(&r).unwrap_or_default());
+        } else {
+            print!("{}", rates_table(&r));
+        }
+        if let Some(p) = &a.plot {
+            write_plot(p, &plot::recording_rates(&r))?;
+        }
+        return Ok(r.ensure_converged()?);
+    }
     let r = calibrate_recording(&rec, &targets, &options)?;
     if a.json {
         print_json(&serde_json::to_string_pretty(&r).unwrap_or_default());
@@ -312,6 +325,47 @@ fn recording(a: &FitArgs, map: &ColumnMap) -> Result<(), Failure> {
         write_plot(p, &plot::recording_fit(&r))?;
     }
     Ok(r.ensure_converged()?)
+}
+
+/// The readable report of a decimation study.
+fn rates_table(r: &RecordingRates) -> String {
+    let mut out = format!(
+        "gaitcal fit: {} at {} {} ({}; lower rates: {})\n",
+        r.path,
+        r.rates.len(),
+        plural(r.rates.len(), "rate", "rates"),
+        match r.method {
+            Method::Spatial => "3-D strapdown",
+            Method::Sagittal => "2-D sagittal strapdown",
+            Method::Smoothed => "3-D, ZUPT-aided Kalman smoother",
+        },
+        r.decimation
+    );
+    out += &format!(
+        "  {:>9} {:>3} {:>8} {:>17} {:>12} {:>9} {:>12} {:>9}\n",
+        "rate (Hz)", "q", "S", "95 % CI", "status", "RMS (cm)", "dx MAE (cm)", "time (ms)"
+    );
+    for x in &r.rates {
+        out += &format!(
+            "  {:>9.1} {:>3} {:>8.4} {:>17} {:>12} {:>9.2} {:>12} {:>9.0}\n",
+            x.rate_hz,
+            x.decimation,
+            x.sensitivity,
+            x.sensitivity_ci95
+                .map_or("–".into(), |[lo, hi]| format!("{lo:.4}–{hi:.4}")),
+            x.status.to_string(),
+            x.rms_error_m * 100.0,
+            x.error_dx_mae_m
+                .map_or("–".into(), |v| format!("{:.2}", v * 100.0)),
+            x.time_ms
+        );
+    }
+    for x in &r.rates {
+        for w in &x.warnings {
+            out += &format!("  warning at {:.1} Hz: {w}\n", x.rate_hz);
+        }
+    }
+    out
 }
 
 /// The readable report of a recording fit.

@@ -3,7 +3,7 @@
 
 use gaitcal::fit::FitReport;
 use gaitcal::stairs::StairGeometry;
-use gaitcal::strides::RecordingFit;
+use gaitcal::strides::{RecordingFit, RecordingRates};
 use plotters::prelude::*;
 
 use crate::Failure;
@@ -323,4 +323,69 @@ fn short(path: &str) -> String {
     std::path::Path::new(path)
         .file_name()
         .map_or(path.to_string(), |f| f.to_string_lossy().into_owned())
+}
+
+/// A decimation study: S with its 95 % interval, and the targets' RMS error, against the rate.
+pub fn recording_rates(r: &RecordingRates) -> String {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1000, 400)).into_drawing_area();
+        let _ = root.fill(&WHITE);
+        let (left, right) = root.split_horizontally(500);
+        let (xlo, xhi) = range(r.rates.iter().map(|x| x.rate_hz).chain([0.0]));
+        let (slo, shi) = range(r.rates.iter().flat_map(|x| {
+            let ci = x.sensitivity_ci95.unwrap_or([x.sensitivity; 2]);
+            [x.sensitivity, ci[0], ci[1]]
+        }));
+        if let Ok(mut chart) = ChartBuilder::on(&left)
+            .caption(
+                format!("{}: S against the rate", short(&r.path)),
+                ("sans-serif", 14),
+            )
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(55)
+            .build_cartesian_2d(xlo..xhi, slo..shi)
+        {
+            let _ = chart
+                .configure_mesh()
+                .x_desc("rate (Hz)")
+                .y_desc("S (recorded/true rate), 95 % CI")
+                .draw();
+            for x in &r.rates {
+                if let Some([lo, hi]) = x.sensitivity_ci95 {
+                    let _ = chart.draw_series(LineSeries::new(
+                        vec![(x.rate_hz, lo), (x.rate_hz, hi)],
+                        BLUE.mix(0.5),
+                    ));
+                }
+            }
+            let _ = chart.draw_series(
+                r.rates
+                    .iter()
+                    .map(|x| Circle::new((x.rate_hz, x.sensitivity), 4, BLUE.filled())),
+            );
+        }
+        let (elo, ehi) = range(r.rates.iter().map(|x| x.rms_error_m * 100.0).chain([0.0]));
+        if let Ok(mut chart) = ChartBuilder::on(&right)
+            .caption("targets' RMS error at the fitted S", ("sans-serif", 14))
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(55)
+            .build_cartesian_2d(xlo..xhi, elo..ehi)
+        {
+            let _ = chart
+                .configure_mesh()
+                .x_desc("rate (Hz)")
+                .y_desc("RMS error (cm)")
+                .draw();
+            let _ = chart.draw_series(
+                r.rates
+                    .iter()
+                    .map(|x| Circle::new((x.rate_hz, x.rms_error_m * 100.0), 4, RED.filled())),
+            );
+        }
+        let _ = root.present();
+    }
+    svg
 }

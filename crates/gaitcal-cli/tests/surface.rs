@@ -53,7 +53,6 @@ fn options_that_do_not_apply_are_refused() {
         gaitcal(&a)
     };
     for flags in [
-        vec!["--rates", "100"],
         vec!["--stop-at-error", "0.02"],
         vec!["--height", "0.2"],
         vec!["--padding", "matlab"],
@@ -67,10 +66,10 @@ fn options_that_do_not_apply_are_refused() {
             "{stderr}"
         );
     }
-    let (code, _, stderr) = recording(&["--rates", "100", "--height", "0.2"]);
+    let (code, _, stderr) = recording(&["--stop-at-error", "0.02", "--height", "0.2"]);
     assert_eq!(code, 2);
     assert!(
-        stderr.contains("--height, --rates do not apply"),
+        stderr.contains("--height, --stop-at-error do not apply"),
         "{stderr}"
     );
 
@@ -357,4 +356,57 @@ fn a_ferraris_calibration_applies_to_recordings() {
     ]);
     assert_eq!(code, 2);
     assert!(stderr.contains("gaitcal.imu6.v1"), "{stderr}");
+}
+
+/// `--rates` on a recording is a decimation study: one row per rate reached by a whole factor,
+/// in the table, the JSON and a plot; a rate no factor reaches is refused.
+#[test]
+fn a_recording_fit_at_several_rates() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("rates.svg");
+    let walk = [
+        "fit",
+        "fixtures/real/gaitmap/level_walk_lateral.csv",
+        "--format",
+        "gaitmap-left",
+        "--rate",
+        "204.8",
+        "--targets",
+        "fixtures/real/gaitmap/level_walk_targets_left.csv",
+        "--axes",
+        "all",
+        "--rates",
+    ];
+    let mut a = walk.to_vec();
+    a.extend(["204.8,102.4,51.2", "--json"]);
+    let (code, stdout, stderr) = gaitcal(&a);
+    assert_eq!(code, 0, "{stderr}");
+    let j: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(j["schema"], "gaitcal.recording-rates.v1");
+    let rates = j["rates"].as_array().unwrap();
+    let q: Vec<u64> = rates
+        .iter()
+        .map(|r| r["decimation"].as_u64().unwrap())
+        .collect();
+    assert_eq!(q, [1, 2, 4]);
+    // The native rate is the plain fit's S (docs/accuracy.md: 1.0429).
+    assert!((rates[0]["sensitivity"].as_f64().unwrap() - 1.0429).abs() < 1e-4);
+    let mut a = walk.to_vec();
+    a.extend(["204.8,51.2", "--plot", svg.to_str().unwrap()]);
+    let (code, stdout, _) = gaitcal(&a);
+    assert_eq!(code, 0);
+    assert!(
+        stdout.contains("at 2 rates") && stdout.contains("dx MAE (cm)"),
+        "{stdout}"
+    );
+    assert!(
+        std::fs::read_to_string(&svg)
+            .unwrap()
+            .contains("S against the rate")
+    );
+    let mut a = walk.to_vec();
+    a.push("130");
+    let (code, _, stderr) = gaitcal(&a);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("130 Hz is not reached"), "{stderr}");
 }

@@ -84,7 +84,9 @@ fn main() {
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| {
-            p.extension().is_some_and(|e| e == "csv") && !p.to_string_lossy().contains("footfalls")
+            p.extension().is_some_and(|e| e == "csv")
+                && !p.to_string_lossy().contains("footfalls")
+                && !p.to_string_lossy().contains("_targets")
         })
         .collect();
     trials.sort();

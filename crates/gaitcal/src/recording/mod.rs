@@ -105,6 +105,45 @@ impl Recording {
         Ok(t)
     }
 
+    /// The recording as an IMU at about `rate_hz` would have given it: every channel low-passed
+    /// (the zero-phase second-order Butterworth at 0.4 × the new rate, as a digital IMU's own
+    /// anti-alias filter cuts below its Nyquist frequency), then every q-th sample kept,
+    /// q = round(rate / rate_hz). The new rate is `rate_hz()/q`; a factor that misses `rate_hz`
+    /// by more than 5 % is refused, as is q < 1.
+    pub fn decimated(&self, rate_hz: f64) -> Result<Self> {
+        ensure_positive("rate (Hz)", rate_hz)?;
+        let q = (self.rate_hz / rate_hz).round();
+        if q < 1.0 || (self.rate_hz / q / rate_hz - 1.0).abs() > 0.05 {
+            return Err(Error::invalid(format!(
+                "{}: {rate_hz} Hz is not reached from {} Hz by keeping every q-th sample \
+                 (within 5 %)",
+                self.name, self.rate_hz
+            )));
+        }
+        let q = q as usize;
+        if q == 1 {
+            return Ok(self.clone());
+        }
+        let rate = self.rate_hz / q as f64;
+        let c = crate::filter::butter_lowpass(0.4 * rate, self.rate_hz)?;
+        let pass = |x: &[Vec<f64>; 3]| -> Result<[Vec<f64>; 3]> {
+            let f = crate::filter::filtfilt_many(
+                [&x[0], &x[1], &x[2]],
+                &c,
+                crate::filter::Padding::Scipy,
+            )?;
+            Ok(f.map(|v| v.into_iter().step_by(q).collect()))
+        };
+        Ok(Self {
+            name: self.name.clone(),
+            rate_hz: rate,
+            start_s: self.start_s,
+            gyro: pass(&self.gyro)?,
+            acc: pass(&self.acc)?,
+            time_base: None,
+        })
+    }
+
     /// The same recording (name, rate, start, time stamps) with other samples of its length.
     pub(crate) fn with_samples(&self, gyro: [Vec<f64>; 3], acc: [Vec<f64>; 3]) -> Self {
         let mut r = self.clone();

@@ -44,6 +44,7 @@ mod accel;
 mod fit;
 mod offset;
 mod options;
+mod rates;
 mod stances;
 mod targets;
 
@@ -55,6 +56,7 @@ pub use fit::{
 pub use offset::GyroOffset;
 use offset::{gyro_offset, still_windows};
 pub use options::{GaitOptions, Method, ScaledAxes, VelocityError};
+pub use rates::{RateResult, RecordingRates, fit_at_rates};
 pub use stances::{Detector, StanceConfig};
 use stances::{detect_stances, foot_flat, rests_within, shoe_stances};
 pub use targets::{

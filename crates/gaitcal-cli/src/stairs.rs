@@ -4,10 +4,12 @@ use std::path::PathBuf;
 
 use clap::Args;
 use gaitcal::recording::ColumnMap;
-use gaitcal::stairs::{Direction, StairGeometry, climb_recording, reconstruct_stairs};
+use gaitcal::stairs::{
+    Direction, StairGeometry, climb_at_rates, climb_recording, reconstruct_stairs,
+};
 use gaitcal::trial::PreparedTrial;
 
-use crate::util::{PipelineArgs, check_plot, print_json, refuse, write_plot};
+use crate::util::{PipelineArgs, Rates, check_plot, parse_rates, print_json, refuse, write_plot};
 use crate::{Failure, plot};
 
 /// Reconstruct a stair climb stride by stride (the paper's Fig. 4): the total rise and run,
@@ -40,9 +42,14 @@ pub struct StairsArgs {
     /// Run (tread depth) of one step (m), with --steps.
     #[arg(long, value_name = "M", requires = "steps")]
     run: Option<f64>,
-    /// Process at this rate (Hz), by decimation.
+    /// Process at this rate (Hz), by decimation (a recording: after a zero-phase low-pass at
+    /// 0.4 × that rate, as an IMU at that rate would have recorded it).
     #[arg(long, value_name = "HZ")]
     decimate_to: Option<f64>,
+    /// Six-axis: the climb at each of these rates (Hz), as --decimate-to makes them, with the
+    /// time per rate: what a lower rate costs.
+    #[arg(long, value_name = "HZ,...", value_parser = parse_rates, conflicts_with = "decimate_to")]
+    rates: Option<Rates>,
     /// Print the gaitcal.stairs.v1 JSON report.
     #[arg(long)]
     json: bool,
@@ -72,17 +79,17 @@ pub fn run(a: StairsArgs) -> Result<(), Failure> {
         }
     };
     if let Some(map) = a.pipeline.recording_map()? {
-        let mut flags = a.pipeline.trial_flags();
-        flags.push(("--decimate-to", a.decimate_to.is_some()));
         refuse(
-            &flags,
+            &a.pipeline.trial_flags(),
             "a six-axis recording",
-            "it is reconstructed at its own rate, in the units its --format or --map gives",
+            "it is read in the units its --format or --map gives, and not low-passed unless \
+             --cutoff",
         )?;
         return recording(&a, &map, geometry.as_ref());
     }
     let mut flags = a.pipeline.recording_flags();
     flags.push(("--correct-accel", a.correct_accel));
+    flags.push(("--rates", a.rates.is_some()));
     refuse(
         &flags,
         "a trial",
@@ -170,7 +177,55 @@ fn recording(
     geometry: Option<&StairGeometry>,
 ) -> Result<(), Failure> {
     let sensitivity = a.sensitivity.unwrap_or(1.0);
-    let rec = a.pipeline.read_recording(&a.file, map)?;
+    let mut rec = a.pipeline.read_recording(&a.file, map)?;
+    if let Some(rates) = &a.rates {
+        if a.plot.is_some() {
+            return Err(Failure::Usage(
+                "--plot draws one climb; with --rates give --decimate-to HZ for the rate to draw"
+                    .into(),
+            ));
+        }
+        let all = climb_at_rates(
+            &rec,
+            &a.pipeline.gait_options()?,
+            sensitivity,
+            geometry,
+            a.correct_accel,
+            &rates.0,
+        )?;
+        if a.json {
+            print_json(&serde_json::to_string_pretty(&all).unwrap_or_default());
+        } else {
+            println!(
+                "{}: the climb at {} rates, S = {sensitivity}",
+                rec.name(),
+                all.len()
+            );
+            println!(
+                "  {:>9} {:>3} {:>8} {:>13} {:>15} {:>9}",
+                "rate (Hz)", "q", "strides", "vertical (m)", "against ref.", "time (ms)"
+            );
+            for c in &all {
+                println!(
+                    "  {:>9.1} {:>3} {:>8} {:>13.3} {:>15} {:>9.0}",
+                    c.rate_hz,
+                    c.decimation,
+                    c.report.spatial.strides.len(),
+                    c.report.spatial.vertical_m,
+                    c.report
+                        .spatial
+                        .error
+                        .as_ref()
+                        .map_or("–".into(), |e| format!("{:+.1} %", e.vertical_pct)),
+                    c.time_ms
+                );
+            }
+        }
+        return Ok(());
+    }
+    if let Some(r) = a.decimate_to {
+        rec = rec.decimated(r)?;
+    }
     let r = climb_recording(
         &rec,
         &a.pipeline.gait_options()?,

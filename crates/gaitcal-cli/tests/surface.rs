@@ -91,17 +91,17 @@ fn options_that_do_not_apply_are_refused() {
             "{stderr}"
         );
     }
-    // stairs: --decimate-to on a recording, --correct-accel on a trial.
+    // stairs: --padding on a recording, --correct-accel on a trial.
     let (code, _, stderr) = gaitcal(&[
         "stairs",
         STAIRS,
         "--format",
         "gaitmap-left",
-        "--decimate-to",
-        "100",
+        "--padding",
+        "matlab",
     ]);
     assert_eq!(code, 2);
-    assert!(stderr.contains("--decimate-to does not apply"), "{stderr}");
+    assert!(stderr.contains("--padding does not apply"), "{stderr}");
     let (code, _, stderr) = gaitcal(&[
         "stairs",
         "fixtures/stepup/trial_01.csv",
@@ -409,4 +409,54 @@ fn a_recording_fit_at_several_rates() {
     let (code, _, stderr) = gaitcal(&a);
     assert_eq!(code, 2);
     assert!(stderr.contains("130 Hz is not reached"), "{stderr}");
+}
+
+/// `stairs --rates` on a recording: the climb per rate; `--decimate-to` gives the same climb as
+/// that rate's row; on a trial `--rates` is refused, and with `--plot` too.
+#[test]
+fn a_recording_climb_at_several_rates() {
+    let base = [
+        "stairs",
+        STAIRS,
+        "--format",
+        "gaitmap-left",
+        "--rise",
+        "0.145",
+        "--risers",
+        "29",
+        "--json",
+    ];
+    let mut a = base.to_vec();
+    a.extend(["--rates", "204.8,102.4"]);
+    let (code, stdout, stderr) = gaitcal(&a);
+    assert_eq!(code, 0, "{stderr}");
+    let j: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let rows = j.as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[1]["decimation"], 2);
+    let mut a = base.to_vec();
+    a.extend(["--decimate-to", "102.4"]);
+    let (code, stdout, _) = gaitcal(&a);
+    assert_eq!(code, 0);
+    let one: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(one["vertical_m"], rows[1]["report"]["vertical_m"]);
+    assert_ne!(one["vertical_m"], rows[0]["report"]["vertical_m"]);
+    let mut a = base.to_vec();
+    a.extend(["--rates", "102.4", "--plot", "x.svg"]);
+    assert_eq!(gaitcal(&a).0, 2);
+    let (code, _, stderr) = gaitcal(&[
+        "stairs",
+        "fixtures/stepup/trial_01.csv",
+        "--sensitivity",
+        "0.64",
+        "--sensor",
+        SENSOR,
+        "--rates",
+        "500",
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("--rates does not apply to a trial"),
+        "{stderr}"
+    );
 }

@@ -206,6 +206,45 @@ impl RecordingStairsReport {
     }
 }
 
+/// The climb of a recording at one of several rates ([`climb_at_rates`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClimbAtRate {
+    /// The rate reached (Hz).
+    pub rate_hz: f64,
+    /// Every `decimation`-th sample kept.
+    pub decimation: usize,
+    /// The wall time of the decimation and the reconstruction (ms).
+    pub time_ms: f64,
+    /// The reconstruction at that rate.
+    pub report: RecordingStairsReport,
+}
+
+/// [`climb_recording`] of the recording as an IMU at each of `rates_hz` would have given it
+/// ([`Recording::decimated`]): what a lower rate costs a climb.
+pub fn climb_at_rates(
+    recording: &Recording,
+    options: &GaitOptions,
+    sensitivity: f64,
+    geometry: Option<&StairGeometry>,
+    correct_accel: bool,
+    rates_hz: &[f64],
+) -> Result<Vec<ClimbAtRate>> {
+    rates_hz
+        .iter()
+        .map(|&r| {
+            let t0 = std::time::Instant::now();
+            let rec = recording.decimated(r)?;
+            let report = climb_recording(&rec, options, sensitivity, geometry, correct_accel)?;
+            Ok(ClimbAtRate {
+                rate_hz: rec.rate_hz(),
+                decimation: (recording.rate_hz() / rec.rate_hz()).round() as usize,
+                time_ms: t0.elapsed().as_secs_f64() * 1e3,
+                report,
+            })
+        })
+        .collect()
+}
+
 /// The stair climb of a six-axis recording at `sensitivity` (recorded/true rate), stride by
 /// stride in 3-D and in the sagittal plane. With `correct_accel`, the in-use accelerometer
 /// correction ([`Gait::accel_correction`]) is estimated from the stances, applied to the

@@ -53,6 +53,24 @@ pub(crate) fn array3<'py>(
     PyArray1::from_vec(py, flat).reshape([n, 3])
 }
 
+/// A count (an order, a factor, a number of risers or threads): a non-negative integer, a
+/// negative one being a `ParameterError` (not the `OverflowError` of a plain `usize`).
+pub(crate) fn count(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+    let v: i64 = obj.extract()?;
+    usize::try_from(v).map_err(|_| {
+        crate::errors::ParameterError::new_err(format!("{v}: a count must be 0 or more"))
+    })
+}
+
+/// [`count`], or None.
+pub(crate) fn optional_count(obj: &Bound<'_, PyAny>) -> PyResult<Option<usize>> {
+    if obj.is_none() {
+        Ok(None)
+    } else {
+        count(obj).map(Some)
+    }
+}
+
 /// A float64 numpy array.
 pub(crate) type Array<'py> = Bound<'py, PyArray1<f64>>;
 

@@ -15,7 +15,7 @@ pub(crate) fn butter_lowpass<'py>(
     py: Python<'py>,
     cutoff_hz: f64,
     fs: f64,
-    order: usize,
+    #[pyo3(from_py_with = crate::arrays::count)] order: usize,
 ) -> PyResult<(Array<'py>, Array<'py>)> {
     let c = filter::butter_lowpass_order(order, cutoff_hz, fs).py(py)?;
     Ok((
@@ -34,7 +34,7 @@ pub(crate) fn filtfilt<'py>(
     x: &Bound<'_, PyAny>,
     fs: f64,
     cutoff_hz: f64,
-    order: usize,
+    #[pyo3(from_py_with = crate::arrays::count)] order: usize,
     padding: &str,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let padding: Padding = parse(py, padding)?;
@@ -49,7 +49,7 @@ pub(crate) fn filtfilt<'py>(
 pub(crate) fn decimate<'py>(
     py: Python<'py>,
     x: &Bound<'_, PyAny>,
-    q: usize,
+    #[pyo3(from_py_with = crate::arrays::count)] q: usize,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let y = filter::decimate(&floats(x, "x")?, q).py(py)?;
     Ok(PyArray1::from_vec(py, y))

@@ -155,12 +155,12 @@ pub(crate) fn fit(
     bracket: Option<(f64, f64)>,
     sensor: Option<&Bound<'_, PyAny>>,
     stop_at_error: Option<f64>,
-    min_converged: Option<usize>,
+    #[pyo3(from_py_with = crate::arrays::optional_count)] min_converged: Option<usize>,
     cutoff_hz: f64,
     padding: &str,
     drift: &str,
     rate_hz: Option<f64>,
-    jobs: Option<usize>,
+    #[pyo3(from_py_with = crate::arrays::optional_count)] jobs: Option<usize>,
     strict: bool,
 ) -> PyResult<PyFitReport> {
     let mut items = Vec::new();

@@ -44,6 +44,12 @@ fn _gaitcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     )?;
     m.add("FitError", py.get_type::<errors::FitError>())?;
     m.add("GaitcalWarning", py.get_type::<errors::GaitcalWarning>())?;
+    // Every GaitcalError has path, line, column and column_name, None where they do not apply
+    // (class attributes, which an instance's own override).
+    let base = py.get_type::<errors::GaitcalError>();
+    for attr in ["path", "line", "column", "column_name"] {
+        base.setattr(attr, py.None())?;
+    }
     m.add_class::<sensor::PySensor>()?;
     m.add_class::<trial::PyTrial>()?;
     m.add_class::<strapdown::PyTrajectory>()?;

@@ -152,6 +152,11 @@ impl PyRecording {
             Ok(k) => [k; 3],
             Err(_) => factor.extract::<[f64; 3]>()?,
         };
+        if !f.iter().all(|k| k.is_finite() && *k > 0.0) {
+            return Err(ParameterError::new_err(format!(
+                "the gyroscope scale must be positive and finite, not {f:?}"
+            )));
+        }
         Ok(Self {
             inner: self.inner.with_gyro_scaled(f),
         })
@@ -180,15 +185,13 @@ pub(crate) fn read_recording(
     format: &str,
     map: Option<Vec<String>>,
     rate_hz: Option<f64>,
-    header_rows: Option<usize>,
+    #[pyo3(from_py_with = crate::arrays::optional_count)] header_rows: Option<usize>,
 ) -> PyResult<PyRecording> {
     let mut m = gaitcal::recording::ColumnMap::of(parse(py, format)?);
     if let Some(h) = header_rows {
         m.header_rows = h;
     }
-    for spec in map.unwrap_or_default() {
-        m.set(&spec).py(py)?;
-    }
+    m.set_all(&map.unwrap_or_default()).py(py)?;
     let inner = py
         .detach(|| gaitcal::recording::read_recording(&path, &m, rate_hz))
         .py(py)?;

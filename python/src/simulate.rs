@@ -76,7 +76,7 @@ pub(crate) fn simulate_stepup<'py>(
 pub(crate) fn simulate_walk<'py>(
     py: Python<'py>,
     seed: u64,
-    strides: usize,
+    #[pyo3(from_py_with = crate::arrays::count)] strides: usize,
     stride_m: f64,
     rise_m: f64,
     turn_deg: f64,

@@ -6,8 +6,8 @@ use std::path::PathBuf;
 
 use gaitcal::stairs::{RecordingStairsReport, StairGeometry, climb_recording};
 use gaitcal::strides::{
-    DEFAULT_RECORDING_BRACKET, GaitOptions, Horizontal, RecordingFit, RecordingFitOptions,
-    StanceConfig, WindowTarget, calibrate_recording, read_targets,
+    DEFAULT_RECORDING_BRACKET, GaitOptions, RecordingFit, RecordingFitOptions, StanceConfig,
+    WindowTarget, calibrate_recording, read_targets, window_target,
 };
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -61,7 +61,7 @@ pub fn reconstruct_strides(
     recording: &PyRecording,
     sensitivity: f64,
     rise_m: Option<f64>,
-    risers: Option<usize>,
+    #[pyo3(from_py_with = crate::arrays::optional_count)] risers: Option<usize>,
     correct_accel: bool,
     cutoff_hz: Option<f64>,
     stance_dps: Option<f64>,
@@ -109,10 +109,21 @@ pub(crate) fn targets_arg(
         return py.detach(|| read_targets(&p)).py(py);
     }
     let mut list = Vec::new();
-    for row in t.try_iter()? {
+    for (k, row) in t.try_iter()?.enumerate() {
         let row = row?;
-        let get = |k: &str| -> PyResult<Option<f64>> {
-            match row.get_item(k) {
+        if let Ok(d) = row.cast::<pyo3::types::PyDict>() {
+            for key in d.keys() {
+                let key: String = key.extract()?;
+                if !["start_s", "end_s", "dx_m", "dz_m", "horizontal"].contains(&key.as_str()) {
+                    return Err(ParameterError::new_err(format!(
+                        "target {k}: unknown key '{key}' (a target has start_s, end_s, dx_m, \
+                         dz_m and, optionally, horizontal: \"net\" or \"path\")"
+                    )));
+                }
+            }
+        }
+        let get = |key: &str| -> PyResult<Option<f64>> {
+            match row.get_item(key) {
                 Ok(v) if !v.is_none() => Ok(Some(v.extract::<f64>()?)),
                 _ => Ok(None),
             }
@@ -120,13 +131,21 @@ pub(crate) fn targets_arg(
         let (Some(start_s), Some(end_s)) = (get("start_s")?, get("end_s")?) else {
             return Err(PyTypeError::new_err("each target needs start_s and end_s"));
         };
-        list.push(WindowTarget {
-            start_s,
-            end_s,
-            dx_m: get("dx_m")?,
-            dz_m: get("dz_m")?,
-            horizontal: Horizontal::Net,
-        });
+        let mut t = window_target(start_s, end_s, get("dx_m")?, get("dz_m")?).py(py)?;
+        if let Ok(h) = row.get_item("horizontal")
+            && !h.is_none()
+        {
+            t.horizontal = match h.extract::<String>()?.as_str() {
+                "net" => gaitcal::strides::Horizontal::Net,
+                "path" => gaitcal::strides::Horizontal::Path,
+                other => {
+                    return Err(ParameterError::new_err(format!(
+                        "target {k}: horizontal is \"net\" or \"path\", not '{other}'"
+                    )));
+                }
+            };
+        }
+        list.push(t);
     }
     Ok(list)
 }

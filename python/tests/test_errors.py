@@ -172,3 +172,35 @@ def test_a_huge_file_is_refused_before_it_is_read(tmp_path):
         f.truncate(1 << 30)
     with pytest.raises(gaitcal.FileError, match="over the 512 MiB"):
         gaitcal.read_trial(p)
+
+
+def test_targets_from_python_go_through_the_cli_checks():
+    walk = gaitcal.read_recording(FIXTURES / "real" / "gaitmap" / "level_walk_lateral.csv", format="gaitmap-left", rate_hz=204.8)
+    with pytest.raises(gaitcal.ParameterError, match="finite start_s < end_s"):
+        gaitcal.fit_recording(walk, [{"start_s": float("nan"), "end_s": 3.4, "dx_m": 1.4}])
+    with pytest.raises(gaitcal.ParameterError, match="unknown key 'dx'"):
+        gaitcal.fit_recording(walk, [{"start_s": 2.4, "end_s": 3.4, "dx": 1.4}])
+    with pytest.raises(gaitcal.ParameterError, match="neither dx_m nor dz_m"):
+        gaitcal.fit_recording(walk, [{"start_s": 2.4, "end_s": 3.4, "dx_m": None, "dz_m": None}])
+    with pytest.raises(gaitcal.ParameterError, match="span the same strides"):
+        gaitcal.fit_recording(walk, [{"start_s": 2.4, "end_s": 3.4, "dx_m": 1.4}] * 2)
+    with pytest.raises(gaitcal.ParameterError, match="positive and finite"):
+        walk.with_gyro_scaled(float("nan"))
+
+
+def test_counts_are_parameter_errors_and_every_error_has_its_location_attributes():
+    rec = gaitcal.read_recording(FIXTURES / "real" / "gaitmap" / "stair_up_instep.csv", format="gaitmap-left")
+    for call in [lambda: gaitcal.reconstruct_strides(rec, rise_m=0.145, risers=-1),
+                 lambda: gaitcal.butter_lowpass(15.0, FS, order=-1),
+                 lambda: gaitcal.fit(FIXTURES / "stepup" / "trial_01.csv", height=0.2, jobs=-1)]:
+        with pytest.raises(gaitcal.ParameterError) as e:
+            call()
+        assert e.value.path is None and e.value.line is None and e.value.column_name is None
+
+
+def test_jobs_beyond_the_cores_are_capped_with_a_warning():
+    import os
+    with pytest.warns(gaitcal.GaitcalWarning, match="jobs asked"):
+        r = gaitcal.fit(FIXTURES / "stepup" / "trial_01.csv", height=0.202, distance=0.3,
+                        sensor=FIXTURES / "stepup" / "sensor.json", jobs=(os.cpu_count() or 1) * 100)
+    assert r.converged

@@ -92,9 +92,7 @@ impl PipelineArgs {
             },
             f => ColumnMap::of(f.parse::<Format>()?),
         };
-        for spec in &self.maps {
-            map.set(spec)?;
-        }
+        map.set_all(&self.maps)?;
         Ok(Some(map))
     }
 
@@ -217,8 +215,10 @@ pub fn parse_pair(s: &str) -> Result<(f64, f64), String> {
     }
 }
 
-/// Refuses an output path that is one of the inputs: gaitcal never overwrites its input.
+/// Refuses an output path that is one of the inputs (gaitcal never overwrites its input) or
+/// an existing special file, before any work.
 pub fn check_output(output: &Path, inputs: &[&Path]) -> Result<(), Failure> {
+    gaitcal::io::check_writable(output)?;
     let out = std::fs::canonicalize(output).ok();
     for input in inputs {
         let same = match (&out, std::fs::canonicalize(input).ok()) {

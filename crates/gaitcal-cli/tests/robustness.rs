@@ -105,6 +105,22 @@ fn fit_with(args: &[&'static str]) -> Vec<&'static str> {
     a
 }
 
+/// A PyShoe trial with every data row's cells passed through `f` (cells, row index).
+fn pyshoe_with(f: impl Fn(&mut Vec<String>, usize)) -> String {
+    let text = std::fs::read_to_string(fixture("real/pyshoe/2017-11-22-11-22-03.csv")).unwrap();
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        if i == 0 {
+            out.push(line.to_string());
+            continue;
+        }
+        let mut cells: Vec<String> = line.split(',').map(str::to_string).collect();
+        f(&mut cells, i - 1);
+        out.push(cells.join(","));
+    }
+    out.join("\n") + "\n"
+}
+
 fn cases() -> Vec<Case> {
     use Input::*;
     let lines = trial_lines();
@@ -136,6 +152,8 @@ fn cases() -> Vec<Case> {
         joined(&l)
     };
     let stairs = "%real/gaitmap/stair_up_instep.csv";
+    let walk = "%real/gaitmap/level_walk_lateral.csv";
+    let pyshoe = "%real/pyshoe/2017-11-22-11-22-03.csv";
     let mut v = vec![
         case(
             "missing-file",
@@ -435,6 +453,140 @@ fn cases() -> Vec<Case> {
             ],
             2,
             &["dz 30 m is not a climb", "21 strides"],
+        ),
+        case(
+            "targets-duplicated",
+            vec![Text(
+                "t.csv",
+                "start_s,end_s,dx_m\n4.4,5.4,1.3\n4.4,5.4,1.3\n".into(),
+            )],
+            &[
+                "fit",
+                stairs,
+                "--format",
+                "gaitmap-left",
+                "--targets",
+                "@t.csv",
+            ],
+            2,
+            &["targets 1 and 2", "span the same strides"],
+        ),
+        case(
+            "bracket-absurd",
+            vec![],
+            &[
+                "fit",
+                stairs,
+                "--format",
+                "gaitmap-left",
+                "--total-height",
+                "4.205",
+                "--bracket",
+                "1e-9,1e9",
+            ],
+            2,
+            &["must lie within [0.1, 10]"],
+        ),
+        case(
+            "recording-huge-cell",
+            vec![Text(
+                "r.csv",
+                pyshoe_with(|c, i| {
+                    if i == 500 {
+                        c[4] = "1e300".into()
+                    }
+                }),
+            )],
+            &["stairs", "@r.csv", "--format", "pyshoe"],
+            2,
+            &[
+                "r.csv:502:5 (column 'gyro_x')",
+                "1.0000e300 rad/s",
+                "beyond any body-worn IMU's range",
+            ],
+        ),
+        case(
+            "recording-time-in-ms",
+            vec![Text(
+                "r.csv",
+                pyshoe_with(|c, _| c[0] = format!("{}", c[0].parse::<f64>().unwrap() * 1000.0)),
+            )],
+            &["stairs", "@r.csv", "--format", "pyshoe"],
+            2,
+            &["0.2000 Hz is implausible", "--map time=COLUMN:s:0.001"],
+        ),
+        case(
+            "recording-rate-disagrees",
+            vec![],
+            &["stairs", pyshoe, "--format", "pyshoe", "--rate", "100"],
+            2,
+            &["the time column says 200.0014 Hz but --rate (rate_hz) says 100 Hz"],
+        ),
+        case(
+            "recording-rate-absurd",
+            vec![],
+            &[
+                "stairs",
+                walk,
+                "--format",
+                "gaitmap-left",
+                "--rate",
+                "0.001",
+            ],
+            2,
+            &["0.0010 Hz is implausible", "check --rate"],
+        ),
+        case(
+            "map-twice",
+            vec![],
+            &[
+                "stairs",
+                stairs,
+                "--format",
+                "gaitmap-left",
+                "--map",
+                "gyro_y=left_sensor/gyr_y:dps",
+                "--map",
+                "gyro_y=left_sensor/gyr_x:dps",
+            ],
+            2,
+            &["the gyroscope y is mapped twice"],
+        ),
+        case(
+            "accelerometer-zero",
+            vec![Text(
+                "r.csv",
+                pyshoe_with(|c, _| {
+                    c[1..4].iter_mut().for_each(|v| *v = "0".into());
+                }),
+            )],
+            &[
+                "stairs",
+                "@r.csv",
+                "--format",
+                "pyshoe",
+                "--detector",
+                "gyro",
+                "--correct-accel",
+            ],
+            2,
+            &["the accelerometer reads 0.000 m/s² at rest, not gravity"],
+        ),
+        case(
+            "output-special-file",
+            vec![],
+            &[
+                "fit",
+                "--height",
+                "0.202",
+                "--sensor",
+                "%stepup/sensor.json",
+                "--plot",
+                "/dev/null",
+                "%stepup/trial_01.csv",
+            ],
+            2,
+            &["/dev/null: not a regular file"],
         ),
         case(
             "targets-file-negative",

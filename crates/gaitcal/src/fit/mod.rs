@@ -163,7 +163,12 @@ pub fn fit_with_progress<S: TrialSource + ?Sized>(
             g0: options.prepare.g0,
         },
         rates: fits,
-        warnings: Vec::new(),
+        warnings: options
+            .jobs
+            .filter(|&k| k > max_jobs())
+            .map(|k| format!("{k} jobs asked, {} used: the machine's cores", max_jobs()))
+            .into_iter()
+            .collect(),
     })
 }
 
@@ -185,7 +190,13 @@ struct TrialPass {
     rates: Vec<RatePass>,
 }
 
-/// Maps `f` over `0..n` on `jobs` threads (None: all cores), keeping the order.
+/// The most worker threads a fit starts: the machine's cores (more only wait).
+pub fn max_jobs() -> usize {
+    std::thread::available_parallelism().map_or(1, usize::from)
+}
+
+/// Maps `f` over `0..n` on `jobs` threads (None: all cores; at most [`max_jobs`]), keeping the
+/// order.
 fn par_map<T: Send>(
     jobs: Option<usize>,
     n: usize,
@@ -195,7 +206,7 @@ fn par_map<T: Send>(
         Some(1) => Ok((0..n).map(f).collect()),
         Some(k) => {
             let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(k)
+                .num_threads(k.min(max_jobs()))
                 .build()
                 .map_err(|e| Error::invalid(format!("cannot start {k} worker threads: {e}")))?;
             Ok(pool.install(|| (0..n).into_par_iter().map(&f).collect()))

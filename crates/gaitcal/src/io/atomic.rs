@@ -15,9 +15,24 @@ fn io_error(path: &Path, source: std::io::Error) -> Error {
     }
 }
 
+/// An error unless `path` is a new path or a regular file: gaitcal never replaces a device,
+/// a FIFO, a socket or a folder with its output. Called before any work, and again at writing.
+pub fn check_writable(path: &Path) -> Result<()> {
+    match std::fs::metadata(path) {
+        Ok(m) if !m.is_file() => Err(Error::invalid(format!(
+            "{}: not a regular file (a device, FIFO, socket or folder): gaitcal writes its \
+             outputs to new paths or regular files only; print JSON with --json instead",
+            path.display()
+        ))),
+        _ => Ok(()),
+    }
+}
+
 /// Writes `contents` to `path` through a temporary file in the same folder, renamed into place
-/// only once it is complete: readers see the old file or the new one, never a part.
+/// only once it is complete: readers see the old file or the new one, never a part. A path
+/// that exists and is not a regular file is refused ([`check_writable`]).
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
+    check_writable(path)?;
     let file_name = path
         .file_name()
         .ok_or_else(|| Error::invalid(format!("{}: not a file path", path.display())))?;
@@ -74,5 +89,13 @@ mod tests {
         let e = write_atomic(&p, b"x").unwrap_err();
         assert!(matches!(e, Error::Io { .. }));
         assert!(e.to_string().contains("a.txt"));
+    }
+
+    #[test]
+    fn special_files_are_never_replaced() {
+        let e = write_atomic(Path::new("/dev/null"), b"x").unwrap_err();
+        assert!(e.to_string().contains("not a regular file"), "{e}");
+        assert!(!std::fs::metadata("/dev/null").unwrap().is_file());
+        assert!(write_atomic(&std::env::temp_dir(), b"x").is_err());
     }
 }

@@ -84,7 +84,8 @@ pub fn fit_temperature(temp_c: &[f64], output: &[f64]) -> Result<TemperatureFit>
     let y = DVector::from_column_slice(output);
     let beta = design
         .clone()
-        .svd(true, true)
+        .try_svd(true, true, f64::EPSILON, 1000)
+        .ok_or_else(|| Error::invalid("temperature regression failed: no convergence"))?
         .solve(&y, 1e-12)
         .map_err(|e| Error::invalid(format!("temperature regression failed: {e}")))?;
     let (beta1, intercept) = (beta[0], beta[1]);

@@ -238,6 +238,27 @@ impl ColumnMap {
         }
     }
 
+    /// The user's entries over the preset: each replaces the preset's entry for its quantity,
+    /// and a quantity given twice is refused (the last would silently win).
+    pub fn set_all<S: AsRef<str>>(&mut self, specs: &[S]) -> Result<()> {
+        let mut seen: Vec<Quantity> = Vec::new();
+        for spec in specs {
+            let spec = spec.as_ref();
+            let Some((quantity, _)) = spec.split_once('=') else {
+                return self.set(spec);
+            };
+            let quantity: Quantity = quantity.trim().parse()?;
+            if seen.contains(&quantity) {
+                return Err(Error::invalid(format!(
+                    "the {quantity} is mapped twice (--map / map=): give each quantity once"
+                )));
+            }
+            seen.push(quantity);
+            self.set(spec)?;
+        }
+        Ok(())
+    }
+
     /// One entry, `QUANTITY=COLUMN[:UNIT[:SCALE]]`, for example `gyro_y=gyr_y:dps:-1` or
     /// `time=t:s` (`samples` for a counter). Replaces an entry for the same quantity.
     pub fn set(&mut self, spec: &str) -> Result<()> {

@@ -23,6 +23,17 @@ mod columns;
 pub use crate::io::csv::suggest_format;
 pub use columns::{ColumnMap, ColumnSource, Foot, Format, Quantity, TimeUnit};
 
+/// The largest rate a body-worn gyroscope reads (rad/s): 100 rad/s ≈ 5700 deg/s, beyond the
+/// ±2000 deg/s of a foot IMU's widest range.
+pub const MAX_GYRO_RADPS: f64 = 100.0;
+/// The largest specific force a body-worn accelerometer reads (m/s²): about 200 g.
+pub const MAX_ACC_MPS2: f64 = 2000.0;
+/// The sampling rates a foot IMU records at, at most and at least (Hz): below 10 Hz no stride
+/// is resolved (a time column in ms read as s gives 0.2 Hz).
+pub const MIN_RATE_HZ: f64 = 10.0;
+/// See [`MIN_RATE_HZ`].
+pub const MAX_RATE_HZ: f64 = 20_000.0;
+
 /// A six-axis recording in SI units: gyroscope in rad/s, accelerometer in m/s².
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recording {
@@ -191,64 +202,113 @@ pub fn parse_recording(
 ) -> Result<Recording> {
     if let Some(r) = rate_hz {
         ensure_positive("sampling rate (Hz)", r)?;
+        // A time column in seconds must agree with the rate given; one that cannot be read
+        // (or counts samples) is replaced by it, as asked.
+        if let Ok(by_time) = parse_columns(bytes, path, map, None)
+            && (by_time.rate_hz / r - 1.0).abs() > 0.01
+        {
+            return Err(Error::invalid(format!(
+                "{}: the time column says {:.4} Hz but --rate (rate_hz) says {r} Hz: drop --rate \
+                 to read the time column as it comes, or check which is right",
+                path.display(),
+                by_time.rate_hz
+            )));
+        }
     }
-    let (columns, plan) = read_columns_with_header(bytes, path, map.header_rows, |names, loc| {
-        let entries = if map.entries.is_empty() {
-            ColumnMap::gaitcal_from_header(names, loc)?
-        } else {
-            map.entries.clone()
-        };
-        let mut picked = Vec::new();
-        let mut plan = Vec::new();
-        for (quantity, src) in &entries {
-            if *quantity == Quantity::Time && rate_hz.is_some() {
-                continue;
+    parse_columns(bytes, path, map, rate_hz)
+}
+
+fn parse_columns(
+    bytes: &[u8],
+    path: &Path,
+    map: &ColumnMap,
+    rate_hz: Option<f64>,
+) -> Result<Recording> {
+    let (columns, (plan, picked)) =
+        read_columns_with_header(bytes, path, map.header_rows, |names, loc| {
+            let entries = if map.entries.is_empty() {
+                ColumnMap::gaitcal_from_header(names, loc)?
+            } else {
+                map.entries.clone()
+            };
+            let mut picked = Vec::new();
+            let mut plan = Vec::new();
+            for (quantity, src) in &entries {
+                if *quantity == Quantity::Time && rate_hz.is_some() {
+                    continue;
+                }
+                let index = match src
+                    .column
+                    .strip_prefix('#')
+                    .and_then(|n| n.parse::<usize>().ok())
+                {
+                    Some(i) if i < names.len() => i,
+                    Some(i) => {
+                        return Err(Error::parse(
+                            loc.clone(),
+                            format!("there is no column #{i}: the file has {}", names.len()),
+                        ));
+                    }
+                    None => names.iter().position(|n| *n == src.column).ok_or_else(|| {
+                        Error::parse(
+                            loc.clone(),
+                            format!("missing column '{}' (the {quantity})", src.column),
+                        )
+                    })?,
+                };
+                picked.push((index, src.column.clone()));
+                plan.push((*quantity, src.clone()));
             }
-            let index = match src
-                .column
-                .strip_prefix('#')
-                .and_then(|n| n.parse::<usize>().ok())
-            {
-                Some(i) if i < names.len() => i,
-                Some(i) => {
+            for required in (0..3).map(Quantity::Gyro).chain((0..3).map(Quantity::Acc)) {
+                if !plan.iter().any(|(q, _)| *q == required) {
                     return Err(Error::parse(
                         loc.clone(),
-                        format!("there is no column #{i}: the file has {}", names.len()),
+                        format!(
+                            "no column holds the {required}: name it with --map / map= (e.g. \
+                         --map {}=COLUMN:UNIT)",
+                            match required {
+                                Quantity::Gyro(i) => ["gyro_x", "gyro_y", "gyro_z"][i.min(2)],
+                                Quantity::Acc(i) => ["acc_x", "acc_y", "acc_z"][i.min(2)],
+                                Quantity::Time => "time",
+                            }
+                        ),
                     ));
                 }
-                None => names.iter().position(|n| *n == src.column).ok_or_else(|| {
-                    Error::parse(
-                        loc.clone(),
-                        format!("missing column '{}' (the {quantity})", src.column),
-                    )
-                })?,
-            };
-            picked.push((index, src.column.clone()));
-            plan.push((*quantity, src.clone()));
-        }
-        for required in (0..3).map(Quantity::Gyro).chain((0..3).map(Quantity::Acc)) {
-            if !plan.iter().any(|(q, _)| *q == required) {
-                return Err(Error::parse(
-                    loc.clone(),
-                    format!(
-                        "no column holds the {required}: name it with --map / map= (e.g. \
-                         --map {}=COLUMN:UNIT)",
-                        match required {
-                            Quantity::Gyro(i) => ["gyro_x", "gyro_y", "gyro_z"][i.min(2)],
-                            Quantity::Acc(i) => ["acc_x", "acc_y", "acc_z"][i.min(2)],
-                            Quantity::Time => "time",
-                        }
-                    ),
-                ));
             }
-        }
-        Ok((picked, plan))
-    })?;
+            Ok((picked.clone(), (plan, picked)))
+        })?;
     let file = Location::file(path);
     let (mut gyro, mut acc): ([Vec<f64>; 3], [Vec<f64>; 3]) = Default::default();
     let mut time: Option<(Vec<f64>, TimeUnit)> = None;
-    for ((quantity, src), values) in plan.into_iter().zip(columns.values) {
+    for (((quantity, src), values), (index, name)) in
+        plan.into_iter().zip(columns.values).zip(picked)
+    {
         let scaled: Vec<f64> = values.iter().map(|v| v * src.scale).collect();
+        // Plausible for a body-worn IMU, after conversion: a cell of 1e300 (or a wrong unit)
+        // is a fault named where it is, never a NaN in every total.
+        let (limit, unit) = match (quantity, src.unit) {
+            (Quantity::Time, _) => (f64::INFINITY, "s"),
+            (Quantity::Gyro(_), Some(Unit::DegPerSec)) => (MAX_GYRO_RADPS.to_degrees(), "deg/s"),
+            (Quantity::Gyro(_), _) => (MAX_GYRO_RADPS, "rad/s"),
+            (Quantity::Acc(_), Some(Unit::G)) => (MAX_ACC_MPS2 / STANDARD_GRAVITY, "g"),
+            (Quantity::Acc(_), _) => (MAX_ACC_MPS2, "m/s²"),
+        };
+        if let Some(k) = scaled
+            .iter()
+            .position(|v| !v.is_finite() || v.abs() > limit)
+        {
+            return Err(Error::parse(
+                file.clone()
+                    .at_line(columns.lines[k])
+                    .at_named_column(index + 1, name),
+                format!(
+                    "the {quantity} reads {:.4e} {unit}, beyond any body-worn IMU's range \
+                     (±{limit:.0} {unit}): a corrupt cell, or the wrong unit or scale for this \
+                     column (--format, --map)",
+                    scaled[k]
+                ),
+            ));
+        }
         match quantity {
             Quantity::Time => time = Some((scaled, src.time_unit)),
             Quantity::Gyro(i) => {
@@ -305,6 +365,18 @@ pub fn parse_recording(
             )));
         }
     };
+    if !(MIN_RATE_HZ..=MAX_RATE_HZ).contains(&rate) {
+        return Err(Error::invalid(format!(
+            "{}: a sampling rate of {rate:.4} Hz is implausible for a foot IMU ({MIN_RATE_HZ}–\
+             {MAX_RATE_HZ} Hz): {}",
+            path.display(),
+            if rate_hz.is_some() {
+                "check --rate (rate_hz)"
+            } else {
+                "is the time column in ms? (--map time=COLUMN:s:0.001), or give --rate HZ"
+            }
+        )));
+    }
     let mut r = Recording::new(path.display().to_string(), rate, gyro, acc)?;
     r.start_s = start;
     r.time_base = time_base;

@@ -150,7 +150,17 @@ impl Gait {
                 jtj += j * j.transpose();
                 jtr += j * (r - g0);
             }
-            let svd = jtj.svd(false, false);
+            // A bounded SVD: nalgebra's default iterates without end on a NaN matrix (an
+            // accelerometer that reads zero gives one).
+            let Some(svd) = jtj
+                .iter()
+                .all(|v| v.is_finite())
+                .then(|| jtj.try_svd(false, false, f64::EPSILON, 1000))
+                .flatten()
+            else {
+                ok = false;
+                break;
+            };
             let (max, min) = (svd.singular_values.max(), svd.singular_values.min());
             condition = if min > 0.0 { max / min } else { f64::INFINITY };
             if condition > 1e6 {

@@ -276,6 +276,11 @@ pub fn evaluate_targets(
     Ok(target_results(gait, &tw, targets, method, sensitivity))
 }
 
+/// The widest bracket of a recording's S (recorded/true rate).
+pub const MIN_RECORDING_S: f64 = 0.1;
+/// See [`MIN_RECORDING_S`].
+pub const MAX_RECORDING_S: f64 = 10.0;
+
 /// Points of the coarse scan of the bracket before the search.
 const SCAN_POINTS: usize = 21;
 
@@ -348,7 +353,37 @@ pub fn fit_recording(
     }
     check_bracket(bracket)?;
     let (lo, hi) = bracket;
+    // S is recorded/true rate: a gyroscope off by more than a factor of 10 is not one a
+    // displacement fit can identify (the slope at the answer is nil), but a wrong unit.
+    if lo < MIN_RECORDING_S || hi > MAX_RECORDING_S {
+        return Err(Error::invalid(format!(
+            "the bracket [{lo}, {hi}] must lie within [{MIN_RECORDING_S}, {MAX_RECORDING_S}]: S \
+             is recorded/true rate, near 1 for a gyroscope in its stated unit (--bracket)"
+        )));
+    }
     let tw = target_windows(gait, targets)?;
+    // Evidence counted once: two targets of the same kind over the same strides are one.
+    for (j, w) in tw.windows.iter().enumerate() {
+        if let Some(k) =
+            (0..j).find(|&k| tw.windows[k] == *w && targets[k].horizontal == targets[j].horizontal)
+        {
+            return Err(Error::invalid(format!(
+                "targets {} and {} ({:.3}–{:.3} s) span the same strides: the same evidence \
+                 would count twice in S's interval; keep one",
+                k + 1,
+                j + 1,
+                targets[j].start_s,
+                targets[j].end_s
+            )));
+        }
+    }
+    let overlapping = (1..tw.windows.len())
+        .filter(|&j| {
+            tw.windows[..j]
+                .iter()
+                .any(|v| v[0] < tw.windows[j][1] && tw.windows[j][0] < v[1])
+        })
+        .count();
     // Every known component's error at S.
     let errors = |s: f64| {
         let scale = gait.scale(s);
@@ -443,6 +478,13 @@ pub fn fit_recording(
         MIN_INFORMATION_M * targets.len() as f64,
         "m",
     ));
+    if overlapping > 0 {
+        warnings.push(format!(
+            "{overlapping} of the {} targets overlap others: their errors share strides, so the \
+             interval of S, which takes them as independent, is too narrow",
+            targets.len()
+        ));
+    }
     warnings.extend(gait.warnings().iter().cloned());
     warnings.extend(gait.gravity_check().warning);
     Ok(RecordingFit {

@@ -61,7 +61,7 @@ pub use stances::{Detector, StanceConfig};
 use stances::{detect_stances, foot_flat, rests_within, shoe_stances};
 pub use targets::{
     Horizontal, MAX_STRIDE_DX_M, MAX_STRIDE_DZ_M, WindowTarget, read_targets,
-    whole_recording_target,
+    whole_recording_target, window_target,
 };
 
 /// A recording prepared for stride-by-stride reconstruction.
@@ -165,6 +165,13 @@ impl Gait {
         let (windows, standing) = still_windows(&norm, &stances, rate);
         let rest_means = (windows.into_iter().map(mean_of).collect(), standing);
         let rest_gravity = median(rests.iter().map(|p| norm3(mean_of(p.range()))).collect());
+        if rest_gravity.is_nan() || rest_gravity <= 0.1 * options.g0 {
+            return Err(Error::invalid(format!(
+                "{}: the accelerometer reads {rest_gravity:.3} m/s² at rest, not gravity: is it \
+                 recorded, and mapped to the right columns and unit (--format, --map)?",
+                recording.name()
+            )));
+        }
         Ok(Self {
             name: recording.name().to_string(),
             rate_hz: rate,

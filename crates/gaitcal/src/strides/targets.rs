@@ -109,6 +109,35 @@ pub fn read_targets(path: &Path) -> Result<Vec<WindowTarget>> {
     Ok(out)
 }
 
+/// A window target from its parts, checked as a targets file's row is: finite times with
+/// `start_s < end_s`, and at least one known component (`dx_m`, `dz_m`; None or NaN for not
+/// known). What Python's list-of-dicts targets go through.
+pub fn window_target(
+    start_s: f64,
+    end_s: f64,
+    dx_m: Option<f64>,
+    dz_m: Option<f64>,
+) -> Result<WindowTarget> {
+    if !(start_s.is_finite() && end_s.is_finite() && start_s < end_s) {
+        return Err(Error::invalid(format!(
+            "a target needs finite start_s < end_s, not {start_s} and {end_s}"
+        )));
+    }
+    let (dx_m, dz_m) = (dx_m.filter(|v| !v.is_nan()), dz_m.filter(|v| !v.is_nan()));
+    if dx_m.is_none() && dz_m.is_none() {
+        return Err(Error::invalid(format!(
+            "the target {start_s}–{end_s} s gives neither dx_m nor dz_m"
+        )));
+    }
+    Ok(WindowTarget {
+        start_s,
+        end_s,
+        dx_m,
+        dz_m,
+        horizontal: Horizontal::Net,
+    })
+}
+
 /// The largest horizontal displacement of one stride taken as possible (m).
 pub const MAX_STRIDE_DX_M: f64 = 3.0;
 

@@ -204,3 +204,8 @@ def test_jobs_beyond_the_cores_are_capped_with_a_warning():
         r = gaitcal.fit(FIXTURES / "stepup" / "trial_01.csv", height=0.202, distance=0.3,
                         sensor=FIXTURES / "stepup" / "sensor.json", jobs=(os.cpu_count() or 1) * 100)
     assert r.converged
+
+
+def test_an_absurd_rate_is_refused_not_integrated_to_nan():
+    with pytest.raises(gaitcal.ParameterError, match="implausible for a body-worn IMU"):
+        gaitcal.strapdown(np.zeros(100), np.zeros(100), np.full(100, 9.81), 1e-300)

@@ -123,7 +123,7 @@ proptest! {
                 }
             }
         } else {
-            prop_assert!(n < 2 || !(fs.is_finite() && fs > 0.0 && theta0.is_finite())
+            prop_assert!(n < 2 || !(fs.is_finite() && (1.0..=1e6).contains(&fs) && theta0.is_finite())
                 || w.iter().chain(&fx).chain(&fz).any(|v| !v.is_finite()));
         }
         let _ = still_periods(&w, Some((&fx, &fz)), fs, STANDARD_GRAVITY, &StillConfig::default());

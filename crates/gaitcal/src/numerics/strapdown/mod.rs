@@ -172,6 +172,12 @@ pub struct Strapdown {
     weighted: Weighted,
 }
 
+/// The sampling rates the strapdown integrates (Hz): outside them a step `1/rate` is no
+/// sampling period of a body-worn IMU, and the integration overflows or is meaningless.
+pub const MIN_STRAPDOWN_RATE_HZ: f64 = 1.0;
+/// See [`MIN_STRAPDOWN_RATE_HZ`].
+pub const MAX_STRAPDOWN_RATE_HZ: f64 = 1e6;
+
 impl Strapdown {
     /// Prepares the integration of one window.
     ///
@@ -206,6 +212,13 @@ impl Strapdown {
         ensure_finite("fx", fx)?;
         ensure_finite("fz", fz)?;
         ensure_positive("sampling rate (Hz)", rate_hz)?;
+        if !(MIN_STRAPDOWN_RATE_HZ..=MAX_STRAPDOWN_RATE_HZ).contains(&rate_hz) {
+            return Err(Error::invalid(format!(
+                "a sampling rate of {rate_hz} Hz is implausible for a body-worn IMU \
+                 ({MIN_STRAPDOWN_RATE_HZ}–{MAX_STRAPDOWN_RATE_HZ} Hz): its integration would not \
+                 be finite"
+            )));
+        }
         ensure_positive("g0", options.g0)?;
         if !theta0_rad.is_finite() {
             return Err(Error::invalid(format!(

@@ -460,3 +460,29 @@ fn a_recording_climb_at_several_rates() {
         "{stderr}"
     );
 }
+
+/// The paper's early stop: all six trials stop together and count as converged, with no
+/// "not identified" warning for a trial that has a solution.
+#[test]
+fn the_early_stop_gives_no_false_warning() {
+    let t = trials();
+    let mut a = vec![
+        "fit",
+        "--height",
+        "0.202",
+        "--distance",
+        "0.30",
+        "--stop-at-error",
+        "0.02",
+        "--sensor",
+        SENSOR,
+    ];
+    a.extend(t.iter().map(String::as_str));
+    let (code, stdout, stderr) = gaitcal(&a);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains("6/6") && stdout.contains("stopped_early"),
+        "{stdout}"
+    );
+    assert!(!stdout.contains("not identified"), "{stdout}");
+}

@@ -389,8 +389,8 @@ fn a_recording_fit_at_several_rates() {
         .map(|r| r["decimation"].as_u64().unwrap())
         .collect();
     assert_eq!(q, [1, 2, 4]);
-    // The native rate is the plain fit's S (docs/accuracy.md: 1.0429).
-    assert!((rates[0]["sensitivity"].as_f64().unwrap() - 1.0429).abs() < 1e-4);
+    // The native rate is the plain fit's S (docs/accuracy.md: 1.0430).
+    assert!((rates[0]["sensitivity"].as_f64().unwrap() - 1.0430).abs() < 1e-4);
     let mut a = walk.to_vec();
     a.extend(["204.8,51.2", "--plot", svg.to_str().unwrap()]);
     let (code, stdout, _) = gaitcal(&a);

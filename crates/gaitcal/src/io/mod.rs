@@ -20,7 +20,11 @@ use crate::error::{Error, Result};
 /// 200 Hz is some 200 MB of CSV.
 pub const MAX_INPUT_BYTES: u64 = 512 << 20;
 
-/// A whole input file, refused when it is over [`MAX_INPUT_BYTES`]: a regular file before it is
+/// How much of an input is read before it is taken as text (bytes).
+const BINARY_PROBE_BYTES: u64 = 64 << 10;
+
+/// A whole input file, refused when it is over [`MAX_INPUT_BYTES`] or holds a NUL byte in its
+/// first 64 KiB: a regular file before it is
 /// read (from its size), anything else (a pipe, a device) once that much has been read.
 pub fn read_input(path: &Path) -> Result<Vec<u8>> {
     let io = |source| Error::Io {
@@ -42,10 +46,20 @@ pub fn read_input(path: &Path) -> Result<Vec<u8>> {
     if meta.is_file() && meta.len() > MAX_INPUT_BYTES {
         return Err(too_large(Some(meta.len())));
     }
+    // Text has no NUL byte: a device, a disk image or a binary file is refused from its first
+    // 64 KiB instead of being read to the limit.
     let mut bytes = Vec::new();
-    file.take(MAX_INPUT_BYTES + 1)
+    let mut reader = file.take(MAX_INPUT_BYTES + 1);
+    (&mut reader)
+        .take(BINARY_PROBE_BYTES)
         .read_to_end(&mut bytes)
         .map_err(io)?;
+    if bytes.contains(&0) {
+        return Err(io(std::io::Error::other(
+            "binary data (NUL bytes), not CSV or JSON text: is this the file you meant?",
+        )));
+    }
+    reader.read_to_end(&mut bytes).map_err(io)?;
     if bytes.len() as u64 > MAX_INPUT_BYTES {
         return Err(too_large(None));
     }

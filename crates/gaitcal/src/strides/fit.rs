@@ -90,9 +90,8 @@ struct TargetWindows {
 }
 
 fn target_windows(gait: &Gait, targets: &[WindowTarget]) -> Result<TargetWindows> {
-    let mut strides = Vec::with_capacity(targets.len());
-    let mut windows = Vec::with_capacity(targets.len());
     let margin = (ANCHOR_SEARCH_S * gait.rate_hz).round() as usize;
+    let mut windows = Vec::with_capacity(targets.len());
     for t in targets {
         let (a, b) = (gait.anchor_near(t.start_s), gait.anchor_near(t.end_s));
         if b <= a {
@@ -101,12 +100,32 @@ fn target_windows(gait: &Gait, targets: &[WindowTarget]) -> Result<TargetWindows
                 t.start_s, t.end_s
             )));
         }
-        // The stances in between are zero-velocity updates of a multi-stride target, at their
-        // middles: the first and last stances' own anchors are at their edges (the foot may
+        windows.push([a, b]);
+    }
+    // Evidence counted once (and checked before any stride is prepared): two targets of the
+    // same kind over the same strides are one.
+    for (j, w) in windows.iter().enumerate() {
+        if let Some(k) =
+            (0..j).find(|&k| windows[k] == *w && targets[k].horizontal == targets[j].horizontal)
+        {
+            return Err(Error::invalid(format!(
+                "targets {} and {} ({:.3}–{:.3} s) span the same strides: the same evidence \
+                 would count twice in S's interval; keep one",
+                k + 1,
+                j + 1,
+                targets[j].start_s,
+                targets[j].end_s
+            )));
+        }
+    }
+    let mut strides = Vec::with_capacity(targets.len());
+    for (t, &[a, b]) in targets.iter().zip(&windows) {
+        // The rests in between are zero-velocity updates of a multi-stride target, at their
+        // middles: the first and last rests' own anchors are at their edges (the foot may
         // already be moving there), which is right only where a recording starts or ends.
         let mut anchors = vec![a];
         anchors.extend(
-            gait.stances
+            gait.rests
                 .iter()
                 .map(|p| (p.start + p.end) / 2)
                 .filter(|&k| k > a + margin && k + margin < b),
@@ -115,7 +134,6 @@ fn target_windows(gait: &Gait, targets: &[WindowTarget]) -> Result<TargetWindows
         let chain = gait.chain(&anchors)?;
         check_target(t, chain.len())?;
         strides.push(chain);
-        windows.push([a, b]);
     }
     Ok(TargetWindows { strides, windows })
 }
@@ -362,21 +380,6 @@ pub fn fit_recording(
         )));
     }
     let tw = target_windows(gait, targets)?;
-    // Evidence counted once: two targets of the same kind over the same strides are one.
-    for (j, w) in tw.windows.iter().enumerate() {
-        if let Some(k) =
-            (0..j).find(|&k| tw.windows[k] == *w && targets[k].horizontal == targets[j].horizontal)
-        {
-            return Err(Error::invalid(format!(
-                "targets {} and {} ({:.3}–{:.3} s) span the same strides: the same evidence \
-                 would count twice in S's interval; keep one",
-                k + 1,
-                j + 1,
-                targets[j].start_s,
-                targets[j].end_s
-            )));
-        }
-    }
     let overlapping = (1..tw.windows.len())
         .filter(|&j| {
             tw.windows[..j]

@@ -1,23 +1,69 @@
 //! Arguments in, results out: array-likes to `Vec<f64>`, numpy arrays, option strings through
 //! the core's `FromStr`, reports to dicts through their serde form (the CLI's JSON).
 
-use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayLike2, PyArrayMethods};
+use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
 use crate::errors::py_err;
 
-/// Copies an array-like (any numeric dtype, list or strided view) into a Vec<f64>, so that the
-/// computation can run without the GIL on memory Python cannot change meanwhile. Anything that
-/// is not a 1-D array of numbers is a TypeError naming the argument.
-pub(crate) fn floats(x: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
-    match x.extract::<PyArrayLike1<'_, f64, AllowTypeChange>>() {
-        Ok(a) => Ok(a.as_array().iter().copied().collect()),
-        Err(e) => Err(PyTypeError::new_err(format!(
-            "{name} must be a 1-D array of numbers ({})",
-            e.value(x.py())
-        ))),
+/// A 1-D float64 argument: numpy's own array borrowed when it is float64 and contiguous (no
+/// copy), else converted once by numpy (`asarray(x, float64)` and, for a strided view,
+/// `ascontiguousarray`: vectorised, in numpy's allocator). The slice stays valid for the call,
+/// GIL released or not; Python code that writes to the array from another thread meanwhile
+/// would change the input, as with any numpy function that releases the GIL.
+pub(crate) struct Floats<'py> {
+    array: PyReadonlyArray1<'py, f64>,
+}
+
+impl Floats<'_> {
+    pub(crate) fn as_slice(&self) -> &[f64] {
+        // Contiguous by construction (`floats`).
+        self.array.as_slice().unwrap_or(&[])
     }
+}
+
+impl std::ops::Deref for Floats<'_> {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        self.as_slice()
+    }
+}
+
+/// Borrows or converts an array-like (any numeric dtype, list or strided view) as [`Floats`].
+/// Anything that is not a 1-D array of numbers is a TypeError naming the argument.
+pub(crate) fn floats<'py>(x: &Bound<'py, PyAny>, name: &str) -> PyResult<Floats<'py>> {
+    let py = x.py();
+    let refuse = |detail: String| {
+        PyTypeError::new_err(format!("{name} must be a 1-D array of numbers ({detail})"))
+    };
+    if let Ok(a) = x.cast::<PyArray1<f64>>()
+        && let Ok(array) = a.try_readonly()
+        && array.as_slice().is_ok()
+    {
+        return Ok(Floats { array });
+    }
+    let numpy = py.import("numpy")?;
+    let converted = numpy
+        .call_method1("asarray", (x, "float64"))
+        .map_err(|e| refuse(e.value(py).to_string()))?;
+    let contiguous = numpy
+        .call_method1("ascontiguousarray", (&converted,))
+        .map_err(|e| refuse(e.value(py).to_string()))?;
+    let a =
+        contiguous
+            .cast_into::<PyArray1<f64>>()
+            .map_err(|_| match converted.getattr("ndim") {
+                Ok(ndim) => refuse(format!("got {ndim} dimensions")),
+                Err(e) => refuse(e.value(py).to_string()),
+            })?;
+    let array = a.try_readonly().map_err(|e| refuse(e.to_string()))?;
+    Ok(Floats { array })
+}
+
+/// [`floats`] into an owned vector (one memcpy), for values the result keeps.
+pub(crate) fn owned_floats(x: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
+    Ok(floats(x, name)?.as_slice().to_vec())
 }
 
 /// Three columns from an (n, 3) array-like (one row per sample, numpy's and pandas' habit).

@@ -40,7 +40,8 @@ pub(crate) fn filtfilt<'py>(
     let padding: Padding = parse(py, padding)?;
     let c = filter::butter_lowpass_order(order, cutoff_hz, fs).py(py)?;
     let x = floats(x, "x")?;
-    let y = py.detach(|| filter::filtfilt(&x, &c, padding)).py(py)?;
+    let x = x.as_slice();
+    let y = py.detach(|| filter::filtfilt(x, &c, padding)).py(py)?;
     Ok(PyArray1::from_vec(py, y))
 }
 

@@ -59,13 +59,14 @@ pub(crate) fn calibrate_gyro<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let unit: Unit = parse(py, unit)?;
     let g = floats(gyro, "gyro")?;
+    let g = g.as_slice();
     let cal = if let Some((a, b)) = window {
         let still: Vec<std::ops::Range<usize>> = still
             .unwrap_or_default()
             .into_iter()
             .map(|(a, b)| a..b)
             .collect();
-        lab::calibrate_turn_window(&g, rate_hz, a..b, &still, angle_deg).py(py)?
+        lab::calibrate_turn_window(g, rate_hz, a..b, &still, angle_deg).py(py)?
     } else {
         let nominal = nominal_per_dps
             .or_else(|| unit.default_gyro_nominal())
@@ -76,7 +77,7 @@ pub(crate) fn calibrate_gyro<'py>(
             })?;
         py.detach(|| {
             lab::calibrate_turn(
-                &g,
+                g,
                 unit,
                 rate_hz,
                 nominal,

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use numpy::PyArray2;
 use pyo3::prelude::*;
 
-use crate::arrays::{array3, columns3, floats, parse};
+use crate::arrays::{array3, columns3, owned_floats, parse};
 use crate::errors::{IntoPy, ParameterError};
 use crate::trial::PyTrial;
 
@@ -85,7 +85,7 @@ impl PyRecording {
                     available.join(", ")
                 )));
             }
-            floats(&df.get_item(c)?.call_method1("to_numpy", ("float64",))?, c)
+            owned_floats(&df.get_item(c)?.call_method1("to_numpy", ("float64",))?, c)
         };
         let scaled = |c: &String| -> PyResult<Vec<f64>> {
             Ok(column(c)?.into_iter().map(|v| v * k).collect())

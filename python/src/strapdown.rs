@@ -1,73 +1,125 @@
 //! The sagittal strapdown: `strapdown`, `Strapdown` and `Trajectory`.
 
-use gaitcal::strapdown::{Drift, StrapdownOptions, Trajectory};
-use numpy::PyArray1;
+use gaitcal::strapdown::{Displacement, Drift, StrapdownOptions, TrajectoryBuffers};
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 
-use crate::arrays::{array, floats, parse};
+use crate::arrays::{floats, parse};
 use crate::errors::{IntoPy, ParameterError};
 
-/// A sagittal trajectory: numpy arrays `time`, `theta` (rad), `vx`, `vz` (m/s), `x`, `z` (m).
+/// A sagittal trajectory: numpy arrays `time`, `theta` (rad), `vx`, `vz` (m/s), `x`, `z` (m),
+/// handed to numpy without a copy when the trajectory is made (read-only: the object is
+/// immutable).
 #[pyclass(module = "gaitcal", name = "Trajectory", frozen)]
 pub(crate) struct PyTrajectory {
-    pub(crate) inner: Trajectory,
+    time: Py<PyArray1<f64>>,
+    theta: Py<PyArray1<f64>>,
+    vx: Py<PyArray1<f64>>,
+    vz: Py<PyArray1<f64>>,
+    x: Py<PyArray1<f64>>,
+    z: Py<PyArray1<f64>>,
+    displacement: Displacement,
+    len: usize,
+}
+
+impl PyTrajectory {
+    /// A trajectory of n samples, written by `fill` straight into six new numpy arrays
+    /// (`numpy.empty`: numpy's allocator, which asks for huge pages for large arrays), with the
+    /// GIL released; the arrays are then made read-only.
+    fn fill(
+        py: Python<'_>,
+        n: usize,
+        fill: impl Send + FnOnce(TrajectoryBuffers<'_>) -> gaitcal::Result<Displacement>,
+    ) -> PyResult<Self> {
+        // numpy.empty: every element is written below before Python can see the array.
+        let empty = py.import("numpy")?.getattr("empty")?;
+        let new = || -> PyResult<Bound<'_, PyArray1<f64>>> {
+            Ok(empty.call1((n,))?.cast_into::<PyArray1<f64>>()?)
+        };
+        let arrays: [Bound<'_, PyArray1<f64>>; 6] =
+            [new()?, new()?, new()?, new()?, new()?, new()?];
+        let displacement = {
+            let mut guards = arrays.each_ref().map(|a| a.readwrite());
+            let [t, th, vx, vz, x, z] = guards.each_mut().map(|g| g.as_slice_mut());
+            let out = TrajectoryBuffers {
+                time_s: t?,
+                theta_rad: th?,
+                vx_mps: vx?,
+                vz_mps: vz?,
+                x_m: x?,
+                z_m: z?,
+            };
+            py.detach(|| fill(out)).py(py)?
+        };
+        let kwargs = pyo3::types::PyDict::new(py);
+        kwargs.set_item("write", false)?;
+        for a in &arrays {
+            a.call_method("setflags", (), Some(&kwargs))?;
+        }
+        let [time, theta, vx, vz, x, z] = arrays.map(Bound::unbind);
+        Ok(Self {
+            time,
+            theta,
+            vx,
+            vz,
+            x,
+            z,
+            displacement,
+            len: n,
+        })
+    }
 }
 
 #[pymethods]
 impl PyTrajectory {
     /// Time from the start (s).
     #[getter]
-    fn time<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array(py, &self.inner.time_s)
+    fn time(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        self.time.clone_ref(py)
     }
     /// Pitch θ (rad), toe-up positive.
     #[getter]
-    fn theta<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array(py, &self.inner.theta_rad)
+    fn theta(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        self.theta.clone_ref(py)
     }
     /// Horizontal velocity (m/s), after drift handling.
     #[getter]
-    fn vx<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array(py, &self.inner.vx_mps)
+    fn vx(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        self.vx.clone_ref(py)
     }
     /// Vertical velocity (m/s), after drift handling.
     #[getter]
-    fn vz<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array(py, &self.inner.vz_mps)
+    fn vz(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        self.vz.clone_ref(py)
     }
     /// Horizontal position (m).
     #[getter]
-    fn x<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array(py, &self.inner.x_m)
+    fn x(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        self.x.clone_ref(py)
     }
     /// Vertical position (m).
     #[getter]
-    fn z<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array(py, &self.inner.z_m)
+    fn z(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        self.z.clone_ref(py)
     }
     /// The end point (dx, dz) in m.
     #[getter]
     fn displacement(&self) -> (f64, f64) {
-        (self.inner.displacement.dx_m, self.inner.displacement.dz_m)
+        (self.displacement.dx_m, self.displacement.dz_m)
     }
     /// The terminal velocity before drift correction (vx, vz) in m/s.
     #[getter]
     fn terminal_velocity(&self) -> (f64, f64) {
-        (
-            self.inner.displacement.vx_end_mps,
-            self.inner.displacement.vz_end_mps,
-        )
+        (self.displacement.vx_end_mps, self.displacement.vz_end_mps)
     }
     fn __len__(&self) -> usize {
-        self.inner.time_s.len()
+        self.len
     }
     fn __repr__(&self) -> String {
-        let d = self.inner.displacement;
+        let d = self.displacement;
         format!(
             "Trajectory({} samples, dx = {:.4} m, dz = {:.4} m)",
-            self.inner.time_s.len(),
-            d.dx_m,
-            d.dz_m
+            self.len, d.dx_m, d.dz_m
         )
     }
 }
@@ -96,12 +148,11 @@ pub(crate) fn strapdown(
         floats(fx_mps2, "fx_mps2")?,
         floats(fz_mps2, "fz_mps2")?,
     );
-    let inner = py
-        .detach(|| {
-            gaitcal::strapdown::strapdown(&w, &fx, &fz, fs, theta0, StrapdownOptions { g0, drift })
-        })
-        .py(py)?;
-    Ok(PyTrajectory { inner })
+    let (w, fx, fz) = (w.as_slice(), fx.as_slice(), fz.as_slice());
+    let options = StrapdownOptions { g0, drift };
+    PyTrajectory::fill(py, w.len(), |out| {
+        gaitcal::strapdown::strapdown_into(w, fx, fz, fs, theta0, options, out)
+    })
 }
 
 /// A strapdown integrator prepared for repeated evaluation over the gyroscope sensitivity S,
@@ -134,12 +185,13 @@ impl PyStrapdown {
             floats(fx_mps2, "fx_mps2")?,
             floats(fz_mps2, "fz_mps2")?,
         );
+        let (w, fx, fz) = (w.as_slice(), fx.as_slice(), fz.as_slice());
         let inner = py
             .detach(|| {
                 gaitcal::strapdown::Strapdown::new(
-                    &w,
-                    &fx,
-                    &fz,
+                    w,
+                    fx,
+                    fz,
                     fs,
                     theta0,
                     StrapdownOptions { g0, drift },
@@ -161,8 +213,8 @@ impl PyStrapdown {
     #[pyo3(signature = (sensitivity = 1.0))]
     fn trajectory(&self, py: Python<'_>, sensitivity: f64) -> PyResult<PyTrajectory> {
         check_sensitivity(sensitivity)?;
-        Ok(PyTrajectory {
-            inner: py.detach(|| self.inner.trajectory(sensitivity)),
+        PyTrajectory::fill(py, self.inner.len(), |out| {
+            self.inner.trajectory_into(sensitivity, out)
         })
     }
 

@@ -8,7 +8,7 @@ use gaitcal::units::Unit;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
-use crate::arrays::{array, floats, parse, to_dict};
+use crate::arrays::{array, owned_floats, parse, to_dict};
 use crate::errors::IntoPy;
 use crate::sensor::{PySensor, sensor_arg};
 
@@ -46,10 +46,10 @@ impl PyTrial {
         let trial = Trial::new(
             name,
             rate_hz,
-            Channel::new(gu, floats(gyro, "gyro")?),
-            Channel::new(au, floats(acc_x, "acc_x")?),
-            Channel::new(au, floats(acc_z, "acc_z")?),
-            temp_c.map(|t| floats(t, "temp_c")).transpose()?,
+            Channel::new(gu, owned_floats(gyro, "gyro")?),
+            Channel::new(au, owned_floats(acc_x, "acc_x")?),
+            Channel::new(au, owned_floats(acc_z, "acc_z")?),
+            temp_c.map(|t| owned_floats(t, "temp_c")).transpose()?,
         )
         .py(py)?;
         Ok(Self {

@@ -65,3 +65,45 @@ def test_the_prepared_strapdown_is_the_search_pass():
         assert sd.trajectory(s).displacement == pytest.approx((dx, dz), abs=1e-12)
     with pytest.raises(gaitcal.ParameterError):
         sd.displacement(0.0)
+
+
+def test_inputs_of_any_layout_give_the_same_trajectory_and_outputs_are_read_only():
+    """float64 contiguous arrays are borrowed; float32, strided views, int and lists are converted
+    once by numpy. All give the float64 result; the returned arrays cannot be written (the
+    Trajectory is immutable: a write would otherwise change what the next read returns)."""
+    rng = np.random.default_rng(3)
+    n, fs = 4001, 200.0
+    omega = rng.standard_normal(n)
+    fx, fz = rng.standard_normal(n), G0 + rng.standard_normal(n)
+    as32 = [a.astype(np.float32) for a in (omega, fx, fz)]
+    want = gaitcal.strapdown(*[a.astype(np.float64) for a in as32], fs, theta0=0.2)
+    wide = [np.repeat(a, 3)[::3] for a in (omega, fx, fz)]
+    assert not wide[0].flags.c_contiguous
+    for args in (as32, [a.astype(np.float64) for a in as32][:1] + as32[1:]):
+        got = gaitcal.strapdown(*args, fs, theta0=0.2)
+        np.testing.assert_array_equal(got.x, want.x)
+    np.testing.assert_array_equal(gaitcal.strapdown(*wide, fs).z, gaitcal.strapdown(omega, fx, fz, fs).z)
+    ints = gaitcal.strapdown(np.zeros(n, dtype=np.int64), [0] * n, np.full(n, 10, dtype=np.int32), fs)
+    np.testing.assert_array_equal(ints.z, gaitcal.strapdown(np.zeros(n), np.zeros(n), np.full(n, 10.0), fs).z)
+    traj = gaitcal.strapdown(omega, fx, fz, fs)
+    for a in (traj.time, traj.theta, traj.vx, traj.vz, traj.x, traj.z):
+        assert a.dtype == np.float64 and a.flags.c_contiguous and not a.flags.writeable
+        with pytest.raises(ValueError):
+            a[0] = 1.0
+    assert traj.x is traj.x  # one array, not a copy per read
+    with pytest.raises(TypeError, match="omega_radps must be a 1-D array"):
+        gaitcal.strapdown(np.zeros((n, 2)), fx, fz, fs)
+    with pytest.raises(TypeError, match="fx_mps2 must be a 1-D array"):
+        gaitcal.strapdown(omega, "abc", fz, fs)
+
+
+def test_a_non_finite_input_is_named_with_its_index():
+    n = 100
+    fz = np.full(n, G0)
+    fz[37] = np.inf
+    with pytest.raises(gaitcal.GaitcalError, match=r"fz.*37"):
+        gaitcal.strapdown(np.zeros(n), np.zeros(n), fz, 100.0)
+    omega = np.zeros(n)
+    omega[5] = np.nan
+    with pytest.raises(gaitcal.GaitcalError, match=r"gyroscope rate.*5"):
+        gaitcal.Strapdown(omega, np.zeros(n), np.full(n, G0), 100.0)

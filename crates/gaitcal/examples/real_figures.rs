@@ -99,7 +99,12 @@ fn main() {
     );
     for t in &trials {
         let rec = read_recording(t, &ColumnMap::of(Format::Pyshoe), None).unwrap();
-        let gait = Gait::new(&rec, &options).unwrap();
+        let mut gait = Gait::new(&rec, &options).unwrap();
+        if std::env::args().any(|a| a == "--correct-accel") {
+            let c = gait.accel_correction();
+            eprintln!("{:?} {:?} {:?}", c.model, c.offset_mps2, c.gain);
+            gait = Gait::new(&rec.with_acc_corrected(c.offset_mps2, c.gain), &options).unwrap();
+        }
         let ff = footfalls(&t.with_file_name(format!(
             "{}_footfalls.csv",
             t.file_stem().unwrap().to_string_lossy()

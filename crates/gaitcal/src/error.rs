@@ -190,6 +190,16 @@ pub type Result<T> = std::result::Result<T, Error>;
 
 /// Checks that every value is finite, naming the first offender.
 pub(crate) fn ensure_finite(what: &str, values: &[f64]) -> Result<()> {
+    // A value is finite unless all its exponent bits are set; or-ing that test over a chunk
+    // vectorises, and only a chunk that fails is searched for its first bad sample.
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    let all_finite = values.chunks(64).all(|c| {
+        !c.iter()
+            .fold(false, |bad, v| bad | (v.to_bits() & EXPONENT == EXPONENT))
+    });
+    if all_finite {
+        return Ok(());
+    }
     match values.iter().position(|v| !v.is_finite()) {
         Some(index) => Err(Error::NonFinite {
             what: what.to_string(),

@@ -2,86 +2,73 @@
 
 use super::{Drift, StrapdownOptions};
 
-#[derive(Debug, Clone)]
-pub(crate) struct Weighted {
-    pub(crate) wfx: Vec<f64>,
-    pub(crate) wfz: Vec<f64>,
-    pub(crate) ufx: Vec<f64>,
-    pub(crate) ufz: Vec<f64>,
+/// The end-point weights of the chained trapezoids (module docs), in closed form so that the
+/// pass needs no weight arrays. With `β_i` the weights of `p_end = Σ β_i v_i` and `α_ik` those
+/// of `v_i = Σ α_ik a_k`, `w_k = Σ_i β_i α_ik` is, for n samples of step Δt,
+///
+/// ```text
+/// w_0 = Δt²(n−2)/2 + Δt²/4,   w_k = Δt²(n−1−k) (0 < k < n−1),   w_{n−1} = Δt²/4
+/// ```
+///
+/// and the linear de-drift subtracts `R·u_k` (R the ramp's integral, `u_k = Δt`, or Δt/2 at
+/// the two ends: the weights of `v_end = Σ u_k a_k`). The interior weights are the line
+/// `A − B·k`; the pass uses it at every sample and corrects the two ends afterwards.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Weights {
+    /// The line of interior weights `w_k = a − b·k`.
+    pub(crate) a: f64,
+    pub(crate) b: f64,
+    /// `w_0 − a` and `w_{n−1} − (a − b·(n−1))`.
+    pub(crate) first: f64,
+    pub(crate) last: f64,
+    pub(crate) dt: f64,
+    /// The gravity terms `g₀·Σ w_k` and `g₀·Σ u_k`.
     pub(crate) gravity_w: f64,
     pub(crate) gravity_u: f64,
     /// max |Φ|: the fused pass's sine and cosine are accurate for |θ| < 1e6.
     pub(crate) max_abs_phi: f64,
 }
 
-impl Weighted {
-    /// The end-point weights of the chained trapezoids (module docs). With `β_i` the weights of
-    /// `p_end = Σ β_i v_i` and `α_ik` those of `v_i = Σ α_ik a_k`, `w_k = Σ_i β_i α_ik`, and the
-    /// linear de-drift subtracts `R·u_k` with R the ramp's integral.
+impl Weights {
     pub(crate) fn new(
-        phi: &[f64],
-        fx: &[f64],
-        fz: &[f64],
+        n: usize,
         dt: f64,
         ramp_integral: f64,
         options: StrapdownOptions,
+        max_abs_phi: f64,
     ) -> Self {
-        let n = phi.len();
-        let half = dt / 2.0;
-        let u = |k: usize| if k == 0 || k == n - 1 { half } else { dt };
-        let beta = |i: usize| {
-            if i == 0 {
-                0.0
-            } else if i == n - 1 {
-                half
-            } else {
-                dt
-            }
+        let (nf, dt2) = (n as f64, dt * dt);
+        let r = if options.drift == Drift::Linear {
+            ramp_integral
+        } else {
+            0.0
         };
-        let mut w = vec![0.0; n];
-        // suffix = Σ_{i>k} β_i
-        let mut suffix = 0.0;
-        for k in (1..n).rev() {
-            w[k] = beta(k) * half + dt * suffix;
-            suffix += beta(k);
-        }
-        w[0] = half * suffix;
-        if options.drift == Drift::Linear {
-            for (k, wk) in w.iter_mut().enumerate() {
-                *wk -= ramp_integral * u(k);
-            }
-        }
-        let (mut sum_w, mut sum_u) = (0.0, 0.0);
-        let (mut wfx, mut wfz, mut ufx, mut ufz) = (
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-        );
-        for k in 0..n {
-            sum_w += w[k];
-            sum_u += u(k);
-            wfx.push(w[k] * fx[k]);
-            wfz.push(w[k] * fz[k]);
-            ufx.push(u(k) * fx[k]);
-            ufz.push(u(k) * fz[k]);
-        }
+        let a = dt2 * (nf - 1.0) - r * dt;
+        let b = dt2;
+        let w0 = dt2 * (nf - 2.0) / 2.0 + dt2 / 4.0 - r * dt / 2.0;
+        let w_last = dt2 / 4.0 - r * dt / 2.0;
+        let first = w0 - a;
+        let last = w_last - b.mul_add(-(nf - 1.0), a);
+        // Σ (a − b·k) over k = 0..n−1, plus the end corrections; Σ u = Δt·(n − 1).
+        let sum_w = nf * a - b * (nf * (nf - 1.0) / 2.0) + first + last;
         Self {
-            wfx,
-            wfz,
-            ufx,
-            ufz,
+            a,
+            b,
+            first,
+            last,
+            dt,
             gravity_w: options.g0 * sum_w,
-            gravity_u: options.g0 * sum_u,
-            max_abs_phi: phi.iter().fold(0.0_f64, |m, v| m.max(v.abs())),
+            gravity_u: options.g0 * dt * (nf - 1.0),
+            max_abs_phi,
         }
     }
 }
 
-/// The fused end-point kernel: for every sample, `θ = θ₀ + Φ/S`, its sine and cosine, and the
-/// four weighted sums of the specific force rotated into the world frame. Eight independent
-/// lanes keep the loop free of serial dependencies; `multiversion` compiles it for AVX-512,
-/// AVX2+FMA and NEON and picks one at run time.
+/// The fused end-point kernel: for every sample, `θ = θ₀ + Φ/S`, its sine and cosine, the
+/// specific force rotated into the world frame, and its weighted sums (the end position) and
+/// plain sums (the end velocity). Eight independent lanes keep the loop free of serial
+/// dependencies; `multiversion` compiles it for AVX-512, AVX2+FMA and NEON and picks one at run
+/// time. Returns `[p_x, p_z, v_x, v_z]` before the gravity terms.
 #[allow(unsafe_code)] // only inside the multiversion expansion (target-feature dispatch)
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512vl+fma",
@@ -90,14 +77,13 @@ impl Weighted {
 ))]
 pub(crate) fn fused_end_point(
     phi: &[f64],
+    fx: &[f64],
+    fz: &[f64],
     theta0: f64,
     inv_s: f64,
-    wfx: &[f64],
-    wfz: &[f64],
-    ufx: &[f64],
-    ufz: &[f64],
+    w: &Weights,
 ) -> [f64; 4] {
-    fused_body::<true>(phi, theta0, inv_s, wfx, wfz, ufx, ufz)
+    fused_body::<true>(phi, fx, fz, theta0, inv_s, w, sin_cos)
 }
 
 /// [`fused_end_point`] without the velocity sums: the same bits for the position.
@@ -109,98 +95,98 @@ pub(crate) fn fused_end_point(
 ))]
 pub(crate) fn fused_end_position(
     phi: &[f64],
+    fx: &[f64],
+    fz: &[f64],
     theta0: f64,
     inv_s: f64,
-    wfx: &[f64],
-    wfz: &[f64],
+    w: &Weights,
 ) -> [f64; 2] {
-    let [px, pz, _, _] = fused_body::<false>(phi, theta0, inv_s, wfx, wfz, wfx, wfz);
+    let [px, pz, _, _] = fused_body::<false>(phi, fx, fz, theta0, inv_s, w, sin_cos);
     [px, pz]
 }
 
-#[inline(always)]
-pub(crate) fn fused_body<const VELOCITY: bool>(
+/// The fused sums with libm's sine and cosine, for pitches beyond the fast sine's range
+/// (|θ| ≥ 1e6 rad: no foot, but no wrong number either).
+pub(crate) fn end_point_with_libm<const VELOCITY: bool>(
     phi: &[f64],
+    fx: &[f64],
+    fz: &[f64],
     theta0: f64,
     inv_s: f64,
-    wfx: &[f64],
-    wfz: &[f64],
-    ufx: &[f64],
-    ufz: &[f64],
+    w: &Weights,
+) -> [f64; 4] {
+    fused_body::<VELOCITY>(phi, fx, fz, theta0, inv_s, w, f64::sin_cos)
+}
+
+#[inline(always)]
+fn fused_body<const VELOCITY: bool>(
+    phi: &[f64],
+    fx: &[f64],
+    fz: &[f64],
+    theta0: f64,
+    inv_s: f64,
+    w: &Weights,
+    sin_cos: impl Fn(f64) -> (f64, f64),
 ) -> [f64; 4] {
     const LANES: usize = 8;
-    let n = phi
-        .len()
-        .min(wfx.len())
-        .min(wfz.len())
-        .min(ufx.len())
-        .min(ufz.len());
-    let (phi, wfx, wfz, ufx, ufz) = (&phi[..n], &wfx[..n], &wfz[..n], &ufx[..n], &ufz[..n]);
-    let mut acc = [[0.0_f64; LANES]; 4];
+    let n = phi.len().min(fx.len()).min(fz.len());
+    let (phi, fx, fz) = (&phi[..n], &fx[..n], &fz[..n]);
+    if n == 0 {
+        return [0.0; 4];
+    }
     // Fused multiply-adds throughout: one rounding each, the same on every machine (f64::mul_add
     // is exact fused arithmetic whether or not the CPU has FMA; every target above has it).
-    let add =
-        |acc: &mut [[f64; LANES]; 4], l: usize, p: f64, wx: f64, wz: f64, ux: f64, uz: f64| {
-            let (s, c) = sin_cos(p.mul_add(inv_s, theta0));
-            acc[0][l] = (-s).mul_add(wz, c.mul_add(wx, acc[0][l]));
-            acc[1][l] = c.mul_add(wz, s.mul_add(wx, acc[1][l]));
-            if VELOCITY {
-                acc[2][l] = (-s).mul_add(uz, c.mul_add(ux, acc[2][l]));
-                acc[3][l] = c.mul_add(uz, s.mul_add(ux, acc[3][l]));
-            }
-        };
-    let (p8, p_rest) = phi.as_chunks::<LANES>();
-    let (wx8, wx_rest) = wfx.as_chunks::<LANES>();
-    let (wz8, wz_rest) = wfz.as_chunks::<LANES>();
-    let (ux8, ux_rest) = ufx.as_chunks::<LANES>();
-    let (uz8, uz_rest) = ufz.as_chunks::<LANES>();
-    for ((((p, wx), wz), ux), uz) in p8.iter().zip(wx8).zip(wz8).zip(ux8).zip(uz8) {
-        for l in 0..LANES {
-            add(&mut acc, l, p[l], wx[l], wz[l], ux[l], uz[l]);
+    let world = |p: f64, fx: f64, fz: f64| {
+        let (s, c) = sin_cos(p.mul_add(inv_s, theta0));
+        ((-s).mul_add(fz, c * fx), s.mul_add(fx, c * fz))
+    };
+    let mut acc = [[0.0_f64; LANES]; 4];
+    let mut add = |l: usize, k: f64, p: f64, fx: f64, fz: f64| {
+        let (ax, az) = world(p, fx, fz);
+        let wk = (-w.b).mul_add(k, w.a);
+        acc[0][l] = wk.mul_add(ax, acc[0][l]);
+        acc[1][l] = wk.mul_add(az, acc[1][l]);
+        if VELOCITY {
+            acc[2][l] += ax;
+            acc[3][l] += az;
         }
+    };
+    let (p8, p_rest) = phi.as_chunks::<LANES>();
+    let (x8, x_rest) = fx.as_chunks::<LANES>();
+    let (z8, z_rest) = fz.as_chunks::<LANES>();
+    let mut base = 0.0;
+    for ((p, x), z) in p8.iter().zip(x8).zip(z8) {
+        for l in 0..LANES {
+            add(l, base + l as f64, p[l], x[l], z[l]);
+        }
+        base += LANES as f64;
     }
-    for (l, ((((p, wx), wz), ux), uz)) in p_rest
-        .iter()
-        .zip(wx_rest)
-        .zip(wz_rest)
-        .zip(ux_rest)
-        .zip(uz_rest)
-        .enumerate()
-    {
-        add(&mut acc, l, *p, *wx, *wz, *ux, *uz);
+    for (l, ((p, x), z)) in p_rest.iter().zip(x_rest).zip(z_rest).enumerate() {
+        add(l, base + l as f64, *p, *x, *z);
     }
-    acc.map(|a| {
+    let [px, pz, vx, vz] = acc.map(|a| {
         let (mut s0, mut s1) = (0.0, 0.0);
         for pair in a.chunks_exact(2) {
             s0 += pair[0];
             s1 += pair[1];
         }
         s0 + s1
-    })
-}
-
-/// The fused pass's weighted sums with libm's sine and cosine, for pitches beyond the fast
-/// sine's range (|θ| ≥ 1e6 rad: no foot, but no wrong number either).
-pub(crate) fn weighted_with_libm<const VELOCITY: bool>(
-    phi: &[f64],
-    theta0: f64,
-    inv_s: f64,
-    wfx: &[f64],
-    wfz: &[f64],
-    ufx: &[f64],
-    ufz: &[f64],
-) -> [f64; 4] {
-    let mut acc = [0.0; 4];
-    for (i, p) in phi.iter().enumerate() {
-        let (s, c) = p.mul_add(inv_s, theta0).sin_cos();
-        acc[0] = (-s).mul_add(wfz[i], c.mul_add(wfx[i], acc[0]));
-        acc[1] = c.mul_add(wfz[i], s.mul_add(wfx[i], acc[1]));
-        if VELOCITY {
-            acc[2] = (-s).mul_add(ufz[i], c.mul_add(ufx[i], acc[2]));
-            acc[3] = c.mul_add(ufz[i], s.mul_add(ufx[i], acc[3]));
-        }
-    }
-    acc
+    });
+    // The two ends: their weights off the line, and u = Δt/2 there.
+    let (ax0, az0) = world(phi[0], fx[0], fz[0]);
+    let (ax1, az1) = world(phi[n - 1], fx[n - 1], fz[n - 1]);
+    let px = w.last.mul_add(ax1, w.first.mul_add(ax0, px));
+    let pz = w.last.mul_add(az1, w.first.mul_add(az0, pz));
+    let half = w.dt / 2.0;
+    let (vx, vz) = if VELOCITY {
+        (
+            w.dt * vx - half * (ax0 + ax1),
+            w.dt * vz - half * (az0 + az1),
+        )
+    } else {
+        (0.0, 0.0)
+    };
+    [px, pz, vx, vz]
 }
 
 /// Sine and cosine together, branch-free so that it vectorises: Cody–Waite reduction by π/2

@@ -178,3 +178,65 @@ fn bad_input_is_a_typed_error() {
     assert!(Strapdown::new(&[0.0; 2], &[0.0; 2], &[0.0; 2], 100.0, f64::INFINITY, o).is_err());
     assert!("sideways".parse::<Drift>().is_err());
 }
+
+#[test]
+fn the_trajectory_into_given_buffers_is_the_allocated_one() {
+    let n = 1031; // not a multiple of the block
+    let w: Vec<f64> = (0..n).map(|i| (i as f64 * 0.03).sin() * 2.0).collect();
+    let fx: Vec<f64> = (0..n).map(|i| (i as f64 * 0.017).cos()).collect();
+    let fz: Vec<f64> = (0..n).map(|i| 9.8 + (i as f64 * 0.007).sin()).collect();
+    let o = StrapdownOptions::default();
+    let want = strapdown(&w, &fx, &fz, 400.0, 0.3, o).unwrap();
+    let mut bufs: [Vec<f64>; 6] = std::array::from_fn(|_| vec![f64::NAN; n]);
+    let [t, th, vx, vz, x, z] = bufs.each_mut().map(|b| b.as_mut_slice());
+    let buffers = || TrajectoryBuffers {
+        time_s: &mut [],
+        theta_rad: &mut [],
+        vx_mps: &mut [],
+        vz_mps: &mut [],
+        x_m: &mut [],
+        z_m: &mut [],
+    };
+    assert!(matches!(
+        strapdown_into(&w, &fx, &fz, 400.0, 0.3, o, buffers()),
+        Err(Error::LengthMismatch { .. })
+    ));
+    let d = strapdown_into(
+        &w,
+        &fx,
+        &fz,
+        400.0,
+        0.3,
+        o,
+        TrajectoryBuffers {
+            time_s: t,
+            theta_rad: th,
+            vx_mps: vx,
+            vz_mps: vz,
+            x_m: x,
+            z_m: z,
+        },
+    )
+    .unwrap();
+    assert_eq!(d, want.displacement);
+    assert_eq!(bufs[4], want.x_m);
+    assert_eq!(bufs[1], want.theta_rad);
+    let sd = Strapdown::new(&w, &fx, &fz, 400.0, 0.3, o).unwrap();
+    assert_eq!(sd.trajectory(1.0), want);
+    let mut nan = fz.clone();
+    nan[700] = f64::NAN;
+    let mut bufs: [Vec<f64>; 6] = std::array::from_fn(|_| vec![0.0; n]);
+    let [t, th, vx, vz, x, z] = bufs.each_mut().map(|b| b.as_mut_slice());
+    let out = TrajectoryBuffers {
+        time_s: t,
+        theta_rad: th,
+        vx_mps: vx,
+        vz_mps: vz,
+        x_m: x,
+        z_m: z,
+    };
+    assert!(matches!(
+        strapdown_into(&w, &fx, &nan, 400.0, 0.3, o, out),
+        Err(Error::NonFinite { index: 700, .. })
+    ));
+}

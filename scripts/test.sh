@@ -2,7 +2,7 @@
 # The whole test suite, on a fresh machine that has only the Rust toolchain and Python 3:
 #   ./scripts/test.sh
 # It makes its own virtual environment (.venv), installs maturin, numpy, scipy, pytest and mypy
-# (and the optional pandas) into it, lints, runs the Rust tests, builds and installs the Python wheel, and runs pytest:
+# (and the optional extras pandas, dask[distributed] and pyarrow) into it, lints, runs the Rust tests, builds and installs the Python wheel, and runs pytest:
 # python/tests (the package) and tests/ (across the interfaces: the docs' commands and
 # snippets, the CLI's JSON against Python's dicts, the golden vectors against scipy).
 set -euo pipefail
@@ -14,7 +14,7 @@ step() { printf '\n==> %s\n' "$*"; }
 step "Python environment ($venv)"
 python3 -m venv "$venv"
 py="$venv/bin/python"
-"$py" -m pip install --quiet --disable-pip-version-check "maturin>=1.9.4,<2" "numpy>=1.21" scipy pytest mypy pandas
+"$py" -m pip install --quiet --disable-pip-version-check "maturin>=1.9.4,<2" "numpy>=1.21" scipy pytest mypy pandas "dask[distributed]" pyarrow
 
 step "cargo fmt --check and clippy -D warnings"
 cargo fmt --all -- --check

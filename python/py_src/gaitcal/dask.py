@@ -1,0 +1,252 @@
+"""A whole study on a Dask cluster: one task per file, a table of results, strides to Parquet.
+
+``pip install gaitcal[dask]`` (dask[distributed], pandas, pyarrow). Each file is one task that
+reads its own file where it runs, so a cluster whose workers see the same file system (a lab's
+NFS share, a SLURM cluster's scratch) moves only paths and result rows, never samples::
+
+    from distributed import Client
+    import gaitcal.dask
+
+    table = gaitcal.dask.fit_recordings(paths, targets="{stem}_targets.csv",
+                                        read={"format": "pyshoe"}, fit={"axes": "all"},
+                                        client=Client("tcp://scheduler:8786"),
+                                        parquet="study/strides")
+
+Without ``client`` a ``LocalCluster`` of one single-threaded worker process per core is
+started for the call and closed after it. The result has one row per file, in the order given:
+``status`` is the fit's (``converged``, ``unreachable``, ``on_boundary``, ...) or ``error``
+when the file could not be read or fitted, with ``error`` and ``error_type`` saying why; a
+failing file never stops the study. Progress: ``progress=True`` shows Dask's progress bar;
+the dashboard (``client.dashboard_link``) shows the tasks as they run.
+
+``parquet=DIR`` writes each file's per-stride table (recordings: the strides at the fitted
+sensitivity, or at 1 when the fit failed, with a ``sensitivity`` column saying which; trials:
+the per-trial table) to ``DIR/file_id=<i>/part-0.parquet``, written by the task itself,
+atomically (a temporary name, then a rename), so ``pandas.read_parquet(DIR)`` reads the whole
+study with ``file_id`` as a column.
+"""
+
+from __future__ import annotations
+
+import os
+import pathlib
+import socket
+import time
+import warnings
+from typing import Any, Callable, Mapping, Optional, Sequence, Union
+
+import gaitcal
+
+_PathLike = Union[str, "os.PathLike[str]"]
+_Targets = Union[None, str, Mapping[str, Any], Callable[[str], Any]]
+
+__all__ = ["fit_recordings", "fit_trials"]
+
+
+def _need(module: str):
+    try:
+        return __import__(module, fromlist=["_"])
+    except ImportError as e:  # pragma: no cover - the extra is installed in the tests
+        raise ImportError(
+            f"gaitcal.dask needs {module.split('.')[0]} (pip install 'gaitcal[dask]'): {e}"
+        ) from e
+
+
+def fit_recordings(
+    paths: Sequence[_PathLike],
+    targets: _Targets = "{stem}_targets.csv",
+    *,
+    read: Optional[Mapping[str, Any]] = None,
+    fit: Optional[Mapping[str, Any]] = None,
+    client: Any = None,
+    n_workers: Optional[int] = None,
+    parquet: Optional[_PathLike] = None,
+    progress: bool = False,
+) -> Any:
+    """The in-use fit of every six-axis recording in ``paths``, one Dask task per file.
+
+    ``targets`` says where each recording's known displacements are: a template such as
+    ``"{stem}_targets.csv"`` (``{stem}``, ``{name}`` and ``{dir}`` of the recording; relative
+    to its folder), a mapping from path to targets (a path or a list of dicts), a function of
+    the path, or None when ``fit`` gives ``total_distance`` or ``total_height``. ``read`` are
+    :func:`gaitcal.read_recording`'s options (``format``, ``map``, ``rate_hz``), ``fit`` those
+    of :func:`gaitcal.fit_recording` (``axes``, ``method``, ``total_distance``, ...).
+
+    Returns a pandas DataFrame, one row per file: ``file``, ``status``, ``sensitivity``,
+    ``sensitivity_se``, ``ci95_low``, ``ci95_high``, ``slope_m_per_unit``, ``rms_error_m``,
+    ``error_dx_mae_m``, ``targets``, ``strides``, ``warnings``, ``error``, ``error_type``,
+    ``seconds`` (the task's own time) and ``worker``.
+    """
+    if isinstance(paths, (str, os.PathLike)):
+        paths = [paths]
+    files = [os.fspath(p) for p in paths]
+    fit_options = dict(fit or {})
+    if "strict" in fit_options:
+        raise gaitcal.ParameterError("gaitcal.dask sets strict itself: a failed fit is a row, not an exception")
+    jobs = [
+        {
+            "kind": "recording",
+            "path": f,
+            "file_id": i,
+            "targets": _targets_for(targets, f),
+            "read": dict(read or {}),
+            "fit": fit_options,
+            "parquet": None if parquet is None else os.fspath(parquet),
+        }
+        for i, f in enumerate(files)
+    ]
+    return _run(jobs, client, n_workers, progress)
+
+
+def fit_trials(
+    paths: Sequence[_PathLike],
+    *,
+    fit: Optional[Mapping[str, Any]] = None,
+    client: Any = None,
+    n_workers: Optional[int] = None,
+    parquet: Optional[_PathLike] = None,
+    progress: bool = False,
+) -> Any:
+    """The paper's fit of every sagittal trial in ``paths`` on its own, one Dask task per file:
+    ``fit`` are :func:`gaitcal.fit`'s options (``height``, ``distance``, ``sensor``, ``rates``,
+    ...). One row per file as for :func:`fit_recordings` (``sensitivity`` the trial's own; its
+    ``ci95_*`` and ``sensitivity_se`` are empty, one trial having no scatter)."""
+    if isinstance(paths, (str, os.PathLike)):
+        paths = [paths]
+    fit_options = dict(fit or {})
+    if "strict" in fit_options or "jobs" in fit_options:
+        raise gaitcal.ParameterError("gaitcal.dask sets strict and jobs itself: one task per file, a failed fit is a row")
+    jobs = [
+        {
+            "kind": "trial",
+            "path": os.fspath(p),
+            "file_id": i,
+            "fit": fit_options,
+            "parquet": None if parquet is None else os.fspath(parquet),
+        }
+        for i, p in enumerate(paths)
+    ]
+    return _run(jobs, client, n_workers, progress)
+
+
+def _targets_for(targets: _Targets, path: str) -> Any:
+    if targets is None:
+        return None
+    if callable(targets):
+        return targets(path)
+    if isinstance(targets, Mapping):
+        if path not in targets:
+            raise gaitcal.ParameterError(f"{path}: no targets given for it (the targets mapping has no such key)")
+        return targets[path]
+    if isinstance(targets, str):
+        p = pathlib.Path(path)
+        return os.fspath(p.parent / targets.format(stem=p.stem, name=p.name, dir=os.fspath(p.parent)))
+    raise TypeError("targets must be None, a template string, a mapping or a function of the path")
+
+
+def _run(jobs: list, client: Any, n_workers: Optional[int], progress: bool) -> Any:
+    pd = _need("pandas")
+    distributed = _need("distributed")
+    own = client is None
+    if own:
+        cluster = distributed.LocalCluster(
+            n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+            dashboard_address=None,
+        )
+        client = distributed.Client(cluster)
+    elif n_workers is not None:
+        raise gaitcal.ParameterError("n_workers applies only to the LocalCluster started without a client")
+    try:
+        futures = client.map(_one_file, jobs, pure=False)
+        if progress:
+            distributed.progress(futures)
+        rows = []
+        for job, future in zip(jobs, futures):
+            try:
+                rows.append(future.result())
+            except Exception as e:  # the worker itself failed (killed, out of memory, ...)
+                rows.append(_error_row(job, e, 0.0))
+    finally:
+        if own:
+            client.close()
+            cluster.close()
+    return pd.DataFrame(rows, columns=_COLUMNS)
+
+
+_COLUMNS = [
+    "file", "status", "sensitivity", "sensitivity_se", "ci95_low", "ci95_high", "slope_m_per_unit",
+    "rms_error_m", "error_dx_mae_m", "targets", "strides", "warnings", "error", "error_type", "seconds", "worker",
+]
+
+
+def _error_row(job: dict, e: BaseException, seconds: float) -> dict:
+    row = dict.fromkeys(_COLUMNS)
+    row.update(file=job["path"], status="error", error=str(e), error_type=type(e).__name__,
+               seconds=seconds, worker=socket.gethostname(), warnings="")
+    return row
+
+
+def _one_file(job: dict) -> dict:
+    """One task: read the file, fit it, write its strides; every failure is the row's."""
+    t0 = time.perf_counter()
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", gaitcal.GaitcalWarning)
+            row, table = (_recording if job["kind"] == "recording" else _trial)(job)
+        row["warnings"] = "; ".join(str(w.message) for w in caught)
+        if job["parquet"] is not None:
+            _write_parquet(table, job)
+    except Exception as e:  # noqa: BLE001 - a failing file is a row, whatever failed
+        return _error_row(job, e, time.perf_counter() - t0)
+    row.update(file=job["path"], error=None, error_type=None, seconds=time.perf_counter() - t0,
+               worker=socket.gethostname())
+    return row
+
+
+def _recording(job: dict):
+    rec = gaitcal.read_recording(job["path"], **job["read"])
+    report = gaitcal.fit_recording(rec, job["targets"], strict=False, **job["fit"])
+    d = report.to_dict()
+    ci = d["sensitivity_ci95"] or (None, None)
+    converged = report.converged
+    stride_options = {k: v for k, v in job["fit"].items() if k in _STRIDE_OPTIONS}
+    strides = gaitcal.reconstruct_strides(rec, report.sensitivity if converged else 1.0, **stride_options)
+    table = strides.strides_frame()
+    table.insert(0, "sensitivity", report.sensitivity if converged else 1.0)
+    row = {
+        "status": d["status"], "sensitivity": d["sensitivity"], "sensitivity_se": d["sensitivity_se"],
+        "ci95_low": ci[0], "ci95_high": ci[1], "slope_m_per_unit": d["slope_m_per_unit"],
+        "rms_error_m": d["rms_error_m"], "error_dx_mae_m": d["error_dx_mae_m"], "targets": len(d["targets"]),
+        "strides": len(table),
+    }
+    return row, table
+
+
+# fit_recording's options that also shape the strides (reconstruct_strides takes them).
+_STRIDE_OPTIONS = {"axes", "cutoff_hz", "stance_dps", "detector", "tilt_correction", "impact_step", "drift", "g0"}
+
+
+def _trial(job: dict):
+    report = gaitcal.fit(job["path"], strict=False, jobs=1, **job["fit"])
+    table = report.trials_frame()
+    rates = report.to_dict()["rates"]
+    trial = rates[0]["trials"][0]  # the first rate's one trial
+    row = {
+        "status": trial["status"], "sensitivity": trial["sensitivity"], "sensitivity_se": None,
+        "ci95_low": None, "ci95_high": None, "slope_m_per_unit": trial["slope_m_per_unit"],
+        "rms_error_m": trial["error_m"], "error_dx_mae_m": None, "targets": 1, "strides": len(table),
+    }
+    return row, table
+
+
+def _write_parquet(table: Any, job: dict) -> None:
+    pq = _need("pyarrow.parquet")
+    pa = _need("pyarrow")
+    folder = pathlib.Path(job["parquet"]) / f"file_id={job['file_id']}"
+    folder.mkdir(parents=True, exist_ok=True)
+    table = table.copy()
+    table.insert(0, "file", job["path"])
+    final = folder / "part-0.parquet"
+    tmp = folder / f".part-0.parquet.{os.getpid()}.tmp"
+    pq.write_table(pa.Table.from_pandas(table, preserve_index=False), tmp)
+    os.replace(tmp, final)

@@ -1,0 +1,85 @@
+"""gaitcal.dask on a two-worker LocalCluster against serial gaitcal calls on the same files."""
+
+import pathlib
+import shutil
+
+import numpy as np
+import pytest
+
+import gaitcal
+
+pd = pytest.importorskip("pandas")
+pytest.importorskip("distributed")
+pytest.importorskip("pyarrow")
+import gaitcal.dask  # noqa: E402
+from distributed import Client, LocalCluster  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+PYSHOE = ROOT / "fixtures" / "real" / "pyshoe"
+STEPUP = ROOT / "fixtures" / "stepup"
+
+
+@pytest.fixture(scope="module")
+def client():
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with Client(cluster) as c:
+            yield c
+
+
+def recordings(tmp_path):
+    """The six PyShoe recordings with their targets, and a broken one (a truncated row)."""
+    files = sorted(p for p in PYSHOE.glob("*.csv") if not p.stem.endswith(("_targets", "_footfalls")))
+    broken = tmp_path / "broken.csv"
+    text = files[0].read_text().splitlines()
+    broken.write_text("\n".join(text[:500] + [text[500].rsplit(",", 3)[0]] + text[501:]) + "\n")
+    shutil.copy(PYSHOE / f"{files[0].stem}_targets.csv", tmp_path / "broken_targets.csv")
+    return files[:3] + [broken] + files[3:]
+
+
+def test_a_study_of_recordings_equals_serial_calls_and_a_broken_file_is_a_row(client, tmp_path):
+    files = recordings(tmp_path)
+    out = tmp_path / "strides"
+    table = gaitcal.dask.fit_recordings(files, read={"format": "pyshoe"}, fit={"axes": "all"}, client=client,
+                                        parquet=out)
+    assert list(table["file"]) == [str(f) for f in files]
+    bad = table[table["file"] == str(files[3])].iloc[0]
+    assert bad["status"] == "error" and bad["error_type"] == "ParseError"
+    assert "broken.csv:501:" in bad["error"]  # text[500] is the file's line 501
+    good = table[table["status"] != "error"]
+    assert len(good) == 6
+    for _, row in good.iterrows():
+        rec = gaitcal.read_recording(row["file"], format="pyshoe")
+        serial = gaitcal.fit_recording(rec, row["file"].replace(".csv", "_targets.csv"), axes="all", strict=False)
+        assert row["sensitivity"] == serial.sensitivity and row["status"] == serial.status
+        assert (row["ci95_low"], row["ci95_high"]) == serial.sensitivity_ci95
+        assert row["targets"] == len(serial.to_dict()["targets"])
+        assert row["seconds"] > 0 and pd.isna(row["error"])
+    strides = pd.read_parquet(out)
+    assert sorted(strides["file"].unique()) == sorted(good["file"])
+    first = strides[strides["file"] == str(files[0])]
+    serial = gaitcal.reconstruct_strides(gaitcal.read_recording(files[0], format="pyshoe"),
+                                         good.iloc[0]["sensitivity"], axes="all").strides_frame()
+    np.testing.assert_array_equal(first["dx_m"].to_numpy(), serial["dx_m"].to_numpy())
+    assert (first["sensitivity"] == good.iloc[0]["sensitivity"]).all()
+    assert not list(out.rglob("*.tmp"))
+
+
+def test_a_study_of_trials_equals_serial_fits(client, tmp_path):
+    files = sorted(STEPUP.glob("trial_*.csv")) + [tmp_path / "missing.csv"]
+    options = {"height": 0.202, "sensor": str(STEPUP / "sensor.json")}
+    table = gaitcal.dask.fit_trials(files, fit=options, client=client)
+    for f, (_, row) in zip(files[:-1], table.iterrows()):
+        serial = gaitcal.fit(f, strict=False, **options)
+        assert row["sensitivity"] == serial.to_dict()["rates"][0]["trials"][0]["sensitivity"]
+        assert row["status"] == "converged"
+    missing = table.iloc[-1]
+    assert missing["status"] == "error" and missing["error_type"] == "FileError" and "missing.csv" in missing["error"]
+
+
+def test_options_that_do_not_apply_are_refused(client):
+    with pytest.raises(gaitcal.ParameterError, match="strict"):
+        gaitcal.dask.fit_recordings([PYSHOE / "x.csv"], fit={"strict": True}, client=client)
+    with pytest.raises(gaitcal.ParameterError, match="n_workers"):
+        gaitcal.dask.fit_trials([STEPUP / "trial_01.csv"], client=client, n_workers=3)
+    with pytest.raises(gaitcal.ParameterError, match="no targets"):
+        gaitcal.dask.fit_recordings([PYSHOE / "x.csv"], targets={}, client=client)

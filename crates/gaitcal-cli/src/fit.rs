@@ -388,9 +388,22 @@ fn recording_table(r: &RecordingFit) -> String {
         r.bracket[0],
         r.bracket[1]
     );
+    let known = r
+        .targets
+        .iter()
+        .map(|t| usize::from(t.target.dx_m.is_some()) + usize::from(t.target.dz_m.is_some()))
+        .sum::<usize>();
+    let basis = if r.independent_components < known {
+        format!(
+            ", from {} independent of {known} known components: the windows overlap",
+            r.independent_components
+        )
+    } else {
+        String::new()
+    };
     let ci = r
         .sensitivity_ci95
-        .map(|[lo, hi]| format!(" (95 % CI {lo:.4}–{hi:.4})"))
+        .map(|[lo, hi]| format!(" (95 % CI {lo:.4}–{hi:.4}{basis})"))
         .unwrap_or_default();
     out += &format!(
         "  S = {:.4}{ci} (recorded/true rate), {}; slope {:.4} m per unit; RMS error {:.2} cm\n",

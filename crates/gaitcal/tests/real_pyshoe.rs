@@ -195,3 +195,48 @@ fn the_gyro_detector_misses_the_footfalls_of_the_fast_walk() {
     eprintln!("gyro detector: {missed} of 167 footfalls missed");
     assert!(missed >= 5, "{missed}");
 }
+
+/// Targets that overlap share strides: adding every two-stride window to the one-stride
+/// targets adds no independent evidence, and the interval must not narrow as if it did
+/// (counted as independent, the 21 extra rows narrowed it by about √(43/22)).
+#[test]
+fn overlapping_targets_do_not_narrow_the_interval() {
+    let trial = TRIALS[0];
+    let rec = recording(trial);
+    let ff = footfalls(trial);
+    let gait = Gait::new(&rec, &GaitOptions::default()).unwrap();
+    let singles = stride_targets(&rec, &ff);
+    let mut both = singles.clone();
+    both.extend(ff.windows(3).map(|w| WindowTarget {
+        start_s: rec.time_s(w[0].0),
+        end_s: rec.time_s(w[2].0),
+        dx_m: Some((w[2].1 - w[0].1).hypot(w[2].2 - w[0].2)),
+        dz_m: None,
+        horizontal: Horizontal::Net,
+    }));
+    let one = fit_recording(&gait, &singles, Method::Spatial, (0.8, 1.2)).unwrap();
+    let two = fit_recording(&gait, &both, Method::Spatial, (0.8, 1.2)).unwrap();
+    assert_eq!(
+        (one.independent_stretches, one.independent_components),
+        (22, 22)
+    );
+    assert_eq!(
+        (two.independent_stretches, two.independent_components),
+        (22, 22)
+    );
+    let width = |f: &gaitcal::strides::RecordingFit| {
+        let [lo, hi] = f.sensitivity_ci95.unwrap();
+        hi - lo
+    };
+    println!(
+        "CI width: singles {:.4}, with the overlapping pairs {:.4}",
+        width(&one),
+        width(&two)
+    );
+    assert!(
+        width(&two) > 0.85 * width(&one),
+        "{} vs {}",
+        width(&two),
+        width(&one)
+    );
+}

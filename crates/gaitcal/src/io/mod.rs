@@ -68,8 +68,12 @@ pub fn read_input(path: &Path) -> Result<Vec<u8>> {
 
 /// A whole input file as text: [`read_input`], then UTF-8 with an optional byte-order mark.
 pub fn read_text(path: &Path) -> Result<String> {
-    let bytes = read_input(path)?;
-    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&bytes);
+    text_of(&read_input(path)?, path)
+}
+
+/// Bytes read from `path` as text: UTF-8 with an optional byte-order mark.
+pub fn text_of(bytes: &[u8], path: &Path) -> Result<String> {
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     String::from_utf8(bytes.to_vec()).map_err(|e| {
         Error::parse(
             crate::error::Location::file(path),

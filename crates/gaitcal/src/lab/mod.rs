@@ -22,7 +22,7 @@ pub mod update;
 pub use channel::read_channel;
 pub use ferraris::{FerrarisReport, ImuCalibration, calibrate_ferraris};
 pub use poses::{PoseCalibration, calibrate_poses};
-pub use sections::read_sections;
+pub use sections::{parse_sections, read_sections};
 pub use temperature::{TemperatureFit, TemperatureLog, fit_temperature, read_temperature_log};
 pub use turn::{TurnCalibration, calibrate_turn, calibrate_turn_window, sensitivity_from_turn};
 

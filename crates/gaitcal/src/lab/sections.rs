@@ -4,12 +4,17 @@ use std::ops::Range;
 use std::path::Path;
 
 use crate::error::{Error, Location, Result};
-use crate::io::read_text;
+use crate::io::{read_input, text_of};
 
 /// Named sample ranges of a calibration session, as imucal's `ferraris_sections.json`:
 /// `{"x_p": {"start": 540, "end": 1271}, ...}` (end exclusive), in file order.
 pub fn read_sections(path: &Path) -> Result<Vec<(String, Range<usize>)>> {
-    let text = read_text(path)?;
+    parse_sections(&read_input(path)?, path)
+}
+
+/// [`read_sections`] of bytes already read from `path` (named in errors).
+pub fn parse_sections(bytes: &[u8], path: &Path) -> Result<Vec<(String, Range<usize>)>> {
+    let text = text_of(bytes, path)?;
     let loc = |e: &serde_json::Error| {
         Location::file(path)
             .at_line(e.line() as u64)

@@ -215,8 +215,23 @@ pub struct SessionTurn {
     pub still_sections: usize,
 }
 
+/// The most a still section's gyroscope may vary (SD of any axis, deg/s): a resting MEMS
+/// gyroscope's noise is a few tenths of a deg/s; the still-period detector's own limit.
+pub const MAX_STILL_SD_DPS: f64 = 2.0;
+
+/// The SD of rad/s samples, in deg/s.
+fn sd_dps(radps: &[f64]) -> f64 {
+    let n = radps.len() as f64;
+    let m = radps.iter().sum::<f64>() / n;
+    (radps.iter().map(|v| (v - m).powi(2)).sum::<f64>() / n)
+        .sqrt()
+        .to_degrees()
+}
+
 /// One gyroscope axis of a six-axis session (imucal's Ferraris sessions): the known angle over
 /// the section named `turn`, the offset from the sections whose names do not end in `_rot`.
+/// Every still section must be still (each axis's SD under [`MAX_STILL_SD_DPS`]), and there
+/// must be one.
 pub fn calibrate_session_turn(
     file: &Path,
     format: Format,
@@ -236,11 +251,34 @@ pub fn calibrate_session_turn(
         .find(|(n, _)| n == turn)
         .map(|(_, r)| r.clone())
         .ok_or_else(|| Error::invalid(format!("{}: no section '{turn}'", sections.display())))?;
-    let still: Vec<_> = named
-        .iter()
-        .filter(|(n, _)| !n.ends_with("_rot"))
-        .map(|(_, r)| r.clone())
-        .collect();
+    let still_named: Vec<_> = named.iter().filter(|(n, _)| !n.ends_with("_rot")).collect();
+    if still_named.is_empty() {
+        return Err(Error::invalid(format!(
+            "{}: no still section (a name without '_rot'): the gyroscope offset cannot be              measured, and an offset of 0 would put its whole bias into the sensitivity",
+            sections.display()
+        )));
+    }
+    for (name, r) in &still_named {
+        if r.end > rec.len() {
+            return Err(Error::invalid(format!(
+                "{}: section '{name}' ends at sample {} but the recording has {}",
+                sections.display(),
+                r.end,
+                rec.len()
+            )));
+        }
+        if let Some((k, sd)) = (0..3)
+            .map(|k| (k, sd_dps(&rec.gyro()[k][r.clone()])))
+            .find(|(_, sd)| sd.is_nan() || *sd > MAX_STILL_SD_DPS)
+        {
+            return Err(Error::invalid(format!(
+                "{}: section '{name}' is not still: the gyroscope's {} axis varies by                  {sd:.1} deg/s (SD) in it, over {MAX_STILL_SD_DPS} deg/s; its mean would be a                  wrong offset: check the sections file",
+                sections.display(),
+                ["x", "y", "z"][k]
+            )));
+        }
+    }
+    let still: Vec<_> = still_named.iter().map(|(_, r)| r.clone()).collect();
     let dps: Vec<f64> = rec.gyro()[axis].iter().map(|v| v.to_degrees()).collect();
     let turn = calibrate_turn_window(&dps, rec.rate_hz(), window, &still, angle_deg)?;
     Ok(SessionTurn {

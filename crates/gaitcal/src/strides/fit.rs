@@ -60,6 +60,12 @@ pub struct RecordingFit {
     pub sensitivity_se: Option<f64>,
     /// The Student-t 95 % interval of S from that standard error.
     pub sensitivity_ci95: Option<[f64; 2]>,
+    /// The stretches of recording the target windows cover, cut at every window's ends: as
+    /// many as the targets when no two windows share a stride.
+    pub independent_stretches: usize,
+    /// The known components the interval counts: per component (dx, dz), the fewer of its
+    /// targets and the stretches they cover (the known components when no windows overlap).
+    pub independent_components: usize,
     /// d(Σ known components of the displacement)/dS at the solution (m per unit).
     pub slope_m_per_unit: f64,
     /// The RMS error over all known components at the solution (m).
@@ -80,6 +86,40 @@ pub struct RecordingFit {
     pub scan: Vec<[f64; 2]>,
     /// Anything to know.
     pub warnings: Vec<String>,
+}
+
+/// How much independent evidence the targets hold: the windows (sample ranges `[start, end)`)
+/// cut the recording into stretches at their ends, and no set of windows tells more
+/// independent errors of a component than the stretches they cover. Returns the stretches
+/// covered and the known components counted: per component (dx, dz) the fewer of its targets
+/// and its stretches. Windows that share no stride give their own numbers back.
+fn independent_evidence(windows: &[[usize; 2]], targets: &[WindowTarget]) -> (usize, usize) {
+    let mut cuts: Vec<usize> = windows.iter().flatten().copied().collect();
+    cuts.sort_unstable();
+    cuts.dedup();
+    type Keep = fn(&WindowTarget) -> bool;
+    // Coverage by a sweep over the cuts: +1 where a window starts, −1 where it ends.
+    let covered_by = |keep: Keep| {
+        let mut depth = vec![0i64; cuts.len()];
+        for (w, _) in windows.iter().zip(targets).filter(|(_, t)| keep(t)) {
+            let at = |x: usize| cuts.binary_search(&x).unwrap_or_default();
+            depth[at(w[0])] += 1;
+            depth[at(w[1])] -= 1;
+        }
+        let mut open = 0;
+        depth
+            .iter()
+            .filter(|d| {
+                open += **d;
+                open > 0
+            })
+            .count()
+    };
+    let count = |keep: Keep| targets.iter().filter(|t| keep(t)).count();
+    let (dx, dz): (Keep, Keep) = (|t| t.dx_m.is_some(), |t| t.dz_m.is_some());
+    let stretches = covered_by(|_| true);
+    let evidence = count(dx).min(covered_by(dx)) + count(dz).min(covered_by(dz));
+    (stretches, evidence)
 }
 
 /// The windows of the targets: chained strides between the anchors nearest to each target's
@@ -429,12 +469,18 @@ pub fn fit_recording(
     let count = ex.len() + ez.len();
     // One parameter, linearised least squares: SE² = (Σr²/(m − 1)) / ΣJ², m the number of
     // known components. It reflects the scatter of the targets about the model only.
+    // Overlapping windows share strides, so their errors are not independent: the evidence is
+    // counted at most once per stretch of recording the windows cover (`independent_evidence`),
+    // the SE widened by √(m/m_eff) and the t quantile taken at m_eff − 1 degrees of freedom.
+    let (independent_stretches, evidence) = independent_evidence(&tw.windows, targets);
     let jj: f64 = jacobian.iter().map(|j| j * j).sum();
-    let sensitivity_se = (count > 1 && jj > 0.0)
-        .then(|| (solution.fx / (count - 1) as f64 / jj).sqrt())
+    let sensitivity_se = (evidence > 1 && jj > 0.0)
+        .then(|| {
+            (solution.fx / (count - 1) as f64 / jj).sqrt() * (count as f64 / evidence as f64).sqrt()
+        })
         .filter(|v| v.is_finite());
     let sensitivity_ci95 = sensitivity_se
-        .zip(t975(count.saturating_sub(1)))
+        .zip(t975(evidence.saturating_sub(1)))
         .map(|(se, t)| [s - t * se, s + t * se]);
     let ((mx, sx), ax) = (mean_sd(&ex), mean_abs(&ex));
     let (mz, sz) = mean_sd(&ez);
@@ -483,8 +529,8 @@ pub fn fit_recording(
     ));
     if overlapping > 0 {
         warnings.push(format!(
-            "{overlapping} of the {} targets overlap others: their errors share strides, so the \
-             interval of S, which takes them as independent, is too narrow",
+            "{overlapping} of the {} targets overlap others: their errors share strides, so \
+             the interval of S counts {evidence} independent of the {count} known components",
             targets.len()
         ));
     }
@@ -502,6 +548,8 @@ pub fn fit_recording(
         converged,
         sensitivity_se,
         sensitivity_ci95,
+        independent_stretches,
+        independent_components: evidence,
         slope_m_per_unit: slope,
         rms_error_m: (solution.fx / count.max(1) as f64).sqrt(),
         error_dx_mean_m: mx,

@@ -60,7 +60,7 @@ pub use rates::{RateResult, RecordingRates, fit_at_rates};
 pub use stances::{Detector, StanceConfig};
 use stances::{detect_stances, foot_flat, rests_within, shoe_stances};
 pub use targets::{
-    Horizontal, MAX_STRIDE_DX_M, MAX_STRIDE_DZ_M, WindowTarget, read_targets,
+    Horizontal, MAX_STRIDE_DX_M, MAX_STRIDE_DZ_M, WindowTarget, parse_targets, read_targets,
     whole_recording_target, window_target,
 };
 

@@ -40,9 +40,13 @@ pub struct WindowTarget {
 /// Reads a targets file: a CSV with `start_s`, `end_s` and at least one of `dx_m`, `dz_m`
 /// (an empty cell: not known for that row), through the CSV reader every input shares.
 pub fn read_targets(path: &Path) -> Result<Vec<WindowTarget>> {
-    let bytes = read_input(path)?;
+    parse_targets(&read_input(path)?, path)
+}
+
+/// [`read_targets`] of bytes already read from `path` (named in errors).
+pub fn parse_targets(bytes: &[u8], path: &Path) -> Result<Vec<WindowTarget>> {
     let (columns, (start_at, end_at, dx, dz)) =
-        read_columns_allowing_empty(&bytes, path, |names, header| {
+        read_columns_allowing_empty(bytes, path, |names, header| {
             let col = |n: &str| {
                 names
                     .iter()

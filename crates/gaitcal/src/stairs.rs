@@ -14,7 +14,8 @@ use crate::schema;
 use crate::segment::{period_mean, pitch_from_gravity};
 use crate::strapdown::{Drift, Strapdown, StrapdownOptions};
 use crate::strides::{
-    AccCorrection, Gait, GaitOptions, GravityCheck, Method, StrideRow, Totals, VelocityError,
+    AccCorrection, Gait, GaitOptions, GravityCheck, MAX_STRIDE_DX_M, MAX_STRIDE_DZ_M, Method,
+    StrideRow, Totals, VelocityError,
 };
 use crate::trial::PreparedTrial;
 
@@ -105,6 +106,59 @@ pub struct Stride {
     pub dx_m: f64,
     /// Vertical displacement (m).
     pub dz_m: f64,
+    /// Within what a foot can do in one stride: finite, at most [`MAX_STRIDE_DX_M`]
+    /// horizontally and [`MAX_STRIDE_DZ_M`] up or down. A stride beyond it most often spans
+    /// a missed stance (two real strides) or a time base that is wrong.
+    pub plausible: bool,
+}
+
+impl Stride {
+    fn new(start_s: f64, end_s: f64, dx_m: f64, dz_m: f64) -> Self {
+        Self {
+            start_s,
+            end_s,
+            dx_m,
+            dz_m,
+            plausible: dx_m.is_finite()
+                && dz_m.is_finite()
+                && dx_m.abs() <= MAX_STRIDE_DX_M
+                && dz_m.abs() <= MAX_STRIDE_DZ_M,
+        }
+    }
+}
+
+/// A warning naming the strides beyond what a foot can do (the first three), if any.
+fn implausible_warning(method: &str, strides: &[Stride]) -> Option<String> {
+    let bad: Vec<(usize, &Stride)> = strides
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| !s.plausible)
+        .collect();
+    let (first, _) = bad.first()?;
+    let shown: Vec<String> = bad
+        .iter()
+        .take(3)
+        .map(|(i, s)| {
+            format!(
+                "stride {} ({:.2}–{:.2} s: dx {:.2} m, dz {:.2} m)",
+                i + 1,
+                s.start_s,
+                s.end_s,
+                s.dx_m,
+                s.dz_m
+            )
+        })
+        .collect();
+    Some(format!(
+        "{} of the {} {method} strides are beyond what a foot can do in one stride (over \
+         {MAX_STRIDE_DX_M} m forward or {MAX_STRIDE_DZ_M} m up or down), from stride {}: {}{}; \
+         a stride across a missed stance, or a wrong rate",
+        bad.len(),
+        strides.len(),
+        first + 1,
+        shown.join(", "),
+        if bad.len() > 3 { ", …" } else { "" }
+    ))
 }
 
 /// Errors against the reference, in per cent of the reference.
@@ -288,18 +342,17 @@ pub fn recording_stairs(
             .iter()
             .map(|s| {
                 let (dx, dz) = pick(s);
-                Stride {
-                    start_s: s.start_s,
-                    end_s: s.end_s,
-                    dx_m: dx,
-                    dz_m: dz,
-                }
+                Stride::new(s.start_s, s.end_s, dx, dz)
             })
             .collect(),
         error: reference
             .map(|rf| error_against(&rf, t.vertical_m, t.horizontal_m, t.inclination_deg)),
     };
     let gravity = gait.gravity_check();
+    let spatial = climb(&r.spatial, &|s| (s.spatial.horizontal_m, s.spatial.dz_m));
+    let sagittal = climb(&r.sagittal, &|s| (s.sagittal.dx_m, s.sagittal.dz_m));
+    let implausible = implausible_warning("3-D", &spatial.strides)
+        .or_else(|| implausible_warning("sagittal", &sagittal.strides));
     Ok(RecordingStairsReport {
         schema: schema::STAIRS,
         path: gait.name().to_string(),
@@ -307,8 +360,8 @@ pub fn recording_stairs(
         velocity_error: gait.velocity_error(),
         stances: gait.stances().len(),
         sensitivity,
-        spatial: climb(&r.spatial, &|s| (s.spatial.horizontal_m, s.spatial.dz_m)),
-        sagittal: climb(&r.sagittal, &|s| (s.sagittal.dx_m, s.sagittal.dz_m)),
+        spatial,
+        sagittal,
         reference,
         warnings: gait
             .warnings()
@@ -324,6 +377,7 @@ pub fn recording_stairs(
                 })
             }))
             .chain(gravity.warning.iter().cloned())
+            .chain(implausible)
             .collect(),
         gravity,
         accel_correction: correction.as_ref().map(|(c, _)| *c),
@@ -412,12 +466,12 @@ pub fn reconstruct_stairs(
         }
         let d = tr.displacement;
         origin = [origin[0] + d.dx_m, origin[1] + d.dz_m];
-        strides.push(Stride {
-            start_s: prepared.time_s(w.start),
-            end_s: prepared.time_s(w.end - 1),
-            dx_m: d.dx_m,
-            dz_m: d.dz_m,
-        });
+        strides.push(Stride::new(
+            prepared.time_s(w.start),
+            prepared.time_s(w.end - 1),
+            d.dx_m,
+            d.dz_m,
+        ));
     }
     if strides.is_empty() {
         return Err(Error::Segmentation {
@@ -436,10 +490,15 @@ pub fn reconstruct_stairs(
         vertical_m: vertical,
         horizontal_m: horizontal,
         inclination_deg: inclination,
-        strides,
         reference,
         error,
-        warnings: prepared.warnings.clone(),
+        warnings: prepared
+            .warnings
+            .iter()
+            .cloned()
+            .chain(implausible_warning("sagittal", &strides))
+            .collect(),
+        strides,
         path_xz,
     })
 }
@@ -447,6 +506,26 @@ pub fn reconstruct_stairs(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_stride_beyond_a_foot_is_flagged_and_named() {
+        let ok = Stride::new(1.0, 2.1, 1.4, 0.17);
+        let long = Stride::new(2.1, 4.0, 3.2, 0.0);
+        let high = Stride::new(4.0, 5.0, 0.5, -1.3);
+        let nan = Stride::new(5.0, 6.0, f64::NAN, 0.0);
+        assert!(ok.plausible && !long.plausible && !high.plausible && !nan.plausible);
+        assert_eq!(implausible_warning("3-D", &[ok, ok]), None);
+        let w = implausible_warning("3-D", &[ok, long, ok, high, nan, long]).unwrap();
+        assert!(w.starts_with("4 of the 6 3-D strides are beyond"), "{w}");
+        assert!(
+            w.contains("stride 2 (2.10–4.00 s: dx 3.20 m, dz 0.00 m)"),
+            "{w}"
+        );
+        assert!(
+            w.contains("stride 4") && w.contains("stride 5") && w.contains(", …"),
+            "{w}"
+        );
+    }
 
     #[test]
     fn a_descent_is_compared_by_its_magnitude() {

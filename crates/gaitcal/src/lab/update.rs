@@ -254,7 +254,8 @@ pub fn calibrate_session_turn(
     let still_named: Vec<_> = named.iter().filter(|(n, _)| !n.ends_with("_rot")).collect();
     if still_named.is_empty() {
         return Err(Error::invalid(format!(
-            "{}: no still section (a name without '_rot'): the gyroscope offset cannot be              measured, and an offset of 0 would put its whole bias into the sensitivity",
+            "{}: no still section (a name without '_rot'): the gyroscope offset cannot be \
+             measured, and an offset of 0 would put its whole bias into the sensitivity",
             sections.display()
         )));
     }
@@ -272,7 +273,9 @@ pub fn calibrate_session_turn(
             .find(|(_, sd)| sd.is_nan() || *sd > MAX_STILL_SD_DPS)
         {
             return Err(Error::invalid(format!(
-                "{}: section '{name}' is not still: the gyroscope's {} axis varies by                  {sd:.1} deg/s (SD) in it, over {MAX_STILL_SD_DPS} deg/s; its mean would be a                  wrong offset: check the sections file",
+                "{}: section '{name}' is not still: the gyroscope's {} axis varies by \
+                 {sd:.1} deg/s (SD) in it, over {MAX_STILL_SD_DPS} deg/s; its mean would be a \
+                 wrong offset: check the sections file",
                 sections.display(),
                 ["x", "y", "z"][k]
             )));

@@ -175,22 +175,21 @@ pub(crate) fn still_periods_scaled(
         }
     };
     let mut sums = [0.0_f64; 7];
-    let (mut lo, mut hi) = (0usize, 0usize);
+    let mut hi = 0usize;
     // var < t² ⇔ m·Σx² − (Σx)² < t²·m²: no division or square root per sample.
     let below = |s: &[f64; 7], k: usize, m: f64, t: f64| m * s[k + 1] - s[k] * s[k] < t * t * m * m;
-    // The terms of the samples in the window, so that each is computed once and removed exactly.
-    let mut ring = vec![[0.0_f64; 7]; w];
     let mut still = Vec::with_capacity(n);
     for i in 0..n {
-        // Remove before adding: the ring holds at most w samples.
-        while lo < i.saturating_sub(half) {
-            sums.iter_mut().zip(ring[lo % w]).for_each(|(a, b)| *a -= b);
-            lo += 1;
+        // The window [i − half, i + half]: the sample leaving it is removed before the one
+        // entering is added, its terms computed again (the same bits as when it was added).
+        let lo = i.saturating_sub(half);
+        if i > half {
+            let t = terms(i - half - 1);
+            sums.iter_mut().zip(t).for_each(|(a, b)| *a -= b);
         }
         while hi < (i + half + 1).min(n) {
             let t = terms(hi);
             sums.iter_mut().zip(t).for_each(|(a, b)| *a += b);
-            ring[hi % w] = t;
             hi += 1;
         }
         let m = (hi - lo) as f64;

@@ -14,6 +14,7 @@ use crate::schema;
 use crate::sensitivity::{MIN_INFORMATION_M, central_slope, check_bracket, information_warning};
 use crate::stats::{mean_abs, mean_sd, t975};
 use crate::strapdown3d::Displacement3;
+use nalgebra::UnitQuaternion;
 
 /// One target's result.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -123,9 +124,12 @@ fn independent_evidence(windows: &[[usize; 2]], targets: &[WindowTarget]) -> (us
 }
 
 /// The windows of the targets: chained strides between the anchors nearest to each target's
-/// start and end.
+/// start and end. A stride is prepared once, however many targets chain it: `chains[j]` indexes
+/// target j's strides in `strides`, so memory grows with the recording's strides (and two end
+/// strides a target), not with the targets' total length.
 struct TargetWindows {
-    strides: Vec<Vec<StrideModel>>,
+    strides: Vec<StrideModel>,
+    chains: Vec<Vec<usize>>,
     windows: Vec<[usize; 2]>,
 }
 
@@ -158,7 +162,9 @@ fn target_windows(gait: &Gait, targets: &[WindowTarget]) -> Result<TargetWindows
             )));
         }
     }
-    let mut strides = Vec::with_capacity(targets.len());
+    let mut strides = Vec::new();
+    let mut prepared: std::collections::HashMap<[usize; 2], usize> = Default::default();
+    let mut chains = Vec::with_capacity(targets.len());
     for (t, &[a, b]) in targets.iter().zip(&windows) {
         // The rests in between are zero-velocity updates of a multi-stride target, at their
         // middles: the first and last rests' own anchors are at their edges (the foot may
@@ -171,54 +177,98 @@ fn target_windows(gait: &Gait, targets: &[WindowTarget]) -> Result<TargetWindows
                 .filter(|&k| k > a + margin && k + margin < b),
         );
         anchors.push(b);
-        let chain = gait.chain(&anchors)?;
-        check_target(t, chain.len())?;
-        strides.push(chain);
+        check_target(t, anchors.len() - 1)?;
+        let chain = anchors
+            .windows(2)
+            .map(|w| {
+                let key = [w[0], w[1]];
+                if let Some(&k) = prepared.get(&key) {
+                    return Ok(k);
+                }
+                strides.push(gait.window(w[0], w[1])?);
+                prepared.insert(key, strides.len() - 1);
+                Ok(strides.len() - 1)
+            })
+            .collect::<Result<Vec<usize>>>()?;
+        chains.push(chain);
     }
-    Ok(TargetWindows { strides, windows })
+    Ok(TargetWindows {
+        strides,
+        chains,
+        windows,
+    })
 }
 
-/// (horizontal, vertical) of a chain of strides at S. The vertical is the sum over strides.
-/// The horizontal is as the target says ([`Horizontal`]): in 3-D the net distance links the
-/// strides' world frames at each stance, turning stride k + 1 by the heading of
-/// `q_end(k)·q0(k + 1)⁻¹` (both attitudes are the same body at the same instant); the 2-D
-/// method knows no heading, so its strides add along the direction of progression.
-fn chain_displacement(
-    chain: &[StrideModel],
-    method: Method,
-    s: f64,
-    scale: [f64; 3],
-    horizontal: Horizontal,
-) -> (f64, f64) {
-    match method {
-        Method::Sagittal => chain.iter().fold((0.0, 0.0), |(h, v), m| {
-            let d = m.sagittal.displacement(s);
-            (h + d.dx_m, v + d.dz_m)
-        }),
-        Method::Spatial | Method::Smoothed => {
-            let (mut path, mut net, mut dz) = (0.0, [0.0, 0.0], 0.0);
-            let mut heading = 0.0_f64;
-            for (k, m) in chain.iter().enumerate() {
-                let d: Displacement3 = if method == Method::Smoothed {
-                    m.smoothed.displacement(scale)
-                } else {
-                    m.spatial.displacement(scale)
-                };
-                let (sin, cos) = heading.sin_cos();
-                net[0] += cos * d.d_m[0] - sin * d.d_m[1];
-                net[1] += sin * d.d_m[0] + cos * d.d_m[1];
-                path += d.horizontal_m();
-                dz += d.d_m[2];
-                if let Some(next) = chain.get(k + 1) {
-                    let x = (d.attitude_end * next.spatial.initial_attitude().inverse())
-                        * nalgebra::Vector3::x();
-                    heading += x.y.atan2(x.x);
+/// A stride's displacement at one S: what chaining it needs.
+#[derive(Clone, Copy)]
+struct StrideAt {
+    /// World displacement X, Y, Z (m); the 2-D method's is (forward, 0, up).
+    d_m: [f64; 3],
+    /// The attitude (body → world) at the stride's end (3-D).
+    attitude_end: UnitQuaternion<f64>,
+}
+
+impl TargetWindows {
+    /// Every prepared stride's displacement at S, once however many targets chain it.
+    fn strides_at(&self, method: Method, s: f64, scale: [f64; 3]) -> Vec<StrideAt> {
+        let at = |d: Displacement3| StrideAt {
+            d_m: d.d_m,
+            attitude_end: d.attitude_end,
+        };
+        self.strides
+            .iter()
+            .map(|m| match method {
+                Method::Sagittal => {
+                    let d = m.sagittal.displacement(s);
+                    StrideAt {
+                        d_m: [d.dx_m, 0.0, d.dz_m],
+                        attitude_end: UnitQuaternion::identity(),
+                    }
                 }
+                Method::Spatial => at(m.spatial.displacement(scale)),
+                Method::Smoothed => at(m.smoothed.displacement(scale)),
+            })
+            .collect()
+    }
+
+    /// (horizontal, vertical) of target j's chain of strides, from its strides at S
+    /// ([`TargetWindows::strides_at`]). The vertical is the sum over strides. The horizontal
+    /// is as the target says ([`Horizontal`]): in 3-D the net distance links the strides'
+    /// world frames at each stance, turning stride k + 1 by the heading of
+    /// `q_end(k)·q0(k + 1)⁻¹` (both attitudes are the same body at the same instant); the 2-D
+    /// method knows no heading, so its strides add along the direction of progression.
+    fn chain_displacement(
+        &self,
+        j: usize,
+        at: &[StrideAt],
+        method: Method,
+        horizontal: Horizontal,
+    ) -> (f64, f64) {
+        let chain = &self.chains[j];
+        if method == Method::Sagittal {
+            return chain.iter().fold((0.0, 0.0), |(h, v), &k| {
+                (h + at[k].d_m[0], v + at[k].d_m[2])
+            });
+        }
+        let (mut path, mut net, mut dz) = (0.0, [0.0, 0.0], 0.0);
+        let mut heading = 0.0_f64;
+        for (i, &k) in chain.iter().enumerate() {
+            let d = at[k].d_m;
+            let (sin, cos) = heading.sin_cos();
+            net[0] += cos * d[0] - sin * d[1];
+            net[1] += sin * d[0] + cos * d[1];
+            path += d[0].hypot(d[1]);
+            dz += d[2];
+            if let Some(&next) = chain.get(i + 1) {
+                let x = (at[k].attitude_end
+                    * self.strides[next].spatial.initial_attitude().inverse())
+                    * nalgebra::Vector3::x();
+                heading += x.y.atan2(x.x);
             }
-            match horizontal {
-                Horizontal::Net => (net[0].hypot(net[1]), dz),
-                Horizontal::Path => (path, dz),
-            }
+        }
+        match horizontal {
+            Horizontal::Net => (net[0].hypot(net[1]), dz),
+            Horizontal::Path => (path, dz),
         }
     }
 }
@@ -300,17 +350,17 @@ fn target_results(
     method: Method,
     s: f64,
 ) -> Vec<TargetResult> {
-    let scale = gait.scale(s);
-    tw.strides
+    let at = tw.strides_at(method, s, gait.scale(s));
+    targets
         .iter()
-        .zip(targets)
         .zip(&tw.windows)
-        .map(|((chain, t), w)| {
-            let (h, v) = chain_displacement(chain, method, s, scale, t.horizontal);
+        .enumerate()
+        .map(|(j, (t, w))| {
+            let (h, v) = tw.chain_displacement(j, &at, method, t.horizontal);
             TargetResult {
                 target: *t,
                 window_s: [gait.time_s(w[0]), gait.time_s(w[1])],
-                strides: chain.len(),
+                strides: tw.chains[j].len(),
                 dx_m: h,
                 dz_m: v,
                 error_dx_m: t.dx_m.map(|x| h - x),
@@ -429,10 +479,10 @@ pub fn fit_recording(
         .count();
     // Every known component's error at S.
     let errors = |s: f64| {
-        let scale = gait.scale(s);
+        let at = tw.strides_at(method, s, gait.scale(s));
         let mut out = Vec::with_capacity(2 * targets.len());
-        for (chain, t) in tw.strides.iter().zip(targets) {
-            let (h, v) = chain_displacement(chain, method, s, scale, t.horizontal);
+        for (j, t) in targets.iter().enumerate() {
+            let (h, v) = tw.chain_displacement(j, &at, method, t.horizontal);
             out.extend(t.dx_m.map(|x| h - x));
             out.extend(t.dz_m.map(|z| v - z));
         }
@@ -452,10 +502,10 @@ pub fn fit_recording(
     let s = solution.x;
     // Every known component at S, in target order: the slope and the standard error.
     let components = |s: f64| {
-        let scale = gait.scale(s);
+        let at = tw.strides_at(method, s, gait.scale(s));
         let mut out = Vec::with_capacity(2 * targets.len());
-        for (chain, t) in tw.strides.iter().zip(targets) {
-            let (h, v) = chain_displacement(chain, method, s, scale, t.horizontal);
+        for (j, t) in targets.iter().enumerate() {
+            let (h, v) = tw.chain_displacement(j, &at, method, t.horizontal);
             out.extend(t.dx_m.map(|_| h));
             out.extend(t.dz_m.map(|_| v));
         }
@@ -613,5 +663,55 @@ mod tests {
             "{}",
             fit.sensitivity
         );
+    }
+
+    #[test]
+    fn overlapping_targets_share_their_strides_and_chain_as_if_alone() {
+        let config = WalkConfig {
+            strides: 16,
+            turn_deg: 10.0,
+            ..WalkConfig::default()
+        };
+        let walk = simulate_walk(&config, 5).unwrap();
+        let gait = Gait::new(&walk.recording, &GaitOptions::default()).unwrap();
+        let strides = walk.strides.len();
+        // Every window from stance i to stance j > i: n(n − 1)/2 overlapping targets, half of
+        // them ending off the stance anchor (its own end stride).
+        let times: Vec<f64> = gait.anchors.iter().map(|&k| gait.time_s(k)).collect();
+        let targets: Vec<WindowTarget> = (0..times.len())
+            .flat_map(|i| (i + 1..times.len()).map(move |j| (i, j)))
+            .map(|(i, j)| WindowTarget {
+                start_s: times[i],
+                end_s: times[j] - 0.1 * ((i + j) % 2) as f64,
+                dx_m: Some(1.2 * (j - i) as f64),
+                dz_m: Some(0.0),
+                horizontal: Horizontal::Net,
+            })
+            .collect();
+        let tw = target_windows(&gait, &targets).unwrap();
+        // Each stride prepared once: the walk's strides and one end stride a target that ends
+        // off its anchor, against the ~800 its windows chain.
+        let chained: usize = tw.chains.iter().map(Vec::len).sum();
+        let off_anchor = targets.len().div_ceil(2);
+        assert!(
+            tw.strides.len() <= strides + off_anchor && 5 * tw.strides.len() < chained,
+            "{} prepared, {chained} chained, {strides} strides",
+            tw.strides.len()
+        );
+        // And each target's displacement is its own chain's, prepared alone.
+        for method in [Method::Sagittal, Method::Spatial, Method::Smoothed] {
+            let at = tw.strides_at(method, 1.03, gait.scale(1.03));
+            for (j, t) in targets.iter().enumerate().step_by(7) {
+                let alone = target_windows(&gait, std::slice::from_ref(t)).unwrap();
+                let at_alone = alone.strides_at(method, 1.03, gait.scale(1.03));
+                for horizontal in [Horizontal::Net, Horizontal::Path] {
+                    assert_eq!(
+                        tw.chain_displacement(j, &at, method, horizontal),
+                        alone.chain_displacement(0, &at_alone, method, horizontal),
+                        "target {j}, {method:?}"
+                    );
+                }
+            }
+        }
     }
 }

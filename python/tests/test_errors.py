@@ -209,3 +209,31 @@ def test_jobs_beyond_the_cores_are_capped_with_a_warning():
 def test_an_absurd_rate_is_refused_not_integrated_to_nan():
     with pytest.raises(gaitcal.ParameterError, match="implausible for a body-worn IMU"):
         gaitcal.strapdown(np.zeros(100), np.zeros(100), np.full(100, 9.81), 1e-300)
+
+
+def test_devices_are_refused_as_binary_data_not_read_without_limit():
+    pyshoe = FIXTURES / "real" / "pyshoe" / "2017-11-22-11-22-03.csv"
+    with pytest.raises(gaitcal.GaitcalError, match="/dev/zero: binary data"):
+        gaitcal.read_recording("/dev/zero", format="pyshoe")
+    rec = gaitcal.read_recording(pyshoe, format="pyshoe")
+    with pytest.raises(gaitcal.GaitcalError, match="/dev/zero: binary data"):
+        gaitcal.fit_recording(rec, "/dev/zero")
+
+
+def test_a_targets_file_with_a_bom_and_crlf_fits_as_without(tmp_path):
+    pyshoe = FIXTURES / "real" / "pyshoe" / "2017-11-22-11-22-03.csv"
+    targets = FIXTURES / "real" / "pyshoe" / "2017-11-22-11-22-03_targets.csv"
+    p = tmp_path / "t.csv"
+    p.write_bytes(b"\xef\xbb\xbf" + targets.read_bytes().replace(b"\n", b"\r\n"))
+    rec = gaitcal.read_recording(pyshoe, format="pyshoe")
+    plain, bom = gaitcal.fit_recording(rec, targets), gaitcal.fit_recording(rec, p)
+    assert len(bom.to_dict()["targets"]) == 22 and bom.sensitivity == plain.sensitivity
+
+
+def test_an_output_that_cannot_be_written_is_refused_and_nothing_is_replaced(tmp_path):
+    trial = gaitcal.read_trial(FIXTURES / "stepup" / "trial_01.csv", sensor=FIXTURES / "stepup" / "sensor.json")
+    with pytest.raises(gaitcal.FileError, match="the output folder does not exist"):
+        trial.to_csv(tmp_path / "no" / "such" / "t.csv")
+    with pytest.raises(gaitcal.GaitcalError, match="not a regular file"):
+        trial.to_csv("/dev/null")
+    assert list(tmp_path.iterdir()) == []

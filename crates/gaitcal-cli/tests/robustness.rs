@@ -631,6 +631,101 @@ fn cases() -> Vec<Case> {
             ],
         ),
         case(
+            "recording-device",
+            vec![],
+            &["stairs", "/dev/zero", "--format", "pyshoe"],
+            2,
+            &["/dev/zero: binary data (NUL bytes)"],
+        ),
+        case(
+            "targets-device",
+            vec![],
+            &[
+                "fit",
+                "%real/pyshoe/2017-11-22-11-22-03.csv",
+                "--format",
+                "pyshoe",
+                "--targets",
+                "/dev/zero",
+            ],
+            2,
+            &["/dev/zero: binary data (NUL bytes)"],
+        ),
+        case(
+            "sections-device",
+            vec![],
+            &[
+                "calibrate",
+                "gyro",
+                "%real/imucal/ferraris_session.csv",
+                "--format",
+                "imucal",
+                "--rate",
+                "102.4",
+                "--axis",
+                "y",
+                "--sections",
+                "/dev/zero",
+                "--turn",
+                "y_rot",
+                "--angle",
+                "-360",
+            ],
+            2,
+            &["/dev/zero: binary data (NUL bytes)"],
+        ),
+        case(
+            "targets-bom-crlf",
+            vec![Text(
+                "t.csv",
+                format!(
+                    "\u{feff}{}",
+                    std::fs::read_to_string(fixture("real/pyshoe/2017-11-22-11-22-03_targets.csv"))
+                        .unwrap()
+                        .replace('\n', "\r\n")
+                ),
+            )],
+            &[
+                "fit",
+                "%real/pyshoe/2017-11-22-11-22-03.csv",
+                "--format",
+                "pyshoe",
+                "--targets",
+                "@t.csv",
+            ],
+            0,
+            &["22 targets", "S = 0.9818"],
+        ),
+        case(
+            "sections-bom",
+            vec![Text(
+                "s.json",
+                format!(
+                    "\u{feff}{}",
+                    std::fs::read_to_string(fixture("real/imucal/ferraris_sections.json")).unwrap()
+                ),
+            )],
+            &[
+                "calibrate",
+                "gyro",
+                "%real/imucal/ferraris_session.csv",
+                "--format",
+                "imucal",
+                "--rate",
+                "102.4",
+                "--axis",
+                "y",
+                "--sections",
+                "@s.json",
+                "--turn",
+                "y_rot",
+                "--angle",
+                "-360",
+            ],
+            0,
+            &["sensitivity 0.9824", "from 6 still sections"],
+        ),
+        case(
             "accelerometer-zero",
             vec![Text(
                 "r.csv",
@@ -700,6 +795,22 @@ fn cases() -> Vec<Case> {
             &fit_with(&["--height", "0.202", "--plot", "/sys/gaitcal-fit.svg"]),
             2,
             &["/sys/gaitcal-fit.svg", "Permission denied"],
+        ),
+        case(
+            "recording-output-folder-missing",
+            vec![],
+            &[
+                "fit",
+                "%real/pyshoe/2017-11-22-11-22-03.csv",
+                "--format",
+                "pyshoe",
+                "--targets",
+                "%real/pyshoe/2017-11-22-11-22-03_targets.csv",
+                "--plot",
+                "@no/such/folder/fit.svg",
+            ],
+            2,
+            &["fit.svg", "the output folder does not exist"],
         ),
         case(
             "output-is-input",
@@ -806,6 +917,12 @@ fn every_bad_input_gets_its_exit_code_and_a_message_and_nothing_panics_or_is_los
             assert!(
                 stderr.starts_with("gaitcal: error: ") || stderr.starts_with("error: "),
                 "{}: {stderr}",
+                c.id
+            );
+            // Bad input is found before any work: no report comes before its error.
+            assert!(
+                stdout.is_empty(),
+                "{}: a report before the error\n{stdout}",
                 c.id
             );
         }

@@ -15,24 +15,30 @@ fn io_error(path: &Path, source: std::io::Error) -> Error {
     }
 }
 
-/// An error unless `path` is a new path or a regular file: gaitcal never replaces a device,
-/// a FIFO, a socket or a folder with its output. Called before any work, and again at writing.
+/// An error unless `path` can take an output: a new path or a regular file (gaitcal never
+/// replaces a device, a FIFO, a socket or a folder with its output) in an existing folder
+/// where a file can be created. Called before any work, so that a wrong output path fails
+/// before the report, and again at writing.
 pub fn check_writable(path: &Path) -> Result<()> {
-    match std::fs::metadata(path) {
-        Ok(m) if !m.is_file() => Err(Error::invalid(format!(
+    if let Ok(m) = std::fs::metadata(path)
+        && !m.is_file()
+    {
+        return Err(Error::invalid(format!(
             "{}: not a regular file (a device, FIFO, socket or folder): gaitcal writes its \
              outputs to new paths or regular files only; print JSON with --json instead",
             path.display()
-        ))),
-        _ => Ok(()),
+        )));
     }
+    // The temporary file write_atomic would make, made and removed at once: the folder's
+    // existence and permission, as the write will find them.
+    let tmp = temporary_beside(path)?;
+    std::fs::File::create_new(&tmp).map_err(|e| io_error(path, e))?;
+    let _ = std::fs::remove_file(&tmp);
+    Ok(())
 }
 
-/// Writes `contents` to `path` through a temporary file in the same folder, renamed into place
-/// only once it is complete: readers see the old file or the new one, never a part. A path
-/// that exists and is not a regular file is refused ([`check_writable`]).
-pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
-    check_writable(path)?;
+/// A new temporary path in `path`'s folder; an error when that folder does not exist.
+fn temporary_beside(path: &Path) -> Result<PathBuf> {
     let file_name = path
         .file_name()
         .ok_or_else(|| Error::invalid(format!("{}: not a file path", path.display())))?;
@@ -49,14 +55,22 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
             ),
         ));
     }
-    let tmp = dir.join(format!(
+    Ok(dir.join(format!(
         ".{}.tmp-{}-{}",
         file_name.to_string_lossy(),
         std::process::id(),
         COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
+    )))
+}
+
+/// Writes `contents` to `path` through a temporary file in the same folder, renamed into place
+/// only once it is complete: readers see the old file or the new one, never a part. A path
+/// that exists and is not a regular file is refused ([`check_writable`]).
+pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
+    check_writable(path)?;
+    let tmp = temporary_beside(path)?;
     let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
+        let mut f = std::fs::File::create_new(&tmp)?;
         f.write_all(contents)?;
         f.sync_all()?;
         std::fs::rename(&tmp, path)
@@ -89,6 +103,23 @@ mod tests {
         let e = write_atomic(&p, b"x").unwrap_err();
         assert!(matches!(e, Error::Io { .. }));
         assert!(e.to_string().contains("a.txt"));
+    }
+
+    #[test]
+    fn a_path_that_cannot_be_written_is_refused_before_any_work_and_left_alone() {
+        let dir = tempfile::tempdir().unwrap();
+        assert!(check_writable(&dir.path().join("new.svg")).is_ok());
+        let e = check_writable(&dir.path().join("nope").join("a.svg")).unwrap_err();
+        assert!(
+            e.to_string().contains("the output folder does not exist"),
+            "{e}"
+        );
+        // The probe leaves nothing behind, and an existing file is not touched.
+        let p = dir.path().join("old.svg");
+        std::fs::write(&p, b"old").unwrap();
+        assert!(check_writable(&p).is_ok());
+        assert_eq!(std::fs::read(&p).unwrap(), b"old");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 
     #[test]

@@ -47,6 +47,7 @@ mod options;
 mod rates;
 mod stances;
 mod targets;
+mod windows;
 
 pub use accel::{AccCorrection, AccModel, GravityCheck, RestSamples};
 pub use fit::{

@@ -1,0 +1,254 @@
+//! The target windows of a recording's fit: the strides chained between the anchors nearest
+//! to each target's ends, each stride prepared once however many targets chain it, and how much
+//! independent evidence overlapping windows hold.
+
+use nalgebra::UnitQuaternion;
+
+use super::targets::check_target;
+use super::{ANCHOR_SEARCH_S, Gait, Horizontal, Method, StrideModel, WindowTarget};
+use crate::error::{Error, Result};
+use crate::strapdown3d::Displacement3;
+
+/// How much independent evidence the targets hold: the windows (sample ranges `[start, end)`)
+/// cut the recording into stretches at their ends, and no set of windows tells more
+/// independent errors of a component than the stretches they cover. Returns the stretches
+/// covered and the known components counted: per component (dx, dz) the fewer of its targets
+/// and its stretches. Windows that share no stride give their own numbers back.
+pub(super) fn independent_evidence(
+    windows: &[[usize; 2]],
+    targets: &[WindowTarget],
+) -> (usize, usize) {
+    let mut cuts: Vec<usize> = windows.iter().flatten().copied().collect();
+    cuts.sort_unstable();
+    cuts.dedup();
+    type Keep = fn(&WindowTarget) -> bool;
+    // Coverage by a sweep over the cuts: +1 where a window starts, −1 where it ends.
+    let covered_by = |keep: Keep| {
+        let mut depth = vec![0i64; cuts.len()];
+        for (w, _) in windows.iter().zip(targets).filter(|(_, t)| keep(t)) {
+            let at = |x: usize| cuts.binary_search(&x).unwrap_or_default();
+            depth[at(w[0])] += 1;
+            depth[at(w[1])] -= 1;
+        }
+        let mut open = 0;
+        depth
+            .iter()
+            .filter(|d| {
+                open += **d;
+                open > 0
+            })
+            .count()
+    };
+    let count = |keep: Keep| targets.iter().filter(|t| keep(t)).count();
+    let (dx, dz): (Keep, Keep) = (|t| t.dx_m.is_some(), |t| t.dz_m.is_some());
+    let stretches = covered_by(|_| true);
+    let evidence = count(dx).min(covered_by(dx)) + count(dz).min(covered_by(dz));
+    (stretches, evidence)
+}
+
+/// The windows of the targets: chained strides between the anchors nearest to each target's
+/// start and end. A stride is prepared once, however many targets chain it: `chains[j]` indexes
+/// target j's strides in `strides`, so memory grows with the recording's strides (and two end
+/// strides a target), not with the targets' total length.
+pub(super) struct TargetWindows {
+    pub(super) strides: Vec<StrideModel>,
+    pub(super) chains: Vec<Vec<usize>>,
+    pub(super) windows: Vec<[usize; 2]>,
+}
+
+pub(super) fn target_windows(gait: &Gait, targets: &[WindowTarget]) -> Result<TargetWindows> {
+    let margin = (ANCHOR_SEARCH_S * gait.rate_hz).round() as usize;
+    let mut windows = Vec::with_capacity(targets.len());
+    for t in targets {
+        let (a, b) = (gait.anchor_near(t.start_s), gait.anchor_near(t.end_s));
+        if b <= a {
+            return Err(Error::invalid(format!(
+                "the target {:.3}–{:.3} s spans no stride between two stances",
+                t.start_s, t.end_s
+            )));
+        }
+        windows.push([a, b]);
+    }
+    // Evidence counted once (and checked before any stride is prepared): two targets of the
+    // same kind over the same strides are one.
+    for (j, w) in windows.iter().enumerate() {
+        if let Some(k) =
+            (0..j).find(|&k| windows[k] == *w && targets[k].horizontal == targets[j].horizontal)
+        {
+            return Err(Error::invalid(format!(
+                "targets {} and {} ({:.3}–{:.3} s) span the same strides: the same evidence \
+                 would count twice in S's interval; keep one",
+                k + 1,
+                j + 1,
+                targets[j].start_s,
+                targets[j].end_s
+            )));
+        }
+    }
+    let mut strides = Vec::new();
+    let mut prepared: std::collections::HashMap<[usize; 2], usize> = Default::default();
+    let mut chains = Vec::with_capacity(targets.len());
+    for (t, &[a, b]) in targets.iter().zip(&windows) {
+        // The rests in between are zero-velocity updates of a multi-stride target, at their
+        // middles: the first and last rests' own anchors are at their edges (the foot may
+        // already be moving there), which is right only where a recording starts or ends.
+        let mut anchors = vec![a];
+        anchors.extend(
+            gait.rests
+                .iter()
+                .map(|p| (p.start + p.end) / 2)
+                .filter(|&k| k > a + margin && k + margin < b),
+        );
+        anchors.push(b);
+        check_target(t, anchors.len() - 1)?;
+        let chain = anchors
+            .windows(2)
+            .map(|w| {
+                let key = [w[0], w[1]];
+                if let Some(&k) = prepared.get(&key) {
+                    return Ok(k);
+                }
+                strides.push(gait.window(w[0], w[1])?);
+                prepared.insert(key, strides.len() - 1);
+                Ok(strides.len() - 1)
+            })
+            .collect::<Result<Vec<usize>>>()?;
+        chains.push(chain);
+    }
+    Ok(TargetWindows {
+        strides,
+        chains,
+        windows,
+    })
+}
+
+/// A stride's displacement at one S: what chaining it needs.
+#[derive(Clone, Copy)]
+pub(super) struct StrideAt {
+    /// World displacement X, Y, Z (m); the 2-D method's is (forward, 0, up).
+    d_m: [f64; 3],
+    /// The attitude (body → world) at the stride's end (3-D).
+    attitude_end: UnitQuaternion<f64>,
+}
+
+impl TargetWindows {
+    /// Every prepared stride's displacement at S, once however many targets chain it.
+    pub(super) fn strides_at(&self, method: Method, s: f64, scale: [f64; 3]) -> Vec<StrideAt> {
+        let at = |d: Displacement3| StrideAt {
+            d_m: d.d_m,
+            attitude_end: d.attitude_end,
+        };
+        self.strides
+            .iter()
+            .map(|m| match method {
+                Method::Sagittal => {
+                    let d = m.sagittal.displacement(s);
+                    StrideAt {
+                        d_m: [d.dx_m, 0.0, d.dz_m],
+                        attitude_end: UnitQuaternion::identity(),
+                    }
+                }
+                Method::Spatial => at(m.spatial.displacement(scale)),
+                Method::Smoothed => at(m.smoothed.displacement(scale)),
+            })
+            .collect()
+    }
+
+    /// (horizontal, vertical) of target j's chain of strides, from its strides at S
+    /// ([`TargetWindows::strides_at`]). The vertical is the sum over strides. The horizontal
+    /// is as the target says ([`Horizontal`]): in 3-D the net distance links the strides'
+    /// world frames at each stance, turning stride k + 1 by the heading of
+    /// `q_end(k)·q0(k + 1)⁻¹` (both attitudes are the same body at the same instant); the 2-D
+    /// method knows no heading, so its strides add along the direction of progression.
+    pub(super) fn chain_displacement(
+        &self,
+        j: usize,
+        at: &[StrideAt],
+        method: Method,
+        horizontal: Horizontal,
+    ) -> (f64, f64) {
+        let chain = &self.chains[j];
+        if method == Method::Sagittal {
+            return chain.iter().fold((0.0, 0.0), |(h, v), &k| {
+                (h + at[k].d_m[0], v + at[k].d_m[2])
+            });
+        }
+        let (mut path, mut net, mut dz) = (0.0, [0.0, 0.0], 0.0);
+        let mut heading = 0.0_f64;
+        for (i, &k) in chain.iter().enumerate() {
+            let d = at[k].d_m;
+            let (sin, cos) = heading.sin_cos();
+            net[0] += cos * d[0] - sin * d[1];
+            net[1] += sin * d[0] + cos * d[1];
+            path += d[0].hypot(d[1]);
+            dz += d[2];
+            if let Some(&next) = chain.get(i + 1) {
+                let x = (at[k].attitude_end
+                    * self.strides[next].spatial.initial_attitude().inverse())
+                    * nalgebra::Vector3::x();
+                heading += x.y.atan2(x.x);
+            }
+        }
+        match horizontal {
+            Horizontal::Net => (net[0].hypot(net[1]), dz),
+            Horizontal::Path => (path, dz),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::simulate::{WalkConfig, simulate_walk};
+    use crate::strides::GaitOptions;
+
+    #[test]
+    fn overlapping_targets_share_their_strides_and_chain_as_if_alone() {
+        let config = WalkConfig {
+            strides: 16,
+            turn_deg: 10.0,
+            ..WalkConfig::default()
+        };
+        let walk = simulate_walk(&config, 5).unwrap();
+        let gait = Gait::new(&walk.recording, &GaitOptions::default()).unwrap();
+        let strides = walk.strides.len();
+        // Every window from stance i to stance j > i: n(n − 1)/2 overlapping targets, half of
+        // them ending off the stance anchor (its own end stride).
+        let times: Vec<f64> = gait.anchors.iter().map(|&k| gait.time_s(k)).collect();
+        let targets: Vec<WindowTarget> = (0..times.len())
+            .flat_map(|i| (i + 1..times.len()).map(move |j| (i, j)))
+            .map(|(i, j)| WindowTarget {
+                start_s: times[i],
+                end_s: times[j] - 0.1 * ((i + j) % 2) as f64,
+                dx_m: Some(1.2 * (j - i) as f64),
+                dz_m: Some(0.0),
+                horizontal: Horizontal::Net,
+            })
+            .collect();
+        let tw = target_windows(&gait, &targets).unwrap();
+        // Each stride prepared once: the walk's strides and one end stride a target that ends
+        // off its anchor, against the ~800 its windows chain.
+        let chained: usize = tw.chains.iter().map(Vec::len).sum();
+        let off_anchor = targets.len().div_ceil(2);
+        assert!(
+            tw.strides.len() <= strides + off_anchor && 5 * tw.strides.len() < chained,
+            "{} prepared, {chained} chained, {strides} strides",
+            tw.strides.len()
+        );
+        // And each target's displacement is its own chain's, prepared alone.
+        for method in [Method::Sagittal, Method::Spatial, Method::Smoothed] {
+            let at = tw.strides_at(method, 1.03, gait.scale(1.03));
+            for (j, t) in targets.iter().enumerate().step_by(7) {
+                let alone = target_windows(&gait, std::slice::from_ref(t)).unwrap();
+                let at_alone = alone.strides_at(method, 1.03, gait.scale(1.03));
+                for horizontal in [Horizontal::Net, Horizontal::Path] {
+                    assert_eq!(
+                        tw.chain_displacement(j, &at, method, horizontal),
+                        alone.chain_displacement(0, &at_alone, method, horizontal),
+                        "target {j}, {method:?}"
+                    );
+                }
+            }
+        }
+    }
+}

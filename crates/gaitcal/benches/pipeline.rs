@@ -1,5 +1,6 @@
-//! Criterion benches of the pipeline at 1000/500/200/100 Hz on simulated 5 s trials, with
-//! throughput in samples/s: `cargo bench -p gaitcal --bench pipeline`.
+//! Criterion benches of the pipeline at 1000/500/200/100 Hz on simulated 5 s trials and a
+//! simulated 20-stride six-axis walk, with throughput in samples/s:
+//! `cargo bench -p gaitcal --bench pipeline`.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 use std::hint::black_box;
@@ -122,5 +123,40 @@ fn in_use_fit(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, strapdown, filtering, in_use_fit);
+/// The six-axis stride pipeline on a simulated 20-stride walk (27 s): the preparation (stance
+/// detection by SHOE, offset, anchors), the strides' models, and the in-use fit over one
+/// target a stride.
+fn stride_pipeline(c: &mut Criterion) {
+    use gaitcal::simulate::{WalkConfig, simulate_walk};
+    use gaitcal::strides::{Gait, GaitOptions, Method, fit_recording};
+    let mut g = c.benchmark_group("six_axis_walk");
+    for rate in RATES {
+        let config = WalkConfig {
+            rate_hz: rate,
+            strides: 20,
+            turn_deg: 3.0,
+            gyro_noise_dps: 0.3,
+            acc_noise_mps2: 0.02,
+            ..WalkConfig::default()
+        };
+        let walk = simulate_walk(&config, 1).unwrap();
+        let options = GaitOptions::default();
+        g.throughput(Throughput::Elements(walk.recording.len() as u64));
+        g.bench_with_input(BenchmarkId::new("prepare", rate), &walk, |b, w| {
+            b.iter(|| black_box(Gait::new(black_box(&w.recording), &options).unwrap()))
+        });
+        let gait = Gait::new(&walk.recording, &options).unwrap();
+        g.bench_with_input(BenchmarkId::new("strides", rate), &gait, |b, gait| {
+            b.iter(|| black_box(gait.strides().unwrap()))
+        });
+        g.bench_with_input(BenchmarkId::new("fit", rate), &gait, |b, gait| {
+            b.iter(|| {
+                black_box(fit_recording(gait, &walk.strides, Method::Spatial, (0.8, 1.2)).unwrap())
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, strapdown, filtering, in_use_fit, stride_pipeline);
 criterion_main!(benches);

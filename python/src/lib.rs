@@ -56,6 +56,7 @@ fn _gaitcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<strapdown::PyStrapdown>()?;
     m.add_class::<recording::PyRecording>()?;
     m.add_function(wrap_pyfunction!(recording::read_recording, m)?)?;
+    m.add_function(wrap_pyfunction!(recording::stream_strides, m)?)?;
     m.add_function(wrap_pyfunction!(strides::reconstruct_strides, m)?)?;
     m.add_function(wrap_pyfunction!(strides::fit_recording, m)?)?;
     m.add_class::<fit::PyFitReport>()?;

@@ -1,4 +1,5 @@
-//! `gaitcal.Recording` and `read_recording`: six-axis recordings.
+//! `gaitcal.Recording` and `read_recording`: six-axis recordings; `stream_strides`: the strides
+//! of one too long to read whole ([`gaitcal::strides::stream_strides`]).
 
 use std::path::PathBuf;
 
@@ -187,13 +188,68 @@ pub(crate) fn read_recording(
     rate_hz: Option<f64>,
     #[pyo3(from_py_with = crate::arrays::optional_count)] header_rows: Option<usize>,
 ) -> PyResult<PyRecording> {
+    let m = column_map(py, format, map, header_rows)?;
+    let inner = py
+        .detach(|| gaitcal::recording::read_recording(&path, &m, rate_hz))
+        .py(py)?;
+    Ok(PyRecording { inner })
+}
+
+fn column_map(
+    py: Python<'_>,
+    format: &str,
+    map: Option<Vec<String>>,
+    header_rows: Option<usize>,
+) -> PyResult<gaitcal::recording::ColumnMap> {
     let mut m = gaitcal::recording::ColumnMap::of(parse(py, format)?);
     if let Some(h) = header_rows {
         m.header_rows = h;
     }
     m.set_all(&map.unwrap_or_default()).py(py)?;
-    let inner = py
-        .detach(|| gaitcal::recording::read_recording(&path, &m, rate_hz))
+    Ok(m)
+}
+
+/// The strides of a six-axis recording too long to read whole, read `chunk_samples` at a time
+/// (524,288 by default) in memory bounded by the chunk: the same stances, gyroscope offset and strides as
+/// `reconstruct_strides(read_recording(...))` at S = 1 (bit for bit with `rate_hz` given; else
+/// the rate is the first chunk's time column's). A dict (the CLI's `gaitcal strides --json`);
+/// every warning is also issued as a `GaitcalWarning`.
+#[pyfunction]
+#[pyo3(signature = (path, format = "six-axis", map = None, rate_hz = None, header_rows = None, *, chunk_samples = None, stance_dps = None, detector = "shoe", tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn stream_strides<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    format: &str,
+    map: Option<Vec<String>>,
+    rate_hz: Option<f64>,
+    #[pyo3(from_py_with = crate::arrays::optional_count)] header_rows: Option<usize>,
+    #[pyo3(from_py_with = crate::arrays::optional_count)] chunk_samples: Option<usize>,
+    stance_dps: Option<f64>,
+    detector: &str,
+    tilt_correction: bool,
+    impact_step: bool,
+    drift: &str,
+    g0: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let m = column_map(py, format, map, header_rows)?;
+    let options = crate::strides::gait_options(
+        py,
+        None,
+        stance_dps,
+        detector,
+        "pitch",
+        tilt_correction,
+        impact_step,
+        drift,
+        g0,
+    )?;
+    let report = py
+        .detach(|| {
+            let chunk = chunk_samples.unwrap_or(gaitcal::strides::DEFAULT_CHUNK_SAMPLES);
+            gaitcal::strides::stream_strides(&path, &m, rate_hz, &options, chunk)
+        })
         .py(py)?;
-    Ok(PyRecording { inner })
+    crate::errors::warn_all(py, &report.warnings)?;
+    crate::arrays::to_dict(py, &report)
 }

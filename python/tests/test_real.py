@@ -103,3 +103,16 @@ def test_an_unreachable_distance_raises_with_the_report_attached():
     assert failed.value.report.status == "unreachable" and not failed.value.report.converged
     report = gaitcal.fit_recording(rec, total_distance=26.9, axes="all", strict=False)
     assert report.status == "unreachable" and report.to_dict()["status"] == "unreachable"
+
+
+def test_a_recording_read_in_chunks_gives_the_strides_read_whole():
+    path = FIXTURES / "real" / "pyshoe" / "2017-11-22-11-22-03.csv"
+    rate = gaitcal.read_recording(path, format="pyshoe").rate_hz
+    whole = gaitcal.reconstruct_strides(gaitcal.read_recording(path, format="pyshoe", rate_hz=rate)).to_dict()
+    chunked = gaitcal.stream_strides(path, format="pyshoe", rate_hz=rate, chunk_samples=1024)
+    assert chunked["schema"] == "gaitcal.streamed-strides.v1" and chunked["chunks"] == 7
+    assert len(chunked["strides"]) == len(whole["strides"]) == 24
+    for a, b in zip(chunked["strides"], whole["strides"]):
+        assert (a["start_s"], a["spatial"]["horizontal_m"], a["spatial"]["dz_m"]) == (b["start_s"], b["dx_m"], b["dz_m"])
+    with pytest.raises(gaitcal.ParameterError, match="chunk_samples|negative|count"):
+        gaitcal.stream_strides(path, format="pyshoe", chunk_samples=-1)

@@ -9,6 +9,7 @@ mod fit;
 mod plot;
 mod simulate;
 mod stairs;
+mod strides;
 mod track;
 mod util;
 
@@ -30,6 +31,7 @@ enum Command {
     Fit(fit::FitArgs),
     Track(track::TrackArgs),
     Stairs(stairs::StairsArgs),
+    Strides(strides::StridesArgs),
     Simulate(simulate::SimulateArgs),
     #[command(subcommand)]
     Calibrate(calibrate::CalibrateCommand),
@@ -76,6 +78,7 @@ fn main() -> ExitCode {
         Command::Fit(a) => fit::run(a),
         Command::Track(a) => track::run(a),
         Command::Stairs(a) => stairs::run(a),
+        Command::Strides(a) => strides::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Calibrate(c) => calibrate::run(c),
     };

@@ -486,3 +486,68 @@ fn the_early_stop_gives_no_false_warning() {
     );
     assert!(!stdout.contains("not identified"), "{stdout}");
 }
+
+/// `gaitcal strides` reads in chunks and gives `stairs`'s strides (the in-memory path) exactly;
+/// what does not apply to a chunked read is refused before any output.
+#[test]
+fn strides_in_chunks_are_the_in_memory_strides() {
+    let rec = fixture("real/pyshoe/2017-11-22-11-22-03.csv");
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("strides.csv");
+    let csv_arg = csv.display().to_string();
+    let common = ["--format", "pyshoe", "--rate", "200.0014"];
+    let (code, chunked, err) = gaitcal(
+        &[
+            &[
+                "strides",
+                rec.as_str(),
+                "--json",
+                "--chunk-samples",
+                "1024",
+                "--csv",
+                &csv_arg,
+            ][..],
+            &common[..],
+        ]
+        .concat(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let (code, whole, err) =
+        gaitcal(&[&["stairs", rec.as_str(), "--json"][..], &common[..]].concat());
+    assert_eq!(code, 0, "{err}");
+    let chunked: serde_json::Value = serde_json::from_str(&chunked).unwrap();
+    let whole: serde_json::Value = serde_json::from_str(&whole).unwrap();
+    assert_eq!(chunked["chunks"], 7);
+    let (a, b) = (
+        chunked["strides"].as_array().unwrap(),
+        whole["strides"].as_array().unwrap(),
+    );
+    assert_eq!(a.len(), b.len());
+    for (a, b) in a.iter().zip(b) {
+        assert_eq!(a["start_s"], b["start_s"]);
+        assert_eq!(a["spatial"]["horizontal_m"], b["dx_m"]);
+        assert_eq!(a["spatial"]["dz_m"], b["dz_m"]);
+    }
+    let table = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(table.lines().count(), a.len() + 1);
+    assert!(table.starts_with("start_s,end_s,sagittal_dx_m"), "{table}");
+    for (flags, says) in [
+        (
+            vec!["--cutoff", "5"],
+            "--cutoff does not apply to gaitcal strides",
+        ),
+        (vec!["--sensor", SENSOR], "--sensor does not apply"),
+        (vec!["--axes", "all"], "--axes does not apply"),
+    ] {
+        let (code, out, err) =
+            gaitcal(&[&["strides", rec.as_str()][..], &common[..], &flags[..]].concat());
+        assert_eq!((code, out.as_str()), (2, ""), "{flags:?}");
+        assert!(err.contains(says), "{err}");
+    }
+    let (code, _, err) = gaitcal(&["strides", rec.as_str()]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("give the recording's --format or --map"),
+        "{err}"
+    );
+}

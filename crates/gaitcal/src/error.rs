@@ -176,6 +176,17 @@ impl Error {
         matches!(self, Self::FitFailed(_))
     }
 
+    /// The same error with its line moved `by` lines on: a part of a file parsed alone names
+    /// the file's own line.
+    pub(crate) fn with_lines_shifted(mut self, by: u64) -> Self {
+        if let Self::Parse { location, .. } = &mut self
+            && let Some(line) = &mut location.line
+        {
+            *line += by;
+        }
+        self
+    }
+
     /// The file location, when the error concerns a file.
     pub fn location(&self) -> Option<&Location> {
         match self {

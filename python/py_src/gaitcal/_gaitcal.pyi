@@ -42,6 +42,7 @@ __all__ = [
     "simulate_stepup",
     "simulate_walk",
     "strapdown",
+    "stream_strides",
     "track",
     "update_sensor_accel",
     "update_sensor_gyro",
@@ -257,6 +258,21 @@ def read_recording(
     rate_hz: Optional[float] = None,
     header_rows: Optional[int] = None,
 ) -> Recording: ...
+def stream_strides(
+    path: _PathLike,
+    format: str = "six-axis",
+    map: Optional[Sequence[str]] = None,
+    rate_hz: Optional[float] = None,
+    header_rows: Optional[int] = None,
+    *,
+    chunk_samples: Optional[int] = None,
+    stance_dps: Optional[float] = None,
+    detector: str = "shoe",
+    tilt_correction: bool = True,
+    impact_step: bool = True,
+    drift: str = "linear",
+    g0: float = 9.80665,
+) -> dict[str, Any]: ...
 def reconstruct_strides(
     recording: Recording,
     sensitivity: float = 1.0,

@@ -36,8 +36,8 @@ pub fn read_input(path: &Path) -> Result<Vec<u8>> {
             format!("{:.1} MiB", s as f64 / f64::from(1u32 << 20))
         });
         io(std::io::Error::other(format!(
-            "the file is {size}, over the {} MiB gaitcal reads (it reads a file whole): split \
-             the recording into trials",
+            "the file is {size}, over the {} MiB gaitcal reads whole: split it, or read a \
+             six-axis recording in chunks with `gaitcal strides` (Python: stream_strides)",
             MAX_INPUT_BYTES >> 20
         )))
     };

@@ -18,9 +18,11 @@ use crate::io::time::{TimeBase, time_base};
 use crate::trial::{Channel, Trial};
 use crate::units::{STANDARD_GRAVITY, Unit};
 
+mod chunks;
 mod columns;
 
 pub use crate::io::csv::suggest_format;
+pub use chunks::RecordingChunks;
 pub use columns::{ColumnMap, ColumnSource, Foot, Format, Quantity, TimeUnit};
 
 /// The largest rate a body-worn gyroscope reads (rad/s): 100 rad/s ≈ 5700 deg/s, beyond the
@@ -185,6 +187,19 @@ impl Recording {
     /// The time (s) of sample `i`.
     pub fn time_s(&self, i: usize) -> f64 {
         self.start_s + i as f64 / self.rate_hz
+    }
+
+    /// The samples, gyroscope then accelerometer, taken out of the recording.
+    pub(crate) fn into_samples(self) -> ([Vec<f64>; 3], [Vec<f64>; 3]) {
+        (self.gyro, self.acc)
+    }
+
+    /// The recording less its first sample (a chunk's overlap with the one before).
+    fn without_first_sample(mut self) -> Self {
+        for axis in self.gyro.iter_mut().chain(self.acc.iter_mut()) {
+            axis.remove(0);
+        }
+        self
     }
 }
 

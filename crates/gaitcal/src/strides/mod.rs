@@ -46,6 +46,7 @@ mod offset;
 mod options;
 mod rates;
 mod stances;
+mod stream;
 mod targets;
 mod windows;
 
@@ -60,6 +61,7 @@ pub use options::{GaitOptions, Method, ScaledAxes, VelocityError};
 pub use rates::{RateResult, RecordingRates, fit_at_rates};
 pub use stances::{Detector, StanceConfig};
 use stances::{detect_stances, foot_flat, rests_within, shoe_stances};
+pub use stream::{DEFAULT_CHUNK_SAMPLES, StreamedStrides, stream_strides};
 pub use targets::{
     Horizontal, MAX_STRIDE_DX_M, MAX_STRIDE_DZ_M, WindowTarget, parse_targets, read_targets,
     whole_recording_target, window_target,
@@ -100,6 +102,84 @@ pub(crate) const EDGE_REST_S: f64 = 0.1;
 /// How far from a target's time its anchor may be (s).
 pub(crate) const ANCHOR_SEARCH_S: f64 = 0.15;
 
+/// What stance detection finds in a stretch of samples (the gyroscope before its offset is
+/// removed): the gyroscope norm (rad/s), the stances and each one's rest. Every sample's verdict
+/// depends only on the samples within the detector's window of it, so a stretch of a longer
+/// recording finds the same stances away from its ends ([`stream_strides`]).
+struct Detection {
+    norm: Vec<f64>,
+    stances: Vec<StillPeriod>,
+    rests: Vec<StillPeriod>,
+}
+
+fn detect(
+    gyro: &[Vec<f64>; 3],
+    acc: &[Vec<f64>; 3],
+    rate: f64,
+    options: &GaitOptions,
+) -> Detection {
+    let n = gyro[0].len();
+    let norm: Vec<f64> = (0..n)
+        .map(|i| (gyro[0][i].powi(2) + gyro[1][i].powi(2) + gyro[2][i].powi(2)).sqrt())
+        .collect();
+    let stances = match options.stance.detector {
+        Detector::GyroNorm => detect_stances(&norm, rate, &options.stance),
+        Detector::Shoe { .. } => shoe_stances(gyro, acc, rate, &options.stance, options.g0),
+    };
+    let rests = rests_within(&stances, &norm, rate, &options.stance);
+    Detection {
+        norm,
+        stances,
+        rests,
+    }
+}
+
+fn too_few_stances(name: &str, found: usize, options: &GaitOptions) -> Error {
+    let test = match options.stance.detector {
+        Detector::GyroNorm => format!("gyroscope norm < {} deg/s", options.stance.gyro_dps),
+        Detector::Shoe { threshold, .. } => format!("SHOE statistic < {threshold:e}"),
+    };
+    Error::Segmentation {
+        what: name.to_string(),
+        message: format!(
+            "found {found} stance{}; strides need at least two (stance: {test} for {} s; is the \
+             file a foot IMU's, and --format right?)",
+            if found == 1 { "" } else { "s" },
+            options.stance.min_duration_s
+        ),
+    }
+}
+
+/// The anchor of each rest: its middle sample, but the first rest's last sample and the last
+/// rest's first, [`EDGE_REST_S`] inside: the first and last stances are where the subject
+/// stands, their anchors near the motion, so that the first and last strides have rests too.
+fn anchors_of(rests: &[StillPeriod], rate: f64) -> Vec<usize> {
+    let last = rests.len().saturating_sub(1);
+    let edge = (EDGE_REST_S * rate).round() as usize;
+    rests
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let inset = edge.min((p.len() - 1) / 2);
+            match k {
+                0 => p.end - 1 - inset,
+                k if k == last => p.start + inset,
+                _ => (p.start + p.end) / 2,
+            }
+        })
+        .collect()
+}
+
+fn check_rest_gravity(name: &str, rest_gravity: f64, options: &GaitOptions) -> Result<()> {
+    if rest_gravity.is_nan() || rest_gravity <= 0.1 * options.g0 {
+        return Err(Error::invalid(format!(
+            "{name}: the accelerometer reads {rest_gravity:.3} m/s² at rest, not gravity: is it \
+             recorded, and mapped to the right columns and unit (--format, --map)?"
+        )));
+    }
+    Ok(())
+}
+
 impl Gait {
     /// Prepares a recording: optional low-pass, stance detection, offset, anchors.
     pub fn new(recording: &Recording, options: &GaitOptions) -> Result<Self> {
@@ -115,64 +195,26 @@ impl Gait {
             let [ax, ay, az] = filtfilt_many([&acc[0], &acc[1], &acc[2]], &c, Padding::Scipy)?;
             (gyro, acc) = ([gx, gy, gz], [ax, ay, az]);
         }
-        let n = recording.len();
-        let norm: Vec<f64> = (0..n)
-            .map(|i| (gyro[0][i].powi(2) + gyro[1][i].powi(2) + gyro[2][i].powi(2)).sqrt())
-            .collect();
-        let stances = match options.stance.detector {
-            Detector::GyroNorm => detect_stances(&norm, rate, &options.stance),
-            Detector::Shoe { .. } => shoe_stances(&gyro, &acc, rate, &options.stance, options.g0),
-        };
+        let Detection {
+            norm,
+            stances,
+            rests,
+        } = detect(&gyro, &acc, rate, options);
         if stances.len() < 2 {
-            let test = match options.stance.detector {
-                Detector::GyroNorm => format!("gyroscope norm < {} deg/s", options.stance.gyro_dps),
-                Detector::Shoe { threshold, .. } => format!("SHOE statistic < {threshold:e}"),
-            };
-            return Err(Error::Segmentation {
-                what: recording.name().to_string(),
-                message: format!(
-                    "found {} stance{}; strides need at least two (stance: {test} for {} s; \
-                     is the file a foot IMU's, and --format right?)",
-                    stances.len(),
-                    if stances.len() == 1 { "" } else { "s" },
-                    options.stance.min_duration_s
-                ),
-            });
+            return Err(too_few_stances(recording.name(), stances.len(), options));
         }
-        let rests = rests_within(&stances, &norm, rate, &options.stance);
         let (gyro_offset, offset_warning) =
             gyro_offset(&gyro, &norm, &rests, rate, options.gyro_offset);
         for (axis, o) in gyro.iter_mut().zip(gyro_offset) {
             axis.iter_mut().for_each(|v| *v -= o);
         }
-        // The first and last stances are where the subject stands: their anchors sit near the
-        // motion, EDGE_REST_S inside, so that the first and last strides have rests too.
-        let last = stances.len() - 1;
-        let edge = (EDGE_REST_S * rate).round() as usize;
-        let anchors = rests
-            .iter()
-            .enumerate()
-            .map(|(k, p)| {
-                let inset = edge.min((p.len() - 1) / 2);
-                match k {
-                    0 => p.end - 1 - inset,
-                    k if k == last => p.start + inset,
-                    _ => (p.start + p.end) / 2,
-                }
-            })
-            .collect();
+        let anchors = anchors_of(&rests, rate);
         let mean_of = |r: Range<usize>| [0, 1, 2].map(|k| mean(&acc[k][r.clone()]));
         let stance_means = stances.iter().map(|p| mean_of(foot_flat(p))).collect();
         let (windows, standing) = still_windows(&norm, &stances, rate);
         let rest_means = (windows.into_iter().map(mean_of).collect(), standing);
         let rest_gravity = median(rests.iter().map(|p| norm3(mean_of(p.range()))).collect());
-        if rest_gravity.is_nan() || rest_gravity <= 0.1 * options.g0 {
-            return Err(Error::invalid(format!(
-                "{}: the accelerometer reads {rest_gravity:.3} m/s² at rest, not gravity: is it \
-                 recorded, and mapped to the right columns and unit (--format, --map)?",
-                recording.name()
-            )));
-        }
+        check_rest_gravity(recording.name(), rest_gravity, options)?;
         Ok(Self {
             name: recording.name().to_string(),
             rate_hz: rate,
@@ -361,30 +403,32 @@ impl Gait {
             .unwrap_or(i)
     }
 
+    /// A stride's row at sensitivity S: its times, sagittal and 3-D displacement.
+    fn stride_row(&self, m: &StrideModel, sensitivity: f64) -> StrideRow {
+        let d2 = m.sagittal.displacement(sensitivity);
+        let d3 = m.spatial.displacement(self.scale(sensitivity));
+        StrideRow {
+            start_s: self.time_s(m.start),
+            end_s: self.time_s(m.end),
+            sagittal: Planar {
+                dx_m: d2.dx_m,
+                dz_m: d2.dz_m,
+            },
+            spatial: Spatial {
+                horizontal_m: d3.horizontal_m(),
+                dz_m: d3.d_m[2],
+                tilt_deg: d3.tilt_rad.map(f64::to_degrees),
+            },
+        }
+    }
+
     /// Reconstructs every stride at sensitivity S.
     pub fn reconstruct(&self, sensitivity: f64) -> Result<GaitReconstruction> {
         ensure_positive("sensitivity", sensitivity)?;
         let models = self.strides()?;
-        let scale = self.scale(sensitivity);
         let strides: Vec<StrideRow> = models
             .iter()
-            .map(|m| {
-                let d2 = m.sagittal.displacement(sensitivity);
-                let d3 = m.spatial.displacement(scale);
-                StrideRow {
-                    start_s: self.time_s(m.start),
-                    end_s: self.time_s(m.end),
-                    sagittal: Planar {
-                        dx_m: d2.dx_m,
-                        dz_m: d2.dz_m,
-                    },
-                    spatial: Spatial {
-                        horizontal_m: d3.horizontal_m(),
-                        dz_m: d3.d_m[2],
-                        tilt_deg: d3.tilt_rad.map(f64::to_degrees),
-                    },
-                }
-            })
+            .map(|m| self.stride_row(m, sensitivity))
             .collect();
         let total = |f: &dyn Fn(&StrideRow) -> (f64, f64)| {
             let (h, v) = strides

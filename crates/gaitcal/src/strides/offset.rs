@@ -59,33 +59,55 @@ pub(crate) fn stillest(norm: &[f64], p: &StillPeriod, len: usize) -> Range<usize
     best..best + len
 }
 
-/// The offset (rad/s per axis) and, when the paper's first standing period disagrees with all
-/// the stances, a warning that says so.
-pub(crate) fn gyro_offset(
+/// What one rest tells of the gyroscope offset: the statistics [`combine_offsets`] needs, so
+/// that a recording read in parts keeps these and not its samples ([`super::stream_strides`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RestOffset {
+    /// The mean over its stillest 0.3 s, when it is a standing period (rad/s).
+    standing: Option<[f64; 3]>,
+    /// The mean over it less 0.1 s at each edge, when that leaves 0.3 s (the paper's).
+    trimmed: Option<[f64; 3]>,
+    /// The RMS scatter about the mean in its stillest 0.3 s (deg/s).
+    motion_dps: f64,
+}
+
+/// [`RestOffset`] of the rest `p`.
+pub(crate) fn rest_offset(
     gyro: &[Vec<f64>; 3],
     norm: &[f64],
-    stances: &[StillPeriod],
+    p: &StillPeriod,
     rate_hz: f64,
-    how: GyroOffset,
-) -> ([f64; 3], Option<String>) {
+) -> RestOffset {
     let trim = (0.1 * rate_hz).round() as usize;
-    let first = stances[0].start + trim..stances[0].end.saturating_sub(trim);
-    let standing = (first.len() as f64 >= 0.3 * rate_hz)
-        .then(|| [0, 1, 2].map(|k| mean(&gyro[k][first.clone()])));
+    let inner = p.start + trim..p.end.saturating_sub(trim);
+    let trimmed = (inner.len() as f64 >= 0.3 * rate_hz)
+        .then(|| [0, 1, 2].map(|k| mean(&gyro[k][inner.clone()])));
+    let len = ((STILLEST_S * rate_hz).round() as usize).max(1);
+    let w = stillest(norm, p, len);
+    let m = [0, 1, 2].map(|k| mean(&gyro[k][w.clone()]));
+    let ss: f64 = w
+        .clone()
+        .map(|i| (0..3).map(|k| (gyro[k][i] - m[k]).powi(2)).sum::<f64>())
+        .sum();
+    let standing = (p.len() >= (STANDING_S * rate_hz).round() as usize).then_some(m);
+    RestOffset {
+        standing,
+        trimmed,
+        motion_dps: (ss / w.len() as f64).sqrt().to_degrees(),
+    }
+}
+
+/// The offset (rad/s per axis) from every rest's [`RestOffset`], in recording order, and, when
+/// the first standing period moves, a warning that says so.
+pub(crate) fn combine_offsets(rests: &[RestOffset], how: GyroOffset) -> ([f64; 3], Option<String>) {
     match how {
         GyroOffset::None => ([0.0; 3], None),
-        GyroOffset::FirstStance => (standing.unwrap_or([0.0; 3]), None),
+        GyroOffset::FirstStance => (
+            rests.first().and_then(|r| r.trimmed).unwrap_or([0.0; 3]),
+            None,
+        ),
         GyroOffset::Stillness => {
-            let len = ((STILLEST_S * rate_hz).round() as usize).max(1);
-            let min_len = (STANDING_S * rate_hz).round() as usize;
-            let means: Vec<[f64; 3]> = stances
-                .iter()
-                .filter(|p| p.len() >= min_len)
-                .map(|p| {
-                    let w = stillest(norm, p, len);
-                    [0, 1, 2].map(|k| mean(&gyro[k][w.clone()]))
-                })
-                .collect();
+            let means: Vec<[f64; 3]> = rests.iter().filter_map(|r| r.standing).collect();
             if means.is_empty() {
                 return (
                     [0.0; 3],
@@ -96,13 +118,7 @@ pub(crate) fn gyro_offset(
             }
             let offset = [0, 1, 2].map(|k| median_midpoint(means.iter().map(|m| m[k]).collect()));
             // The first stance's stillest 0.3 s: a standing foot has one.
-            let w = stillest(norm, &stances[0], len);
-            let m = [0, 1, 2].map(|k| mean(&gyro[k][w.clone()]));
-            let ss: f64 = w
-                .clone()
-                .map(|i| (0..3).map(|k| (gyro[k][i] - m[k]).powi(2)).sum::<f64>())
-                .sum();
-            let rms = (ss / w.len() as f64).sqrt().to_degrees();
+            let rms = rests[0].motion_dps;
             let warning = (rms > FIDGET_DPS).then(|| {
                 format!(
                     "the first standing period is not still (its stillest {STILLEST_S} s moves by \
@@ -114,6 +130,24 @@ pub(crate) fn gyro_offset(
             (offset, warning)
         }
     }
+}
+
+/// The offset (rad/s per axis) of a recording from its rests ([`combine_offsets`]).
+pub(crate) fn gyro_offset(
+    gyro: &[Vec<f64>; 3],
+    norm: &[f64],
+    rests: &[StillPeriod],
+    rate_hz: f64,
+    how: GyroOffset,
+) -> ([f64; 3], Option<String>) {
+    if how == GyroOffset::None {
+        return ([0.0; 3], None);
+    }
+    let stats: Vec<RestOffset> = rests
+        .iter()
+        .map(|p| rest_offset(gyro, norm, p, rate_hz))
+        .collect();
+    combine_offsets(&stats, how)
 }
 
 /// The stillest samples of a recording, for what is read at rest (the accelerometer check):

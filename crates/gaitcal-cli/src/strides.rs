@@ -1,0 +1,97 @@
+//! `gaitcal strides`: the strides of a long six-axis recording, read in chunks.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use gaitcal::strides::{DEFAULT_CHUNK_SAMPLES, stream_strides};
+
+use crate::Failure;
+use crate::util::{PipelineArgs, check_output, print_json, refuse, write};
+
+/// Reconstruct every stride of a six-axis recording too long to read whole (a day or a week of
+/// a foot IMU), in memory bounded by a chunk: the same stances, gyroscope offset and strides as
+/// the in-memory path at the recorded sensitivity (S = 1), with the file read twice.
+#[derive(Debug, Args)]
+#[command(after_help = "Examples:\n  \
+    gaitcal strides fixtures/real/pyshoe/2017-11-22-11-22-03.csv --format pyshoe\n  \
+    gaitcal strides week.csv --format six-axis --rate 200 --csv strides.csv")]
+pub struct StridesArgs {
+    /// Six-axis recording (CSV, any length).
+    #[arg(value_name = "FILE")]
+    file: PathBuf,
+    /// Samples read at a time (bounds the memory: about 400 bytes a sample).
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_CHUNK_SAMPLES)]
+    chunk_samples: usize,
+    /// Write one row a stride (times, sagittal and 3-D displacements) to this CSV file.
+    #[arg(long, value_name = "OUT.csv")]
+    csv: Option<PathBuf>,
+    /// Print the gaitcal.streamed-strides.v1 JSON report (every stride) instead of the summary.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    pipeline: PipelineArgs,
+}
+
+pub fn run(a: StridesArgs) -> Result<(), Failure> {
+    let Some(map) = a.pipeline.recording_map()? else {
+        return Err(Failure::Usage(
+            "gaitcal strides reads six-axis recordings: give the recording's --format or --map"
+                .into(),
+        ));
+    };
+    let mut flags = a.pipeline.trial_flags();
+    flags.extend([
+        ("--sensor", a.pipeline.sensor.is_some()),
+        ("--cutoff", a.pipeline.cutoff.is_some()),
+        ("--axes", a.pipeline.axes.is_some()),
+    ]);
+    refuse(
+        &flags,
+        "gaitcal strides",
+        "a recording read in chunks is taken as recorded (no six-axis calibration, no \
+         zero-phase low-pass over the whole file) at the recorded sensitivity",
+    )?;
+    if let Some(out) = &a.csv {
+        check_output(out, &[a.file.as_path()])?;
+    }
+    let options = a.pipeline.gait_options()?;
+    let r = stream_strides(&a.file, &map, a.pipeline.rate, &options, a.chunk_samples)?;
+    if let Some(out) = &a.csv {
+        write(out, &r.to_csv())?;
+    }
+    if a.json {
+        print_json(&r.to_json());
+        return Ok(());
+    }
+    let total =
+        |f: &dyn Fn(&gaitcal::strides::StrideRow) -> f64| r.strides.iter().map(f).sum::<f64>();
+    println!(
+        "gaitcal strides: {} ({} samples at {:.4} Hz, read in {} chunks of {}), {} stances, {} strides",
+        r.path,
+        r.samples,
+        r.rate_hz,
+        r.chunks,
+        a.chunk_samples,
+        r.stances,
+        r.strides.len()
+    );
+    let o = r.gyro_offset_radps.map(f64::to_degrees);
+    println!(
+        "  gyroscope offset [{:.3}, {:.3}, {:.3}] deg/s; gravity at rest {:.4} m/s²",
+        o[0], o[1], o[2], r.rest_gravity_mps2
+    );
+    println!(
+        "  3-D: path {:.2} m, height change {:+.3} m; sagittal: forward {:.2} m, up {:+.3} m",
+        total(&|s| s.spatial.horizontal_m),
+        total(&|s| s.spatial.dz_m),
+        total(&|s| s.sagittal.dx_m),
+        total(&|s| s.sagittal.dz_m)
+    );
+    for w in &r.warnings {
+        println!("  warning: {w}");
+    }
+    if let Some(out) = &a.csv {
+        println!("  strides written to {}", out.display());
+    }
+    Ok(())
+}

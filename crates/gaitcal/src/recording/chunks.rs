@@ -1,0 +1,176 @@
+//! A six-axis recording read chunk by chunk, for recordings longer than memory: each chunk is
+//! parsed by the same reader as a whole file ([`parse_recording`]), so that every check (units,
+//! plausible cells, a time column that agrees with the rate) holds chunk by chunk, with errors
+//! naming the file's own line.
+
+use std::io::{BufRead, BufReader, Read};
+use std::path::{Path, PathBuf};
+
+use super::{ColumnMap, Recording, parse_recording};
+use crate::error::{Error, Location, Result};
+
+/// The longest line a recording may hold (bytes): a six-axis row is under 200.
+const MAX_LINE_BYTES: usize = 1 << 16;
+
+/// A recording read `rows` samples at a time.
+pub struct RecordingChunks {
+    path: PathBuf,
+    map: ColumnMap,
+    /// The rate given, or found in the first chunk's time column.
+    rate_hz: Option<f64>,
+    /// The time of the first sample (s): 0 with a rate given.
+    start_s: f64,
+    /// The first chunk's time stamps' jitter, when worth saying.
+    jitter_warning: Option<String>,
+    reader: BufReader<std::fs::File>,
+    /// The header (and any comment lines before it), prefixed to every chunk.
+    header: Vec<u8>,
+    header_lines: u64,
+    /// The previous chunk's last data line: prefixed to the next chunk, so that a chunk of one
+    /// new row still parses (a recording has two), and dropped from it.
+    last_row: Option<(Vec<u8>, u64)>,
+    /// The file's line number of the last line read.
+    line: u64,
+    line_buf: Vec<u8>,
+    eof: bool,
+}
+
+impl RecordingChunks {
+    /// Opens a recording at a sampling rate given, or else the one its first chunk's time
+    /// column gives (every later chunk's time column must agree with it within 1 %).
+    pub fn open(path: &Path, map: &ColumnMap, rate_hz: Option<f64>) -> Result<Self> {
+        let file = std::fs::File::open(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let mut chunks = Self {
+            path: path.to_path_buf(),
+            map: map.clone(),
+            rate_hz,
+            start_s: 0.0,
+            jitter_warning: None,
+            reader: BufReader::with_capacity(1 << 20, file),
+            header: Vec::new(),
+            header_lines: 0,
+            last_row: None,
+            line: 0,
+            line_buf: Vec::new(),
+            eof: false,
+        };
+        let mut rows = 0;
+        while rows < map.header_rows.max(1) {
+            if !chunks.read_line()? {
+                break;
+            }
+            let text = chunks
+                .line_buf
+                .strip_prefix(b"\xEF\xBB\xBF")
+                .unwrap_or(&chunks.line_buf);
+            if !is_skipped(text) {
+                rows += 1;
+            }
+            chunks.header.extend_from_slice(&chunks.line_buf);
+        }
+        chunks.header_lines = chunks.line;
+        Ok(chunks)
+    }
+
+    /// The sampling rate (Hz): given, or the first chunk's once read.
+    pub fn rate_hz(&self) -> Option<f64> {
+        self.rate_hz
+    }
+    /// The time of the first sample (s), once the first chunk is read.
+    pub fn start_s(&self) -> f64 {
+        self.start_s
+    }
+    /// The first chunk's time stamps' jitter, when worth saying.
+    pub fn jitter_warning(&self) -> Option<&str> {
+        self.jitter_warning.as_deref()
+    }
+
+    /// Reads one line into `line_buf`; false at the end of the file.
+    fn read_line(&mut self) -> Result<bool> {
+        self.line_buf.clear();
+        let read = (&mut self.reader)
+            .take(MAX_LINE_BYTES as u64 + 1)
+            .read_until(b'\n', &mut self.line_buf)
+            .map_err(|source| Error::Io {
+                path: self.path.clone(),
+                source,
+            })?;
+        if read == 0 {
+            self.eof = true;
+            return Ok(false);
+        }
+        self.line += 1;
+        let at = Location::file(&self.path).at_line(self.line);
+        if self.line_buf.len() > MAX_LINE_BYTES {
+            return Err(Error::parse(
+                at,
+                format!(
+                    "a line over {} KiB: is this a CSV recording?",
+                    MAX_LINE_BYTES >> 10
+                ),
+            ));
+        }
+        if self.line_buf.contains(&0) {
+            return Err(Error::parse(
+                at,
+                "binary data (NUL bytes), not CSV text: is this the file you meant?",
+            ));
+        }
+        if !self.line_buf.ends_with(b"\n") {
+            self.line_buf.push(b'\n');
+        }
+        Ok(true)
+    }
+
+    /// The next chunk of at most `rows` new samples (at least one), or None at the end of the
+    /// file. Its samples follow the previous chunk's; its start time is 0 (the caller counts).
+    pub fn next_chunk(&mut self, rows: usize) -> Result<Option<Recording>> {
+        if self.eof {
+            return Ok(None);
+        }
+        let mut text = self.header.clone();
+        let carried = self.last_row.take();
+        // The file line of the chunk's first line after the header.
+        let first_line = match &carried {
+            Some((row, line)) => {
+                text.extend_from_slice(row);
+                *line
+            }
+            None => self.line + 1,
+        };
+        let mut new_rows = 0;
+        let mut last = None;
+        while new_rows < rows.max(1) && self.read_line()? {
+            if !is_skipped(&self.line_buf) {
+                new_rows += 1;
+                last = Some((self.line_buf.clone(), self.line));
+            }
+            text.extend_from_slice(&self.line_buf);
+        }
+        if new_rows == 0 {
+            return Ok(None);
+        }
+        self.last_row = last;
+        let shift = first_line - self.header_lines - 1;
+        let recording = parse_recording(&text, &self.path, &self.map, self.rate_hz)
+            .map_err(|e| e.with_lines_shifted(shift))?;
+        if self.rate_hz.is_none() {
+            self.rate_hz = Some(recording.rate_hz());
+            self.start_s = recording.start_s();
+            self.jitter_warning = recording.time_base().and_then(|t| t.jitter_warning());
+        }
+        Ok(Some(match carried {
+            Some(_) => recording.without_first_sample(),
+            None => recording,
+        }))
+    }
+}
+
+/// A line the CSV reader skips: blank or a `#` comment.
+fn is_skipped(line: &[u8]) -> bool {
+    let t = line.trim_ascii();
+    t.is_empty() || t.starts_with(b"#")
+}

@@ -1,0 +1,130 @@
+//! A recording read in chunks gives the in-memory path's stances, offset and strides, bit for
+//! bit, on the shared PyShoe trials and on a long simulated walk written as CSV.
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use gaitcal::recording::{ColumnMap, Format, read_recording};
+use gaitcal::simulate::{WalkConfig, simulate_walk};
+use gaitcal::strides::{Gait, GaitOptions, StreamedStrides, stream_strides};
+
+fn fixture(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures")
+        .join(p)
+}
+
+/// The in-memory path and the chunked one agree exactly.
+fn assert_streams_as_in_memory(
+    path: &Path,
+    map: &ColumnMap,
+    rate: f64,
+    chunk: usize,
+) -> StreamedStrides {
+    let options = GaitOptions::default();
+    let rec = read_recording(path, map, Some(rate)).unwrap();
+    let gait = Gait::new(&rec, &options).unwrap();
+    let whole = gait.reconstruct(1.0).unwrap();
+    let streamed = stream_strides(path, map, Some(rate), &options, chunk).unwrap();
+    assert!(streamed.chunks > 2, "{} chunks", streamed.chunks);
+    assert_eq!(streamed.samples, rec.len());
+    assert_eq!(streamed.stances, gait.stances().len());
+    assert_eq!(streamed.gyro_offset_radps, gait.gyro_offset_radps());
+    assert_eq!(streamed.strides.len(), whole.strides.len());
+    for (k, (a, b)) in streamed.strides.iter().zip(&whole.strides).enumerate() {
+        assert_eq!(a, b, "{}: stride {k}", path.display());
+    }
+    streamed
+}
+
+#[test]
+fn the_pyshoe_trials_stream_as_read_whole() {
+    for trial in [
+        "2017-11-22-11-22-03",
+        "2017-11-22-11-26-46",
+        "2017-11-22-11-28-39",
+        "2017-11-22-11-30-14",
+        "2017-11-22-11-40-44",
+        "2017-11-22-11-48-35",
+    ] {
+        let path = fixture(&format!("real/pyshoe/{trial}.csv"));
+        // The time column says about 200 Hz (jittered host stamps); the rate is given here, as a
+        // chunked read needs it, and the time column is checked against it chunk by chunk.
+        let rate = read_recording(&path, &ColumnMap::of(Format::Pyshoe), None)
+            .unwrap()
+            .rate_hz();
+        let s = assert_streams_as_in_memory(&path, &ColumnMap::of(Format::Pyshoe), rate, 1024);
+        assert!(
+            s.strides.len() >= 15,
+            "{trial}: {} strides",
+            s.strides.len()
+        );
+    }
+}
+
+#[test]
+fn a_long_walk_with_pauses_streams_as_read_whole_whatever_the_chunk() {
+    let config = WalkConfig {
+        strides: 120,
+        turn_deg: 4.0,
+        gyro_noise_dps: 0.4,
+        acc_noise_mps2: 0.03,
+        ..WalkConfig::default()
+    };
+    let walk = simulate_walk(&config, 7).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("walk.csv");
+    let mut f = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
+    writeln!(
+        f,
+        "# a simulated walk\ngyro_x_dps,gyro_y_dps,gyro_z_dps,acc_x_mps2,acc_y_mps2,acc_z_mps2"
+    )
+    .unwrap();
+    let (g, a) = (walk.recording.gyro(), walk.recording.acc());
+    for i in 0..walk.recording.len() {
+        let d = |v: f64| v.to_degrees();
+        writeln!(
+            f,
+            "{:e},{:e},{:e},{:e},{:e},{:e}",
+            d(g[0][i]),
+            d(g[1][i]),
+            d(g[2][i]),
+            a[0][i],
+            a[1][i],
+            a[2][i]
+        )
+        .unwrap();
+    }
+    drop(f);
+    let map = ColumnMap::of(Format::Gaitcal);
+    for chunk in [1024, 3000, 10_000] {
+        let s = assert_streams_as_in_memory(&path, &map, config.rate_hz, chunk);
+        assert_eq!(s.strides.len(), 120);
+    }
+}
+
+#[test]
+fn a_fault_in_a_later_chunk_names_the_files_own_line() {
+    let path = fixture("real/pyshoe/2017-11-22-11-22-03.csv");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    // Line 5001 of the file (a data row in the fifth chunk of 1,024).
+    let cells: Vec<&str> = lines[5000].split(',').collect();
+    let mut bad = cells.iter().map(|c| c.to_string()).collect::<Vec<_>>();
+    bad[4] = "abc".into();
+    lines[5000] = bad.join(",");
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("bad.csv");
+    std::fs::write(&p, lines.join("\n")).unwrap();
+    let e = stream_strides(
+        &p,
+        &ColumnMap::of(Format::Pyshoe),
+        Some(200.0),
+        &GaitOptions::default(),
+        1024,
+    )
+    .unwrap_err();
+    let at = e.location().unwrap();
+    assert_eq!((at.line, at.column), (Some(5001), Some(5)), "{e}");
+}

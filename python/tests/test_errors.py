@@ -237,3 +237,24 @@ def test_an_output_that_cannot_be_written_is_refused_and_nothing_is_replaced(tmp
     with pytest.raises(gaitcal.GaitcalError, match="not a regular file"):
         trial.to_csv("/dev/null")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_cutoff_too_low_for_the_rate_is_refused_not_all_nan():
+    with pytest.raises(gaitcal.ParameterError, match="too low for a 1000 Hz signal"):
+        gaitcal.filtfilt(np.ones(100), 1000.0, cutoff_hz=1e-7)
+
+
+def test_a_recording_bracket_of_orders_of_magnitude_and_a_huge_cell_are_refused(tmp_path):
+    pyshoe = FIXTURES / "real" / "pyshoe" / "2017-11-22-11-22-03.csv"
+    rec = gaitcal.read_recording(pyshoe, format="pyshoe")
+    with pytest.raises(gaitcal.ParameterError, match=r"must lie within \[0.1, 10\]"):
+        gaitcal.fit_recording(rec, pyshoe.with_name("2017-11-22-11-22-03_targets.csv"), bracket=(1e-9, 1e9))
+    lines = pyshoe.read_text().splitlines()
+    cells = lines[100].split(",")
+    cells[4] = "1e300"
+    lines[100] = ",".join(cells)
+    p = tmp_path / "huge_cell.csv"
+    p.write_text("\n".join(lines) + "\n")
+    with pytest.raises(gaitcal.ParseError, match="beyond any body-worn IMU's range") as e:
+        gaitcal.read_recording(p, format="pyshoe")
+    assert (e.value.line, e.value.column) == (101, 5)

@@ -631,6 +631,22 @@ fn cases() -> Vec<Case> {
             ],
         ),
         case(
+            "jobs-beyond-cores",
+            vec![],
+            &[
+                "fit",
+                "--height",
+                "0.202",
+                "--sensor",
+                "%stepup/sensor.json",
+                "--jobs",
+                "100000",
+                "%stepup/trial_01.csv",
+            ],
+            0,
+            &["100000 jobs asked", "used: the machine's cores"],
+        ),
+        case(
             "recording-device",
             vec![],
             &["stairs", "/dev/zero", "--format", "pyshoe"],

@@ -551,3 +551,36 @@ fn strides_in_chunks_are_the_in_memory_strides() {
         "{err}"
     );
 }
+
+/// `--jobs` beyond the machine's cores is capped with a warning (100,000 threads took over a
+/// minute to start), and the fit is the same as with the cores.
+#[test]
+fn jobs_beyond_the_cores_are_capped() {
+    let trial = fixture("stepup/trial_01.csv");
+    let args = |jobs: &'static str| {
+        vec![
+            "fit",
+            "--height",
+            "0.202",
+            "--distance",
+            "0.3",
+            "--json",
+            "--sensor",
+            SENSOR,
+            "--jobs",
+            jobs,
+            trial.as_str(),
+        ]
+    };
+    let started = std::time::Instant::now();
+    let (code, many, err) = gaitcal(&args("100000"));
+    assert!(started.elapsed().as_secs() < 30, "{:?}", started.elapsed());
+    assert_eq!(code, 0, "{err}");
+    assert!(many.contains("100000 jobs asked"), "{many}");
+    let (_, one, _) = gaitcal(&args("1"));
+    let s = |text: &str| {
+        serde_json::from_str::<serde_json::Value>(text).unwrap()["rates"][0]["sensitivity"].clone()
+    };
+    assert!(s(&one).is_f64());
+    assert_eq!(s(&many), s(&one));
+}

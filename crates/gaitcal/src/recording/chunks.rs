@@ -1,12 +1,12 @@
 //! A six-axis recording read chunk by chunk, for recordings longer than memory: each chunk is
-//! parsed by the same reader as a whole file ([`parse_recording`]), so that every check (units,
-//! plausible cells, a time column that agrees with the rate) holds chunk by chunk, with errors
-//! naming the file's own line.
+//! parsed by the same reader as a whole file ([`super::parse_recording`]), so that every check
+//! (units, plausible cells, a time column that agrees with the rate) holds chunk by chunk, with
+//! errors naming the file's own line.
 
 use std::io::{BufRead, BufReader, Read};
 use std::path::{Path, PathBuf};
 
-use super::{ColumnMap, Recording, parse_recording};
+use super::{ColumnMap, Recording, check_rate_agrees, parse_columns};
 use crate::error::{Error, Location, Result};
 
 /// The longest line a recording may hold (bytes): a six-axis row is under 200.
@@ -22,6 +22,9 @@ pub struct RecordingChunks {
     start_s: f64,
     /// The first chunk's time stamps' jitter, when worth saying.
     jitter_warning: Option<String>,
+    /// Whether the time column reads (known after the first chunk): each chunk is then parsed
+    /// once, by its time column checked against the rate, or by the rate alone.
+    time_column: Option<bool>,
     reader: BufReader<std::fs::File>,
     /// The header (and any comment lines before it), prefixed to every chunk.
     header: Vec<u8>,
@@ -49,6 +52,7 @@ impl RecordingChunks {
             rate_hz,
             start_s: 0.0,
             jitter_warning: None,
+            time_column: None,
             reader: BufReader::with_capacity(1 << 20, file),
             header: Vec::new(),
             header_lines: 0,
@@ -125,8 +129,37 @@ impl RecordingChunks {
         Ok(true)
     }
 
+    /// Parses a chunk's text as [`super::parse_recording`] would, once: the first chunk sets
+    /// the rate (when not given), its start time and whether the time column reads.
+    fn parse(&mut self, text: &[u8]) -> Result<Recording> {
+        let (path, map) = (&self.path, &self.map);
+        let Some(rate) = self.rate_hz else {
+            let r = parse_columns(text, path, map, None)?;
+            self.rate_hz = Some(r.rate_hz());
+            self.start_s = r.start_s();
+            self.jitter_warning = r.time_base().and_then(|t| t.jitter_warning());
+            self.time_column = Some(true);
+            return Ok(r);
+        };
+        if self.time_column == Some(false) {
+            return parse_columns(text, path, map, Some(rate));
+        }
+        match parse_columns(text, path, map, None) {
+            Ok(r) => {
+                self.time_column = Some(true);
+                check_rate_agrees(path, r.rate_hz(), rate)?;
+                Ok(r)
+            }
+            Err(_) => {
+                self.time_column.get_or_insert(false);
+                parse_columns(text, path, map, Some(rate))
+            }
+        }
+    }
+
     /// The next chunk of at most `rows` new samples (at least one), or None at the end of the
-    /// file. Its samples follow the previous chunk's; its start time is 0 (the caller counts).
+    /// file. Its samples follow the previous chunk's; only their values are meant (the rate
+    /// and start time are [`RecordingChunks::rate_hz`] and [`RecordingChunks::start_s`]).
     pub fn next_chunk(&mut self, rows: usize) -> Result<Option<Recording>> {
         if self.eof {
             return Ok(None);
@@ -142,26 +175,21 @@ impl RecordingChunks {
             None => self.line + 1,
         };
         let mut new_rows = 0;
+        // Where the last data row is in `text` (start, end) and its file line.
         let mut last = None;
         while new_rows < rows.max(1) && self.read_line()? {
             if !is_skipped(&self.line_buf) {
                 new_rows += 1;
-                last = Some((self.line_buf.clone(), self.line));
+                last = Some((text.len(), text.len() + self.line_buf.len(), self.line));
             }
             text.extend_from_slice(&self.line_buf);
         }
-        if new_rows == 0 {
+        let Some((from, to, line)) = last else {
             return Ok(None);
-        }
-        self.last_row = last;
+        };
+        self.last_row = Some((text[from..to].to_vec(), line));
         let shift = first_line - self.header_lines - 1;
-        let recording = parse_recording(&text, &self.path, &self.map, self.rate_hz)
-            .map_err(|e| e.with_lines_shifted(shift))?;
-        if self.rate_hz.is_none() {
-            self.rate_hz = Some(recording.rate_hz());
-            self.start_s = recording.start_s();
-            self.jitter_warning = recording.time_base().and_then(|t| t.jitter_warning());
-        }
+        let recording = self.parse(&text).map_err(|e| e.with_lines_shifted(shift))?;
         Ok(Some(match carried {
             Some(_) => recording.without_first_sample(),
             None => recording,

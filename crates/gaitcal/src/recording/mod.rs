@@ -219,18 +219,23 @@ pub fn parse_recording(
         ensure_positive("sampling rate (Hz)", r)?;
         // A time column in seconds must agree with the rate given; one that cannot be read
         // (or counts samples) is replaced by it, as asked.
-        if let Ok(by_time) = parse_columns(bytes, path, map, None)
-            && (by_time.rate_hz / r - 1.0).abs() > 0.01
-        {
-            return Err(Error::invalid(format!(
-                "{}: the time column says {:.4} Hz but --rate (rate_hz) says {r} Hz: drop --rate \
-                 to read the time column as it comes, or check which is right",
-                path.display(),
-                by_time.rate_hz
-            )));
+        if let Ok(by_time) = parse_columns(bytes, path, map, None) {
+            check_rate_agrees(path, by_time.rate_hz, r)?;
         }
     }
     parse_columns(bytes, path, map, rate_hz)
+}
+
+/// An error unless the rate of a time column agrees with the rate given within 1 %.
+fn check_rate_agrees(path: &Path, by_time_hz: f64, given_hz: f64) -> Result<()> {
+    if (by_time_hz / given_hz - 1.0).abs() > 0.01 {
+        return Err(Error::invalid(format!(
+            "{}: the time column says {by_time_hz:.4} Hz but --rate (rate_hz) says {given_hz} Hz: \
+             drop --rate to read the time column as it comes, or check which is right",
+            path.display()
+        )));
+    }
+    Ok(())
 }
 
 fn parse_columns(

@@ -17,8 +17,9 @@
 //!    memory ([`Gait::window`]), and only its displacement row is kept.
 //!
 //! The strides are therefore the in-memory path's, bit for bit (`tests/stream.rs`). A low-pass
-//! (`cutoff_hz`) is refused: a zero-phase filter runs over the whole recording. A stance longer
-//! than a chunk grows the chunk until it ends.
+//! (`cutoff_hz`) is refused: a zero-phase filter runs over the whole recording. A stance, or a
+//! stretch between two stances, longer than a chunk grows the buffer until it ends: the memory
+//! is bounded by the chunk and by the longest such stretch, not by the recording.
 
 use std::path::Path;
 

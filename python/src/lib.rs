@@ -58,6 +58,7 @@ fn _gaitcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(recording::read_recording, m)?)?;
     m.add_function(wrap_pyfunction!(recording::stream_strides, m)?)?;
     m.add_function(wrap_pyfunction!(strides::reconstruct_strides, m)?)?;
+    m.add_function(wrap_pyfunction!(strides::stream_fit, m)?)?;
     m.add_function(wrap_pyfunction!(strides::fit_recording, m)?)?;
     m.add_class::<fit::PyFitReport>()?;
     m.add_class::<strides::PyRecordingFitReport>()?;

@@ -195,7 +195,7 @@ pub(crate) fn read_recording(
     Ok(PyRecording { inner })
 }
 
-fn column_map(
+pub(crate) fn column_map(
     py: Python<'_>,
     format: &str,
     map: Option<Vec<String>>,

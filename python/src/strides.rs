@@ -212,6 +212,64 @@ pub fn fit_recording<'py>(
     Ok(PyRecordingFitReport { inner: fit })
 }
 
+/// The in-use fit of a six-axis recording too long to read whole, read `chunk_samples` at a time
+/// (524,288 by default) and fitted over `targets` (a targets file or a list of dicts): the fit
+/// of `fit_recording(read_recording(path, ...), targets)`, keeping only the strides the targets
+/// cover (the CLI's `gaitcal fit REC --targets T --stream`). Whole-recording totals are refused.
+#[pyfunction]
+#[pyo3(signature = (path, targets, format = "six-axis", map = None, rate_hz = None, header_rows = None, *, chunk_samples = None, method = "3d", axes = "pitch", bracket = None, stance_dps = None, detector = "shoe", tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665, strict = true))]
+#[allow(clippy::too_many_arguments)]
+pub fn stream_fit<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    targets: &Bound<'py, PyAny>,
+    format: &str,
+    map: Option<Vec<String>>,
+    rate_hz: Option<f64>,
+    #[pyo3(from_py_with = crate::arrays::optional_count)] header_rows: Option<usize>,
+    #[pyo3(from_py_with = crate::arrays::optional_count)] chunk_samples: Option<usize>,
+    method: &str,
+    axes: &str,
+    bracket: Option<(f64, f64)>,
+    stance_dps: Option<f64>,
+    detector: &str,
+    tilt_correction: bool,
+    impact_step: bool,
+    drift: &str,
+    g0: f64,
+    strict: bool,
+) -> PyResult<PyRecordingFitReport> {
+    let m = crate::recording::column_map(py, format, map, header_rows)?;
+    let options = RecordingFitOptions {
+        gait: gait_options(
+            py,
+            None,
+            stance_dps,
+            detector,
+            axes,
+            tilt_correction,
+            impact_step,
+            drift,
+            g0,
+        )?,
+        method: parse(py, method)?,
+        bracket: bracket.unwrap_or(DEFAULT_RECORDING_BRACKET),
+        total_height_m: None,
+        total_distance_m: None,
+    };
+    let list = targets_arg(py, Some(targets))?;
+    let chunk = chunk_samples.unwrap_or(gaitcal::strides::DEFAULT_CHUNK_SAMPLES);
+    let fit = py
+        .detach(|| gaitcal::strides::stream_fit(&path, &m, rate_hz, &list, &options, chunk))
+        .py(py)?;
+    warn_all(py, &fit.warnings)?;
+    if strict && let Err(e) = fit.ensure_converged() {
+        let report = Py::new(py, PyRecordingFitReport { inner: fit })?.into_any();
+        return Err(fit_failed(py, e, report));
+    }
+    Ok(PyRecordingFitReport { inner: fit })
+}
+
 /// The in-use fit of one recording, gaitcal.recording_fit.v1.
 #[pyclass(module = "gaitcal", name = "RecordingFitReport", frozen)]
 pub(crate) struct PyRecordingFitReport {

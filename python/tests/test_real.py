@@ -114,5 +114,16 @@ def test_a_recording_read_in_chunks_gives_the_strides_read_whole():
     assert len(chunked["strides"]) == len(whole["strides"]) == 24
     for a, b in zip(chunked["strides"], whole["strides"]):
         assert (a["start_s"], a["spatial"]["horizontal_m"], a["spatial"]["dz_m"]) == (b["start_s"], b["dx_m"], b["dz_m"])
-    with pytest.raises(gaitcal.ParameterError, match="chunk_samples|negative|count"):
+    with pytest.raises(gaitcal.ParameterError, match="a count must be 0 or more"):
         gaitcal.stream_strides(path, format="pyshoe", chunk_samples=-1)
+
+
+def test_a_fit_in_chunks_is_the_fit_read_whole():
+    path = FIXTURES / "real" / "pyshoe" / "2017-11-22-11-22-03.csv"
+    targets = path.with_name("2017-11-22-11-22-03_targets.csv")
+    rate = gaitcal.read_recording(path, format="pyshoe").rate_hz
+    whole = gaitcal.fit_recording(gaitcal.read_recording(path, format="pyshoe", rate_hz=rate), targets, axes="all")
+    chunked = gaitcal.stream_fit(path, targets, format="pyshoe", rate_hz=rate, chunk_samples=1024, axes="all")
+    assert chunked.to_dict() == whole.to_dict() and chunked.converged
+    with pytest.raises(gaitcal.ParameterError, match="a count must be 0 or more"):
+        gaitcal.stream_fit(path, targets, format="pyshoe", chunk_samples=-5)

@@ -9,7 +9,7 @@ use gaitcal::fit::{FitOptions, FitReport, Target, fit_with_progress, plural};
 use gaitcal::recording::ColumnMap;
 use gaitcal::strides::{
     DEFAULT_RECORDING_BRACKET, Method, RecordingFit, RecordingFitOptions, RecordingRates,
-    ScaledAxes, calibrate_recording, fit_at_rates, read_targets,
+    ScaledAxes, calibrate_recording, fit_at_rates, read_targets, stream_fit,
 };
 use gaitcal::trial::{CsvFiles, ReadOptions};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -87,6 +87,13 @@ pub struct FitArgs {
     /// step), ekf (a ZUPT-aided error-state Kalman smoother) or 2d (the paper's sagittal method).
     #[arg(long, value_name = "METHOD", value_parser = parse::<Method>)]
     method: Option<Method>,
+    /// Six-axis recording: read it in chunks (any length, bounded memory; the same fit as read
+    /// whole), keeping only the strides the --targets cover.
+    #[arg(long)]
+    stream: bool,
+    /// With --stream: the samples read at a time.
+    #[arg(long, value_name = "N", requires = "stream", default_value_t = gaitcal::strides::DEFAULT_CHUNK_SAMPLES)]
+    chunk_samples: usize,
     #[command(flatten)]
     pipeline: PipelineArgs,
     /// Trial CSV files (or one six-axis recording, with --format or --map).
@@ -120,6 +127,7 @@ pub fn run(a: FitArgs) -> Result<(), Failure> {
         ("--total-distance", a.total_distance.is_some()),
         ("--targets", a.targets.is_some()),
         ("--method", a.method.is_some()),
+        ("--stream", a.stream),
     ]);
     refuse(
         &flags,
@@ -291,7 +299,18 @@ fn recording(a: &FitArgs, map: &ColumnMap) -> Result<(), Failure> {
     if let Some(p) = &a.plot {
         check_plot(p, &[file.as_path()])?;
     }
-    let rec = a.pipeline.read_recording(file, map)?;
+    if a.stream {
+        refuse(
+            &[
+                ("--rates", a.rates.is_some()),
+                ("--sensor", a.pipeline.sensor.is_some()),
+                ("--total-height", a.total_height.is_some()),
+                ("--total-distance", a.total_distance.is_some()),
+            ],
+            "a recording read in chunks (--stream)",
+            "it is fitted over --targets at its own rate, as recorded",
+        )?;
+    }
     let targets = match &a.targets {
         Some(p) => read_targets(p)?,
         None => Vec::new(),
@@ -303,6 +322,18 @@ fn recording(a: &FitArgs, map: &ColumnMap) -> Result<(), Failure> {
         total_height_m: a.total_height,
         total_distance_m: a.total_distance,
     };
+    if a.stream {
+        let r = stream_fit(
+            file,
+            map,
+            a.pipeline.rate,
+            &targets,
+            &options,
+            a.chunk_samples,
+        )?;
+        return report_recording_fit(a, &r);
+    }
+    let rec = a.pipeline.read_recording(file, map)?;
     if let Some(rates) = &a.rates {
         let r = fit_at_rates(&rec, &targets, &options, &rates.0)?;
         if a.json {
@@ -316,13 +347,18 @@ fn recording(a: &FitArgs, map: &ColumnMap) -> Result<(), Failure> {
         return Ok(r.ensure_converged()?);
     }
     let r = calibrate_recording(&rec, &targets, &options)?;
+    report_recording_fit(a, &r)
+}
+
+/// Prints a recording's fit (table or JSON) and draws it; exit 1 unless it converged.
+fn report_recording_fit(a: &FitArgs, r: &RecordingFit) -> Result<(), Failure> {
     if a.json {
-        print_json(&serde_json::to_string_pretty(&r).unwrap_or_default());
+        print_json(&serde_json::to_string_pretty(r).unwrap_or_default());
     } else {
-        print!("{}", recording_table(&r));
+        print!("{}", recording_table(r));
     }
     if let Some(p) = &a.plot {
-        write_plot(p, &plot::recording_fit(&r))?;
+        write_plot(p, &plot::recording_fit(r))?;
     }
     Ok(r.ensure_converged()?)
 }

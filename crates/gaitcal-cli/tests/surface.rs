@@ -584,3 +584,59 @@ fn jobs_beyond_the_cores_are_capped() {
     assert!(s(&one).is_f64());
     assert_eq!(s(&many), s(&one));
 }
+
+/// `gaitcal fit REC --targets T --stream N` is the fit read whole, JSON for JSON; what needs
+/// the whole recording is refused with --stream, and --stream is refused on trials.
+#[test]
+fn a_fit_in_chunks_is_the_fit_read_whole() {
+    let rec = fixture("real/pyshoe/2017-11-22-11-30-14.csv");
+    let targets = fixture("real/pyshoe/2017-11-22-11-30-14_targets.csv");
+    let args = [
+        "fit",
+        rec.as_str(),
+        "--format",
+        "pyshoe",
+        "--rate",
+        "200.0011",
+        "--targets",
+        targets.as_str(),
+        "--axes",
+        "all",
+        "--json",
+    ];
+    let (code, whole, err) = gaitcal(&args);
+    assert_eq!(code, 0, "{err}");
+    let (code, chunked, err) =
+        gaitcal(&[&args[..], &["--stream", "--chunk-samples", "1024"]].concat());
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(chunked, whole);
+    for (extra, says) in [
+        (
+            vec!["--total-distance", "30"],
+            "--total-distance does not apply to a recording read in chunks",
+        ),
+        (
+            vec!["--rates", "200,100"],
+            "--rates does not apply to a recording read in chunks",
+        ),
+    ] {
+        let (code, out, err) = gaitcal(&[&args[..], &["--stream"], &extra[..]].concat());
+        assert_eq!((code, out.as_str()), (2, ""), "{extra:?}");
+        assert!(err.contains(says), "{err}");
+    }
+    let trial = fixture("stepup/trial_01.csv");
+    let (code, _, err) = gaitcal(&[
+        "fit",
+        "--height",
+        "0.2",
+        "--sensor",
+        SENSOR,
+        "--stream",
+        trial.as_str(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("--stream does not apply to the paper's trials"),
+        "{err}"
+    );
+}

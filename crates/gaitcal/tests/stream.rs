@@ -7,7 +7,10 @@ use std::path::{Path, PathBuf};
 
 use gaitcal::recording::{ColumnMap, Format, read_recording};
 use gaitcal::simulate::{WalkConfig, simulate_walk};
-use gaitcal::strides::{Gait, GaitOptions, StreamedStrides, stream_strides};
+use gaitcal::strides::{
+    Gait, GaitOptions, Method, RecordingFitOptions, ScaledAxes, StreamedStrides,
+    calibrate_recording, read_targets, stream_fit, stream_strides,
+};
 
 fn fixture(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -127,4 +130,46 @@ fn a_fault_in_a_later_chunk_names_the_files_own_line() {
     .unwrap_err();
     let at = e.location().unwrap();
     assert_eq!((at.line, at.column), (Some(5001), Some(5)), "{e}");
+}
+
+#[test]
+fn a_fit_in_chunks_is_the_fit_read_whole() {
+    let map = ColumnMap::of(Format::Pyshoe);
+    for (trial, method, axes) in [
+        ("2017-11-22-11-22-03", Method::Spatial, ScaledAxes::Pitch),
+        ("2017-11-22-11-30-14", Method::Spatial, ScaledAxes::All),
+        ("2017-11-22-11-48-35", Method::Smoothed, ScaledAxes::Pitch),
+        ("2017-11-22-11-26-46", Method::Sagittal, ScaledAxes::Pitch),
+    ] {
+        let path = fixture(&format!("real/pyshoe/{trial}.csv"));
+        let targets = read_targets(&fixture(&format!("real/pyshoe/{trial}_targets.csv"))).unwrap();
+        let rate = read_recording(&path, &map, None).unwrap().rate_hz();
+        let options = RecordingFitOptions {
+            method,
+            gait: GaitOptions {
+                scaled_axes: axes,
+                ..GaitOptions::default()
+            },
+            ..RecordingFitOptions::default()
+        };
+        let rec = read_recording(&path, &map, Some(rate)).unwrap();
+        let whole = calibrate_recording(&rec, &targets, &options).unwrap();
+        let chunked = stream_fit(&path, &map, Some(rate), &targets, &options, 1024).unwrap();
+        assert_eq!(chunked, whole, "{trial} {method:?}");
+        assert!(
+            whole.targets.len() >= 15 && whole.sensitivity_ci95.is_some(),
+            "{trial}"
+        );
+    }
+    // A whole-recording total needs every stride: refused, saying so.
+    let path = fixture("real/pyshoe/2017-11-22-11-22-03.csv");
+    let options = RecordingFitOptions {
+        total_distance_m: Some(27.0),
+        ..RecordingFitOptions::default()
+    };
+    let e = stream_fit(&path, &map, None, &[], &options, 1024).unwrap_err();
+    assert!(
+        e.to_string().contains("over targets (--targets) only"),
+        "{e}"
+    );
 }

@@ -268,6 +268,13 @@ pub fn fit_recording(
     method: Method,
     bracket: (f64, f64),
 ) -> Result<RecordingFit> {
+    check_fit(targets, bracket)?;
+    let tw = target_windows(gait, targets)?;
+    fit_windows(gait, &tw, targets, method, bracket)
+}
+
+/// An error unless there are targets and the bracket is one a recording's S can lie in.
+pub(super) fn check_fit(targets: &[WindowTarget], bracket: (f64, f64)) -> Result<()> {
     if targets.is_empty() {
         return Err(Error::invalid("no targets to fit"));
     }
@@ -281,7 +288,19 @@ pub fn fit_recording(
              is recorded/true rate, near 1 for a gyroscope in its stated unit (--bracket)"
         )));
     }
-    let tw = target_windows(gait, targets)?;
+    Ok(())
+}
+
+/// [`fit_recording`] over target windows already prepared; `gait` gives the times, the axes
+/// S scales and the recording's warnings.
+pub(super) fn fit_windows(
+    gait: &Gait,
+    tw: &TargetWindows,
+    targets: &[WindowTarget],
+    method: Method,
+    bracket: (f64, f64),
+) -> Result<RecordingFit> {
+    let (lo, hi) = bracket;
     let overlapping = (1..tw.windows.len())
         .filter(|&j| {
             tw.windows[..j]
@@ -325,7 +344,7 @@ pub fn fit_recording(
     };
     let jacobian = central_slope(s, components);
     let slope: f64 = jacobian.iter().sum();
-    let results = target_results(gait, &tw, targets, method, s);
+    let results = target_results(gait, tw, targets, method, s);
     let ex: Vec<f64> = results.iter().filter_map(|r| r.error_dx_m).collect();
     let ez: Vec<f64> = results.iter().filter_map(|r| r.error_dz_m).collect();
     let count = ex.len() + ez.len();

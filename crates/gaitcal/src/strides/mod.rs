@@ -56,12 +56,12 @@ pub use fit::{
     calibrate_recording, evaluate_targets, fit_recording,
 };
 pub use offset::GyroOffset;
-use offset::{gyro_offset, still_windows};
+use offset::{gyro_offset, rest_means, stance_still};
 pub use options::{GaitOptions, Method, ScaledAxes, VelocityError};
 pub use rates::{RateResult, RecordingRates, fit_at_rates};
 pub use stances::{Detector, StanceConfig};
 use stances::{detect_stances, foot_flat, rests_within, shoe_stances};
-pub use stream::{DEFAULT_CHUNK_SAMPLES, StreamedStrides, stream_strides};
+pub use stream::{DEFAULT_CHUNK_SAMPLES, StreamedStrides, stream_fit, stream_strides};
 pub use targets::{
     Horizontal, MAX_STRIDE_DX_M, MAX_STRIDE_DZ_M, WindowTarget, parse_targets, read_targets,
     whole_recording_target, window_target,
@@ -211,8 +211,11 @@ impl Gait {
         let anchors = anchors_of(&rests, rate);
         let mean_of = |r: Range<usize>| [0, 1, 2].map(|k| mean(&acc[k][r.clone()]));
         let stance_means = stances.iter().map(|p| mean_of(foot_flat(p))).collect();
-        let (windows, standing) = still_windows(&norm, &stances, rate);
-        let rest_means = (windows.into_iter().map(mean_of).collect(), standing);
+        let stills: Vec<_> = stances
+            .iter()
+            .map(|p| stance_still(&acc, &norm, p, rate))
+            .collect();
+        let rest_means = rest_means(&stills);
         let rest_gravity = median(rests.iter().map(|p| norm3(mean_of(p.range()))).collect());
         check_rest_gravity(recording.name(), rest_gravity, options)?;
         Ok(Self {

@@ -150,28 +150,41 @@ pub(crate) fn gyro_offset(
     combine_offsets(&stats, how)
 }
 
-/// The stillest samples of a recording, for what is read at rest (the accelerometer check):
-/// the stillest 0.3 s of every standing period when there are any (true), else the stillest
-/// 0.1 s of every stance (false).
-pub(crate) fn still_windows(
+/// What one stance tells the accelerometer check: f̄ (m/s²) over its stillest 0.3 s when it is
+/// a standing period, and over its stillest 0.1 s.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct StanceStill {
+    standing: Option<[f64; 3]>,
+    short: [f64; 3],
+}
+
+/// [`StanceStill`] of the stance `p`.
+pub(crate) fn stance_still(
+    acc: &[Vec<f64>; 3],
     norm: &[f64],
-    stances: &[StillPeriod],
+    p: &StillPeriod,
     rate_hz: f64,
-) -> (Vec<Range<usize>>, bool) {
-    let standing = (STANDING_S * rate_hz).round() as usize;
-    let len = ((STILLEST_S * rate_hz).round() as usize).max(1);
-    let windows: Vec<Range<usize>> = stances
-        .iter()
-        .filter(|p| p.len() >= standing)
-        .map(|p| stillest(norm, p, len))
-        .collect();
-    if windows.is_empty() {
-        let short = ((0.1 * rate_hz).round() as usize).max(1);
-        (
-            stances.iter().map(|p| stillest(norm, p, short)).collect(),
-            false,
-        )
+) -> StanceStill {
+    let mean_of = |r: Range<usize>| [0, 1, 2].map(|k| mean(&acc[k][r.clone()]));
+    let standing = (p.len() >= (STANDING_S * rate_hz).round() as usize).then(|| {
+        let len = ((STILLEST_S * rate_hz).round() as usize).max(1);
+        mean_of(stillest(norm, p, len))
+    });
+    let short = ((0.1 * rate_hz).round() as usize).max(1);
+    StanceStill {
+        standing,
+        short: mean_of(stillest(norm, p, short)),
+    }
+}
+
+/// What is read at rest (the accelerometer check), from every stance's [`StanceStill`]: f̄ over
+/// the stillest 0.3 s of every standing period when there are any (true), else over the
+/// stillest 0.1 s of every stance (false).
+pub(crate) fn rest_means(stances: &[StanceStill]) -> (Vec<[f64; 3]>, bool) {
+    let standing: Vec<[f64; 3]> = stances.iter().filter_map(|s| s.standing).collect();
+    if standing.is_empty() {
+        (stances.iter().map(|s| s.short).collect(), false)
     } else {
-        (windows, true)
+        (standing, true)
     }
 }

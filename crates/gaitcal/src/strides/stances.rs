@@ -28,7 +28,7 @@ impl StanceConfig {
     /// The default: SHOE with OpenShoe's noise figures (σ_a = 0.01 m/s², σ_ω = 0.1 deg/s),
     /// PyShoe's window (5 samples at 200 Hz: 0.025 s) and γ = 10⁵, its rests the samples
     /// within each stance whose gyroscope norm stays below 30 deg/s over the window
-    /// ([`rests_within`]). γ and the window are the best of a grid on the pooled figures of
+    /// (`rests_within`). γ and the window are the best of a grid on the pooled figures of
     /// every shared recording (`docs/accuracy.md`).
     pub const SHOE: StanceConfig = StanceConfig {
         window_s: 0.025,

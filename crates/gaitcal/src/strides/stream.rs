@@ -8,15 +8,18 @@
 //! read twice:
 //!
 //! 1. **Stances.** Chunk by chunk, the stances that lie a guard (the detector's window and 1 s)
-//!    away from the chunk's ends are kept with their rests and their offset and gravity figures;
-//!    the next chunk starts a guard before the first stance not yet kept, so every stance is
-//!    found once, in a chunk that holds it whole with its context: the same stances as the
-//!    whole recording's. The anchors, the offset and the gravity follow from what is kept.
-//! 2. **Strides.** Chunk by chunk again, each stride between consecutive anchors is made from
+//!    away from the chunk's ends are kept with their rests and their offset, gravity and
+//!    accelerometer-check figures; the next chunk starts a guard before the first stance not
+//!    yet kept, so every stance is found once, in a chunk that holds it whole with its context:
+//!    the same stances as the whole recording's. The anchors, the offset and the gravity follow
+//!    from what is kept, and so does the quietest sample near each target's ends.
+//! 2. **Strides.** Chunk by chunk again, each stride asked for (every one between consecutive
+//!    anchors for [`stream_strides`], those the targets chain for [`stream_fit`]) is made from
 //!    its samples (less the offset) with the gravity window around its start, exactly as in
-//!    memory ([`Gait::window`]), and only its displacement row is kept.
+//!    memory ([`Gait::window`]).
 //!
-//! The strides are therefore the in-memory path's, bit for bit (`tests/stream.rs`). A low-pass
+//! The strides and the fit are therefore the in-memory path's, bit for bit (`tests/stream.rs`),
+//! with the rate given; without it the rate is the first chunk's time column's. A low-pass
 //! (`cutoff_hz`) is refused: a zero-phase filter runs over the whole recording. A stance, or a
 //! stretch between two stances, longer than a chunk grows the buffer until it ends: the memory
 //! is bounded by the chunk and by the longest such stretch, not by the recording.
@@ -25,10 +28,17 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::offset::{RestOffset, combine_offsets, rest_offset};
+use std::ops::Range;
+
+use super::fit::{check_fit, fit_windows};
+use super::offset::{
+    RestOffset, StanceStill, combine_offsets, rest_means, rest_offset, stance_still,
+};
+use super::stances::foot_flat;
+use super::windows::{TargetWindows, prepare_chains, target_chains};
 use super::{
-    Detection, Gait, GaitOptions, StrideRow, anchors_of, check_rest_gravity, detect,
-    too_few_stances,
+    ANCHOR_SEARCH_S, Detection, Gait, GaitOptions, RecordingFit, RecordingFitOptions, StrideModel,
+    StrideRow, WindowTarget, anchors_of, check_rest_gravity, detect, too_few_stances,
 };
 use crate::error::{Error, Result, ensure_positive};
 use crate::recording::{ColumnMap, RecordingChunks};
@@ -142,36 +152,83 @@ impl Samples {
     }
 }
 
-/// What pass 1 keeps of a rest.
-struct KeptRest {
+/// What pass 1 keeps of a stance and its rest.
+struct KeptStance {
+    stance: StillPeriod,
     rest: StillPeriod,
     offset: RestOffset,
+    still: StanceStill,
+    /// f̄ over the stance's foot-flat middle half (m/s²).
+    foot_flat: [f64; 3],
+    /// |f̄| over the rest (m/s²).
     gravity_mps2: f64,
 }
 
-/// Every stance of a recording read chunk by chunk, with each rest's figures (pass 1).
-fn stream_stances(
-    chunks: &mut RecordingChunks,
+/// What pass 1 finds: everything the preparation of a recording gives but its samples.
+struct Prepared {
+    /// The recording prepared, without its samples: stances, rests, anchors (global sample
+    /// indices), offset, gravity and the accelerometer check's figures.
+    gait: Gait,
+    samples: usize,
+    chunks: usize,
+    /// The anchor near each time asked ([`Gait::anchor_near`]).
+    near: Vec<usize>,
+}
+
+/// The checks [`Gait::new`] makes of its options, and the refusal of a low-pass.
+fn check_options(options: &GaitOptions) -> Result<()> {
+    ensure_positive("gravity window (s)", options.gravity_s)?;
+    ensure_positive("stance window (s)", options.stance.window_s)?;
+    ensure_positive("stance threshold (deg/s)", options.stance.gyro_dps)?;
+    ensure_positive("stance duration (s)", options.stance.min_duration_s)?;
+    if options.cutoff_hz.is_some() {
+        return Err(Error::invalid(
+            "a recording read in chunks takes no low-pass (--cutoff): the zero-phase filter runs \
+             over the whole recording; drop --cutoff, or read the recording whole",
+        ));
+    }
+    Ok(())
+}
+
+/// Pass 1: every stance of a recording read chunk by chunk, each kept with its figures, and
+/// the quietest sample near each of `times` (s).
+fn prepare(
+    path: &Path,
+    map: &ColumnMap,
+    rate_hz: Option<f64>,
     options: &GaitOptions,
     rows: usize,
-) -> Result<(Vec<KeptRest>, usize, usize)> {
-    let (mut kept, mut buffer, mut reads) = (Vec::<KeptRest>::new(), Samples::new(), 0);
-    if !buffer.append(chunks, rows, [0.0; 3])? {
-        return Ok((kept, 0, 0));
+    times: &[f64],
+) -> Result<Prepared> {
+    if let Some(r) = rate_hz {
+        ensure_positive("sampling rate (Hz)", r)?;
     }
-    let rate_hz = chunks.rate_hz().unwrap_or(1.0);
+    check_options(options)?;
+    let name = path.display().to_string();
+    let mut chunks = RecordingChunks::open(path, map, rate_hz)?;
+    let mut buffer = Samples::new();
+    if !buffer.append(&mut chunks, rows, [0.0; 3])? {
+        return Err(Error::invalid(format!("{name}: no data rows")));
+    }
+    let (rate_hz, start_s) = (chunks.rate_hz().unwrap_or(1.0), chunks.start_s());
     let guard = ((options.stance.window_s + 1.0) * rate_hz).ceil() as usize;
+    let h = (ANCHOR_SEARCH_S * rate_hz).round() as usize;
     let shift = |p: &StillPeriod, by: usize| StillPeriod {
         start: p.start + by,
         end: p.end + by,
     };
+    // Each time's sample (as Gait::anchor_near rounds it) and, once read, the quietest near it.
+    let mut near: Vec<(usize, Option<usize>)> = times
+        .iter()
+        .map(|t| ((((t - start_s) * rate_hz).round().max(0.0)) as usize, None))
+        .collect();
+    let mut kept = Vec::<KeptStance>::new();
     // Stances are kept from global index `from` on.
-    let (mut from, mut more) = (0, true);
-    reads += 1;
+    let (mut from, mut more, mut reads) = (0, true, 1);
     loop {
         // Enough samples beyond the guards to make progress, or the end of the file.
         while more && buffer.len() < 2 * guard + rows / 2 {
-            more = buffer.append(chunks, rows, [0.0; 3])?;
+            more = buffer.append(&mut chunks, rows, [0.0; 3])?;
             reads += usize::from(more);
         }
         let at_end = !more;
@@ -180,6 +237,19 @@ fn stream_stances(
             stances,
             rests,
         } = detect(&buffer.gyro, &buffer.acc, rate_hz, options);
+        for (i, quietest) in near.iter_mut().filter(|(_, q)| q.is_none()) {
+            if at_end {
+                *i = (*i).min(buffer.end() - 1);
+            } else if *i + h + 1 > buffer.end() {
+                continue;
+            }
+            // The buffer starts more than h before i: a guard (over 1 s) before the first
+            // stance not yet kept, which is before any sample not yet searched.
+            let li = *i - buffer.base;
+            *quietest = (li.saturating_sub(h)..(li + h + 1).min(buffer.len()))
+                .min_by(|&a, &b| norm[a].total_cmp(&norm[b]))
+                .map(|q| q + buffer.base);
+        }
         // Stances that end a guard before the buffer's end (or at the file's end) are whole.
         let limit = if at_end {
             usize::MAX
@@ -199,21 +269,131 @@ fn stream_stances(
                 next_from = next_from.min(buffer.base + p.start);
                 break;
             }
-            let mean_of = |q: &StillPeriod| [0, 1, 2].map(|k| mean(&buffer.acc[k][q.range()]));
-            kept.push(KeptRest {
+            let mean_of = |q: Range<usize>| [0, 1, 2].map(|k| mean(&buffer.acc[k][q.clone()]));
+            kept.push(KeptStance {
+                stance: shift(p, buffer.base),
                 rest: shift(r, buffer.base),
                 offset: rest_offset(&buffer.gyro, &norm, r, rate_hz),
-                gravity_mps2: norm3(mean_of(r)),
+                still: stance_still(&buffer.acc, &norm, p, rate_hz),
+                foot_flat: mean_of(foot_flat(p)),
+                gravity_mps2: norm3(mean_of(r.range())),
             });
         }
         if at_end {
-            return Ok((kept, buffer.end(), reads));
+            break;
         }
         from = next_from;
         buffer.drop_before(from.saturating_sub(guard));
-        more = buffer.append(chunks, rows, [0.0; 3])?;
+        more = buffer.append(&mut chunks, rows, [0.0; 3])?;
         reads += usize::from(more);
     }
+    if kept.len() < 2 {
+        return Err(too_few_stances(&name, kept.len(), options));
+    }
+    let rests: Vec<StillPeriod> = kept.iter().map(|k| k.rest).collect();
+    let offsets: Vec<RestOffset> = kept.iter().map(|k| k.offset).collect();
+    let (gyro_offset, offset_warning) = combine_offsets(&offsets, options.gyro_offset);
+    let rest_gravity = median(kept.iter().map(|k| k.gravity_mps2).collect());
+    check_rest_gravity(&name, rest_gravity, options)?;
+    let anchors = anchors_of(&rests, rate_hz);
+    let near = near
+        .iter()
+        .map(|&(i, q)| {
+            if anchors.contains(&i) {
+                i
+            } else {
+                q.unwrap_or(i)
+            }
+        })
+        .collect();
+    let stills: Vec<StanceStill> = kept.iter().map(|k| k.still).collect();
+    let gait = Gait {
+        name,
+        rate_hz,
+        start_s,
+        gyro: Default::default(),
+        acc: Default::default(),
+        stances: kept.iter().map(|k| k.stance).collect(),
+        rests,
+        anchors,
+        norm: Vec::new(),
+        gyro_offset,
+        stance_means: kept.iter().map(|k| k.foot_flat).collect(),
+        rest_means: rest_means(&stills),
+        rest_gravity,
+        options: *options,
+        warnings: chunks
+            .jitter_warning()
+            .map(String::from)
+            .into_iter()
+            .chain(offset_warning)
+            .collect(),
+    };
+    Ok(Prepared {
+        gait,
+        samples: buffer.end(),
+        chunks: reads,
+        near,
+    })
+}
+
+/// Pass 2: the strides `pairs` (global anchors, sorted), each made as in memory
+/// ([`Gait::window`]) once its samples and the gravity window around its start are in the
+/// buffer, and handed to `take` with its pair.
+fn prepare_strides(
+    prepared: &Prepared,
+    path: &Path,
+    map: &ColumnMap,
+    rows: usize,
+    pairs: &[[usize; 2]],
+    mut take: impl FnMut([usize; 2], &Gait, StrideModel) -> Result<()>,
+) -> Result<()> {
+    let whole = &prepared.gait;
+    let mut chunks = RecordingChunks::open(path, map, Some(whole.rate_hz))?;
+    let h = (whole.options.gravity_s * whole.rate_hz).round() as usize;
+    let mut buffer = Samples::new();
+    let mut k = 0;
+    while k < pairs.len() {
+        let more = buffer.append(&mut chunks, rows, whole.gyro_offset)?;
+        let (base, end) = (buffer.base, buffer.end());
+        let ready = |i: usize| !more || i + h < end;
+        let mut gait = Gait {
+            gyro: std::mem::take(&mut buffer.gyro),
+            acc: std::mem::take(&mut buffer.acc),
+            stances: Vec::new(),
+            rests: whole
+                .rests
+                .iter()
+                .filter(|p| p.end > base && p.start < end)
+                .map(|p| StillPeriod {
+                    start: p.start.saturating_sub(base),
+                    end: p.end - base,
+                })
+                .collect(),
+            anchors: Vec::new(),
+            norm: Vec::new(),
+            stance_means: Vec::new(),
+            rest_means: (Vec::new(), false),
+            warnings: Vec::new(),
+            name: whole.name.clone(),
+            ..*whole
+        };
+        while k < pairs.len() && ready(pairs[k][1]) {
+            let [a, b] = pairs[k];
+            let model = gait.window(a - base, b - base)?;
+            take(pairs[k], &gait, model)?;
+            k += 1;
+        }
+        buffer.gyro = std::mem::take(&mut gait.gyro);
+        buffer.acc = std::mem::take(&mut gait.acc);
+        if let Some(&[a, _]) = pairs.get(k) {
+            buffer.drop_before(a.saturating_sub(h));
+        }
+        if !more {
+            break;
+        }
+    }
+    Ok(())
 }
 
 /// The strides of a six-axis recording read chunk by chunk, `chunk_samples` at a time: the
@@ -229,106 +409,78 @@ pub fn stream_strides(
     options: &GaitOptions,
     chunk_samples: usize,
 ) -> Result<StreamedStrides> {
-    if let Some(r) = rate_hz {
-        ensure_positive("sampling rate (Hz)", r)?;
-    }
-    ensure_positive("gravity window (s)", options.gravity_s)?;
-    ensure_positive("stance window (s)", options.stance.window_s)?;
-    ensure_positive("stance threshold (deg/s)", options.stance.gyro_dps)?;
-    ensure_positive("stance duration (s)", options.stance.min_duration_s)?;
-    if options.cutoff_hz.is_some() {
-        return Err(Error::invalid(
-            "a recording read in chunks takes no low-pass (--cutoff): the zero-phase filter runs \
-             over the whole recording; drop --cutoff, or read the recording whole",
-        ));
-    }
     let rows = chunk_samples.max(1024);
-    let name = path.display().to_string();
-    let mut chunks = RecordingChunks::open(path, map, rate_hz)?;
-    let (kept, samples, reads) = stream_stances(&mut chunks, options, rows)?;
-    let (Some(rate_hz), start_s) = (chunks.rate_hz(), chunks.start_s()) else {
-        return Err(Error::invalid(format!("{name}: no data rows")));
-    };
-    let mut warnings: Vec<String> = chunks
-        .jitter_warning()
-        .map(String::from)
-        .into_iter()
-        .collect();
-    if kept.len() < 2 {
-        return Err(too_few_stances(&name, kept.len(), options));
-    }
-    let rests: Vec<StillPeriod> = kept.iter().map(|k| k.rest).collect();
-    let offsets: Vec<RestOffset> = kept.iter().map(|k| k.offset).collect();
-    let (gyro_offset, offset_warning) = combine_offsets(&offsets, options.gyro_offset);
-    warnings.extend(offset_warning);
-    let rest_gravity = median(kept.iter().map(|k| k.gravity_mps2).collect());
-    check_rest_gravity(&name, rest_gravity, options)?;
-    let anchors = anchors_of(&rests, rate_hz);
-
-    // Pass 2: the strides, each made once its samples and gravity window are in the buffer.
-    let mut chunks = RecordingChunks::open(path, map, Some(rate_hz))?;
-    let h = (options.gravity_s * rate_hz).round() as usize;
-    let mut buffer = Samples::new();
-    let mut strides = Vec::with_capacity(anchors.len().saturating_sub(1));
-    let mut k = 0;
-    while k + 1 < anchors.len() {
-        let more = buffer.append(&mut chunks, rows, gyro_offset)?;
-        let (base, end) = (buffer.base, buffer.end());
-        let ready = |i: usize| !more || i + h < end;
-        let mut gait = Gait {
-            name: name.clone(),
-            rate_hz,
-            start_s,
-            gyro: std::mem::take(&mut buffer.gyro),
-            acc: std::mem::take(&mut buffer.acc),
-            stances: Vec::new(),
-            rests: rests
-                .iter()
-                .filter(|p| p.end > base && p.start < end)
-                .map(|p| StillPeriod {
-                    start: p.start.saturating_sub(base),
-                    end: p.end - base,
-                })
-                .collect(),
-            anchors: Vec::new(),
-            norm: Vec::new(),
-            gyro_offset,
-            stance_means: Vec::new(),
-            rest_means: (Vec::new(), false),
-            rest_gravity,
-            options: *options,
-            warnings: Vec::new(),
-        };
-        while k + 1 < anchors.len() && ready(anchors[k + 1]) {
-            let (i0, i1) = (anchors[k] - base, anchors[k + 1] - base);
-            let model = gait.window(i0, i1)?;
-            let mut row = gait.stride_row(&model, 1.0);
-            (row.start_s, row.end_s) = (
-                start_s + anchors[k] as f64 / rate_hz,
-                start_s + anchors[k + 1] as f64 / rate_hz,
-            );
-            strides.push(row);
-            k += 1;
-        }
-        buffer.gyro = std::mem::take(&mut gait.gyro);
-        buffer.acc = std::mem::take(&mut gait.acc);
-        if let Some(&a) = anchors.get(k) {
-            buffer.drop_before(a.saturating_sub(h));
-        }
-        if !more {
-            break;
-        }
-    }
+    let prepared = prepare(path, map, rate_hz, options, rows, &[])?;
+    let g = &prepared.gait;
+    let pairs: Vec<[usize; 2]> = g.anchors.windows(2).map(|w| [w[0], w[1]]).collect();
+    let mut strides = Vec::with_capacity(pairs.len());
+    prepare_strides(&prepared, path, map, rows, &pairs, |[a, b], gait, model| {
+        let mut row = gait.stride_row(&model, 1.0);
+        (row.start_s, row.end_s) = (g.time_s(a), g.time_s(b));
+        strides.push(row);
+        Ok(())
+    })?;
     Ok(StreamedStrides {
         schema: schema::STREAMED_STRIDES,
-        path: name,
-        rate_hz,
-        samples,
-        chunks: reads,
-        stances: kept.len(),
-        gyro_offset_radps: gyro_offset,
-        rest_gravity_mps2: rest_gravity,
+        path: g.name.clone(),
+        rate_hz: g.rate_hz,
+        samples: prepared.samples,
+        chunks: prepared.chunks,
+        stances: g.stances.len(),
+        gyro_offset_radps: g.gyro_offset,
+        rest_gravity_mps2: g.rest_gravity,
         strides,
-        warnings,
+        warnings: g.warnings.clone(),
     })
+}
+
+/// The in-use fit of a six-axis recording read chunk by chunk over the targets given: the fit
+/// of the in-memory path ([`super::calibrate_recording`] with the same targets), with only the target
+/// windows' strides kept, so that memory is bounded by the chunk and by the strides the targets
+/// cover. A whole-recording total (`total_distance_m`, `total_height_m`) is refused: it covers
+/// every stride. The rate is as for [`stream_strides`].
+pub fn stream_fit(
+    path: &Path,
+    map: &ColumnMap,
+    rate_hz: Option<f64>,
+    targets: &[WindowTarget],
+    options: &RecordingFitOptions,
+    chunk_samples: usize,
+) -> Result<RecordingFit> {
+    if options.total_distance_m.is_some() || options.total_height_m.is_some() {
+        return Err(Error::invalid(
+            "a recording read in chunks is fitted over targets (--targets) only: a whole-recording \
+             total covers every stride, whose samples would all be kept; read the recording whole \
+             for --total-distance or --total-height",
+        ));
+    }
+    check_fit(targets, options.bracket)?;
+    let rows = chunk_samples.max(1024);
+    let times: Vec<f64> = targets.iter().flat_map(|t| [t.start_s, t.end_s]).collect();
+    let prepared = prepare(path, map, rate_hz, &options.gait, rows, &times)?;
+    let g = &prepared.gait;
+    let windows: Vec<[usize; 2]> = prepared.near.chunks(2).map(|w| [w[0], w[1]]).collect();
+    let chains = target_chains(&g.rests, g.rate_hz, targets, &windows)?;
+    let mut pairs: Vec<[usize; 2]> = chains
+        .iter()
+        .flat_map(|c| c.windows(2).map(|w| [w[0], w[1]]))
+        .collect();
+    pairs.sort_unstable();
+    pairs.dedup();
+    let mut models = std::collections::HashMap::new();
+    prepare_strides(&prepared, path, map, rows, &pairs, |pair, _, model| {
+        models.insert(pair, model);
+        Ok(())
+    })?;
+    let (strides, chains) = prepare_chains(&chains, |a, b| {
+        models
+            .remove(&[a, b])
+            .ok_or_else(|| Error::invalid(format!("{}: the stride {a}–{b} was not read", g.name)))
+    })?;
+    let tw = TargetWindows {
+        strides,
+        chains,
+        windows,
+    };
+    fit_windows(g, &tw, targets, options.method, options.bracket)
 }

@@ -7,6 +7,7 @@ use nalgebra::UnitQuaternion;
 use super::targets::check_target;
 use super::{ANCHOR_SEARCH_S, Gait, Horizontal, Method, StrideModel, WindowTarget};
 use crate::error::{Error, Result};
+use crate::segment::StillPeriod;
 use crate::strapdown3d::Displacement3;
 
 /// How much independent evidence the targets hold: the windows (sample ranges `[start, end)`)
@@ -57,17 +58,37 @@ pub(super) struct TargetWindows {
 }
 
 pub(super) fn target_windows(gait: &Gait, targets: &[WindowTarget]) -> Result<TargetWindows> {
-    let margin = (ANCHOR_SEARCH_S * gait.rate_hz).round() as usize;
-    let mut windows = Vec::with_capacity(targets.len());
-    for t in targets {
-        let (a, b) = (gait.anchor_near(t.start_s), gait.anchor_near(t.end_s));
+    let windows: Vec<[usize; 2]> = targets
+        .iter()
+        .map(|t| [gait.anchor_near(t.start_s), gait.anchor_near(t.end_s)])
+        .collect();
+    let anchors = target_chains(&gait.rests, gait.rate_hz, targets, &windows)?;
+    let (strides, chains) = prepare_chains(&anchors, |a, b| gait.window(a, b))?;
+    Ok(TargetWindows {
+        strides,
+        chains,
+        windows,
+    })
+}
+
+/// The anchors of each target's chain of strides, from its window (the anchors nearest its
+/// start and end): S-independent and without samples, so that a recording read in chunks finds
+/// the same ([`super::stream_fit`]). Refuses a window with no stride, two targets of the same
+/// kind over the same strides, and a known displacement its strides cannot have.
+pub(super) fn target_chains(
+    rests: &[StillPeriod],
+    rate_hz: f64,
+    targets: &[WindowTarget],
+    windows: &[[usize; 2]],
+) -> Result<Vec<Vec<usize>>> {
+    let margin = (ANCHOR_SEARCH_S * rate_hz).round() as usize;
+    for (t, &[a, b]) in targets.iter().zip(windows) {
         if b <= a {
             return Err(Error::invalid(format!(
                 "the target {:.3}–{:.3} s spans no stride between two stances",
                 t.start_s, t.end_s
             )));
         }
-        windows.push([a, b]);
     }
     // Evidence counted once (and checked before any stride is prepared): two targets of the
     // same kind over the same strides are one.
@@ -85,41 +106,53 @@ pub(super) fn target_windows(gait: &Gait, targets: &[WindowTarget]) -> Result<Ta
             )));
         }
     }
+    targets
+        .iter()
+        .zip(windows)
+        .map(|(t, &[a, b])| {
+            // The rests in between are zero-velocity updates of a multi-stride target, at their
+            // middles: the first and last rests' own anchors are at their edges (the foot may
+            // already be moving there), which is right only where a recording starts or ends.
+            let mut anchors = vec![a];
+            anchors.extend(
+                rests
+                    .iter()
+                    .map(|p| (p.start + p.end) / 2)
+                    .filter(|&k| k > a + margin && k + margin < b),
+            );
+            anchors.push(b);
+            check_target(t, anchors.len() - 1)?;
+            Ok(anchors)
+        })
+        .collect()
+}
+
+/// The strides of the chains (anchors), each prepared once by `prepare(start, end)` however
+/// many chains hold it: the strides, and each chain as indices into them.
+pub(super) fn prepare_chains(
+    anchors: &[Vec<usize>],
+    mut prepare: impl FnMut(usize, usize) -> Result<StrideModel>,
+) -> Result<(Vec<StrideModel>, Vec<Vec<usize>>)> {
     let mut strides = Vec::new();
     let mut prepared: std::collections::HashMap<[usize; 2], usize> = Default::default();
-    let mut chains = Vec::with_capacity(targets.len());
-    for (t, &[a, b]) in targets.iter().zip(&windows) {
-        // The rests in between are zero-velocity updates of a multi-stride target, at their
-        // middles: the first and last rests' own anchors are at their edges (the foot may
-        // already be moving there), which is right only where a recording starts or ends.
-        let mut anchors = vec![a];
-        anchors.extend(
-            gait.rests
-                .iter()
-                .map(|p| (p.start + p.end) / 2)
-                .filter(|&k| k > a + margin && k + margin < b),
-        );
-        anchors.push(b);
-        check_target(t, anchors.len() - 1)?;
-        let chain = anchors
-            .windows(2)
-            .map(|w| {
-                let key = [w[0], w[1]];
-                if let Some(&k) = prepared.get(&key) {
-                    return Ok(k);
-                }
-                strides.push(gait.window(w[0], w[1])?);
-                prepared.insert(key, strides.len() - 1);
-                Ok(strides.len() - 1)
-            })
-            .collect::<Result<Vec<usize>>>()?;
-        chains.push(chain);
-    }
-    Ok(TargetWindows {
-        strides,
-        chains,
-        windows,
-    })
+    let chains = anchors
+        .iter()
+        .map(|chain| {
+            chain
+                .windows(2)
+                .map(|w| {
+                    let key = [w[0], w[1]];
+                    if let Some(&k) = prepared.get(&key) {
+                        return Ok(k);
+                    }
+                    strides.push(prepare(w[0], w[1])?);
+                    prepared.insert(key, strides.len() - 1);
+                    Ok(strides.len() - 1)
+                })
+                .collect::<Result<Vec<usize>>>()
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok((strides, chains))
 }
 
 /// A stride's displacement at one S: what chaining it needs.

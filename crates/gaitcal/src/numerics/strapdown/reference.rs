@@ -222,7 +222,7 @@ impl Window<'_> {
 
 /// Where a trajectory is written: one slot per sample in each (see [`Trajectory`]). Callers
 /// that own their memory (the Python binding gives numpy's arrays) fill it in place with
-/// [`Strapdown::trajectory_into`] or [`strapdown_into`].
+/// [`super::Strapdown::trajectory_into`] or [`super::strapdown_into`].
 #[derive(Debug)]
 pub struct TrajectoryBuffers<'a> {
     /// Time from the start (s).

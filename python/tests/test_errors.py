@@ -258,3 +258,20 @@ def test_a_recording_bracket_of_orders_of_magnitude_and_a_huge_cell_are_refused(
     with pytest.raises(gaitcal.ParseError, match="beyond any body-worn IMU's range") as e:
         gaitcal.read_recording(p, format="pyshoe")
     assert (e.value.line, e.value.column) == (101, 5)
+
+
+def test_a_recording_read_in_chunks_must_be_a_file_and_its_faults_name_their_line(tmp_path):
+    with pytest.raises(gaitcal.FileError, match="read twice"):
+        gaitcal.stream_strides("/dev/zero", format="pyshoe")
+    pyshoe = FIXTURES / "real" / "pyshoe" / "2017-11-22-11-22-03.csv"
+    lines = pyshoe.read_text().splitlines()
+    cells = lines[5001].split(",")
+    cells[5] = "x"
+    lines[5001] = ",".join(cells)
+    p = tmp_path / "bad.csv"
+    p.write_text("\n".join(lines) + "\n")
+    with pytest.raises(gaitcal.ParseError) as e:
+        gaitcal.stream_strides(p, format="pyshoe", chunk_samples=1024)
+    assert (e.value.line, e.value.column, e.value.column_name) == (5002, 6, "gyro_y")
+    with pytest.raises(gaitcal.ParameterError, match="too small"):
+        gaitcal.stream_fit(pyshoe, [{"start_s": 3.2, "end_s": 4.4, "dx_m": 1.2}], format="pyshoe", chunk_samples=100)

@@ -654,6 +654,71 @@ fn cases() -> Vec<Case> {
             &["/dev/zero: binary data (NUL bytes)"],
         ),
         case(
+            "stream-device",
+            vec![],
+            &["strides", "/dev/zero", "--format", "pyshoe"],
+            2,
+            &["/dev/zero: not a regular file", "read twice"],
+        ),
+        case(
+            "stream-chunk-too-small",
+            vec![],
+            &[
+                "strides",
+                "%real/pyshoe/2017-11-22-11-22-03.csv",
+                "--format",
+                "pyshoe",
+                "--chunk-samples",
+                "10",
+            ],
+            2,
+            &["a chunk of 10 samples is too small", "--chunk-samples"],
+        ),
+        case(
+            "stream-bad-cell-late",
+            vec![Text(
+                "r.csv",
+                pyshoe_with(|c, i| {
+                    if i == 5000 {
+                        c[5] = "x".into();
+                    }
+                }),
+            )],
+            &[
+                "strides",
+                "@r.csv",
+                "--format",
+                "pyshoe",
+                "--chunk-samples",
+                "1024",
+            ],
+            2,
+            &["r.csv:5002:6", "gyro_y"],
+        ),
+        case(
+            "stream-rate-changes",
+            vec![Text(
+                "r.csv",
+                pyshoe_with(|c, i| {
+                    // From sample 4000 on, the stamps step 10 ms, not 5: a second rate.
+                    if i >= 4000 {
+                        let t: f64 = c[0].parse().unwrap();
+                        c[0] = format!("{}", t + (t - 20.0));
+                    }
+                }),
+            )],
+            &[
+                "strides",
+                "@r.csv",
+                "--format",
+                "pyshoe",
+                "--chunk-samples",
+                "1024",
+            ],
+            2,
+            &["r.csv:3585", "the sampling rate drifts", "--rate HZ"],
+        ),
+        case(
             "targets-device",
             vec![],
             &[

@@ -18,6 +18,8 @@ pub struct RecordingChunks {
     map: ColumnMap,
     /// The rate given, or found in the first chunk's time column.
     rate_hz: Option<f64>,
+    /// True when the rate was given (not found).
+    rate_given: bool,
     /// The time of the first sample (s): 0 with a rate given.
     start_s: f64,
     /// The first chunk's time stamps' jitter, when worth saying.
@@ -42,14 +44,23 @@ impl RecordingChunks {
     /// Opens a recording at a sampling rate given, or else the one its first chunk's time
     /// column gives (every later chunk's time column must agree with it within 1 %).
     pub fn open(path: &Path, map: &ColumnMap, rate_hz: Option<f64>) -> Result<Self> {
-        let file = std::fs::File::open(path).map_err(|source| Error::Io {
+        let io = |source| Error::Io {
             path: path.to_path_buf(),
             source,
-        })?;
+        };
+        let file = std::fs::File::open(path).map_err(io)?;
+        // Read twice (the stances, then the strides): a pipe or a device cannot be.
+        if !file.metadata().map_err(io)?.is_file() {
+            return Err(io(std::io::Error::other(
+                "not a regular file (a pipe, device or folder): a recording read in chunks is \
+                 read twice; save it to a file first",
+            )));
+        }
         let mut chunks = Self {
             path: path.to_path_buf(),
             map: map.clone(),
             rate_hz,
+            rate_given: rate_hz.is_some(),
             start_s: 0.0,
             jitter_warning: None,
             time_column: None,
@@ -108,6 +119,12 @@ impl RecordingChunks {
         }
         self.line += 1;
         let at = Location::file(&self.path).at_line(self.line);
+        if self.line_buf.contains(&0) {
+            return Err(Error::parse(
+                at,
+                "binary data (NUL bytes), not CSV text: is this the file you meant?",
+            ));
+        }
         if self.line_buf.len() > MAX_LINE_BYTES {
             return Err(Error::parse(
                 at,
@@ -115,12 +132,6 @@ impl RecordingChunks {
                     "a line over {} KiB: is this a CSV recording?",
                     MAX_LINE_BYTES >> 10
                 ),
-            ));
-        }
-        if self.line_buf.contains(&0) {
-            return Err(Error::parse(
-                at,
-                "binary data (NUL bytes), not CSV text: is this the file you meant?",
             ));
         }
         if !self.line_buf.ends_with(b"\n") {
@@ -145,11 +156,32 @@ impl RecordingChunks {
             return parse_columns(text, path, map, Some(rate));
         }
         match parse_columns(text, path, map, None) {
-            Ok(r) => {
+            Ok(r) if self.rate_given => {
                 self.time_column = Some(true);
                 check_rate_agrees(path, r.rate_hz(), rate)?;
                 Ok(r)
             }
+            Ok(r) => {
+                // The rate came from the first chunk: a chunk at another rate is a time column
+                // whose rate changes, named at the chunk's first line.
+                if (r.rate_hz() / rate - 1.0).abs() > 0.01 {
+                    return Err(Error::parse(
+                        Location::file(path).at_line(self.header_lines + 1),
+                        format!(
+                            "the time column reads {:.4} Hz in the chunk from this line but \
+                             {rate:.4} Hz in the first: the sampling rate changes (dropped or \
+                             doubled samples?); give --rate HZ to override the time column",
+                            r.rate_hz()
+                        ),
+                    ));
+                }
+                Ok(r)
+            }
+            // With the rate found in the first chunk's time column, the column is the time
+            // base: a chunk whose column cannot be read (it goes back, skips or drifts) is
+            // refused, as in a whole file read without --rate.
+            Err(e) if !self.rate_given => Err(e),
+            // With a rate given, one that cannot be read is replaced by it, as asked.
             Err(_) => {
                 self.time_column.get_or_insert(false);
                 parse_columns(text, path, map, Some(rate))

@@ -175,8 +175,18 @@ struct Prepared {
     near: Vec<usize>,
 }
 
-/// The checks [`Gait::new`] makes of its options, and the refusal of a low-pass.
-fn check_options(options: &GaitOptions) -> Result<()> {
+/// The fewest samples a chunk may hold: a few strides.
+pub const MIN_CHUNK_SAMPLES: usize = 1024;
+
+/// The checks [`Gait::new`] makes of its options, the refusal of a low-pass and of a chunk
+/// too small to hold a stride.
+fn check_options(options: &GaitOptions, chunk_samples: usize) -> Result<()> {
+    if chunk_samples < MIN_CHUNK_SAMPLES {
+        return Err(Error::invalid(format!(
+            "a chunk of {chunk_samples} samples is too small: give at least {MIN_CHUNK_SAMPLES} \
+             (--chunk-samples, chunk_samples=)"
+        )));
+    }
     ensure_positive("gravity window (s)", options.gravity_s)?;
     ensure_positive("stance window (s)", options.stance.window_s)?;
     ensure_positive("stance threshold (deg/s)", options.stance.gyro_dps)?;
@@ -203,7 +213,7 @@ fn prepare(
     if let Some(r) = rate_hz {
         ensure_positive("sampling rate (Hz)", r)?;
     }
-    check_options(options)?;
+    check_options(options, rows)?;
     let name = path.display().to_string();
     let mut chunks = RecordingChunks::open(path, map, rate_hz)?;
     let mut buffer = Samples::new();
@@ -409,7 +419,7 @@ pub fn stream_strides(
     options: &GaitOptions,
     chunk_samples: usize,
 ) -> Result<StreamedStrides> {
-    let rows = chunk_samples.max(1024);
+    let rows = chunk_samples;
     let prepared = prepare(path, map, rate_hz, options, rows, &[])?;
     let g = &prepared.gait;
     let pairs: Vec<[usize; 2]> = g.anchors.windows(2).map(|w| [w[0], w[1]]).collect();
@@ -455,7 +465,7 @@ pub fn stream_fit(
         ));
     }
     check_fit(targets, options.bracket)?;
-    let rows = chunk_samples.max(1024);
+    let rows = chunk_samples;
     let times: Vec<f64> = targets.iter().flat_map(|t| [t.start_s, t.end_s]).collect();
     let prepared = prepare(path, map, rate_hz, &options.gait, rows, &times)?;
     let g = &prepared.gait;

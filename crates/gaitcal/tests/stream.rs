@@ -173,3 +173,88 @@ fn a_fit_in_chunks_is_the_fit_read_whole() {
         "{e}"
     );
 }
+
+/// A walk's CSV text, with comment and blank lines, CRLF line ends or a BOM as asked.
+fn walk_text(strides: usize, crlf: bool, bom: bool, comments: &[usize]) -> String {
+    let walk = simulate_walk(
+        &WalkConfig {
+            strides,
+            gyro_noise_dps: 0.3,
+            acc_noise_mps2: 0.02,
+            ..WalkConfig::default()
+        },
+        3,
+    )
+    .unwrap();
+    let (g, a) = (walk.recording.gyro(), walk.recording.acc());
+    let end = if crlf { "\r\n" } else { "\n" };
+    let mut out = String::from(if bom { "\u{feff}" } else { "" });
+    out += &format!(
+        "# a walk{end}gyro_x_dps,gyro_y_dps,gyro_z_dps,acc_x_mps2,acc_y_mps2,acc_z_mps2{end}"
+    );
+    for i in 0..walk.recording.len() {
+        if comments.contains(&i) {
+            out += &format!("# a note{end}{end}");
+        }
+        let d = |v: f64| v.to_degrees();
+        out += &format!(
+            "{:.5},{:.5},{:.5},{:.5},{:.5},{:.5}{end}",
+            d(g[0][i]),
+            d(g[1][i]),
+            d(g[2][i]),
+            a[0][i],
+            a[1][i],
+            a[2][i]
+        );
+    }
+    out
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 24, ..Default::default() })]
+
+    /// Whatever the framing (comments, blank lines, CRLF, a BOM), the chunk size and a fault
+    /// anywhere, the chunked read gives what the whole read gives: the same strides, or an
+    /// error at the same line.
+    #[test]
+    fn chunks_read_as_the_whole_file(
+        chunk in 1024usize..3000,
+        crlf in proptest::prelude::any::<bool>(),
+        bom in proptest::prelude::any::<bool>(),
+        comments in proptest::collection::vec(0usize..5000, 0..4),
+        fault in proptest::option::of((0usize..5000, 0usize..6)),
+    ) {
+        let mut text = walk_text(12, crlf, bom, &comments);
+        if let Some((row, col)) = fault {
+            let mut lines: Vec<String> = text.split_inclusive('\n').map(String::from).collect();
+            let data: Vec<usize> = (0..lines.len())
+                .filter(|&k| lines[k].starts_with(|c: char| c == '-' || c.is_ascii_digit()))
+                .collect();
+            let k = data[row % data.len()];
+            let mut cells: Vec<String> = lines[k].split(',').map(String::from).collect();
+            cells[col] = "1e400".into();
+            lines[k] = cells.join(",");
+            if !lines[k].ends_with('\n') {
+                lines[k].push('\n');
+            }
+            text = lines.concat();
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("walk.csv");
+        std::fs::write(&path, &text).unwrap();
+        let map = ColumnMap::of(Format::Gaitcal);
+        let options = GaitOptions::default();
+        let whole = read_recording(&path, &map, Some(200.0))
+            .and_then(|r| Gait::new(&r, &options)?.reconstruct(1.0));
+        let chunked = stream_strides(&path, &map, Some(200.0), &options, chunk);
+        match (whole, chunked) {
+            (Ok(w), Ok(c)) => proptest::prop_assert_eq!(w.strides, c.strides),
+            (Err(w), Err(c)) => proptest::prop_assert_eq!(
+                w.location().and_then(|l| l.line),
+                c.location().and_then(|l| l.line),
+                "{} / {}", w, c
+            ),
+            (w, c) => proptest::prop_assert!(false, "{:?} / {:?}", w.map(|_| ()), c.map(|_| ())),
+        }
+    }
+}

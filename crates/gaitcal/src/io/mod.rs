@@ -36,8 +36,9 @@ pub fn read_input(path: &Path) -> Result<Vec<u8>> {
             format!("{:.1} MiB", s as f64 / f64::from(1u32 << 20))
         });
         io(std::io::Error::other(format!(
-            "the file is {size}, over the {} MiB gaitcal reads whole: split it, or read a \
-             six-axis recording in chunks with `gaitcal strides` (Python: stream_strides)",
+            "the file is {size}, over the {} MiB gaitcal reads whole: split it (a long \
+             six-axis recording is read in chunks by `gaitcal strides` and `gaitcal fit \
+             --stream`; Python: stream_strides, stream_fit)",
             MAX_INPUT_BYTES >> 20
         )))
     };

@@ -381,12 +381,7 @@ impl Gait {
 
     /// Every stride between consecutive anchors, prepared.
     pub fn strides(&self) -> Result<Vec<StrideModel>> {
-        self.chain(&self.anchors)
-    }
-
-    /// The strides between consecutive samples of `anchors`, prepared.
-    pub(crate) fn chain(&self, anchors: &[usize]) -> Result<Vec<StrideModel>> {
-        anchors
+        self.anchors
             .windows(2)
             .map(|a| self.window(a[0], a[1]))
             .collect()

@@ -354,6 +354,21 @@ fn cases() -> Vec<Case> {
             &["s.json:1:", "not valid JSON"],
         ),
         case(
+            "sensor-bom-crlf",
+            vec![Text(
+                "s.json",
+                format!(
+                    "\u{feff}{}",
+                    std::fs::read_to_string(fixture("stepup/sensor.json"))
+                        .unwrap()
+                        .replace('\n', "\r\n")
+                ),
+            )],
+            &with_sensor("@s.json"),
+            0,
+            &["0.5902", "1/1"],
+        ),
+        case(
             "sensor-wrong-schema",
             vec![Text("s.json", edited(&|s| s["schema"] = "other.v1".into()))],
             &with_sensor("@s.json"),

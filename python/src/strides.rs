@@ -204,6 +204,12 @@ pub fn fit_recording<'py>(
     let fit = py
         .detach(|| calibrate_recording(rec, &list, &options))
         .py(py)?;
+    fit_report(py, fit, strict)
+}
+
+/// A recording's fit as its report, its warnings issued; with `strict`, a fit that did not
+/// converge raises `FitError` carrying the report.
+fn fit_report(py: Python<'_>, fit: RecordingFit, strict: bool) -> PyResult<PyRecordingFitReport> {
     warn_all(py, &fit.warnings)?;
     if strict && let Err(e) = fit.ensure_converged() {
         let report = Py::new(py, PyRecordingFitReport { inner: fit })?.into_any();
@@ -262,12 +268,7 @@ pub fn stream_fit<'py>(
     let fit = py
         .detach(|| gaitcal::strides::stream_fit(&path, &m, rate_hz, &list, &options, chunk))
         .py(py)?;
-    warn_all(py, &fit.warnings)?;
-    if strict && let Err(e) = fit.ensure_converged() {
-        let report = Py::new(py, PyRecordingFitReport { inner: fit })?.into_any();
-        return Err(fit_failed(py, e, report));
-    }
-    Ok(PyRecordingFitReport { inner: fit })
+    fit_report(py, fit, strict)
 }
 
 /// The in-use fit of one recording, gaitcal.recording_fit.v1.

@@ -2,7 +2,6 @@
 //! bit, on the shared PyShoe trials and on a long simulated walk written as CSV.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use gaitcal::recording::{ColumnMap, Format, read_recording};
@@ -67,42 +66,13 @@ fn the_pyshoe_trials_stream_as_read_whole() {
 }
 
 #[test]
-fn a_long_walk_with_pauses_streams_as_read_whole_whatever_the_chunk() {
-    let config = WalkConfig {
-        strides: 120,
-        turn_deg: 4.0,
-        gyro_noise_dps: 0.4,
-        acc_noise_mps2: 0.03,
-        ..WalkConfig::default()
-    };
-    let walk = simulate_walk(&config, 7).unwrap();
+fn a_long_walk_streams_as_read_whole_whatever_the_chunk() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("walk.csv");
-    let mut f = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
-    writeln!(
-        f,
-        "# a simulated walk\ngyro_x_dps,gyro_y_dps,gyro_z_dps,acc_x_mps2,acc_y_mps2,acc_z_mps2"
-    )
-    .unwrap();
-    let (g, a) = (walk.recording.gyro(), walk.recording.acc());
-    for i in 0..walk.recording.len() {
-        let d = |v: f64| v.to_degrees();
-        writeln!(
-            f,
-            "{:e},{:e},{:e},{:e},{:e},{:e}",
-            d(g[0][i]),
-            d(g[1][i]),
-            d(g[2][i]),
-            a[0][i],
-            a[1][i],
-            a[2][i]
-        )
-        .unwrap();
-    }
-    drop(f);
+    std::fs::write(&path, walk_text(120, false, false, &[])).unwrap();
     let map = ColumnMap::of(Format::Gaitcal);
     for chunk in [1024, 3000, 10_000] {
-        let s = assert_streams_as_in_memory(&path, &map, config.rate_hz, chunk);
+        let s = assert_streams_as_in_memory(&path, &map, 200.0, chunk);
         assert_eq!(s.strides.len(), 120);
     }
 }
@@ -174,16 +144,18 @@ fn a_fit_in_chunks_is_the_fit_read_whole() {
     );
 }
 
-/// A walk's CSV text, with comment and blank lines, CRLF line ends or a BOM as asked.
+/// A simulated walk's CSV text (with turns and noise), with comment and blank lines, CRLF line
+/// ends or a BOM as asked.
 fn walk_text(strides: usize, crlf: bool, bom: bool, comments: &[usize]) -> String {
     let walk = simulate_walk(
         &WalkConfig {
             strides,
-            gyro_noise_dps: 0.3,
-            acc_noise_mps2: 0.02,
+            turn_deg: 4.0,
+            gyro_noise_dps: 0.4,
+            acc_noise_mps2: 0.03,
             ..WalkConfig::default()
         },
-        3,
+        7,
     )
     .unwrap();
     let (g, a) = (walk.recording.gyro(), walk.recording.acc());

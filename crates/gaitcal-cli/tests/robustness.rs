@@ -669,6 +669,25 @@ fn cases() -> Vec<Case> {
             &["/dev/zero: binary data (NUL bytes)"],
         ),
         case(
+            "stream-stride-implausible",
+            vec![],
+            &[
+                "strides",
+                "%real/pyshoe/2017-11-22-11-30-14.csv",
+                "--format",
+                "pyshoe",
+                "--detector",
+                "gyro",
+                "--stance-dps",
+                "10",
+            ],
+            0,
+            &[
+                "1 of the 2 3-D strides are beyond what a foot can do in one stride",
+                "stride 2 (2.48–42.34 s: dx 501.30 m",
+            ],
+        ),
+        case(
             "stream-device",
             vec![],
             &["strides", "/dev/zero", "--format", "pyshoe"],

@@ -14,8 +14,7 @@ use crate::schema;
 use crate::segment::{period_mean, pitch_from_gravity};
 use crate::strapdown::{Drift, Strapdown, StrapdownOptions};
 use crate::strides::{
-    AccCorrection, Gait, GaitOptions, GravityCheck, MAX_STRIDE_DX_M, MAX_STRIDE_DZ_M, Method,
-    StrideRow, Totals, VelocityError,
+    AccCorrection, Gait, GaitOptions, GravityCheck, Method, StrideRow, Totals, VelocityError,
 };
 use crate::trial::PreparedTrial;
 
@@ -106,9 +105,9 @@ pub struct Stride {
     pub dx_m: f64,
     /// Vertical displacement (m).
     pub dz_m: f64,
-    /// Within what a foot can do in one stride: finite, at most [`MAX_STRIDE_DX_M`]
-    /// horizontally and [`MAX_STRIDE_DZ_M`] up or down. A stride beyond it most often spans
-    /// a missed stance (two real strides) or a time base that is wrong.
+    /// Within what a foot can do in one stride: finite, at most 3 m horizontally and 1 m up or
+    /// down (`strides::MAX_STRIDE_DX_M`, `MAX_STRIDE_DZ_M`). A stride beyond it most often
+    /// spans a missed stance (two real strides) or a time base that is wrong.
     pub plausible: bool,
 }
 
@@ -119,46 +118,18 @@ impl Stride {
             end_s,
             dx_m,
             dz_m,
-            plausible: dx_m.is_finite()
-                && dz_m.is_finite()
-                && dx_m.abs() <= MAX_STRIDE_DX_M
-                && dz_m.abs() <= MAX_STRIDE_DZ_M,
+            plausible: crate::strides::stride_is_plausible(dx_m, dz_m),
         }
     }
 }
 
 /// A warning naming the strides beyond what a foot can do (the first three), if any.
 fn implausible_warning(method: &str, strides: &[Stride]) -> Option<String> {
-    let bad: Vec<(usize, &Stride)> = strides
+    let rows: Vec<[f64; 4]> = strides
         .iter()
-        .enumerate()
-        .filter(|(_, s)| !s.plausible)
+        .map(|s| [s.start_s, s.end_s, s.dx_m, s.dz_m])
         .collect();
-    let (first, _) = bad.first()?;
-    let shown: Vec<String> = bad
-        .iter()
-        .take(3)
-        .map(|(i, s)| {
-            format!(
-                "stride {} ({:.2}–{:.2} s: dx {:.2} m, dz {:.2} m)",
-                i + 1,
-                s.start_s,
-                s.end_s,
-                s.dx_m,
-                s.dz_m
-            )
-        })
-        .collect();
-    Some(format!(
-        "{} of the {} {method} strides are beyond what a foot can do in one stride (over \
-         {MAX_STRIDE_DX_M} m forward or {MAX_STRIDE_DZ_M} m up or down), from stride {}: {}{}; \
-         a stride across a missed stance, or a wrong rate",
-        bad.len(),
-        strides.len(),
-        first + 1,
-        shown.join(", "),
-        if bad.len() > 3 { ", …" } else { "" }
-    ))
+    crate::strides::implausible_warning(method, &rows)
 }
 
 /// Errors against the reference, in per cent of the reference.

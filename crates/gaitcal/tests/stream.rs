@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use gaitcal::recording::{ColumnMap, Format, read_recording};
 use gaitcal::simulate::{WalkConfig, simulate_walk};
 use gaitcal::strides::{
-    Gait, GaitOptions, Method, RecordingFitOptions, ScaledAxes, StreamedStrides,
+    Gait, GaitOptions, Method, RecordingFitOptions, ScaledAxes, StanceConfig, StreamedStrides,
     calibrate_recording, read_targets, stream_fit, stream_strides,
 };
 
@@ -229,4 +229,42 @@ proptest::proptest! {
             (w, c) => proptest::prop_assert!(false, "{:?} / {:?}", w.map(|_| ()), c.map(|_| ())),
         }
     }
+}
+
+#[test]
+fn a_stretch_with_no_stance_is_flagged_as_no_stride_a_foot_can_make() {
+    // The gyroscope detector at 10 deg/s finds no stance in the fast walk's motion: one
+    // "stride" of 40 s and 501 m.
+    let path = fixture("real/pyshoe/2017-11-22-11-30-14.csv");
+    let options = GaitOptions {
+        stance: StanceConfig {
+            gyro_dps: 10.0,
+            ..StanceConfig::GYRO
+        },
+        ..GaitOptions::default()
+    };
+    let s = stream_strides(&path, &ColumnMap::of(Format::Pyshoe), None, &options, 4096).unwrap();
+    assert_eq!((s.strides.len(), s.implausible_strides), (2, 1));
+    assert!(
+        s.warnings
+            .iter()
+            .any(|w| w.contains("stride 2 (2.48–42.34 s")),
+        "{:?}",
+        s.warnings
+    );
+    let csv = s.to_csv();
+    assert_eq!(
+        csv.lines().filter(|l| l.ends_with(",false")).count(),
+        1,
+        "{csv}"
+    );
+    let plain = stream_strides(
+        &path,
+        &ColumnMap::of(Format::Pyshoe),
+        None,
+        &GaitOptions::default(),
+        4096,
+    )
+    .unwrap();
+    assert_eq!(plain.implausible_strides, 0);
 }

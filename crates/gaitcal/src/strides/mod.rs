@@ -66,6 +66,7 @@ pub use targets::{
     Horizontal, MAX_STRIDE_DX_M, MAX_STRIDE_DZ_M, WindowTarget, parse_targets, read_targets,
     whole_recording_target, window_target,
 };
+pub(crate) use targets::{implausible_warning, stride_is_plausible};
 
 /// A recording prepared for stride-by-stride reconstruction.
 #[derive(Debug, Clone)]

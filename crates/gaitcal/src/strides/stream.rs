@@ -38,7 +38,8 @@ use super::stances::foot_flat;
 use super::windows::{TargetWindows, prepare_chains, target_chains};
 use super::{
     ANCHOR_SEARCH_S, Detection, Gait, GaitOptions, RecordingFit, RecordingFitOptions, StrideModel,
-    StrideRow, WindowTarget, anchors_of, check_rest_gravity, detect, too_few_stances,
+    StrideRow, WindowTarget, anchors_of, check_rest_gravity, detect, implausible_warning,
+    stride_is_plausible, too_few_stances,
 };
 use crate::error::{Error, Result, ensure_positive};
 use crate::recording::{ColumnMap, RecordingChunks};
@@ -70,6 +71,9 @@ pub struct StreamedStrides {
     pub rest_gravity_mps2: f64,
     /// Every stride at the recorded sensitivity.
     pub strides: Vec<StrideRow>,
+    /// The 3-D strides beyond what a foot can do in one stride (named in the warnings): a
+    /// stretch with no stance (a ride, a missed stance) between two anchors.
+    pub implausible_strides: usize,
     /// Anything to know.
     pub warnings: Vec<String>,
 }
@@ -81,20 +85,22 @@ impl StreamedStrides {
     }
 
     /// One row a stride: its times, the sagittal method's forward and vertical displacement,
-    /// and the 3-D strapdown's horizontal and vertical displacement.
+    /// the 3-D strapdown's horizontal and vertical displacement, and whether the 3-D stride is
+    /// within what a foot can do.
     pub fn to_csv(&self) -> String {
         let mut out = String::from(
-            "start_s,end_s,sagittal_dx_m,sagittal_dz_m,spatial_horizontal_m,spatial_dz_m\n",
+            "start_s,end_s,sagittal_dx_m,sagittal_dz_m,spatial_horizontal_m,spatial_dz_m,plausible\n",
         );
         for r in &self.strides {
             out.push_str(&format!(
-                "{:.4},{:.4},{:.5},{:.5},{:.5},{:.5}\n",
+                "{:.4},{:.4},{:.5},{:.5},{:.5},{:.5},{}\n",
                 r.start_s,
                 r.end_s,
                 r.sagittal.dx_m,
                 r.sagittal.dz_m,
                 r.spatial.horizontal_m,
-                r.spatial.dz_m
+                r.spatial.dz_m,
+                stride_is_plausible(r.spatial.horizontal_m, r.spatial.dz_m)
             ));
         }
         out
@@ -430,6 +436,10 @@ pub fn stream_strides(
         strides.push(row);
         Ok(())
     })?;
+    let rows: Vec<[f64; 4]> = strides
+        .iter()
+        .map(|r| [r.start_s, r.end_s, r.spatial.horizontal_m, r.spatial.dz_m])
+        .collect();
     Ok(StreamedStrides {
         schema: schema::STREAMED_STRIDES,
         path: g.name.clone(),
@@ -439,8 +449,17 @@ pub fn stream_strides(
         stances: g.stances.len(),
         gyro_offset_radps: g.gyro_offset,
         rest_gravity_mps2: g.rest_gravity,
+        implausible_strides: rows
+            .iter()
+            .filter(|r| !stride_is_plausible(r[2], r[3]))
+            .count(),
         strides,
-        warnings: g.warnings.clone(),
+        warnings: g
+            .warnings
+            .iter()
+            .cloned()
+            .chain(implausible_warning("3-D", &rows))
+            .collect(),
     })
 }
 

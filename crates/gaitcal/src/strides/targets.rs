@@ -148,6 +148,51 @@ pub const MAX_STRIDE_DX_M: f64 = 3.0;
 /// The largest vertical displacement of one stride taken as possible (m): two high risers.
 pub const MAX_STRIDE_DZ_M: f64 = 1.0;
 
+/// Within what a foot can do in one stride: finite, at most [`MAX_STRIDE_DX_M`] horizontally
+/// and [`MAX_STRIDE_DZ_M`] up or down. A stride beyond it most often spans a missed stance (two
+/// real strides) or a time base that is wrong.
+pub(crate) fn stride_is_plausible(dx_m: f64, dz_m: f64) -> bool {
+    dx_m.is_finite()
+        && dz_m.is_finite()
+        && dx_m.abs() <= MAX_STRIDE_DX_M
+        && dz_m.abs() <= MAX_STRIDE_DZ_M
+}
+
+/// A warning naming the strides beyond what a foot can do (the first three), if any; each
+/// stride is (start s, end s, horizontal m, vertical m).
+pub(crate) fn implausible_warning(method: &str, strides: &[[f64; 4]]) -> Option<String> {
+    let bad: Vec<(usize, &[f64; 4])> = strides
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| !stride_is_plausible(s[2], s[3]))
+        .collect();
+    let (first, _) = bad.first()?;
+    let shown: Vec<String> = bad
+        .iter()
+        .take(3)
+        .map(|(i, s)| {
+            format!(
+                "stride {} ({:.2}–{:.2} s: dx {:.2} m, dz {:.2} m)",
+                i + 1,
+                s[0],
+                s[1],
+                s[2],
+                s[3]
+            )
+        })
+        .collect();
+    Some(format!(
+        "{} of the {} {method} strides are beyond what a foot can do in one stride (over \
+         {MAX_STRIDE_DX_M} m forward or {MAX_STRIDE_DZ_M} m up or down), from stride {}: {}{}; \
+         a stride across a missed stance, or a wrong rate",
+        bad.len(),
+        strides.len(),
+        first + 1,
+        shown.join(", "),
+        if bad.len() > 3 { ", …" } else { "" }
+    ))
+}
+
 /// A target must be finite, a distance must not be negative, and neither may exceed what
 /// `strides` strides can do.
 pub(crate) fn check_target(t: &WindowTarget, strides: usize) -> Result<()> {

@@ -244,17 +244,22 @@ def test_a_cutoff_too_low_for_the_rate_is_refused_not_all_nan():
         gaitcal.filtfilt(np.ones(100), 1000.0, cutoff_hz=1e-7)
 
 
+def pyshoe_with_cell(path, line, column, value):
+    """A PyShoe trial written to `path` with the cell at (1-based) line and column set to `value`."""
+    lines = (FIXTURES / "real" / "pyshoe" / "2017-11-22-11-22-03.csv").read_text().splitlines()
+    cells = lines[line - 1].split(",")
+    cells[column - 1] = value
+    lines[line - 1] = ",".join(cells)
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
 def test_a_recording_bracket_of_orders_of_magnitude_and_a_huge_cell_are_refused(tmp_path):
     pyshoe = FIXTURES / "real" / "pyshoe" / "2017-11-22-11-22-03.csv"
     rec = gaitcal.read_recording(pyshoe, format="pyshoe")
     with pytest.raises(gaitcal.ParameterError, match=r"must lie within \[0.1, 10\]"):
         gaitcal.fit_recording(rec, pyshoe.with_name("2017-11-22-11-22-03_targets.csv"), bracket=(1e-9, 1e9))
-    lines = pyshoe.read_text().splitlines()
-    cells = lines[100].split(",")
-    cells[4] = "1e300"
-    lines[100] = ",".join(cells)
-    p = tmp_path / "huge_cell.csv"
-    p.write_text("\n".join(lines) + "\n")
+    p = pyshoe_with_cell(tmp_path / "huge_cell.csv", line=101, column=5, value="1e300")
     with pytest.raises(gaitcal.ParseError, match="beyond any body-worn IMU's range") as e:
         gaitcal.read_recording(p, format="pyshoe")
     assert (e.value.line, e.value.column) == (101, 5)
@@ -264,12 +269,7 @@ def test_a_recording_read_in_chunks_must_be_a_file_and_its_faults_name_their_lin
     with pytest.raises(gaitcal.FileError, match="read twice"):
         gaitcal.stream_strides("/dev/zero", format="pyshoe")
     pyshoe = FIXTURES / "real" / "pyshoe" / "2017-11-22-11-22-03.csv"
-    lines = pyshoe.read_text().splitlines()
-    cells = lines[5001].split(",")
-    cells[5] = "x"
-    lines[5001] = ",".join(cells)
-    p = tmp_path / "bad.csv"
-    p.write_text("\n".join(lines) + "\n")
+    p = pyshoe_with_cell(tmp_path / "bad.csv", line=5002, column=6, value="x")
     with pytest.raises(gaitcal.ParseError) as e:
         gaitcal.stream_strides(p, format="pyshoe", chunk_samples=1024)
     assert (e.value.line, e.value.column, e.value.column_name) == (5002, 6, "gyro_y")

@@ -49,7 +49,7 @@ pub(crate) fn gait_options(
 /// in the sagittal plane: a dict with the strides and both totals, the accelerometer check in
 /// stance and, with `correct_accel`, the in-use accelerometer correction applied first (the
 /// CLI's `gaitcal stairs --json`). `impact_step=False` removes each 3-D stride's velocity error
-/// as the paper's ramp alone, without the step at the landing (docs/method.md). Stances come
+/// as the paper's ramp alone, without the step at the impacts (docs/method.md). Stances come
 /// from `detector="shoe"` (SHOE, resting where the gyroscope norm is under `stance_dps`, 30) or
 /// `"gyro"` (stances where it is under `stance_dps` over 0.05 s). Every warning is also issued
 /// through `warnings.warn` as a `GaitcalWarning`.

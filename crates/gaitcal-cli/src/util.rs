@@ -63,7 +63,7 @@ pub struct PipelineArgs {
     #[arg(long, value_name = "AXES", value_parser = parse::<ScaledAxes>)]
     pub axes: Option<ScaledAxes>,
     /// Six-axis, 3-D: take the velocity error as the paper's ramp only, without the step at
-    /// the landing impact.
+    /// the impacts (push-off and landing).
     #[arg(long)]
     pub no_impact_step: bool,
     /// Six-axis, 3-D: keep each stride's displacement as integrated, without rotating it back

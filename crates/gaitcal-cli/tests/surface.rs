@@ -389,8 +389,14 @@ fn a_recording_fit_at_several_rates() {
         .map(|r| r["decimation"].as_u64().unwrap())
         .collect();
     assert_eq!(q, [1, 2, 4]);
-    // The native rate is the plain fit's S (docs/accuracy.md: 1.0430).
-    assert!((rates[0]["sensitivity"].as_f64().unwrap() - 1.0430).abs() < 1e-4);
+    // The native rate is the plain fit's S.
+    let mut a = walk[..walk.len() - 1].to_vec();
+    a.push("--json");
+    let (code, stdout, stderr) = gaitcal(&a);
+    assert_eq!(code, 0, "{stderr}");
+    let plain: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(plain["schema"], "gaitcal.recording-fit.v1");
+    assert_eq!(rates[0]["sensitivity"], plain["sensitivity"]);
     let mut a = walk.to_vec();
     a.extend(["204.8,51.2", "--plot", svg.to_str().unwrap()]);
     let (code, stdout, _) = gaitcal(&a);

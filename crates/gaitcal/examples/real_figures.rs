@@ -49,6 +49,7 @@ fn options_from_args() -> GaitOptions {
             "--stance-dps" => o.stance.gyro_dps = w[1].parse().unwrap(),
             "--axes" => o.scaled_axes = w[1].parse().unwrap(),
             "--impact" => o.impact_step = w[1] == "on",
+            "--impact-power" => o.impact_power = w[1].parse().unwrap(),
             "--gamma" => {
                 o.stance.detector = gaitcal::strides::Detector::Shoe {
                     acc_sd_mps2: 0.01,
@@ -94,8 +95,16 @@ fn main() {
     let mut all_peer = Vec::new();
     println!("PyShoe VICON trials ({:?})", options.stance);
     println!(
-        "{:<22} {:>7} {:>8} {:>10} {:>10} {:>9} {:>8} {:>8}",
-        "trial", "strides", "missed", "MAE (cm)", "bias (cm)", "|dz| (cm)", "S fit", "peer MAE"
+        "{:<22} {:>7} {:>8} {:>10} {:>10} {:>8} {:>9} {:>8} {:>8}",
+        "trial",
+        "strides",
+        "missed",
+        "MAE (cm)",
+        "bias (cm)",
+        "SD (cm)",
+        "|dz| (cm)",
+        "S fit",
+        "peer MAE"
     );
     for t in &trials {
         let rec = read_recording(t, &ColumnMap::of(Format::Pyshoe), None).unwrap();
@@ -137,12 +146,13 @@ fn main() {
         // The peer: PyShoe's EKF positions at the same footfalls.
         let peer = peer_errors(t, &ff);
         println!(
-            "{:<22} {:>7} {:>8} {:>10.2} {:>10.2} {:>9.2} {:>8.4} {:>8.2}",
+            "{:<22} {:>7} {:>8} {:>10.2} {:>10.2} {:>8.2} {:>9.2} {:>8.4} {:>8.2}",
             t.file_stem().unwrap().to_string_lossy(),
             targets.len(),
             format!("{missed}/{}", ff.len()),
             mean_abs(&err).unwrap() * 100.0,
             mean(&err) * 100.0,
+            gaitcal::stats::mean_sd(&err).1.unwrap() * 100.0,
             mean(&dz) * 100.0,
             fit.sensitivity,
             mean_abs(&peer).unwrap() * 100.0,
@@ -154,17 +164,27 @@ fn main() {
         ff_total += ff.len();
     }
     println!(
-        "{:<22} {:>7} {:>8} {:>10.2} {:>10.2} {:>9.2} {:>8} {:>8.2}",
+        "{:<22} {:>7} {:>8} {:>10.2} {:>10.2} {:>8} {:>9.2} {:>8} {:>8.2}",
         "pooled",
         all_err.len(),
         format!("{missed_total}/{ff_total}"),
         mean_abs(&all_err).unwrap() * 100.0,
         mean(&all_err) * 100.0,
+        "",
         mean(&all_dz) * 100.0,
         "",
         mean_abs(&all_peer).unwrap() * 100.0
     );
-    gaitmap(&options, method);
+    let (walk_err, walk_dz) = gaitmap(&options, method);
+    let level_dz: Vec<f64> = all_dz.iter().chain(&walk_dz).map(|d| d.abs()).collect();
+    all_err.extend(walk_err);
+    println!(
+        "\nall {} strides with motion capture (PyShoe and the level walk): stride MAE {:.2} cm, \
+         mean |dz| {:.2} cm",
+        all_err.len(),
+        mean_abs(&all_err).unwrap() * 100.0,
+        mean(&level_dz) * 100.0
+    );
 }
 
 fn peer_errors(trial: &Path, ff: &[(usize, f64, f64)]) -> Vec<f64> {
@@ -183,9 +203,11 @@ fn peer_errors(trial: &Path, ff: &[(usize, f64, f64)]) -> Vec<f64> {
         .collect()
 }
 
-fn gaitmap(options: &GaitOptions, method: Method) {
+/// The gaitmap figures; the level walk's stride errors and heights (m), both feet.
+fn gaitmap(options: &GaitOptions, method: Method) -> (Vec<f64>, Vec<f64>) {
     let g = root().join("fixtures/real/gaitmap");
     println!("\ngaitmap");
+    let (mut walk_err, mut walk_dz) = (Vec::new(), Vec::new());
     for (foot, name) in [(Foot::Left, "left"), (Foot::Right, "right")] {
         let rec = read_recording(
             &g.join("stair_up_instep.csv"),
@@ -223,5 +245,8 @@ fn gaitmap(options: &GaitOptions, method: Method) {
             mean_abs(&err).unwrap() * 100.0,
             sd * 100.0
         );
+        walk_err.extend(err);
+        walk_dz.extend(dz);
     }
+    (walk_err, walk_dz)
 }

@@ -85,7 +85,7 @@ fn jittered_time_stamps_are_read_as_a_regular_200_hz() {
 
 #[test]
 fn footfalls_strides_and_the_fidgety_start() {
-    let (mut errors, mut missed, mut total) = (Vec::new(), 0, 0);
+    let (mut errors, mut heights, mut missed, mut total) = (Vec::new(), Vec::new(), 0, 0);
     for trial in TRIALS {
         let rec = recording(trial);
         let gait = Gait::new(&rec, &GaitOptions::default()).unwrap();
@@ -130,17 +130,24 @@ fn footfalls_strides_and_the_fidgety_start() {
             assert!(mean_abs(&e).unwrap() < 0.03, "{trial}");
         }
         errors.extend(e);
+        heights.extend(r.iter().map(|t| t.dz_m));
     }
     let mae = mean_abs(&errors).unwrap();
+    let level = mean_abs(&heights).unwrap();
     eprintln!(
-        "pooled: {} strides, MAE {:.2} cm; {missed} of {total} footfalls missed",
+        "pooled: {} strides, MAE {:.2} cm, mean |dz| {:.2} cm; {missed} of {total} footfalls missed",
         errors.len(),
-        mae * 100.0
+        mae * 100.0,
+        level * 100.0
     );
-    // 2.81 cm (3.46 with the paper's first-stance offset; PyShoe's own EKF: 2.68 cm); SHOE
-    // misses one footfall of 167, the gyro detector seven (below).
-    assert!(mae < 0.03, "{mae}");
+    // 2.70 cm (2.90 with the paper's first-stance offset, 2.80 with the impact step at the
+    // single largest |f|; PyShoe's own EKF: 2.68 cm); SHOE misses one footfall of 167, the gyro
+    // detector seven (below).
+    assert!(mae < 0.0275, "{mae}");
     assert!(missed <= 1, "{missed}");
+    // The floor is flat: 1.64 cm (3.56 with the step at the single largest |f|, which put it at
+    // the push-off in about half the strides).
+    assert!(level < 0.02, "{level}");
 }
 
 #[test]

@@ -3,6 +3,7 @@
 //! (`gaitcal::filter`, …).
 
 pub mod filter;
+mod impact;
 pub mod optimize;
 pub mod segment;
 pub mod sensitivity;

@@ -18,19 +18,25 @@
 //! **The velocity error.** The foot is at rest at both ends of the window, so whatever velocity
 //! the integral shows there is error. [`Drift::Linear`] takes it as a ramp, `e(t) = v_end·t/T`
 //! (the paper's linear de-drift): right for an accelerometer bias or a tilt error, which leak a
-//! constant acceleration. On real strides most of the error enters at once, at the landing
-//! impact, and a ramp spreads that jump over the whole stride. With the **impact step**
-//! (`impact_step`: off in `Strapdown3dOptions::default()`, on in the stride pipeline's
-//! `GaitOptions`) the error is a step at the impact `k_c`, the largest |f| between the two
-//! rests, with a ramp in the horizontal axes only:
+//! constant acceleration. On real strides most of the error enters in jumps, at the impacts
+//! (the push-off and the landing, where |f| is far from g₀), and a ramp spreads those jumps
+//! over the whole stride. With the **impact step** (`impact_step`: off in
+//! `Strapdown3dOptions::default()`, on in the stride pipeline's `GaitOptions`) the error is a
+//! step H that rises from 0 to 1 between the two rests in proportion to how far |f| is from
+//! gravity, with a ramp in the horizontal axes only:
 //!
 //! ```text
-//! e_x,y(t) = β·t + Δ·H(t − t_c)    β, Δ by least squares on the rest samples at both ends
-//! e_z(t)   = Δ_z·H(t − t_c)        Δ_z the mean vertical velocity over the end's rest
+//! e_x,y(t) = β·t + Δ·H(t)    β, Δ by least squares on the rest samples at both ends
+//! e_z(t)   = Δ_z·H(t)        Δ_z the mean vertical velocity over the end's rest
+//! H(t_k)   = Σ_{i≤k} w_i / Σ w_i,   w_i = | |f_i| − g₀ |^p over the samples between the rests
 //! ```
 //!
-//! (the rests: at least two samples at each end, else the ramp is used). The sums are gathered
-//! in the same pass, so the pass stays allocation-free. Why the axes differ: a tilt error ε of
+//! (the rests: at least two samples at each end, else the ramp is used). H is 0 in the first
+//! rest and 1 in the last, so β and Δ are fitted as for any step; only where the error enters
+//! depends on p ([`IMPACT_POWER`]; as p → ∞, a step at the single largest |f|; the shape and
+//! the reason for p are in `numerics::impact`). The rests' sums are gathered in the same pass,
+//! so the pass stays allocation-free; H's integral is fixed by the window and made with it.
+//! Why the axes differ: a tilt error ε of
 //! the start attitude leaks gravity into the horizontal at first order (g₀·ε) and into the
 //! vertical at second order only (g₀·ε²/2); the vertical's constant leak is the accelerometer's
 //! error along gravity, which every stance of a recording measures, so the caller passes as
@@ -48,6 +54,9 @@
 
 use nalgebra::{UnitQuaternion, Vector3};
 
+pub use super::impact::IMPACT_POWER;
+use super::impact::step_integral;
+
 use crate::error::{Error, Result, ensure_finite, ensure_positive, ensure_six_axis};
 use crate::strapdown::Drift;
 use crate::units::STANDARD_GRAVITY;
@@ -62,10 +71,12 @@ pub struct Strapdown3dOptions {
     /// Estimate the initial tilt error from the horizontal velocity ramp and rotate the
     /// displacement back (module docs).
     pub tilt_correction: bool,
-    /// With [`Drift::Linear`], a step at the landing impact (with a ramp in the horizontal
-    /// axes), fitted to the rest samples (module docs); the plain ramp when the window has too
-    /// few.
+    /// With [`Drift::Linear`], a step at the impacts (with a ramp in the horizontal axes),
+    /// fitted to the rest samples (module docs); the plain ramp when the window has too few.
     pub impact_step: bool,
+    /// The power p of the impact step's weights `| |f| − g₀ |^p` (module docs); infinite for
+    /// a step at the single largest |f|.
+    pub impact_power: f64,
 }
 
 impl Default for Strapdown3dOptions {
@@ -75,6 +86,7 @@ impl Default for Strapdown3dOptions {
             drift: Drift::Linear,
             tilt_correction: true,
             impact_step: false,
+            impact_power: IMPACT_POWER,
         }
     }
 }
@@ -110,6 +122,8 @@ pub struct Strapdown3d {
     options: Strapdown3dOptions,
     /// The velocity-error model, fixed by the window (S changes only β and Δ).
     error_model: ErrorModel,
+    /// With the impact step, `∫₀^t_k H dt` at every sample k (the trapezoid); else empty.
+    step_integral: Vec<f64>,
 }
 
 /// What [`Strapdown3d`] removes as velocity error (module docs).
@@ -117,11 +131,10 @@ pub struct Strapdown3d {
 enum ErrorModel {
     None,
     Ramp,
-    /// Samples `0..rest_start` and `n − rest_end..n` are at rest; the step is at `impact`.
+    /// Samples `0..rest_start` and `n − rest_end..n` are at rest; the step rises between.
     RampAndStep {
         rest_start: usize,
         rest_end: usize,
-        impact: usize,
     },
 }
 
@@ -180,20 +193,25 @@ impl Strapdown3d {
                     && rest_end >= MIN_REST_SAMPLES
                     && rest_start + rest_end < n =>
             {
-                // The landing: the largest specific force between the rests (S-independent).
-                let f2 = |i: usize| {
-                    acc_mps2[0][i].powi(2) + acc_mps2[1][i].powi(2) + acc_mps2[2][i].powi(2)
-                };
-                let impact = (rest_start..n - rest_end)
-                    .max_by(|&a, &b| f2(a).total_cmp(&f2(b)))
-                    .unwrap_or(rest_start);
                 ErrorModel::RampAndStep {
                     rest_start,
                     rest_end,
-                    impact,
                 }
             }
             Drift::Linear => ErrorModel::Ramp,
+        };
+        let step_integral = match error_model {
+            ErrorModel::RampAndStep {
+                rest_start,
+                rest_end,
+            } => step_integral(
+                acc_mps2,
+                rest_start..n - rest_end,
+                options.g0,
+                options.impact_power,
+                1.0 / rate_hz,
+            ),
+            _ => Vec::new(),
         };
         Ok(Self {
             gyro: vectors(gyro_radps),
@@ -202,6 +220,7 @@ impl Strapdown3d {
             q0,
             options,
             error_model,
+            step_integral,
         })
     }
 
@@ -240,7 +259,6 @@ impl Strapdown3d {
             ErrorModel::RampAndStep {
                 rest_start,
                 rest_end,
-                ..
             } => (rest_start, n - rest_end),
             _ => (0, n),
         };
@@ -271,13 +289,12 @@ impl Strapdown3d {
         let v_end = v;
         let t_end = (n - 1) as f64 * dt;
         let ramp = v_end / t_end;
-        // (β, Δ, impact sample) of the error model; its integral at sample k is
-        // β·t_k²/2 + Δ·E_k, E_k the trapezoid of the step: 0 before it, then
-        // dt/2 + (k − k_c)·dt.
-        let (beta, step, impact) = match self.error_model {
-            ErrorModel::None => (Vector3::zeros(), Vector3::zeros(), n),
-            ErrorModel::Ramp => (ramp, Vector3::zeros(), n),
-            ErrorModel::RampAndStep { impact, .. } => {
+        // (β, Δ) of the error model; its integral at sample k is β·t_k²/2 + Δ·E_k, E_k the
+        // step's integral (`step_integral`).
+        let (beta, step) = match self.error_model {
+            ErrorModel::None => (Vector3::zeros(), Vector3::zeros()),
+            ErrorModel::Ramp => (ramp, Vector3::zeros()),
+            ErrorModel::RampAndStep { .. } => {
                 let det = stt * shh - sth * sth;
                 if det > 0.0 && det.is_finite() {
                     let mut beta = (stv * shh - shv * sth) / det;
@@ -285,20 +302,15 @@ impl Strapdown3d {
                     // The vertical has no ramp (module docs).
                     beta.z = 0.0;
                     step.z = shv.z / shh;
-                    (beta, step, impact)
+                    (beta, step)
                 } else {
-                    (ramp, Vector3::zeros(), n)
+                    (ramp, Vector3::zeros())
                 }
             }
         };
         let error_integral = |k: usize| {
             let t = k as f64 * dt;
-            let e_step = if k >= impact {
-                dt / 2.0 + (k - impact) as f64 * dt
-            } else {
-                0.0
-            };
-            beta * (t * t / 2.0) + step * e_step
+            beta * (t * t / 2.0) + step * self.step_integral.get(k).copied().unwrap_or(0.0)
         };
         let mut d = p - error_integral(n - 1);
         let mut tilt = [0.0, 0.0];

@@ -263,7 +263,7 @@ impl Gait {
     pub fn gyro_offset_radps(&self) -> [f64; 3] {
         self.gyro_offset
     }
-    /// The 3-D velocity error removed per stride: `ramp+impact` (a step at the landing, with a
+    /// The 3-D velocity error removed per stride: `ramp+impact` (a step at the impacts, with a
     /// ramp in the horizontal axes, where the stride has rests at both ends; the ramp
     /// elsewhere), `ramp`, or `none`.
     pub fn velocity_error(&self) -> VelocityError {
@@ -361,6 +361,7 @@ impl Gait {
                 drift: self.options.drift,
                 tilt_correction: self.options.tilt_correction,
                 impact_step: self.options.impact_step,
+                impact_power: self.options.impact_power,
             },
         )?;
         Ok(StrideModel {

@@ -4,6 +4,7 @@ use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::strapdown::Drift;
+use crate::strapdown3d::IMPACT_POWER;
 use crate::units::STANDARD_GRAVITY;
 use crate::zupt::ZuptOptions;
 
@@ -36,7 +37,7 @@ pub enum Method {
     Smoothed,
 }
 
-/// The velocity error a 3-D stride removes: `ramp+impact` (a step at the landing, with a ramp
+/// The velocity error a 3-D stride removes: `ramp+impact` (a step at the impacts, with a ramp
 /// in the horizontal axes, where the stride has rests at both ends), `ramp`, or `none`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub enum VelocityError {
@@ -46,7 +47,7 @@ pub enum VelocityError {
     /// The paper's ramp, v = 0 at both ends.
     #[serde(rename = "ramp")]
     Ramp,
-    /// A step at the landing impact, with a ramp in the horizontal axes.
+    /// A step at the impacts (push-off and landing), with a ramp in the horizontal axes.
     #[serde(rename = "ramp+impact")]
     RampImpact,
 }
@@ -123,10 +124,12 @@ pub struct GaitOptions {
     pub tilt_correction: bool,
     /// Which axes a 3-D sensitivity scales.
     pub scaled_axes: ScaledAxes,
-    /// The 3-D velocity error as a step at the landing impact, with a ramp in the horizontal
-    /// axes, fitted to the stance samples at both ends of a stride ([`crate::strapdown3d`]);
-    /// the 2-D method keeps the paper's ramp.
+    /// The 3-D velocity error as a step at the impacts, with a ramp in the horizontal axes,
+    /// fitted to the stance samples at both ends of a stride ([`crate::strapdown3d`]); the 2-D
+    /// method keeps the paper's ramp.
     pub impact_step: bool,
+    /// The power p of the impact step's weights ([`crate::strapdown3d::IMPACT_POWER`]).
+    pub impact_power: f64,
     /// How the gyroscope offset is estimated.
     pub gyro_offset: GyroOffset,
     /// The noise model of the ZUPT smoother (`ekf`); its g₀ is the stances' gravity.
@@ -144,6 +147,7 @@ impl Default for GaitOptions {
             tilt_correction: true,
             scaled_axes: ScaledAxes::Pitch,
             impact_step: true,
+            impact_power: IMPACT_POWER,
             gyro_offset: GyroOffset::default(),
             zupt: ZuptOptions::default(),
         }

@@ -57,6 +57,7 @@ fn options_from_args() -> GaitOptions {
                     threshold: w[1].parse().unwrap(),
                 }
             }
+            "--min-stance-s" => o.stance.min_duration_s = w[1].parse().unwrap(),
             "--window" => o.stance.window_s = w[1].parse().unwrap(),
             "--acc-noise" => o.zupt.acc_noise = w[1].parse().unwrap(),
             "--kappa" => o.zupt.acc_error_per_mps2 = w[1].parse().unwrap(),

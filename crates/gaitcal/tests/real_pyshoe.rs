@@ -140,12 +140,12 @@ fn footfalls_strides_and_the_fidgety_start() {
         mae * 100.0,
         level * 100.0
     );
-    // 2.70 cm (2.90 with the paper's first-stance offset, 2.80 with the impact step at the
-    // single largest |f|; PyShoe's own EKF: 2.68 cm); SHOE misses one footfall of 167, the gyro
-    // detector seven (below).
+    // 2.71 cm (2.91 with the paper's first-stance offset, 2.79 with the impact step at the
+    // single largest |f|; PyShoe's own EKF: 2.68 cm); SHOE finds every footfall of 167 (with
+    // stances of 0.06 s it missed one of the fast walk), the gyro detector misses seven (below).
     assert!(mae < 0.0275, "{mae}");
-    assert!(missed <= 1, "{missed}");
-    // The floor is flat: 1.64 cm (3.56 with the step at the single largest |f|, which put it at
+    assert_eq!(missed, 0);
+    // The floor is flat: 1.63 cm (3.61 with the step at the single largest |f|, which put it at
     // the push-off in about half the strides).
     assert!(level < 0.02, "{level}");
 }

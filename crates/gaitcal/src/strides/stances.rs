@@ -26,14 +26,15 @@ pub enum Detector {
 
 impl StanceConfig {
     /// The default: SHOE with OpenShoe's noise figures (σ_a = 0.01 m/s², σ_ω = 0.1 deg/s),
-    /// PyShoe's window (5 samples at 200 Hz: 0.025 s) and γ = 10⁵, its rests the samples
-    /// within each stance whose gyroscope norm stays below 30 deg/s over the window
-    /// (`rests_within`). γ and the window are the best of a grid on the pooled figures of
-    /// every shared recording (`docs/accuracy.md`).
+    /// PyShoe's window (5 samples at 200 Hz: 0.025 s) and γ = 10⁵, stances of at least 0.05 s,
+    /// its rests the samples within each stance whose gyroscope norm stays below 30 deg/s over
+    /// the window (`rests_within`). γ, the window and the shortest stance are the best of a
+    /// grid on the pooled figures of every shared recording (`docs/accuracy.md`): a fast
+    /// walk's short stances need the 0.05 s, shorter ones admit stances that are not still.
     pub const SHOE: StanceConfig = StanceConfig {
         window_s: 0.025,
         gyro_dps: 30.0,
-        min_duration_s: 0.06,
+        min_duration_s: 0.05,
         detector: Detector::Shoe {
             acc_sd_mps2: 0.01,
             gyro_sd_dps: 0.1,

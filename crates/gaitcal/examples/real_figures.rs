@@ -1,7 +1,8 @@
 //! The figures of every shared real recording, per recording and pooled, with one set of
 //! options: what the defaults are chosen on (`docs/accuracy.md`). Run from the repository root:
 //! `cargo run --release -p gaitcal --example real_figures [-- --detector gyro --stance-dps 30]`
-//! (options apply in the order given).
+//! (options apply in the order given). `--pyshoe-dir DIR` reads PyShoe's trials from DIR, for
+//! the variants that `scripts/pyshoe_variants.py` writes.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use std::path::{Path, PathBuf};
@@ -81,7 +82,14 @@ fn options_from_args() -> GaitOptions {
 fn main() {
     let options = options_from_args();
     let method = method_from_args();
-    let pyshoe = root().join("fixtures/real/pyshoe");
+    let args: Vec<String> = std::env::args().collect();
+    let pyshoe = args
+        .windows(2)
+        .find(|w| w[0] == "--pyshoe-dir")
+        .map_or_else(
+            || root().join("fixtures/real/pyshoe"),
+            |w| PathBuf::from(&w[1]),
+        );
     let mut trials: Vec<PathBuf> = std::fs::read_dir(&pyshoe)
         .unwrap()
         .map(|e| e.unwrap().path())

@@ -809,7 +809,7 @@ fn cases() -> Vec<Case> {
                 "@t.csv",
             ],
             0,
-            &["22 targets", "S = 0.9766"],
+            &["22 targets", "S = 0.9752"],
         ),
         case(
             "sections-bom",

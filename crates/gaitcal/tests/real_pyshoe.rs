@@ -140,12 +140,13 @@ fn footfalls_strides_and_the_fidgety_start() {
         mae * 100.0,
         level * 100.0
     );
-    // 2.71 cm (2.91 with the paper's first-stance offset, 2.79 with the impact step at the
-    // single largest |f|; PyShoe's own EKF: 2.68 cm); SHOE finds every footfall of 167 (with
-    // stances of 0.06 s it missed one of the fast walk), the gyro detector misses seven (below).
-    assert!(mae < 0.0275, "{mae}");
+    // 2.58 cm (2.71 with the offset's windows of least |ω| and the pauses in turns taken as
+    // still, 2.91 with the paper's first-stance offset, 2.79 with the impact step at the single
+    // largest |f|; PyShoe's own EKF: 2.68 cm); SHOE finds every footfall of 167 (with stances of
+    // 0.06 s it missed one of the fast walk), the gyro detector misses seven (below).
+    assert!(mae < 0.0265, "{mae}");
     assert_eq!(missed, 0);
-    // The floor is flat: 1.63 cm (3.61 with the step at the single largest |f|, which put it at
+    // The floor is flat: 1.64 cm (3.61 with the step at the single largest |f|, which put it at
     // the push-off in about half the strides).
     assert!(level < 0.02, "{level}");
 }
@@ -156,6 +157,7 @@ fn a_known_gyroscope_scale_is_recovered_from_the_vicon_strides() {
         scaled_axes: ScaledAxes::All,
         ..GaitOptions::default()
     };
+    let mut fits = Vec::new();
     for trial in TRIALS {
         let rec = recording(trial);
         let targets = stride_targets(&rec, &footfalls(trial));
@@ -166,12 +168,53 @@ fn a_known_gyroscope_scale_is_recovered_from_the_vicon_strides() {
                 .sensitivity
         };
         let base = s(&rec);
+        fits.push(base);
         for k in [0.93, 1.06] {
             let ratio = s(&rec.with_gyro_scaled([k; 3])) / base;
             eprintln!("{trial}: S {base:.4}; ×{k}: ratio {ratio:.4}");
             // Within 1 % on every trial (the gyro detector, missing 7 of the fast walk's 36
             // footfalls, is 1.5 % off there at ×1.06: docs/accuracy.md).
             assert!((ratio / k - 1.0).abs() < 0.01, "{trial} ×{k}: {ratio}");
+        }
+    }
+    // One IMU, one sensitivity: the six fits agree (SD 0.021). With the pauses of the side-step
+    // trial taken as still (before), its offset was 2 deg/s off, its S 0.872 and the SD 0.036.
+    let (m, sd) = gaitcal::stats::mean_sd(&fits);
+    let (m, sd) = (m.unwrap(), sd.unwrap());
+    eprintln!("S over the six trials: {m:.4} ± {sd:.4}");
+    assert!(sd < 0.025, "{fits:?}");
+}
+
+/// An offset added to the gyroscope is found in full: the still windows are chosen about each
+/// standing period's own median, which the offset moves with the samples. (With the windows of
+/// least |ω|, the choice before, what was added came back up to a third short.)
+#[test]
+fn an_added_gyroscope_offset_is_found_in_full() {
+    let added_dps: [f64; 3] = [0.7, -0.4, 0.25];
+    for trial in TRIALS {
+        let rec = recording(trial);
+        let offset_dps = |r: &Recording| {
+            let gait = Gait::new(r, &GaitOptions::default()).unwrap();
+            gait.gyro_offset_radps().map(f64::to_degrees)
+        };
+        let shifted = Recording::new(
+            trial,
+            rec.rate_hz(),
+            [0, 1, 2].map(|k| {
+                let o = added_dps[k].to_radians();
+                rec.gyro()[k].iter().map(|v| v + o).collect()
+            }),
+            rec.acc().clone(),
+        )
+        .unwrap();
+        let (before, after) = (offset_dps(&rec), offset_dps(&shifted));
+        for k in 0..3 {
+            let found = after[k] - before[k];
+            assert!(
+                (found - added_dps[k]).abs() < 0.005,
+                "{trial}, axis {k}: {found} deg/s of {}",
+                added_dps[k]
+            );
         }
     }
 }

@@ -14,7 +14,7 @@
 //!   reference of a stride is the mean specific force over ±`gravity_s` around its start
 //!   anchor. The anchors of a target (a targets-file row) are the quietest samples within
 //!   ±0.15 s of its start and end times.
-//! * The gyroscope offset is taken from the stillest 0.3 s of every standing period
+//! * The gyroscope offset is taken from the stillest 0.3 s of every still standing period
 //!   ([`GyroOffset::Stillness`]; the paper's first stance is [`GyroOffset::FirstStance`]).
 //! * No low-pass by default: the recordings come from digital IMUs with their own anti-alias
 //!   filters, and a zero-phase low-pass smears landing impacts across the stride ends, into
@@ -85,7 +85,7 @@ pub struct Gait {
     gyro_offset: [f64; 3],
     /// f̄ over the middle half of each stance (m/s²): the foot-flat posture.
     stance_means: Vec<[f64; 3]>,
-    /// f̄ over the stillest samples ([`offset::still_windows`]), and whether they are standing
+    /// f̄ over the stillest samples ([`offset::stance_still`]), and whether they are standing
     /// periods': what the accelerometer check reads.
     rest_means: (Vec<[f64; 3]>, bool),
     /// The median |f̄| over the rests (m/s²), the samples the 3-D impact step takes as still:
@@ -204,18 +204,18 @@ impl Gait {
         if stances.len() < 2 {
             return Err(too_few_stances(recording.name(), stances.len(), options));
         }
-        let (gyro_offset, offset_warning) =
-            gyro_offset(&gyro, &norm, &rests, rate, options.gyro_offset);
+        let (gyro_offset, offset_warning) = gyro_offset(&gyro, &rests, rate, options.gyro_offset);
+        // Before the offset is removed, as the chunked path reads them: the same bits.
+        let stills: Vec<_> = stances
+            .iter()
+            .map(|p| stance_still(&acc, &gyro, p, rate))
+            .collect();
         for (axis, o) in gyro.iter_mut().zip(gyro_offset) {
             axis.iter_mut().for_each(|v| *v -= o);
         }
         let anchors = anchors_of(&rests, rate);
         let mean_of = |r: Range<usize>| [0, 1, 2].map(|k| mean(&acc[k][r.clone()]));
         let stance_means = stances.iter().map(|p| mean_of(foot_flat(p))).collect();
-        let stills: Vec<_> = stances
-            .iter()
-            .map(|p| stance_still(&acc, &norm, p, rate))
-            .collect();
         let rest_means = rest_means(&stills);
         let rest_gravity = median(rests.iter().map(|p| norm3(mean_of(p.range()))).collect());
         check_rest_gravity(recording.name(), rest_gravity, options)?;

@@ -2,10 +2,13 @@
 //!
 //! The paper takes the offset as the mean output while the subject stands before stepping
 //! (§3.2). On real recordings that standing period can be short and fidgety, and a mean over it
-//! subtracts motion as offset from every stride. gaitcal takes, in every standing period (a
-//! stance of at least 0.5 s: the start, the end, any pause), its stillest 0.3 s (the window of
-//! the smallest mean gyroscope norm), and per axis the median of those windows' means. Walking
-//! stances are left out: their stillest part still holds the foot's roll, a rotation that a
+//! subtracts motion as offset from every stride. gaitcal takes, in every standing period (a stance
+//! of at least 0.5 s: the start, the end, any pause), its stillest 0.3 s: the window where the
+//! gyroscope stays closest to its median over the period, which an offset moves with the samples,
+//! so that any offset is found in full. It keeps the still periods (those whose stillest 0.3 s
+//! scatters by at most 1.5 times the stillest one's, or 1 deg/s RMS: a pause in a turn is a
+//! standing period that still rotates), and per axis takes the median of their windows' means.
+//! Walking stances are left out: their stillest part still holds the foot's roll, a rotation that a
 //! median over them would take for offset (on the shared recordings it made the strides worse,
 //! `docs/accuracy.md`).
 
@@ -20,7 +23,7 @@ use crate::stats::{mean, median_midpoint};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum GyroOffset {
-    /// The median over the standing periods of each one's stillest 0.3 s (the default).
+    /// The median over the still standing periods of each one's stillest 0.3 s (the default).
     #[default]
     Stillness,
     /// The mean over the first stance less 0.1 s at each edge, when that leaves 0.3 s (the
@@ -41,17 +44,32 @@ const STANDING_S: f64 = 0.5;
 /// this, RMS (deg/s): a still MEMS gyroscope's noise is a few tenths of a deg/s at 100–200 Hz.
 const FIDGET_DPS: f64 = 1.0;
 
-/// The window of `len` samples inside `p` with the smallest summed `norm` (the whole stance
-/// when it is shorter).
-pub(crate) fn stillest(norm: &[f64], p: &StillPeriod, len: usize) -> Range<usize> {
+/// A standing period is still when its stillest 0.3 s moves by at most this many times the
+/// stillest one's, or by [`FIDGET_DPS`]: a pause in a turn or a side-step is long enough to be a
+/// standing period and still rotates by a few deg/s, and the sensor's own noise sets the scale
+/// of what is still.
+const STILL_RATIO: f64 = 1.5;
+
+/// The window of `len` samples inside `p` where the gyroscope stays closest to its own median
+/// over `p`: the smallest Σᵢ |ωᵢ − m|, m the per-axis median over the period (the whole period
+/// when it is shorter). An offset moves ω and m alike and leaves the window where it is; the
+/// window of least |ω| (the choice before) is where the foot's motion happens to cancel the
+/// offset, and its mean holds less of the offset than there is. The median, not the mean, so
+/// that a fidget or the period's edges do not set the reference.
+pub(crate) fn stillest(gyro: &[Vec<f64>; 3], p: &StillPeriod, len: usize) -> Range<usize> {
     let r = p.range();
     if r.len() <= len {
         return r;
     }
-    let mut sum: f64 = norm[r.start..r.start + len].iter().sum();
+    let m = [0, 1, 2].map(|k| median_midpoint(gyro[k][r.clone()].to_vec()));
+    let deviation = |i: usize| {
+        let [x, y, z] = [0, 1, 2].map(|k| gyro[k][i] - m[k]);
+        (x * x + y * y + z * z).sqrt()
+    };
+    let mut sum: f64 = (r.start..r.start + len).map(deviation).sum();
     let (mut best, mut best_sum) = (r.start, sum);
     for s in r.start + 1..=r.end - len {
-        sum += norm[s + len - 1] - norm[s - 1];
+        sum += deviation(s + len - 1) - deviation(s - 1);
         if sum < best_sum {
             (best, best_sum) = (s, sum);
         }
@@ -72,18 +90,13 @@ pub(crate) struct RestOffset {
 }
 
 /// [`RestOffset`] of the rest `p`.
-pub(crate) fn rest_offset(
-    gyro: &[Vec<f64>; 3],
-    norm: &[f64],
-    p: &StillPeriod,
-    rate_hz: f64,
-) -> RestOffset {
+pub(crate) fn rest_offset(gyro: &[Vec<f64>; 3], p: &StillPeriod, rate_hz: f64) -> RestOffset {
     let trim = (0.1 * rate_hz).round() as usize;
     let inner = p.start + trim..p.end.saturating_sub(trim);
     let trimmed = (inner.len() as f64 >= 0.3 * rate_hz)
         .then(|| [0, 1, 2].map(|k| mean(&gyro[k][inner.clone()])));
     let len = ((STILLEST_S * rate_hz).round() as usize).max(1);
-    let w = stillest(norm, p, len);
+    let w = stillest(gyro, p, len);
     let m = [0, 1, 2].map(|k| mean(&gyro[k][w.clone()]));
     let ss: f64 = w
         .clone()
@@ -107,26 +120,43 @@ pub(crate) fn combine_offsets(rests: &[RestOffset], how: GyroOffset) -> ([f64; 3
             None,
         ),
         GyroOffset::Stillness => {
-            let means: Vec<[f64; 3]> = rests.iter().filter_map(|r| r.standing).collect();
-            if means.is_empty() {
+            let standing: Vec<(&[f64; 3], f64)> = rests
+                .iter()
+                .filter_map(|r| r.standing.as_ref().map(|m| (m, r.motion_dps)))
+                .collect();
+            let Some(stillest_dps) = standing.iter().map(|s| s.1).min_by(f64::total_cmp) else {
                 return (
                     [0.0; 3],
                     Some(format!(
                         "no standing period of {STANDING_S} s: no gyroscope offset is removed"
                     )),
                 );
-            }
-            let offset = [0, 1, 2].map(|k| median_midpoint(means.iter().map(|m| m[k]).collect()));
+            };
+            let still: Vec<&[f64; 3]> = standing
+                .iter()
+                .filter(|s| s.1 <= FIDGET_DPS.max(STILL_RATIO * stillest_dps))
+                .map(|s| s.0)
+                .collect();
+            let offset = [0, 1, 2].map(|k| median_midpoint(still.iter().map(|m| m[k]).collect()));
             // The first stance's stillest 0.3 s: a standing foot has one.
             let rms = rests[0].motion_dps;
-            let warning = (rms > FIDGET_DPS).then(|| {
-                format!(
-                    "the first standing period is not still (its stillest {STILLEST_S} s moves by \
-                     {rms:.1} deg/s RMS): the offset comes from the stillest {STILLEST_S} s of the \
-                     {} standing periods",
-                    means.len()
-                )
-            });
+            let warning = if stillest_dps > FIDGET_DPS {
+                Some(format!(
+                    "no standing period is still (the stillest moves by {stillest_dps:.1} deg/s \
+                     RMS over its stillest {STILLEST_S} s): the gyroscope offset, its mean, may \
+                     hold the foot's motion"
+                ))
+            } else {
+                (rms > FIDGET_DPS).then(|| {
+                    format!(
+                        "the first standing period is not still (its stillest {STILLEST_S} s \
+                         moves by {rms:.1} deg/s RMS): the offset comes from the stillest \
+                         {STILLEST_S} s of the {} still standing periods of {}",
+                        still.len(),
+                        standing.len()
+                    )
+                })
+            };
             (offset, warning)
         }
     }
@@ -135,7 +165,6 @@ pub(crate) fn combine_offsets(rests: &[RestOffset], how: GyroOffset) -> ([f64; 3
 /// The offset (rad/s per axis) of a recording from its rests ([`combine_offsets`]).
 pub(crate) fn gyro_offset(
     gyro: &[Vec<f64>; 3],
-    norm: &[f64],
     rests: &[StillPeriod],
     rate_hz: f64,
     how: GyroOffset,
@@ -145,13 +174,13 @@ pub(crate) fn gyro_offset(
     }
     let stats: Vec<RestOffset> = rests
         .iter()
-        .map(|p| rest_offset(gyro, norm, p, rate_hz))
+        .map(|p| rest_offset(gyro, p, rate_hz))
         .collect();
     combine_offsets(&stats, how)
 }
 
 /// What one stance tells the accelerometer check: f̄ (m/s²) over its stillest 0.3 s when it is
-/// a standing period, and over its stillest 0.1 s.
+/// a standing period, and over its stillest 0.1 s (the gyroscope's, [`stillest`]).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct StanceStill {
     standing: Option<[f64; 3]>,
@@ -161,19 +190,19 @@ pub(crate) struct StanceStill {
 /// [`StanceStill`] of the stance `p`.
 pub(crate) fn stance_still(
     acc: &[Vec<f64>; 3],
-    norm: &[f64],
+    gyro: &[Vec<f64>; 3],
     p: &StillPeriod,
     rate_hz: f64,
 ) -> StanceStill {
     let mean_of = |r: Range<usize>| [0, 1, 2].map(|k| mean(&acc[k][r.clone()]));
     let standing = (p.len() >= (STANDING_S * rate_hz).round() as usize).then(|| {
         let len = ((STILLEST_S * rate_hz).round() as usize).max(1);
-        mean_of(stillest(norm, p, len))
+        mean_of(stillest(gyro, p, len))
     });
     let short = ((0.1 * rate_hz).round() as usize).max(1);
     StanceStill {
         standing,
-        short: mean_of(stillest(norm, p, short)),
+        short: mean_of(stillest(gyro, p, short)),
     }
 }
 

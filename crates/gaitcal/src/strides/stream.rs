@@ -289,8 +289,8 @@ fn prepare(
             kept.push(KeptStance {
                 stance: shift(p, buffer.base),
                 rest: shift(r, buffer.base),
-                offset: rest_offset(&buffer.gyro, &norm, r, rate_hz),
-                still: stance_still(&buffer.acc, &norm, p, rate_hz),
+                offset: rest_offset(&buffer.gyro, r, rate_hz),
+                still: stance_still(&buffer.acc, &buffer.gyro, p, rate_hz),
                 foot_flat: mean_of(foot_flat(p)),
                 gravity_mps2: norm3(mean_of(r.range())),
             });

@@ -176,7 +176,7 @@ impl PyRecording {
 }
 
 /// Reads a six-axis recording: `format` is "six-axis" (the project's schema), "gaitmap-left",
-/// "gaitmap-right" or "imucal"; `map` entries (QUANTITY=COLUMN[:UNIT[:SCALE]], e.g.
+/// "gaitmap-right", "imucal" or "pyshoe"; `map` entries (QUANTITY=COLUMN[:UNIT[:SCALE]], e.g.
 /// "gyro_y=gyr_y:dps:-1") replace or add columns; `rate_hz` replaces the time column.
 #[pyfunction]
 #[pyo3(signature = (path, format = "six-axis", map = None, rate_hz = None, header_rows = None))]

@@ -217,3 +217,78 @@ pub(crate) fn rest_means(stances: &[StanceStill]) -> (Vec<[f64; 3]>, bool) {
         (standing, true)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const RATE: f64 = 200.0;
+
+    /// A gyroscope at `offset` (deg/s) on every axis with white-ish noise, and a fidget: a
+    /// 0.2 s excursion of `fidget` deg/s on x starting at `at`.
+    fn gyro(n: usize, offset: f64, fidget: f64, at: usize) -> [Vec<f64>; 3] {
+        [0.0, 1.0, 2.0].map(|phase: f64| {
+            (0..n)
+                .map(|i| {
+                    let noise = 0.3 * ((i as f64) * 1.7 + phase).sin();
+                    let burst = if phase == 0.0 && (at..at + 40).contains(&i) {
+                        fidget
+                    } else {
+                        0.0
+                    };
+                    (offset + noise + burst).to_radians()
+                })
+                .collect()
+        })
+    }
+
+    #[test]
+    fn the_stillest_window_avoids_a_fidget_whatever_the_offset() {
+        // The fidget of −5 deg/s on x brings |ω| to zero where the offset is +5: the window of
+        // least |ω| would sit on it; about the median it does not.
+        let g = gyro(200, 5.0, -5.0, 120);
+        let p = StillPeriod { start: 0, end: 200 };
+        let w = stillest(&g, &p, 60);
+        assert!(w.end <= 120 || w.start >= 160, "{w:?}");
+        let r = rest_offset(&g, &p, RATE);
+        let m = r.standing.unwrap().map(f64::to_degrees);
+        assert!(m.iter().all(|v| (v - 5.0).abs() < 0.1), "{m:?}");
+        assert!(r.motion_dps < 0.5, "{}", r.motion_dps);
+    }
+
+    #[test]
+    fn a_standing_period_that_rotates_does_not_set_the_offset() {
+        let still = |o: f64| RestOffset {
+            standing: Some([o.to_radians(); 3]),
+            trimmed: None,
+            motion_dps: 0.4,
+        };
+        let turning = RestOffset {
+            standing: Some([3.0_f64.to_radians(); 3]),
+            trimmed: None,
+            motion_dps: 2.5,
+        };
+        // Two still periods and two pauses that rotate: the median of the still ones alone.
+        let (o, warning) = combine_offsets(
+            &[still(0.2), turning, turning, still(0.4)],
+            GyroOffset::Stillness,
+        );
+        assert!(
+            o.iter().all(|v| (v.to_degrees() - 0.3).abs() < 1e-12),
+            "{o:?}"
+        );
+        assert!(warning.is_none(), "{warning:?}");
+        // A first period that rotates is said to, and the offset comes from the still one.
+        let (o, warning) = combine_offsets(&[turning, still(0.2)], GyroOffset::Stillness);
+        assert!(o.iter().all(|v| (v.to_degrees() - 0.2).abs() < 1e-12));
+        assert!(
+            warning
+                .unwrap()
+                .contains("first standing period is not still")
+        );
+        // None still: the stillest one, with a warning that says so.
+        let (o, warning) = combine_offsets(&[turning], GyroOffset::Stillness);
+        assert!(o.iter().all(|v| (v.to_degrees() - 3.0).abs() < 1e-12));
+        assert!(warning.unwrap().contains("no standing period is still"));
+    }
+}

@@ -124,6 +124,50 @@ fn left_foot_climb_in_3d_and_its_29_cm_strides() {
     );
 }
 
+/// A stair descent from the climb played backwards: ω(t) → −ω(T − t), f(t) → f(T − t) is the
+/// same path walked from its end to its start, top to bottom (the impacts then come before each
+/// swing instead of after it). Both feet descend 4.205 m within 3 % with the defaults, and the
+/// total drop, as a target, gives S within 2 % of the recorded sensitivity, as the climb does.
+#[test]
+fn the_climb_played_backwards_is_a_descent_of_the_same_height() {
+    for foot in [Foot::Left, Foot::Right] {
+        let up = stairs(foot);
+        let reversed = |c: &[Vec<f64>; 3], sign: f64| {
+            [0, 1, 2].map(|k| c[k].iter().rev().map(|v| sign * v).collect())
+        };
+        let down = Recording::new(
+            "stairs played backwards",
+            up.rate_hz(),
+            reversed(up.gyro(), -1.0),
+            reversed(up.acc(), 1.0),
+        )
+        .unwrap();
+        let descent = Gait::new(&down, &GaitOptions::default()).unwrap();
+        let drop = descent.reconstruct(1.0).unwrap().spatial.vertical_m;
+        let options = GaitOptions {
+            scaled_axes: ScaledAxes::All,
+            ..GaitOptions::default()
+        };
+        let s = |r: &Recording, rise: f64| {
+            let g = Gait::new(r, &options).unwrap();
+            let target = whole_recording_target(&g, None, Some(rise));
+            fit_recording(&g, &[target], Method::Spatial, (0.8, 1.25))
+                .unwrap()
+                .sensitivity
+        };
+        let (s_up, s_down) = (s(&up, CLIMB_M), s(&down, -CLIMB_M));
+        eprintln!(
+            "stairs {foot:?} played backwards: {drop:.3} m ({:+.1} % of the drop); S {s_down:.4} (climb {s_up:.4})",
+            (-drop / CLIMB_M - 1.0) * 100.0
+        );
+        assert!((-drop / CLIMB_M - 1.0).abs() < 0.03, "{foot:?}: {drop}");
+        assert!(
+            (s_down - 1.0).abs() < 0.02 && (s_up - 1.0).abs() < 0.02,
+            "{foot:?}: {s_down} {s_up}"
+        );
+    }
+}
+
 /// Stride by stride against two risers (0.29 m): the impact step keeps both feet's climbing
 /// strides within 1 cm RMS (with a vertical ramp fitted to the rests as well, 2.5 and 1.7 cm);
 /// the ramp alone leaves the right foot's 9 cm off.

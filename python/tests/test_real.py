@@ -105,6 +105,16 @@ def test_an_unreachable_distance_raises_with_the_report_attached():
     assert report.status == "unreachable" and report.to_dict()["status"] == "unreachable"
 
 
+def test_a_descent_takes_a_negative_height_and_a_positive_one_says_so():
+    """The climb played backwards (gyroscope negated, time reversed) descends the 4.205 m."""
+    up = gaitcal.read_recording(STAIRS, format="gaitmap-left")
+    down = gaitcal.Recording.from_arrays(-up.gyro[::-1], up.acc[::-1], up.rate_hz, name="descent")
+    fit = gaitcal.fit_recording(down, total_height=-4.205)
+    assert fit.converged and abs(fit.sensitivity - 1.0) < 0.02
+    with pytest.raises(gaitcal.FitError, match="the recording descends by .* give --total-height -4.205"):
+        gaitcal.fit_recording(down, total_height=4.205)
+
+
 def test_a_recording_read_in_chunks_gives_the_strides_read_whole():
     path = FIXTURES / "real" / "pyshoe" / "2017-11-22-11-22-03.csv"
     rate = gaitcal.read_recording(path, format="pyshoe").rate_hz

@@ -71,8 +71,8 @@ pub struct FitArgs {
     #[arg(long, value_name = "N")]
     min_converged: Option<usize>,
     /// Six-axis recording: the known total vertical displacement from its first stance to its
-    /// last, through every stance between (a staircase's rise), in m.
-    #[arg(long, value_name = "M")]
+    /// last, through every stance between (a staircase's rise), in m; negative for a descent.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     total_height: Option<f64>,
     /// Six-axis recording: the known distance walked, in m: the strides' horizontal distances
     /// summed (a 20 m walkway walked there and back is 40 m).

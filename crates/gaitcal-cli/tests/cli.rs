@@ -813,6 +813,21 @@ fn real_stairs_fit_and_gyro_calibration_from_the_command_line() {
     );
     assert!(String::from_utf8_lossy(&out.stdout).contains("28 targets"));
 
+    // A known height of the wrong sign (a descent's, on a climb) is unreachable, exits 1 and
+    // says which sign the recording has; a negative height parses as one.
+    let (code, err) = fails(&[
+        "fit",
+        "--format",
+        "gaitmap-left",
+        "--total-height",
+        "-4.205",
+        &stairs,
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("the recording climbs by") && err.contains("give --total-height 4.205"),
+        "{err}"
+    );
     let (code, err) = fails(&["fit", "--format", "gaitmap-left", &stairs]);
     assert_eq!(code, 2);
     assert!(err.contains("--total-height"), "{err}");

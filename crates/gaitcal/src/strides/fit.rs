@@ -380,6 +380,30 @@ pub(super) fn fit_windows(
              cm RMS",
             (solution.fx / count.max(1) as f64).sqrt() * 100.0
         ));
+        // A known height of the wrong sign: a descent given as a rise, or the reverse.
+        if let Some(r) = results.iter().find(|r| {
+            r.target
+                .dz_m
+                .is_some_and(|known| known * r.dz_m < 0.0 && r.dz_m.abs() > 0.1 * known.abs())
+        }) {
+            let known = r.target.dz_m.unwrap_or_default();
+            warnings.push(format!(
+                "the recording {} by {:.3} m over {:.3}–{:.3} s where the target {} by {:.3} m: \
+                 a climb's known height is positive, a descent's negative: if it {} by {:.3} m, \
+                 give --total-height {:.3} (total_height={:.3} in Python, or dz_m in a targets \
+                 file)",
+                if r.dz_m < 0.0 { "descends" } else { "climbs" },
+                r.dz_m.abs(),
+                r.window_s[0],
+                r.window_s[1],
+                if known < 0.0 { "descends" } else { "climbs" },
+                known.abs(),
+                if r.dz_m < 0.0 { "descends" } else { "climbs" },
+                known.abs(),
+                -known,
+                -known
+            ));
+        }
     } else if !converged {
         warnings.push(format!(
             "the search ended {} in [{lo}, {hi}]: widen the bracket",

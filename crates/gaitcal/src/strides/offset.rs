@@ -132,14 +132,16 @@ pub(crate) fn combine_offsets(rests: &[RestOffset], how: GyroOffset) -> ([f64; 3
                     )),
                 );
             };
+            let is_still = |dps: f64| dps <= FIDGET_DPS.max(STILL_RATIO * stillest_dps);
             let still: Vec<&[f64; 3]> = standing
                 .iter()
-                .filter(|s| s.1 <= FIDGET_DPS.max(STILL_RATIO * stillest_dps))
+                .filter(|s| is_still(s.1))
                 .map(|s| s.0)
                 .collect();
             let offset = [0, 1, 2].map(|k| median_midpoint(still.iter().map(|m| m[k]).collect()));
-            // The first stance's stillest 0.3 s: a standing foot has one.
-            let rms = rests[0].motion_dps;
+            // The first standing period (a recording that starts walking has none before its
+            // first pause, and needs no word about it).
+            let first_dps = standing[0].1;
             let warning = if stillest_dps > FIDGET_DPS {
                 Some(format!(
                     "no standing period is still (the stillest moves by {stillest_dps:.1} deg/s \
@@ -147,10 +149,10 @@ pub(crate) fn combine_offsets(rests: &[RestOffset], how: GyroOffset) -> ([f64; 3
                      hold the foot's motion"
                 ))
             } else {
-                (rms > FIDGET_DPS).then(|| {
+                (!is_still(first_dps)).then(|| {
                     format!(
                         "the first standing period is not still (its stillest {STILLEST_S} s \
-                         moves by {rms:.1} deg/s RMS): the offset comes from the stillest \
+                         moves by {first_dps:.1} deg/s RMS): the offset comes from the stillest \
                          {STILLEST_S} s of the {} still standing periods of {}",
                         still.len(),
                         standing.len()
@@ -286,6 +288,15 @@ mod tests {
                 .unwrap()
                 .contains("first standing period is not still")
         );
+        // A recording that starts walking: its first rest, a walking stance, is no standing
+        // period and is not warned about.
+        let walking = RestOffset {
+            standing: None,
+            trimmed: None,
+            motion_dps: 8.0,
+        };
+        let (_, warning) = combine_offsets(&[walking, still(0.2)], GyroOffset::Stillness);
+        assert!(warning.is_none(), "{warning:?}");
         // None still: the stillest one, with a warning that says so.
         let (o, warning) = combine_offsets(&[turning], GyroOffset::Stillness);
         assert!(o.iter().all(|v| (v.to_degrees() - 3.0).abs() < 1e-12));

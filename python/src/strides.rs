@@ -153,8 +153,8 @@ pub(crate) fn targets_arg(
 /// The in-use fit of one recording: the sensitivity (recorded/true rate) minimising the squared
 /// error of every known displacement. `targets` is a targets-file path or a list of dicts with
 /// start_s, end_s and dx_m (the straight-line horizontal distance between the window's ends)
-/// and/or dz_m; `total_height` / `total_distance` (the distance walked, summed over strides)
-/// add one target over the whole recording. `method` is "3d", "2d" or "ekf"; `axes` the gyroscope
+/// and/or dz_m; `total_height` (negative for a descent) / `total_distance` (the distance walked,
+/// summed over strides) add one target over the whole recording. `method` is "3d", "2d" or "ekf"; `axes` the gyroscope
 /// axes S scales; `bracket` is (lo, hi), by default (0.8, 1.2). The dict has `sensitivity_se` and `sensitivity_ci95` (from the targets'
 /// scatter) besides the slope and the errors; `detector`, `stance_dps` and `impact_step` as for
 /// `reconstruct_strides`. A fit

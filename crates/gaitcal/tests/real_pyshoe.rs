@@ -187,7 +187,7 @@ fn a_known_gyroscope_scale_is_recovered_from_the_vicon_strides() {
 
 /// An offset added to the gyroscope is found in full: the still windows are chosen about each
 /// standing period's own median, which the offset moves with the samples. (With the windows of
-/// least |ω|, the choice before, what was added came back up to a third short.)
+/// least |ω|, the choice before, 0.7 deg/s added came back as 0.28–0.75 deg/s.)
 #[test]
 fn an_added_gyroscope_offset_is_found_in_full() {
     let added_dps: [f64; 3] = [0.7, -0.4, 0.25];

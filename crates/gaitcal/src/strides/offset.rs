@@ -54,7 +54,7 @@ const STILL_RATIO: f64 = 1.5;
 /// over `p`: the smallest Σᵢ |ωᵢ − m|, m the per-axis median over the period (the whole period
 /// when it is shorter). An offset moves ω and m alike and leaves the window where it is; the
 /// window of least |ω| (the choice before) is where the foot's motion happens to cancel the
-/// offset, and its mean holds less of the offset than there is. The median, not the mean, so
+/// offset, and its mean is not the offset there is. The median, not the mean, so
 /// that a fidget or the period's edges do not set the reference.
 pub(crate) fn stillest(gyro: &[Vec<f64>; 3], p: &StillPeriod, len: usize) -> Range<usize> {
     let r = p.range();

@@ -813,6 +813,27 @@ fn real_stairs_fit_and_gyro_calibration_from_the_command_line() {
     );
     assert!(String::from_utf8_lossy(&out.stdout).contains("28 targets"));
 
+    // The chunked path says so too when the gyroscope is too slow for a walk (rad/s as deg/s).
+    let mut args = vec![
+        "strides".to_string(),
+        real("pyshoe/2017-11-22-11-22-03.csv"),
+    ];
+    args.extend(["--format", "six-axis", "--map", "time=timestamp_s"].map(String::from));
+    for axis in ["x", "y", "z"] {
+        args.extend([
+            "--map".to_string(),
+            format!("gyro_{axis}=gyro_{axis}:dps"),
+            "--map".to_string(),
+            format!("acc_{axis}=acc_{axis}:mps2"),
+        ]);
+    }
+    let out = gaitcal().args(&args).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success() && text.contains("warning: the gyroscope never turns faster than"),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     // A known height of the wrong sign (a descent's, on a climb) is unreachable, exits 1 and
     // says which sign the recording has; a negative height parses as one.
     let (code, err) = fails(&[

@@ -219,6 +219,34 @@ fn an_added_gyroscope_offset_is_found_in_full() {
     }
 }
 
+/// A gyroscope read in the wrong unit (rad/s taken for deg/s, 57 times too slow) still gives
+/// stances and strides, all wrong: the recording is said to turn too slowly for a walk. The
+/// shared recordings, read right, peak at hundreds of deg/s and are not.
+#[test]
+fn a_gyroscope_too_slow_for_a_walk_is_warned_about() {
+    let warned = |r: &Recording| {
+        Gait::new(r, &GaitOptions::default())
+            .unwrap()
+            .warnings()
+            .iter()
+            .any(|w| w.contains("never turns faster than"))
+    };
+    for trial in TRIALS {
+        let rec = recording(trial);
+        assert!(!warned(&rec), "{trial}");
+        let misread = Recording::new(
+            trial,
+            rec.rate_hz(),
+            rec.gyro()
+                .clone()
+                .map(|c| c.iter().map(|v| v.to_radians()).collect()),
+            rec.acc().clone(),
+        )
+        .unwrap();
+        assert!(warned(&misread), "{trial}");
+    }
+}
+
 /// Why the default is SHOE: the gyroscope detector (`--detector gyro`) misses 7 of the 167
 /// footfalls, all in the fast walk, whose short stances are not quite still; SHOE misses one.
 #[test]

@@ -60,7 +60,7 @@ use offset::{gyro_offset, rest_means, stance_still};
 pub use options::{GaitOptions, Method, ScaledAxes, VelocityError};
 pub use rates::{RateResult, RecordingRates, fit_at_rates};
 pub use stances::{Detector, StanceConfig};
-use stances::{detect_stances, foot_flat, rests_within, shoe_stances};
+use stances::{detect_stances, foot_flat, rests_within, shoe_stances, slow_gyroscope_warning};
 pub use stream::{DEFAULT_CHUNK_SAMPLES, StreamedStrides, stream_fit, stream_strides};
 pub use targets::{
     Horizontal, MAX_STRIDE_DX_M, MAX_STRIDE_DZ_M, WindowTarget, parse_targets, read_targets,
@@ -204,6 +204,7 @@ impl Gait {
         if stances.len() < 2 {
             return Err(too_few_stances(recording.name(), stances.len(), options));
         }
+        let peak_radps = norm.iter().fold(0.0_f64, |m, &v| m.max(v));
         let (gyro_offset, offset_warning) = gyro_offset(&gyro, &rests, rate, options.gyro_offset);
         // Before the offset is removed, as the chunked path reads them: the same bits.
         let stills: Vec<_> = stances
@@ -238,6 +239,7 @@ impl Gait {
                 .time_base()
                 .and_then(|t| t.jitter_warning())
                 .into_iter()
+                .chain(slow_gyroscope_warning(peak_radps))
                 .chain(offset_warning)
                 .collect(),
         })

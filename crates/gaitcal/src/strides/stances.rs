@@ -195,6 +195,24 @@ pub(crate) fn rests_within(
         .collect()
 }
 
+/// A walking foot turns at hundreds of deg/s in every swing, a shank or a thigh at 150 or more:
+/// a recording whose gyroscope never turns faster than this (deg/s) was most likely read in the
+/// wrong unit (rad/s read as deg/s is 57 times too slow).
+const SLOWEST_WALKING_PEAK_DPS: f64 = 50.0;
+
+/// A warning when the fastest the gyroscope turns, `peak_radps` (its largest norm), is too slow
+/// for a walk ([`SLOWEST_WALKING_PEAK_DPS`]).
+pub(crate) fn slow_gyroscope_warning(peak_radps: f64) -> Option<String> {
+    let peak = peak_radps.to_degrees();
+    (peak < SLOWEST_WALKING_PEAK_DPS).then(|| {
+        format!(
+            "the gyroscope never turns faster than {peak:.1} deg/s, where a walking foot turns at \
+             hundreds of deg/s in every swing: check its unit and scale (rad/s read as deg/s is \
+             57 times too slow: --map gyro_x=COLUMN:radps, and y and z the same)"
+        )
+    })
+}
+
 /// The middle half of a stance, where the foot is flat: a gyroscope detector's stance also
 /// holds the settling after the landing and the roll before the push-off, which would make the
 /// accelerometer check read the detector's threshold rather than the accelerometer

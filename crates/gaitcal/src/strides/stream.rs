@@ -34,7 +34,7 @@ use super::fit::{check_fit, fit_windows};
 use super::offset::{
     RestOffset, StanceStill, combine_offsets, rest_means, rest_offset, stance_still,
 };
-use super::stances::foot_flat;
+use super::stances::{foot_flat, slow_gyroscope_warning};
 use super::windows::{TargetWindows, prepare_chains, target_chains};
 use super::{
     ANCHOR_SEARCH_S, Detection, Gait, GaitOptions, RecordingFit, RecordingFitOptions, StrideModel,
@@ -241,6 +241,7 @@ fn prepare(
     let mut kept = Vec::<KeptStance>::new();
     // Stances are kept from global index `from` on.
     let (mut from, mut more, mut reads) = (0, true, 1);
+    let mut peak_radps = 0.0_f64;
     loop {
         // Enough samples beyond the guards to make progress, or the end of the file.
         while more && buffer.len() < 2 * guard + rows / 2 {
@@ -253,6 +254,7 @@ fn prepare(
             stances,
             rests,
         } = detect(&buffer.gyro, &buffer.acc, rate_hz, options);
+        peak_radps = norm.iter().fold(peak_radps, |m, &v| m.max(v));
         for (i, quietest) in near.iter_mut().filter(|(_, q)| q.is_none()) {
             if at_end {
                 *i = (*i).min(buffer.end() - 1);
@@ -342,6 +344,7 @@ fn prepare(
             .jitter_warning()
             .map(String::from)
             .into_iter()
+            .chain(slow_gyroscope_warning(peak_radps))
             .chain(offset_warning)
             .collect(),
     };

@@ -387,21 +387,20 @@ pub(super) fn fit_windows(
                 .is_some_and(|known| known * r.dz_m < 0.0 && r.dz_m.abs() > 0.1 * known.abs())
         }) {
             let known = r.target.dz_m.unwrap_or_default();
-            warnings.push(format!(
-                "the recording {} by {:.3} m over {:.3}–{:.3} s where the target {} by {:.3} m: \
-                 a climb's known height is positive, a descent's negative: if it {} by {:.3} m, \
-                 give --total-height {:.3} (total_height={:.3} in Python, or dz_m in a targets \
-                 file)",
-                if r.dz_m < 0.0 { "descends" } else { "climbs" },
+            let way = |dz: f64| if dz < 0.0 { "descends" } else { "climbs" };
+            let (goes, est, wants, want, [t0, t1]) = (
+                way(r.dz_m),
                 r.dz_m.abs(),
-                r.window_s[0],
-                r.window_s[1],
-                if known < 0.0 { "descends" } else { "climbs" },
+                way(known),
                 known.abs(),
-                if r.dz_m < 0.0 { "descends" } else { "climbs" },
-                known.abs(),
-                -known,
-                -known
+                r.window_s,
+            );
+            let flipped = -known;
+            warnings.push(format!(
+                "the recording {goes} by {est:.3} m over {t0:.3}–{t1:.3} s where the target \
+                 {wants} by {want:.3} m: a climb's known height is positive, a descent's \
+                 negative: if it {goes} by {want:.3} m, give --total-height {flipped:.3} \
+                 (total_height={flipped:.3} in Python, or dz_m in a targets file)"
             ));
         }
     } else if !converged {

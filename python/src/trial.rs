@@ -196,6 +196,16 @@ pub(crate) fn track<'py>(
             "trial must be a path or a gaitcal.Trial",
         ));
     };
+    if let Some(out) = &csv {
+        let trial_path = trial.extract::<PathBuf>().ok();
+        let sensor_path = sensor.and_then(|s| s.extract::<PathBuf>().ok());
+        let inputs: Vec<&std::path::Path> = trial_path
+            .iter()
+            .chain(&sensor_path)
+            .map(PathBuf::as_path)
+            .collect();
+        gaitcal::io::check_output_apart(out, &inputs).py(py)?;
+    }
     let sensor = sensor_arg(py, sensor)?.or(attached).unwrap_or_default();
     let options = PrepareOptions {
         cutoff_hz,

@@ -275,3 +275,18 @@ def test_a_recording_read_in_chunks_must_be_a_file_and_its_faults_name_their_lin
     assert (e.value.line, e.value.column, e.value.column_name) == (5002, 6, "gyro_y")
     with pytest.raises(gaitcal.ParameterError, match="too small"):
         gaitcal.stream_fit(pyshoe, [{"start_s": 3.2, "end_s": 4.4, "dx_m": 1.2}], format="pyshoe", chunk_samples=100)
+
+
+def test_track_never_overwrites_its_trial_or_sensor_file(tmp_path):
+    """csv= equal to the trial's path or the sensor file's is refused, both left as they were."""
+    import shutil
+
+    trial = tmp_path / "trial.csv"
+    sensor = tmp_path / "sensor.json"
+    shutil.copy(FIXTURES / "stepup" / "trial_01.csv", trial)
+    shutil.copy(FIXTURES / "stepup" / "sensor.json", sensor)
+    before = (trial.read_bytes(), sensor.read_bytes())
+    for out in (trial, sensor):
+        with pytest.raises(gaitcal.GaitcalError, match="overwrite an input"):
+            gaitcal.track(str(trial), 0.64, str(sensor), csv=str(out))
+    assert (trial.read_bytes(), sensor.read_bytes()) == before

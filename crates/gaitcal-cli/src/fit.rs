@@ -15,7 +15,8 @@ use gaitcal::trial::{CsvFiles, ReadOptions};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::util::{
-    PipelineArgs, Rates, check_plot, parse, parse_pair, parse_rates, print_json, refuse, write_plot,
+    PipelineArgs, Rates, check_plot, inputs, parse, parse_pair, parse_rates, print_json, refuse,
+    write_plot,
 };
 use crate::{Failure, plot};
 
@@ -140,9 +141,9 @@ pub fn run(a: FitArgs) -> Result<(), Failure> {
             "give at least one objective: --height M, --distance M or --zero-velocity".into(),
         ));
     }
-    let inputs: Vec<&std::path::Path> = a.files.iter().map(PathBuf::as_path).collect();
+    let files: Vec<&std::path::Path> = a.files.iter().map(PathBuf::as_path).collect();
     if let Some(p) = &a.plot {
-        check_plot(p, &inputs)?;
+        check_plot(p, &inputs(&files, &a.pipeline, &[]))?;
     }
     let sensor = a.pipeline.sensor_file()?;
     let source = CsvFiles {
@@ -297,7 +298,10 @@ fn recording(a: &FitArgs, map: &ColumnMap) -> Result<(), Failure> {
         ));
     }
     if let Some(p) = &a.plot {
-        check_plot(p, &[file.as_path()])?;
+        check_plot(
+            p,
+            &inputs(&[file.as_path()], &a.pipeline, &[a.targets.as_deref()]),
+        )?;
     }
     if a.stream {
         refuse(

@@ -9,7 +9,9 @@ use gaitcal::stairs::{
 };
 use gaitcal::trial::PreparedTrial;
 
-use crate::util::{PipelineArgs, Rates, check_plot, parse_rates, print_json, refuse, write_plot};
+use crate::util::{
+    PipelineArgs, Rates, check_plot, inputs, parse_rates, print_json, refuse, write_plot,
+};
 use crate::{Failure, plot};
 
 /// Reconstruct a stair climb stride by stride (the paper's Fig. 4): the total rise and run,
@@ -62,7 +64,7 @@ pub struct StairsArgs {
 
 pub fn run(a: StairsArgs) -> Result<(), Failure> {
     if let Some(p) = &a.plot {
-        check_plot(p, &[a.file.as_path()])?;
+        check_plot(p, &inputs(&[a.file.as_path()], &a.pipeline, &[]))?;
     }
     let geometry = match (a.rise, a.risers, a.steps, a.run) {
         (Some(rise_m), Some(risers), None, None) => Some(StairGeometry::Risers { rise_m, risers }),

@@ -5,7 +5,9 @@ use std::path::PathBuf;
 use clap::Args;
 use gaitcal::trial::track;
 
-use crate::util::{PipelineArgs, check_output, check_plot, print_json, refuse, write, write_plot};
+use crate::util::{
+    PipelineArgs, check_output, check_plot, inputs, print_json, refuse, write, write_plot,
+};
 use crate::{Failure, plot};
 
 /// Reconstruct one trial's foot trajectory in the sagittal plane (the paper's Fig. 3).
@@ -52,10 +54,10 @@ pub fn run(a: TrackArgs) -> Result<(), Failure> {
         "they are for six-axis recordings (gaitcal stairs, gaitcal fit)",
     )?;
     if let Some(out) = &a.csv {
-        check_output(out, &[a.file.as_path()])?;
+        check_output(out, &inputs(&[a.file.as_path()], &a.pipeline, &[]))?;
     }
     if let Some(p) = &a.plot {
-        check_plot(p, &[a.file.as_path()])?;
+        check_plot(p, &inputs(&[a.file.as_path()], &a.pipeline, &[]))?;
     }
     if let (Some(c), Some(p)) = (&a.csv, &a.plot)
         && c == p

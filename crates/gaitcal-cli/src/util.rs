@@ -215,24 +215,25 @@ pub fn parse_pair(s: &str) -> Result<(f64, f64), String> {
     }
 }
 
+/// Every input of a command: its files, and the `--sensor` file and others (`--targets`) when
+/// given, which no output may overwrite.
+pub fn inputs<'a>(
+    files: &[&'a Path],
+    pipeline: &'a PipelineArgs,
+    others: &[Option<&'a Path>],
+) -> Vec<&'a Path> {
+    files
+        .iter()
+        .copied()
+        .chain(pipeline.sensor.as_deref())
+        .chain(others.iter().flatten().copied())
+        .collect()
+}
+
 /// Refuses an output path that is one of the inputs (gaitcal never overwrites its input) or
 /// an existing special file, before any work.
 pub fn check_output(output: &Path, inputs: &[&Path]) -> Result<(), Failure> {
-    gaitcal::io::check_writable(output)?;
-    let out = std::fs::canonicalize(output).ok();
-    for input in inputs {
-        let same = match (&out, std::fs::canonicalize(input).ok()) {
-            (Some(a), Some(b)) => *a == b,
-            _ => output == *input,
-        };
-        if same {
-            return Err(Failure::Usage(format!(
-                "{}: the output would overwrite an input file; choose another path",
-                output.display()
-            )));
-        }
-    }
-    Ok(())
+    gaitcal::io::check_output_apart(output, inputs).map_err(|e| Failure::Usage(e.to_string()))
 }
 
 /// Writes an output file atomically.

@@ -991,3 +991,72 @@ fn stance_dps_sets_the_rests_of_the_shoe_detector() {
     // The gyro detector: +4.2 % (docs/accuracy.md, "Stance detection").
     assert!(pct(&climb(&["--detector", "gyro"])) > 3.0);
 }
+
+/// No output may overwrite any input: not the recording or the trial, and not the `--targets`
+/// or `--sensor` file either, in `fit` (whole and in chunks), `stairs` and `track`; each is
+/// refused with exit 2 before any work, and every input is left as it was.
+#[test]
+fn outputs_never_overwrite_the_targets_or_the_sensor_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let copy = |from: &str, to: &str| {
+        let p = dir.path().join(to);
+        std::fs::copy(fixture(from), &p).unwrap();
+        p.display().to_string()
+    };
+    let rec = fixture("real/pyshoe/2017-11-22-11-22-03.csv");
+    let targets = copy("real/pyshoe/2017-11-22-11-22-03_targets.csv", "t.svg");
+    let sensor = copy("stepup/sensor.json", "s.json");
+    let trial = fixture("stepup/trial_01.csv");
+    let before = snapshot(dir.path());
+    let cases: [Vec<&str>; 4] = [
+        vec![
+            "fit",
+            &rec,
+            "--format",
+            "pyshoe",
+            "--targets",
+            &targets,
+            "--plot",
+            &targets,
+        ],
+        vec![
+            "fit",
+            &rec,
+            "--format",
+            "pyshoe",
+            "--targets",
+            &targets,
+            "--stream",
+            "--plot",
+            &targets,
+        ],
+        vec![
+            "track",
+            &trial,
+            "--sensitivity",
+            "0.64",
+            "--sensor",
+            &sensor,
+            "--csv",
+            &sensor,
+        ],
+        vec![
+            "fit", "--height", "0.2", "--sensor", &sensor, "--plot", &sensor, &trial,
+        ],
+    ];
+    for args in &cases {
+        let (code, err) = fails(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains("overwrite an input"), "{args:?}: {err}");
+    }
+    let sensor6 = dir.path().join("imu.svg");
+    std::fs::write(&sensor6, "{}").unwrap();
+    let s6 = sensor6.display().to_string();
+    let (code, err) = fails(&[
+        "stairs", &rec, "--format", "pyshoe", "--sensor", &s6, "--plot", &s6,
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("overwrite an input"), "{err}");
+    std::fs::remove_file(&sensor6).unwrap();
+    assert_eq!(snapshot(dir.path()), before);
+}

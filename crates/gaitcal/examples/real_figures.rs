@@ -61,6 +61,7 @@ fn options_from_args() -> GaitOptions {
             "--min-stance-s" => o.stance.min_duration_s = w[1].parse().unwrap(),
             "--window" => o.stance.window_s = w[1].parse().unwrap(),
             "--min-swing-dps" => o.stance.min_swing_dps = w[1].parse().unwrap(),
+            "--rhythm" => o.stance.rhythm = w[1] == "on",
             "--acc-noise" => o.zupt.acc_noise = w[1].parse().unwrap(),
             "--kappa" => o.zupt.acc_error_per_mps2 = w[1].parse().unwrap(),
             "--gyro-noise" => o.zupt.gyro_noise = w[1].parse::<f64>().unwrap().to_radians(),
@@ -78,6 +79,127 @@ fn options_from_args() -> GaitOptions {
         }
     }
     o
+}
+
+/// Each footfall's stance (the one within ±0.15 s, as a target's anchor search), or None; and
+/// whether every stance holds exactly one footfall.
+fn stances_at(gait: &Gait, ff: &[(usize, f64, f64)], rate: f64) -> (Vec<Option<usize>>, bool) {
+    let tol = (0.15 * rate).round() as usize;
+    let near = |p: &gaitcal::segment::StillPeriod, s: usize| {
+        p.start <= s + tol && s.saturating_sub(tol) < p.end
+    };
+    let at = ff
+        .iter()
+        .map(|&(s, _, _)| gait.stances().iter().position(|p| near(p, s)))
+        .collect();
+    let one = gait
+        .stances()
+        .iter()
+        .all(|p| ff.iter().filter(|&&(s, _, _)| near(p, s)).count() == 1);
+    (at, one)
+}
+
+/// Every shared recording's stances against its footfalls, and the strides between gaitcal's
+/// own stances (no targets) against the reference's and the peer's (PyShoe's EKF).
+fn own_stances(options: &GaitOptions, pyshoe: &Path) {
+    println!(
+        "Stances and own-stance strides at S = 1 ({:?})",
+        options.stance
+    );
+    println!(
+        "{:<22} {:>9} {:>8} {:>6} {:>7} {:>9} {:>9} {:>10} {:>10}",
+        "recording",
+        "footfalls",
+        "stances",
+        "brief",
+        "period",
+        "matched",
+        "MAE (cm)",
+        "peer (cm)",
+        "path (%)"
+    );
+    let mut dirs: Vec<PathBuf> = vec![
+        pyshoe.to_path_buf(),
+        root().join("fixtures/real/sensorconnect"),
+    ];
+    dirs.dedup();
+    let (mut all, mut peer_all, mut ff_all, mut one_all, mut matched_all) =
+        (Vec::new(), Vec::new(), 0, true, 0);
+    for dir in dirs {
+        let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| {
+                p.extension().is_some_and(|e| e == "csv") && !p.to_string_lossy().contains('_')
+                    || p.to_string_lossy().ends_with("_31.csv")
+                    || p.to_string_lossy().ends_with("_35.csv")
+            })
+            .collect();
+        files.sort();
+        for t in files {
+            let stem = t.file_stem().unwrap().to_string_lossy().to_string();
+            let rec = read_recording(&t, &ColumnMap::of(Format::Pyshoe), None).unwrap();
+            let gait = Gait::new(&rec, options).unwrap();
+            let ff = footfalls(&t.with_file_name(format!("{stem}_footfalls.csv")));
+            let (at, one) = stances_at(&gait, &ff, rec.rate_hz());
+            let r = gait.reconstruct(1.0).unwrap();
+            let vicon = !stem.starts_with("Sensor");
+            let (mut err, mut peer) = (Vec::new(), Vec::new());
+            let text = std::fs::read_to_string(&t).unwrap();
+            let rows: Vec<Vec<f64>> = text
+                .lines()
+                .skip(1)
+                .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+                .collect();
+            let (px, py) = if vicon { (9, 10) } else { (7, 8) };
+            let mut path_ref = 0.0;
+            let mut path_own = 0.0;
+            for j in 0..ff.len().saturating_sub(1) {
+                let truth = (ff[j + 1].1 - ff[j].1).hypot(ff[j + 1].2 - ff[j].2);
+                path_ref += truth;
+                if let (Some(a), Some(b)) = (at[j], at[j + 1]) {
+                    if b == a + 1 {
+                        let own = r.strides[a].spatial.horizontal_m;
+                        path_own += own;
+                        err.push(own - truth);
+                        let (p, q) = (&rows[ff[j].0], &rows[ff[j + 1].0]);
+                        peer.push((q[px] - p[px]).hypot(q[py] - p[py]) - truth);
+                    }
+                }
+            }
+            let brief = gait.brief_stances();
+            println!(
+                "{:<22} {:>9} {:>8} {:>6} {:>7} {:>9} {:>9.2} {:>10.2} {:>+10.2}{}",
+                stem,
+                ff.len(),
+                gait.stances().len(),
+                brief,
+                gait.period_s().map_or("-".into(), |p| format!("{p:.2}")),
+                format!("{}/{}", err.len(), ff.len() - 1),
+                mean_abs(&err).unwrap_or(f64::NAN) * 100.0,
+                mean_abs(&peer).unwrap_or(f64::NAN) * 100.0,
+                (path_own / path_ref - 1.0) * 100.0,
+                if one && gait.stances().len() == ff.len() {
+                    ""
+                } else {
+                    "  <- not one stance per footfall"
+                }
+            );
+            ff_all += ff.len();
+            matched_all += err.len();
+            one_all &= one && gait.stances().len() == ff.len();
+            if vicon {
+                all.extend(err);
+                peer_all.extend(peer);
+            }
+        }
+    }
+    println!(
+        "PyShoe pooled: {} strides matched, MAE {:.2} cm, PyShoe's EKF {:.2} cm; all: {matched_all} strides matched of {ff_all} footfalls; one stance per footfall everywhere: {one_all}\n",
+        all.len(),
+        mean_abs(&all).unwrap() * 100.0,
+        mean_abs(&peer_all).unwrap() * 100.0
+    );
 }
 
 fn main() {
@@ -101,6 +223,10 @@ fn main() {
         })
         .collect();
     trials.sort();
+    own_stances(&options, &pyshoe);
+    if std::env::args().any(|a| a == "--stances-only") {
+        return;
+    }
     let (mut all_err, mut all_dz, mut missed_total, mut ff_total) = (Vec::new(), Vec::new(), 0, 0);
     let mut all_peer = Vec::new();
     println!("PyShoe VICON trials ({:?})", options.stance);

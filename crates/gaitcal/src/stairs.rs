@@ -105,10 +105,13 @@ pub struct Stride {
     pub dx_m: f64,
     /// Vertical displacement (m).
     pub dz_m: f64,
-    /// Within what a foot can do in one stride: finite, at most 3 m horizontally and 1 m up or
-    /// down (`strides::MAX_STRIDE_DX_M`, `MAX_STRIDE_DZ_M`). A stride beyond it most often
-    /// spans a missed stance (two real strides) or a time base that is wrong.
+    /// Within what a foot can do in one stride: finite, at most 5 m horizontally and 1 m up or
+    /// down (`strides::MAX_STRIDE_DX_M`, `MAX_STRIDE_DZ_M`), and not across a missed stance. A
+    /// stride beyond it most often spans a missed stance (two real strides) or a time base
+    /// that is wrong.
     pub plausible: bool,
+    /// It lasts about twice its neighbours: a stance was missed in it (`strides::missed_stances`).
+    pub missed_stance: bool,
 }
 
 impl Stride {
@@ -119,17 +122,31 @@ impl Stride {
             dx_m,
             dz_m,
             plausible: crate::strides::stride_is_plausible(dx_m, dz_m),
+            missed_stance: false,
         }
+    }
+}
+
+/// The rows (start, end, dx, dz) of the strides.
+fn rows_of(strides: &[Stride]) -> Vec<[f64; 4]> {
+    strides
+        .iter()
+        .map(|s| [s.start_s, s.end_s, s.dx_m, s.dz_m])
+        .collect()
+}
+
+/// Flags the strides that span a missed stance (and so are not plausible).
+fn flag_missed_stances(strides: &mut [Stride]) {
+    let missed = crate::strides::missed_stances(&rows_of(strides));
+    for (s, missed) in strides.iter_mut().zip(missed) {
+        s.missed_stance = missed;
+        s.plausible &= !missed;
     }
 }
 
 /// A warning naming the strides beyond what a foot can do (the first three), if any.
 fn implausible_warning(method: &str, strides: &[Stride]) -> Option<String> {
-    let rows: Vec<[f64; 4]> = strides
-        .iter()
-        .map(|s| [s.start_s, s.end_s, s.dx_m, s.dz_m])
-        .collect();
-    crate::strides::implausible_warning(method, &rows)
+    crate::strides::implausible_warning(method, &rows_of(strides))
 }
 
 /// Errors against the reference, in per cent of the reference.
@@ -207,6 +224,10 @@ pub struct RecordingStairsReport {
     pub sensitivity: f64,
     /// Stances found.
     pub stances: usize,
+    /// Of them, the brief ones found from the gait's rhythm.
+    pub brief_stances: usize,
+    /// The strides that span a missed stance ([`Stride::missed_stance`]).
+    pub missed_stance_strides: usize,
     /// The 3-D climb, flattened to the top level.
     #[serde(flatten)]
     pub spatial: Climb,
@@ -304,32 +325,40 @@ pub fn recording_stairs(
 ) -> Result<RecordingStairsReport> {
     let reference = geometry.map(StairGeometry::reference).transpose()?;
     let r = gait.reconstruct(sensitivity)?;
-    let climb = |t: &Totals, pick: &dyn Fn(&StrideRow) -> (f64, f64)| Climb {
-        vertical_m: t.vertical_m,
-        horizontal_m: t.horizontal_m,
-        inclination_deg: t.inclination_deg,
-        strides: r
+    let climb = |t: &Totals, pick: &dyn Fn(&StrideRow) -> (f64, f64)| {
+        let mut strides: Vec<Stride> = r
             .strides
             .iter()
             .map(|s| {
                 let (dx, dz) = pick(s);
                 Stride::new(s.start_s, s.end_s, dx, dz)
             })
-            .collect(),
-        error: reference
-            .map(|rf| error_against(&rf, t.vertical_m, t.horizontal_m, t.inclination_deg)),
+            .collect();
+        flag_missed_stances(&mut strides);
+        Climb {
+            vertical_m: t.vertical_m,
+            horizontal_m: t.horizontal_m,
+            inclination_deg: t.inclination_deg,
+            strides,
+            error: reference
+                .map(|rf| error_against(&rf, t.vertical_m, t.horizontal_m, t.inclination_deg)),
+        }
     };
     let gravity = gait.gravity_check();
     let spatial = climb(&r.spatial, &|s| (s.spatial.horizontal_m, s.spatial.dz_m));
     let sagittal = climb(&r.sagittal, &|s| (s.sagittal.dx_m, s.sagittal.dz_m));
     let implausible = implausible_warning("3-D", &spatial.strides)
         .or_else(|| implausible_warning("sagittal", &sagittal.strides));
+    let missed = crate::strides::missed_stance_warning(&rows_of(&spatial.strides));
+    let missed_stance_strides = spatial.strides.iter().filter(|s| s.missed_stance).count();
     Ok(RecordingStairsReport {
         schema: schema::STAIRS,
         path: gait.name().to_string(),
         method: Method::Spatial,
         velocity_error: gait.velocity_error(),
         stances: gait.stances().len(),
+        brief_stances: gait.brief_stances(),
+        missed_stance_strides,
         sensitivity,
         spatial,
         sagittal,
@@ -349,6 +378,7 @@ pub fn recording_stairs(
             }))
             .chain(gravity.warning.iter().cloned())
             .chain(implausible)
+            .chain(missed)
             .collect(),
         gravity,
         accel_correction: correction.as_ref().map(|(c, _)| *c),
@@ -481,7 +511,7 @@ mod tests {
     #[test]
     fn a_stride_beyond_a_foot_is_flagged_and_named() {
         let ok = Stride::new(1.0, 2.1, 1.4, 0.17);
-        let long = Stride::new(2.1, 4.0, 3.2, 0.0);
+        let long = Stride::new(2.1, 4.0, 5.2, 0.0);
         let high = Stride::new(4.0, 5.0, 0.5, -1.3);
         let nan = Stride::new(5.0, 6.0, f64::NAN, 0.0);
         assert!(ok.plausible && !long.plausible && !high.plausible && !nan.plausible);
@@ -489,7 +519,7 @@ mod tests {
         let w = implausible_warning("3-D", &[ok, long, ok, high, nan, long]).unwrap();
         assert!(w.starts_with("4 of the 6 3-D strides are beyond"), "{w}");
         assert!(
-            w.contains("stride 2 (2.10–4.00 s: dx 3.20 m, dz 0.00 m)"),
+            w.contains("stride 2 (2.10–4.00 s: dx 5.20 m, dz 0.00 m)"),
             "{w}"
         );
         assert!(

@@ -419,12 +419,22 @@ fn a_gyroscope_that_clips_is_warned_about_and_a_coarse_one_is_not() {
     }
 }
 
-/// Why the default is SHOE: the gyroscope detector (`--detector gyro`) misses 7 of the 167
-/// footfalls, all in the fast walk, whose short stances are not quite still; SHOE misses one.
+/// The gyroscope detector's fixed test (`--detector gyro`) misses 7 of the 167 footfalls, all
+/// in the fast walk, whose short stances are not quite still; the gait's rhythm finds three of
+/// them (the others sit in gaps shorter than 1.25 stride periods), SHOE's test finds all.
 #[test]
 fn the_gyro_detector_misses_the_footfalls_of_the_fast_walk() {
+    let (without, with) = (gyro_detector_misses(false), gyro_detector_misses(true));
+    eprintln!("gyro detector: {without} of 167 footfalls missed, {with} with the rhythm");
+    assert!(without >= 5 && with < without, "{without} {with}");
+}
+
+fn gyro_detector_misses(rhythm: bool) -> usize {
     let options = GaitOptions {
-        stance: gaitcal::strides::StanceConfig::GYRO,
+        stance: gaitcal::strides::StanceConfig {
+            rhythm,
+            ..gaitcal::strides::StanceConfig::GYRO
+        },
         ..GaitOptions::default()
     };
     let mut missed = 0;
@@ -442,8 +452,7 @@ fn the_gyro_detector_misses_the_footfalls_of_the_fast_walk() {
             })
             .count();
     }
-    eprintln!("gyro detector: {missed} of 167 footfalls missed");
-    assert!(missed >= 5, "{missed}");
+    missed
 }
 
 /// Targets that overlap share strides: adding every two-stride window to the one-stride

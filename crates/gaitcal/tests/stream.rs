@@ -50,6 +50,11 @@ fn the_pyshoe_trials_stream_as_read_whole() {
         "2017-11-22-11-30-14",
         "2017-11-22-11-40-44",
         "2017-11-22-11-48-35",
+        // Brisk walks whose stances are mostly brief, found from the gait's rhythm: the
+        // gaps that hide them are read again, with the same statistic.
+        "2017-11-27-11-13-10",
+        "2017-11-27-11-25-12",
+        "../sensorconnect/SensorConnectData_35",
     ] {
         let path = fixture(&format!("real/pyshoe/{trial}.csv"));
         // The time column says about 200 Hz (jittered host stamps); the rate is given here, as a
@@ -289,16 +294,28 @@ proptest::proptest! {
 
 #[test]
 fn a_stretch_with_no_stance_is_flagged_as_no_stride_a_foot_can_make() {
-    // The gyroscope detector at 10 deg/s finds no stance in the fast walk's motion: one
+    // The gyroscope detector's test at 10 deg/s finds no stance in the fast walk's motion: one
     // "stride" of 40 s and 28 m, from the standing start (its two pieces joined) to the end.
+    // The gait's rhythm finds the stances hidden in it (35 brief ones, as read whole).
     let path = fixture("real/pyshoe/2017-11-22-11-30-14.csv");
-    let options = GaitOptions {
+    let strict = |rhythm| GaitOptions {
         stance: StanceConfig {
             gyro_dps: 10.0,
+            rhythm,
             ..StanceConfig::GYRO
         },
         ..GaitOptions::default()
     };
+    let found = stream_strides(
+        &path,
+        &ColumnMap::of(Format::Pyshoe),
+        None,
+        &strict(true),
+        4096,
+    )
+    .unwrap();
+    assert_eq!((found.stances, found.implausible_strides), (37, 0));
+    let options = strict(false);
     let s = stream_strides(&path, &ColumnMap::of(Format::Pyshoe), None, &options, 4096).unwrap();
     assert_eq!((s.strides.len(), s.implausible_strides), (1, 1));
     assert!(

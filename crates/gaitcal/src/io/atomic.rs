@@ -15,6 +15,26 @@ fn io_error(path: &Path, source: std::io::Error) -> Error {
     }
 }
 
+/// Refuses an output path that is one of the inputs (gaitcal never overwrites its input; the
+/// paths are compared as the file system resolves them) or an existing special file.
+pub fn check_output_apart(output: &Path, inputs: &[&Path]) -> Result<()> {
+    check_writable(output)?;
+    let out = std::fs::canonicalize(output).ok();
+    for input in inputs {
+        let same = match (&out, std::fs::canonicalize(input).ok()) {
+            (Some(a), Some(b)) => *a == b,
+            _ => output == *input,
+        };
+        if same {
+            return Err(Error::invalid(format!(
+                "{}: the output would overwrite an input file; choose another path",
+                output.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// An error unless `path` can take an output: a new path or a regular file (gaitcal never
 /// replaces a device, a FIFO, a socket or a folder with its output) in an existing folder
 /// where a file can be created. Called before any work, so that a wrong output path fails

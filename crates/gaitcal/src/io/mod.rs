@@ -11,7 +11,7 @@ mod atomic;
 use std::io::Read;
 use std::path::Path;
 
-pub use atomic::{check_writable, write_atomic};
+pub use atomic::{check_output_apart, check_writable, write_atomic};
 
 use crate::error::{Error, Result};
 

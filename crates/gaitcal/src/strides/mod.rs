@@ -45,6 +45,7 @@ mod fit;
 mod offset;
 mod options;
 mod rates;
+mod rhythm;
 mod signals;
 mod stances;
 mod stream;
@@ -60,17 +61,19 @@ pub use offset::GyroOffset;
 use offset::{gyro_offset, rest_means, stance_still};
 pub use options::{GaitOptions, Method, ScaledAxes, VelocityError};
 pub use rates::{RateResult, RecordingRates, fit_at_rates};
+use rhythm::{PeriodEstimator, with_brief_stances};
 use signals::{SignalSums, slow_gyroscope_warning};
+use stances::{Detection, detect, foot_flat, rhythm_of, too_few_stances};
 pub use stances::{Detector, StanceConfig};
-use stances::{
-    detect_stances, foot_flat, join_without_swing, rests_within, shoe_stances, too_few_stances,
-};
 pub use stream::{DEFAULT_CHUNK_SAMPLES, StreamedStrides, stream_fit, stream_strides};
+pub use targets::MISSED_STANCE_DURATION_RATIO;
 pub use targets::{
     Horizontal, MAX_STRIDE_DX_M, MAX_STRIDE_DZ_M, WindowTarget, parse_targets, read_targets,
     whole_recording_target, window_target,
 };
-pub(crate) use targets::{implausible_warning, stride_is_plausible};
+pub(crate) use targets::{
+    implausible_warning, missed_stance_warning, missed_stances, stride_is_plausible,
+};
 
 /// A recording prepared for stride-by-stride reconstruction.
 #[derive(Debug, Clone)]
@@ -81,6 +84,10 @@ pub struct Gait {
     gyro: [Vec<f64>; 3],
     acc: [Vec<f64>; 3],
     stances: Vec<StillPeriod>,
+    /// Whether each stance is a brief one, found from the gait's rhythm ([`rhythm`]).
+    brief: Vec<bool>,
+    /// The stride period (s) from the gait's rhythm, when it has one.
+    period_s: Option<f64>,
     /// The part of each stance the strides take as at rest (zero velocity).
     rests: Vec<StillPeriod>,
     anchors: Vec<usize>,
@@ -106,39 +113,6 @@ pub(crate) const EDGE_REST_S: f64 = 0.1;
 
 /// How far from a target's time its anchor may be (s).
 pub(crate) const ANCHOR_SEARCH_S: f64 = 0.15;
-
-/// What stance detection finds in a stretch of samples (the gyroscope before its offset is
-/// removed): the gyroscope norm (rad/s), the stances and each one's rest. Every sample's verdict
-/// depends only on the samples within the detector's window of it, so a stretch of a longer
-/// recording finds the same stances away from its ends ([`stream_strides`]).
-struct Detection {
-    norm: Vec<f64>,
-    stances: Vec<StillPeriod>,
-    rests: Vec<StillPeriod>,
-}
-
-fn detect(
-    gyro: &[Vec<f64>; 3],
-    acc: &[Vec<f64>; 3],
-    rate: f64,
-    options: &GaitOptions,
-) -> Detection {
-    let n = gyro[0].len();
-    let norm: Vec<f64> = (0..n)
-        .map(|i| (gyro[0][i].powi(2) + gyro[1][i].powi(2) + gyro[2][i].powi(2)).sqrt())
-        .collect();
-    let stances = match options.stance.detector {
-        Detector::GyroNorm => detect_stances(&norm, rate, &options.stance),
-        Detector::Shoe { .. } => shoe_stances(gyro, acc, rate, &options.stance, options.g0),
-    };
-    let stances = join_without_swing(stances, &norm, rate, &options.stance);
-    let rests = rests_within(&stances, &norm, rate, &options.stance);
-    Detection {
-        norm,
-        stances,
-        rests,
-    }
-}
 
 /// The anchor of each rest: its middle sample, but the first rest's last sample and the last
 /// rest's first, [`EDGE_REST_S`] inside: the first and last stances are where the subject
@@ -187,9 +161,20 @@ impl Gait {
         }
         let Detection {
             norm,
+            stat,
             stances,
             rests,
         } = detect(&gyro, &acc, rate, options);
+        let mut period = PeriodEstimator::new(rate);
+        period.extend(&norm);
+        let period_s = period.period_s();
+        let (stances, rests, brief) = with_brief_stances(
+            &stances,
+            &rests,
+            &stat,
+            &norm,
+            rhythm_of(period_s, rate, options),
+        );
         // As recorded: a low-pass would round off the plateaus of a gyroscope that clips.
         let mut sums = SignalSums::new(rate);
         sums.add_gyro(recording.gyro(), 0..norm.len());
@@ -226,6 +211,8 @@ impl Gait {
             gyro,
             acc,
             stances,
+            brief,
+            period_s,
             rests,
             anchors,
             norm,
@@ -254,6 +241,14 @@ impl Gait {
     /// The stances found.
     pub fn stances(&self) -> &[StillPeriod] {
         &self.stances
+    }
+    /// How many stances are brief ones, found from the gait's rhythm (`strides::rhythm`).
+    pub fn brief_stances(&self) -> usize {
+        self.brief.iter().filter(|&&b| b).count()
+    }
+    /// The stride period (s) of the gait's rhythm, when it has one.
+    pub fn period_s(&self) -> Option<f64> {
+        self.period_s
     }
     /// One anchor sample per stance.
     pub fn anchors(&self) -> &[usize] {

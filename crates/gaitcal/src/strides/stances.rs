@@ -4,6 +4,9 @@ use std::ops::Range;
 
 use crate::segment::{StillPeriod, runs_of_at_least};
 
+use super::GaitOptions;
+use super::rhythm::Rhythm;
+
 /// Which zero-velocity test a sample passes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Detector {
@@ -37,6 +40,7 @@ impl StanceConfig {
         gyro_dps: 30.0,
         min_duration_s: 0.05,
         min_swing_dps: MIN_SWING_DPS,
+        rhythm: true,
         detector: Detector::Shoe {
             acc_sd_mps2: 0.01,
             gyro_sd_dps: 0.1,
@@ -52,6 +56,7 @@ impl StanceConfig {
         gyro_dps: 30.0,
         min_duration_s: 0.06,
         min_swing_dps: MIN_SWING_DPS,
+        rhythm: true,
         detector: Detector::GyroNorm,
     };
 }
@@ -84,6 +89,10 @@ pub struct StanceConfig {
     /// them are one: the foot did not swing (`docs/method.md`, "Stances and strides"); 0 joins
     /// none.
     pub min_swing_dps: f64,
+    /// Whether the brief stances that the gait's rhythm reveals in a swing too long for one
+    /// stride are added to the test's (`strides::rhythm`, docs/method.md): the stances of brisk walking and
+    /// running, still for a few tens of milliseconds.
+    pub rhythm: bool,
     /// The test.
     pub detector: Detector,
 }
@@ -94,18 +103,19 @@ impl Default for StanceConfig {
     }
 }
 
-/// Stances by SHOE: the statistic over a centred window below γ, for long enough.
-pub(crate) fn shoe_stances(
+/// SHOE's statistic at every sample, over a centred window (clipped at the ends): what its
+/// stances keep below γ, and where [`super::rhythm`] looks for the stillest stretch of a swing.
+pub(crate) fn shoe_statistic(
     gyro: &[Vec<f64>; 3],
     acc: &[Vec<f64>; 3],
     rate_hz: f64,
     config: &StanceConfig,
     g0: f64,
-) -> Vec<StillPeriod> {
+) -> Vec<f64> {
     let Detector::Shoe {
         acc_sd_mps2,
         gyro_sd_dps,
-        threshold,
+        ..
     } = config.detector
     else {
         return Vec::new();
@@ -114,27 +124,42 @@ pub(crate) fn shoe_stances(
     let w = ((config.window_s * rate_hz).round() as usize).clamp(1, n.max(1));
     let half = w / 2;
     let (va, vw) = (acc_sd_mps2.powi(2), gyro_sd_dps.to_radians().powi(2));
-    let still = (0..n).map(|k| {
-        let (lo, hi) = (k.saturating_sub(half), (k + w - half).min(n));
-        let m = lo..hi;
-        let len = m.len() as f64;
-        let mean = [0, 1, 2].map(|a| acc[a][m.clone()].iter().sum::<f64>() / len);
-        let norm = (mean[0] * mean[0] + mean[1] * mean[1] + mean[2] * mean[2]).sqrt();
-        if norm == 0.0 {
-            return false;
-        }
-        let up = mean.map(|v| g0 * v / norm);
-        let t: f64 = m
-            .map(|i| {
+    (0..n)
+        .map(|k| {
+            let (lo, hi) = (k.saturating_sub(half), (k + w - half).min(n));
+            let m = lo..hi;
+            let len = m.len() as f64;
+            let mean = [0, 1, 2].map(|a| acc[a][m.clone()].iter().sum::<f64>() / len);
+            let norm = (mean[0] * mean[0] + mean[1] * mean[1] + mean[2] * mean[2]).sqrt();
+            if norm == 0.0 {
+                return f64::INFINITY;
+            }
+            let up = mean.map(|v| g0 * v / norm);
+            m.map(|i| {
                 let da: f64 = (0..3).map(|a| (acc[a][i] - up[a]).powi(2)).sum();
                 let dw: f64 = (0..3).map(|a| gyro[a][i].powi(2)).sum();
                 da / va + dw / vw
             })
             .sum::<f64>()
-            / len;
-        t < threshold
-    });
-    runs_of_at_least(still, config.min_duration_s, rate_hz)
+                / len
+        })
+        .collect()
+}
+
+/// Stances by SHOE: its statistic below γ, for long enough.
+pub(crate) fn shoe_stances(
+    statistic: &[f64],
+    rate_hz: f64,
+    config: &StanceConfig,
+) -> Vec<StillPeriod> {
+    let Detector::Shoe { threshold, .. } = config.detector else {
+        return Vec::new();
+    };
+    runs_of_at_least(
+        statistic.iter().map(|&t| t < threshold),
+        config.min_duration_s,
+        rate_hz,
+    )
 }
 
 /// Stances from the gyroscope norm (rad/s): the largest value over a centred window below the
@@ -160,6 +185,67 @@ pub(crate) fn detect_stances(
         config.min_duration_s,
         rate_hz,
     )
+}
+
+/// What stance detection finds in a stretch of samples (the gyroscope before its offset is
+/// removed): the gyroscope norm (rad/s), the detector's statistic, the stances of its fixed
+/// test and each one's rest. Every sample's verdict depends only on the samples within the
+/// detector's window of it, so a stretch of a longer recording finds the same stances away from
+/// its ends ([`super::stream_strides`]). The brief stances that the gait's rhythm reveals
+/// ([`super::rhythm`]) are added once the whole recording's period is known.
+pub(crate) struct Detection {
+    pub(crate) norm: Vec<f64>,
+    pub(crate) stat: Vec<f64>,
+    pub(crate) stances: Vec<StillPeriod>,
+    pub(crate) rests: Vec<StillPeriod>,
+}
+
+/// The gyroscope norm (rad/s) and the detector's statistic at every sample: SHOE's, or the
+/// squared norm for the gyroscope detector.
+pub(crate) fn stillness(
+    gyro: &[Vec<f64>; 3],
+    acc: &[Vec<f64>; 3],
+    rate: f64,
+    options: &GaitOptions,
+) -> (Vec<f64>, Vec<f64>) {
+    let n = gyro[0].len();
+    let norm: Vec<f64> = (0..n)
+        .map(|i| (gyro[0][i].powi(2) + gyro[1][i].powi(2) + gyro[2][i].powi(2)).sqrt())
+        .collect();
+    let stat = match options.stance.detector {
+        Detector::GyroNorm => norm.iter().map(|v| v * v).collect(),
+        Detector::Shoe { .. } => shoe_statistic(gyro, acc, rate, &options.stance, options.g0),
+    };
+    (norm, stat)
+}
+
+pub(crate) fn detect(
+    gyro: &[Vec<f64>; 3],
+    acc: &[Vec<f64>; 3],
+    rate: f64,
+    options: &GaitOptions,
+) -> Detection {
+    let (norm, stat) = stillness(gyro, acc, rate, options);
+    let stances = match options.stance.detector {
+        Detector::GyroNorm => detect_stances(&norm, rate, &options.stance),
+        Detector::Shoe { .. } => shoe_stances(&stat, rate, &options.stance),
+    };
+    let stances = join_without_swing(stances, &norm, rate, &options.stance);
+    let rests = rests_within(&stances, &norm, rate, &options.stance);
+    Detection {
+        norm,
+        stat,
+        stances,
+        rests,
+    }
+}
+
+/// How a recording's brief stances are searched: from its stride period, when the detector
+/// asks for them and the gait has a rhythm.
+pub(crate) fn rhythm_of(period_s: Option<f64>, rate: f64, options: &GaitOptions) -> Option<Rhythm> {
+    period_s
+        .filter(|_| options.stance.rhythm)
+        .map(|p| Rhythm::new(p, rate, options.stance.min_swing_dps))
 }
 
 /// The gyroscope norm (deg/s) a stride's swing exceeds: between two stances that stay below it
@@ -296,7 +382,14 @@ mod tests {
             vec![0.0; n],
             vec![9.81; n],
         ];
-        let p = shoe_stances(&gyro, &acc, fs, &StanceConfig::SHOE, 9.81);
+        let shoe = |g, a| {
+            shoe_stances(
+                &shoe_statistic(g, a, fs, &StanceConfig::SHOE, 9.81),
+                fs,
+                &StanceConfig::SHOE,
+            )
+        };
+        let p = shoe(&gyro, &acc);
         assert_eq!(p.len(), 2, "{p:?}");
         assert!(p[0].start == 0 && (197..=200).contains(&p[0].end), "{p:?}");
         assert!((300..=303).contains(&p[1].start) && p[1].end == n, "{p:?}");
@@ -304,7 +397,7 @@ mod tests {
         // with σ_ω = 0.1 deg/s lets a pure rotation of up to 32 deg/s pass, as the gyro
         // detector's 30 deg/s).
         let turning = [vec![0.0; n], vec![0.8; n], vec![0.0; n]];
-        assert!(shoe_stances(&turning, &acc, fs, &StanceConfig::SHOE, 9.81).is_empty());
+        assert!(shoe(&turning, &acc).is_empty());
         assert_eq!("shoe".parse::<StanceConfig>().unwrap(), StanceConfig::SHOE);
         assert!("hmm".parse::<StanceConfig>().is_err());
     }
@@ -318,6 +411,7 @@ mod tests {
             gyro_dps: 30.0,
             min_duration_s: 0.1,
             min_swing_dps: MIN_SWING_DPS,
+            rhythm: true,
             detector: Detector::GyroNorm,
         };
         let p = detect_stances(&norm, 100.0, &c);

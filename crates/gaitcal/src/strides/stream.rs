@@ -34,13 +34,14 @@ use super::fit::{check_fit, fit_windows};
 use super::offset::{
     RestOffset, StanceStill, combine_offsets, rest_means, rest_offset, stance_still,
 };
+use super::rhythm::{PeriodEstimator, Rhythm};
 use super::signals::{SignalSums, slow_gyroscope_warning};
-use super::stances::{foot_flat, too_few_stances};
+use super::stances::{Detection, detect, foot_flat, rhythm_of, stillness, too_few_stances};
 use super::windows::{TargetWindows, prepare_chains, target_chains};
 use super::{
-    ANCHOR_SEARCH_S, Detection, Gait, GaitOptions, RecordingFit, RecordingFitOptions, StrideModel,
-    StrideRow, WindowTarget, anchors_of, check_rest_gravity, detect, implausible_warning,
-    stride_is_plausible,
+    ANCHOR_SEARCH_S, Gait, GaitOptions, RecordingFit, RecordingFitOptions, StrideModel, StrideRow,
+    WindowTarget, anchors_of, check_rest_gravity, implausible_warning, missed_stance_warning,
+    missed_stances, stride_is_plausible,
 };
 use crate::error::{Error, Result, ensure_positive};
 use crate::recording::{ColumnMap, RecordingChunks};
@@ -92,7 +93,12 @@ impl StreamedStrides {
         let mut out = String::from(
             "start_s,end_s,sagittal_dx_m,sagittal_dz_m,spatial_horizontal_m,spatial_dz_m,plausible\n",
         );
-        for r in &self.strides {
+        let rows: Vec<[f64; 4]> = self
+            .strides
+            .iter()
+            .map(|r| [r.start_s, r.end_s, r.spatial.horizontal_m, r.spatial.dz_m])
+            .collect();
+        for (r, missed) in self.strides.iter().zip(missed_stances(&rows)) {
             out.push_str(&format!(
                 "{:.4},{:.4},{:.5},{:.5},{:.5},{:.5},{}\n",
                 r.start_s,
@@ -101,7 +107,7 @@ impl StreamedStrides {
                 r.sagittal.dz_m,
                 r.spatial.horizontal_m,
                 r.spatial.dz_m,
-                stride_is_plausible(r.spatial.horizontal_m, r.spatial.dz_m)
+                !missed && stride_is_plausible(r.spatial.horizontal_m, r.spatial.dz_m)
             ));
         }
         out
@@ -171,6 +177,88 @@ struct KeptStance {
     gravity_mps2: f64,
 }
 
+impl KeptStance {
+    /// The figures of the stance `p` with its rest `r`, both indexed in `buffer`.
+    fn new(buffer: &Samples, p: &StillPeriod, r: &StillPeriod, rate_hz: f64) -> Self {
+        let mean_of = |q: Range<usize>| [0, 1, 2].map(|k| mean(&buffer.acc[k][q.clone()]));
+        let shift = |q: &StillPeriod| StillPeriod {
+            start: q.start + buffer.base,
+            end: q.end + buffer.base,
+        };
+        Self {
+            stance: shift(p),
+            rest: shift(r),
+            offset: rest_offset(&buffer.gyro, r, rate_hz),
+            still: stance_still(&buffer.acc, &buffer.gyro, p, rate_hz),
+            foot_flat: mean_of(foot_flat(p)),
+            gravity_mps2: norm3(mean_of(r.range())),
+        }
+    }
+}
+
+/// Pass 1b: the brief stances hidden between the stances kept ([`super::rhythm`]), found in
+/// the samples of each gap that may hide one (with the detector's window on both sides, so
+/// that the statistic is the whole recording's), and merged into `kept` in order. The file is
+/// read again only when a gap asks for it.
+fn add_brief_stances(
+    path: &Path,
+    map: &ColumnMap,
+    rate_hz: f64,
+    rows: usize,
+    options: &GaitOptions,
+    rhythm: Rhythm,
+    kept: Vec<KeptStance>,
+) -> Result<(Vec<KeptStance>, Vec<bool>)> {
+    let gaps: Vec<usize> = (1..kept.len())
+        .filter(|&k| rhythm.may_hide_a_stance(kept[k - 1].stance.end, kept[k].stance.start))
+        .collect();
+    if gaps.is_empty() {
+        let brief = vec![false; kept.len()];
+        return Ok((kept, brief));
+    }
+    let margin = ((options.stance.window_s * rate_hz).round() as usize).max(1) + 1;
+    let mut chunks = RecordingChunks::open(path, map, Some(rate_hz))?;
+    let mut buffer = Samples::new();
+    let mut more = true;
+    let mut found: Vec<Vec<KeptStance>> = Vec::with_capacity(gaps.len());
+    for &k in &gaps {
+        let (end, start) = (kept[k - 1].stance.end, kept[k].stance.start);
+        let (lo, hi) = (end.saturating_sub(margin), start + margin);
+        buffer.drop_before(lo);
+        while more && buffer.end() < hi {
+            more = buffer.append(&mut chunks, rows, [0.0; 3])?;
+        }
+        let (l0, l1) = (lo - buffer.base, hi.min(buffer.end()) - buffer.base);
+        let slice = |a: &[Vec<f64>; 3]| [0, 1, 2].map(|j| a[j][l0..l1].to_vec());
+        let (norm, stat) = stillness(&slice(&buffer.gyro), &slice(&buffer.acc), rate_hz, options);
+        found.push(
+            rhythm
+                .brief_stances(&stat, &norm, end - lo, start - lo)
+                .iter()
+                .map(|b| {
+                    let local = StillPeriod {
+                        start: b.start + l0,
+                        end: b.end + l0,
+                    };
+                    KeptStance::new(&buffer, &local, &local, rate_hz)
+                })
+                .collect(),
+        );
+    }
+    let mut merged = Vec::with_capacity(kept.len());
+    let mut brief = Vec::with_capacity(kept.len());
+    let mut found = gaps.iter().zip(found).peekable();
+    for (k, stance) in kept.into_iter().enumerate() {
+        if let Some((_, f)) = found.next_if(|(g, _)| **g == k) {
+            brief.extend(std::iter::repeat_n(true, f.len()));
+            merged.extend(f);
+        }
+        merged.push(stance);
+        brief.push(false);
+    }
+    Ok((merged, brief))
+}
+
 /// What pass 1 finds: everything the preparation of a recording gives but its samples.
 struct Prepared {
     /// The recording prepared, without its samples: stances, rests, anchors (global sample
@@ -230,10 +318,6 @@ fn prepare(
     let (rate_hz, start_s) = (chunks.rate_hz().unwrap_or(1.0), chunks.start_s());
     let guard = ((options.stance.window_s + 1.0) * rate_hz).ceil() as usize;
     let h = (ANCHOR_SEARCH_S * rate_hz).round() as usize;
-    let shift = |p: &StillPeriod, by: usize| StillPeriod {
-        start: p.start + by,
-        end: p.end + by,
-    };
     // Each time's sample (as Gait::anchor_near rounds it) and, once read, the quietest near it.
     let mut near: Vec<(usize, Option<usize>)> = times
         .iter()
@@ -244,6 +328,7 @@ fn prepare(
     let (mut from, mut more, mut reads) = (0, true, 1);
     let mut peak_radps = 0.0_f64;
     let mut sums = SignalSums::new(rate_hz);
+    let mut period = PeriodEstimator::new(rate_hz);
     loop {
         // Enough samples beyond the guards to make progress, or the end of the file.
         while more && buffer.len() < 2 * guard + rows / 2 {
@@ -255,10 +340,12 @@ fn prepare(
             norm,
             stances,
             rests,
+            ..
         } = detect(&buffer.gyro, &buffer.acc, rate_hz, options);
         peak_radps = norm.iter().fold(peak_radps, |m, &v| m.max(v));
         // Each sample once, in order: the buffer overlaps the one before by its guard.
         let new = sums.samples().max(buffer.base) - buffer.base..buffer.len();
+        period.extend(&norm[new.clone()]);
         sums.add(&buffer.gyro, &buffer.acc, new);
         for (i, quietest) in near.iter_mut().filter(|(_, q)| q.is_none()) {
             if at_end {
@@ -292,15 +379,7 @@ fn prepare(
                 next_from = next_from.min(buffer.base + p.start);
                 break;
             }
-            let mean_of = |q: Range<usize>| [0, 1, 2].map(|k| mean(&buffer.acc[k][q.clone()]));
-            kept.push(KeptStance {
-                stance: shift(p, buffer.base),
-                rest: shift(r, buffer.base),
-                offset: rest_offset(&buffer.gyro, r, rate_hz),
-                still: stance_still(&buffer.acc, &buffer.gyro, p, rate_hz),
-                foot_flat: mean_of(foot_flat(p)),
-                gravity_mps2: norm3(mean_of(r.range())),
-            });
+            kept.push(KeptStance::new(&buffer, p, r, rate_hz));
         }
         if at_end {
             break;
@@ -310,6 +389,14 @@ fn prepare(
         more = buffer.append(&mut chunks, rows, [0.0; 3])?;
         reads += usize::from(more);
     }
+    let period_s = period.period_s();
+    let (kept, brief) = match rhythm_of(period_s, rate_hz, options) {
+        Some(rhythm) => add_brief_stances(path, map, rate_hz, rows, options, rhythm, kept)?,
+        None => {
+            let brief = vec![false; kept.len()];
+            (kept, brief)
+        }
+    };
     if kept.len() < 2 {
         return Err(too_few_stances(
             &name,
@@ -343,6 +430,8 @@ fn prepare(
         gyro: Default::default(),
         acc: Default::default(),
         stances: kept.iter().map(|k| k.stance).collect(),
+        brief,
+        period_s,
         rests,
         anchors,
         norm: Vec::new(),
@@ -394,6 +483,7 @@ fn prepare_strides(
             gyro: std::mem::take(&mut buffer.gyro),
             acc: std::mem::take(&mut buffer.acc),
             stances: Vec::new(),
+            brief: Vec::new(),
             rests: whole
                 .rests
                 .iter()
@@ -468,7 +558,8 @@ pub fn stream_strides(
         rest_gravity_mps2: g.rest_gravity,
         implausible_strides: rows
             .iter()
-            .filter(|r| !stride_is_plausible(r[2], r[3]))
+            .zip(missed_stances(&rows))
+            .filter(|(r, missed)| *missed || !stride_is_plausible(r[2], r[3]))
             .count(),
         strides,
         warnings: g
@@ -476,6 +567,7 @@ pub fn stream_strides(
             .iter()
             .cloned()
             .chain(implausible_warning("3-D", &rows))
+            .chain(missed_stance_warning(&rows))
             .collect(),
     })
 }

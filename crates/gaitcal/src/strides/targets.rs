@@ -142,8 +142,64 @@ pub fn window_target(
     })
 }
 
-/// The largest horizontal displacement of one stride taken as possible (m).
-pub const MAX_STRIDE_DX_M: f64 = 3.0;
+/// The largest horizontal displacement of one stride taken as possible (m): a sprinter's
+/// stride (two steps) is 4–5 m; running strides of 2.6–3.1 m are in the shared run.
+pub const MAX_STRIDE_DX_M: f64 = 5.0;
+
+/// A stride lasting this many times the median of its neighbours' durations spans a missed
+/// stance: one across a missed stance lasts about twice its neighbours, while cadence varies
+/// by a fifth or so from stride to stride (turns, starts and stops).
+pub const MISSED_STANCE_DURATION_RATIO: f64 = 1.7;
+
+/// How many strides on each side are a stride's neighbours for [`missed_stances`].
+const NEIGHBOURS: usize = 4;
+
+/// Whether each stride (start s, end s, …) spans a missed stance: it lasts at least
+/// [`MISSED_STANCE_DURATION_RATIO`] times the median duration of up to [`NEIGHBOURS`] strides
+/// on each side (none with fewer than two neighbours).
+pub(crate) fn missed_stances(strides: &[[f64; 4]]) -> Vec<bool> {
+    let d: Vec<f64> = strides.iter().map(|s| s[1] - s[0]).collect();
+    (0..d.len())
+        .map(|k| {
+            let around: Vec<f64> = (k.saturating_sub(NEIGHBOURS)
+                ..(k + NEIGHBOURS + 1).min(d.len()))
+                .filter(|&j| j != k)
+                .map(|j| d[j])
+                .collect();
+            around.len() >= 2 && d[k] >= MISSED_STANCE_DURATION_RATIO * crate::stats::median(around)
+        })
+        .collect()
+}
+
+/// A warning naming the strides that span a missed stance (the first three), if any.
+pub(crate) fn missed_stance_warning(strides: &[[f64; 4]]) -> Option<String> {
+    let missed = missed_stances(strides);
+    let bad: Vec<usize> = (0..missed.len()).filter(|&k| missed[k]).collect();
+    let first = *bad.first()?;
+    let shown: Vec<String> = bad
+        .iter()
+        .take(3)
+        .map(|&i| {
+            let s = strides[i];
+            format!(
+                "stride {} ({:.2}–{:.2} s, {:.2} s)",
+                i + 1,
+                s[0],
+                s[1],
+                s[1] - s[0]
+            )
+        })
+        .collect();
+    Some(format!(
+        "{} of the {} strides last {MISSED_STANCE_DURATION_RATIO} times their neighbours' or \
+         more, from stride {}: {}{}: a stance missed here, the stride is two",
+        bad.len(),
+        strides.len(),
+        first + 1,
+        shown.join(", "),
+        if bad.len() > 3 { ", …" } else { "" }
+    ))
+}
 
 /// The largest vertical displacement of one stride taken as possible (m): two high risers.
 pub const MAX_STRIDE_DZ_M: f64 = 1.0;
@@ -228,5 +284,33 @@ pub fn whole_recording_target(gait: &Gait, dx_m: Option<f64>, dz_m: Option<f64>)
         dx_m,
         dz_m,
         horizontal: Horizontal::Path,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Strides of 1 s with one of 2.1 s (a stance missed in it) and one of 1.3 s (a slow
+    /// step): only the first is flagged; so is none of two strides alone.
+    #[test]
+    fn a_stride_twice_its_neighbours_spans_a_missed_stance() {
+        let mut t = 0.0;
+        let rows: Vec<[f64; 4]> = [1.0, 1.0, 0.95, 2.1, 1.05, 1.3, 1.0, 1.0]
+            .iter()
+            .map(|d| {
+                t += d;
+                [t - d, t, 1.0, 0.0]
+            })
+            .collect();
+        let flags = missed_stances(&rows);
+        assert_eq!(
+            flags,
+            [false, false, false, true, false, false, false, false]
+        );
+        let w = missed_stance_warning(&rows).unwrap();
+        assert!(w.contains("stride 4 (2.95–5.05 s, 2.10 s)"), "{w}");
+        assert_eq!(missed_stances(&rows[..2]), [false, false]);
+        assert_eq!(missed_stance_warning(&rows[..3]), None);
     }
 }

@@ -59,6 +59,10 @@ pub struct PipelineArgs {
     /// gyro (stances where the gyroscope norm is under --stance-dps over 0.05 s).
     #[arg(long, value_name = "KIND", value_parser = parse::<StanceConfig>)]
     pub detector: Option<StanceConfig>,
+    /// Six-axis: the detector's own stances only, without the brief stances that the gait's
+    /// rhythm finds in a swing too long for one stride (brisk walking, running).
+    #[arg(long)]
+    pub no_rhythm: bool,
     /// Six-axis: the gyroscope axes a sensitivity scales, pitch (y, default) or all.
     #[arg(long, value_name = "AXES", value_parser = parse::<ScaledAxes>)]
     pub axes: Option<ScaledAxes>,
@@ -113,6 +117,7 @@ impl PipelineArgs {
                 let detector = self.detector.unwrap_or_default();
                 StanceConfig {
                     gyro_dps: self.stance_dps.unwrap_or(detector.gyro_dps),
+                    rhythm: detector.rhythm && !self.no_rhythm,
                     ..detector
                 }
             },
@@ -137,6 +142,7 @@ impl PipelineArgs {
         vec![
             ("--stance-dps", self.stance_dps.is_some()),
             ("--detector", self.detector.is_some()),
+            ("--no-rhythm", self.no_rhythm),
             ("--axes", self.axes.is_some()),
             ("--no-impact-step", self.no_impact_step),
             ("--no-tilt-correction", self.no_tilt_correction),

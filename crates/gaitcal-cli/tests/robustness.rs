@@ -667,6 +667,7 @@ fn cases() -> Vec<Case> {
                 "gyro",
                 "--stance-dps",
                 "10",
+                "--no-rhythm",
             ],
             0,
             &[
@@ -709,6 +710,7 @@ fn cases() -> Vec<Case> {
                 "gyro",
                 "--stance-dps",
                 "10",
+                "--no-rhythm",
             ],
             0,
             &[

@@ -157,14 +157,14 @@ fn own_stances(options: &GaitOptions, pyshoe: &Path) {
             for j in 0..ff.len().saturating_sub(1) {
                 let truth = (ff[j + 1].1 - ff[j].1).hypot(ff[j + 1].2 - ff[j].2);
                 path_ref += truth;
-                if let (Some(a), Some(b)) = (at[j], at[j + 1]) {
-                    if b == a + 1 {
-                        let own = r.strides[a].spatial.horizontal_m;
-                        path_own += own;
-                        err.push(own - truth);
-                        let (p, q) = (&rows[ff[j].0], &rows[ff[j + 1].0]);
-                        peer.push((q[px] - p[px]).hypot(q[py] - p[py]) - truth);
-                    }
+                if let (Some(a), Some(b)) = (at[j], at[j + 1])
+                    && b == a + 1
+                {
+                    let own = r.strides[a].spatial.horizontal_m;
+                    path_own += own;
+                    err.push(own - truth);
+                    let (p, q) = (&rows[ff[j].0], &rows[ff[j + 1].0]);
+                    peer.push((q[px] - p[px]).hypot(q[py] - p[py]) - truth);
                 }
             }
             let brief = gait.brief_stances();

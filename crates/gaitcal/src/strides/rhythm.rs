@@ -120,7 +120,7 @@ impl PeriodEstimator {
         let mean = self.sum / self.n;
         let var = self.sum2 / self.n - mean * mean;
         // A constant norm leaves only rounding in the variance.
-        if !(var > 1e-12 * mean * mean) {
+        if var.is_nan() || var <= 1e-12 * mean * mean {
             return None;
         }
         let r: Vec<f64> = (0..=self.max_lag)
@@ -138,7 +138,7 @@ impl PeriodEstimator {
             .filter(|&l| r[l] >= r[l - 1] && r[l] > r[l + 1])
             .collect();
         let best = peaks.iter().map(|&l| r[l]).fold(f64::NAN, f64::max);
-        if !(best >= MIN_RHYTHM_CORRELATION) {
+        if best.is_nan() || best < MIN_RHYTHM_CORRELATION {
             return None;
         }
         let l = *peaks.iter().find(|&&l| r[l] >= PEAK_FRACTION * best)?;

@@ -296,7 +296,7 @@ proptest::proptest! {
 fn a_stretch_with_no_stance_is_flagged_as_no_stride_a_foot_can_make() {
     // The gyroscope detector's test at 10 deg/s finds no stance in the fast walk's motion: one
     // "stride" of 40 s and 28 m, from the standing start (its two pieces joined) to the end.
-    // The gait's rhythm finds the stances hidden in it (35 brief ones, as read whole).
+    // The gait's rhythm finds the stances hidden in it.
     let path = fixture("real/pyshoe/2017-11-22-11-30-14.csv");
     let strict = |rhythm| GaitOptions {
         stance: StanceConfig {
@@ -314,7 +314,14 @@ fn a_stretch_with_no_stance_is_flagged_as_no_stride_a_foot_can_make() {
         4096,
     )
     .unwrap();
-    assert_eq!((found.stances, found.implausible_strides), (37, 0));
+    // One footfall right after the standing start stays hidden (its gap is under 1.25 stride
+    // periods), and the first stride, twice its neighbours, is flagged for it.
+    assert_eq!((found.stances, found.implausible_strides), (37, 1));
+    assert!(
+        found.warnings[0].contains("stride 1 (2.01–4.02 s, 2.01 s): a stance missed here"),
+        "{:?}",
+        found.warnings
+    );
     let options = strict(false);
     let s = stream_strides(&path, &ColumnMap::of(Format::Pyshoe), None, &options, 4096).unwrap();
     assert_eq!((s.strides.len(), s.implausible_strides), (1, 1));

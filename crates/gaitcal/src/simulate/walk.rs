@@ -34,8 +34,10 @@ pub struct WalkConfig {
     pub pitch_rad: f64,
     /// Heading change of each stride (deg).
     pub turn_deg: f64,
-    /// Stance (s); the first and the last are twice as long.
+    /// Stance (s); the first and the last are `standing_s`.
     pub stance_s: f64,
+    /// The standing before the first swing and after the last (s); None for twice `stance_s`.
+    pub standing_s: Option<f64>,
     /// Swing (s).
     pub swing_s: f64,
     /// Gyroscope recorded/true rate.
@@ -48,6 +50,10 @@ pub struct WalkConfig {
     pub gyro_noise_dps: f64,
     /// Accelerometer white noise (m/s² RMS).
     pub acc_noise_mps2: f64,
+    /// A 30 Hz rattle of the gyroscope's y axis (deg/s amplitude) in the stances between
+    /// swings, the sensor ringing after a running impact: the foot is still but no fixed
+    /// threshold says so, and only its stillest instants read zero.
+    pub stance_rattle_dps: f64,
 }
 
 impl Default for WalkConfig {
@@ -61,12 +67,14 @@ impl Default for WalkConfig {
             pitch_rad: 0.5,
             turn_deg: 0.0,
             stance_s: 0.5,
+            standing_s: None,
             swing_s: 0.8,
             sensitivity: 1.0,
             lost_impact_mps: [0.0, 0.0],
             acc_bias_mps2: [0.0; 3],
             gyro_noise_dps: 0.0,
             acc_noise_mps2: 0.0,
+            stance_rattle_dps: 0.0,
         }
     }
 }
@@ -104,6 +112,7 @@ pub fn simulate_walk(config: &WalkConfig, seed: u64) -> Result<SimulatedWalk> {
             config.acc_bias_mps2[0],
             config.acc_bias_mps2[1],
             config.acc_bias_mps2[2],
+            config.stance_rattle_dps,
         ],
     )?;
     if !(config.gyro_noise_dps >= 0.0 && config.acc_noise_mps2 >= 0.0) {
@@ -112,10 +121,12 @@ pub fn simulate_walk(config: &WalkConfig, seed: u64) -> Result<SimulatedWalk> {
         ));
     }
     let (fs, stance, swing) = (config.rate_hz, config.stance_s, config.swing_s);
+    let standing = config.standing_s.unwrap_or(2.0 * stance);
+    ensure_positive("standing (s)", standing)?;
     let n_strides = config.strides;
-    // Swing k starts at 2·stance + k·(stance + swing).
-    let swing_start = |k: usize| 2.0 * stance + k as f64 * (stance + swing);
-    let total = swing_start(n_strides - 1) + swing + 2.0 * stance;
+    // Swing k starts at standing + k·(stance + swing).
+    let swing_start = |k: usize| standing + k as f64 * (stance + swing);
+    let total = swing_start(n_strides - 1) + swing + standing;
     let minimum_jerk = |u: f64| {
         let u = u.clamp(0.0, 1.0);
         10.0 * u.powi(3) - 15.0 * u.powi(4) + 6.0 * u.powi(5)
@@ -123,7 +134,7 @@ pub fn simulate_walk(config: &WalkConfig, seed: u64) -> Result<SimulatedWalk> {
     let turn = config.turn_deg.to_radians();
     // (stride index, phase in the stride) at time t: the stride whose swing started last.
     let phase = |t: f64| -> (usize, f64) {
-        let k = ((t - 2.0 * stance) / (stance + swing)).floor().max(0.0) as usize;
+        let k = ((t - standing) / (stance + swing)).floor().max(0.0) as usize;
         let k = k.min(n_strides - 1);
         (k, minimum_jerk((t - swing_start(k)) / swing))
     };
@@ -172,20 +183,28 @@ pub fn simulate_walk(config: &WalkConfig, seed: u64) -> Result<SimulatedWalk> {
             let lost = Vector3::new(fwd * hd.cos(), fwd * hd.sin(), up);
             f += q.inverse() * lost * fs;
         }
-        let w = (attitude(t - h).inverse() * attitude(t + h)).scaled_axis() / (2.0 * h);
+        let mut w = (attitude(t - h).inverse() * attitude(t + h)).scaled_axis() / (2.0 * h);
+        // In a stance between two swings: after swing k ends, before swing k + 1 starts.
+        let k = ((t - standing) / (stance + swing)).floor();
+        let since_landing = t - (swing_start(k.max(0.0) as usize) + swing);
+        if k >= 0.0 && (k as usize) + 1 < n_strides && (0.0..stance).contains(&since_landing) {
+            w.y += config.stance_rattle_dps.to_radians()
+                * (std::f64::consts::TAU * 30.0 * since_landing).sin();
+        }
         for k in 0..3 {
             gyro[k].push(w[k] * config.sensitivity + gyro_noise.sample(&mut rng));
             acc[k].push(f[k] + acc_noise.sample(&mut rng));
         }
     }
     let recording = crate::recording::Recording::new(format!("walk (seed {seed})"), fs, gyro, acc)?;
-    // Stance middles (the first and last stances are twice as long).
-    let anchor_before = |k: usize| swing_start(k) - if k == 0 { stance } else { 0.5 * stance };
+    // Stance middles (the first and last stances are the standing).
+    let anchor_before =
+        |k: usize| swing_start(k) - if k == 0 { 0.5 * standing } else { 0.5 * stance };
     let anchor_after = |k: usize| {
         swing_start(k)
             + swing
             + if k + 1 == n_strides {
-                stance
+                0.5 * standing
             } else {
                 0.5 * stance
             }

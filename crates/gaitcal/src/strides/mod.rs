@@ -49,6 +49,7 @@ mod rhythm;
 mod signals;
 mod stances;
 mod stream;
+mod streamed;
 mod targets;
 mod windows;
 

@@ -70,7 +70,9 @@ impl PeriodEstimator {
     pub(crate) fn new(rate_hz: f64) -> Self {
         let block = ((rate_hz / PERIOD_RATE_HZ).round() as usize).max(1);
         let reduced = rate_hz / block as f64;
-        let max_lag = (SLOWEST_STRIDE_S * reduced).ceil() as usize + 1;
+        // The reduced rate is about 50 Hz, below 75 Hz unless the rate is beyond any block
+        // (over 50 × usize::MAX Hz), which the bound keeps from an absurd allocation.
+        let max_lag = ((SLOWEST_STRIDE_S * reduced).ceil().min(1000.0) as usize) + 1;
         Self {
             block,
             rate_hz: reduced,

@@ -62,6 +62,7 @@ fn options_from_args() -> GaitOptions {
             "--window" => o.stance.window_s = w[1].parse().unwrap(),
             "--min-swing-dps" => o.stance.min_swing_dps = w[1].parse().unwrap(),
             "--rhythm" => o.stance.rhythm = w[1] == "on",
+            "--gravity-s" => o.gravity_s = w[1].parse().unwrap(),
             "--acc-noise" => o.zupt.acc_noise = w[1].parse().unwrap(),
             "--kappa" => o.zupt.acc_error_per_mps2 = w[1].parse().unwrap(),
             "--gyro-noise" => o.zupt.gyro_noise = w[1].parse::<f64>().unwrap().to_radians(),

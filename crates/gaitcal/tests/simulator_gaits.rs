@@ -89,5 +89,17 @@ fn runs_with_brief_ringing_stances_give_one_stance_per_footfall_and_their_distan
             (own / truth - 1.0).abs() < 0.03,
             "{cadence}: {own} vs {truth}"
         );
+        // The fixed test alone sees only the standing at both ends.
+        let fixed = GaitOptions {
+            stance: StanceConfig {
+                rhythm: false,
+                ..StanceConfig::SHOE
+            },
+            ..GaitOptions::default()
+        };
+        assert_eq!(
+            Gait::new(&walk.recording, &fixed).unwrap().stances().len(),
+            2
+        );
     }
 }

@@ -245,6 +245,7 @@ fn recording(
             r.stances,
             r.velocity_error
         );
+        println!("  {}", r.gait);
         println!(
             "  {:>6} {:>9} {:>9} {:>12} {:>9} {:>12} {:>9}",
             "stride", "start (s)", "end (s)", "3-D dx (m)", "dz (m)", "2-D dx (m)", "dz (m)"

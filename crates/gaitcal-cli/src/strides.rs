@@ -75,6 +75,7 @@ pub fn run(a: StridesArgs) -> Result<(), Failure> {
         r.stances,
         r.strides.len()
     );
+    println!("  {}", r.gait);
     let o = r.gyro_offset_radps.map(f64::to_degrees);
     println!(
         "  gyroscope offset [{:.3}, {:.3}, {:.3}] deg/s; gravity at rest {:.4} m/s²",

@@ -318,7 +318,10 @@ fn a_stretch_with_no_stance_is_flagged_as_no_stride_a_foot_can_make() {
     // periods), and the first stride, twice its neighbours, is flagged for it.
     assert_eq!((found.stances, found.implausible_strides), (37, 1));
     assert!(
-        found.warnings[0].contains("stride 1 (2.01–4.02 s, 2.01 s): a stance missed here"),
+        found
+            .warnings
+            .iter()
+            .any(|w| w.contains("stride 1 (2.01–4.02 s, 2.01 s): a stance missed here")),
         "{:?}",
         found.warnings
     );

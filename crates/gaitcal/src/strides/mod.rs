@@ -41,6 +41,7 @@ use crate::strapdown3d::{Strapdown3d, Strapdown3dOptions};
 use crate::zupt::{ZuptOptions, ZuptSmoother};
 
 mod accel;
+mod events;
 mod fit;
 mod offset;
 mod options;
@@ -54,6 +55,8 @@ mod targets;
 mod windows;
 
 pub use accel::{AccCorrection, AccModel, GravityCheck, RestSamples};
+use events::brief_stance_warning;
+pub use events::{GaitSummary, StanceInterval, Temporal};
 pub use fit::{
     DEFAULT_RECORDING_BRACKET, RecordingFit, RecordingFitOptions, TargetResult,
     calibrate_recording, evaluate_targets, fit_recording,
@@ -135,6 +138,19 @@ fn anchors_of(rests: &[StillPeriod], rate: f64) -> Vec<usize> {
         .collect()
 }
 
+/// The median |f̄| over the rests, the brief ones left out when there are others: a brief
+/// stance's one sample reads the foot's acceleration at its stillest instant too (10.9 m/s²
+/// over the brisk walk's brief stances, 9.80 over its rested ones).
+fn rest_gravity_of(gravity: impl Iterator<Item = f64>, brief: &[bool]) -> f64 {
+    let all: Vec<(f64, bool)> = gravity.zip(brief.iter().copied()).collect();
+    let rested: Vec<f64> = all.iter().filter(|(_, b)| !b).map(|(g, _)| *g).collect();
+    if rested.is_empty() {
+        median(all.iter().map(|(g, _)| *g).collect())
+    } else {
+        median(rested)
+    }
+}
+
 fn check_rest_gravity(name: &str, rest_gravity: f64, options: &GaitOptions) -> Result<()> {
     if rest_gravity.is_nan() || rest_gravity <= 0.1 * options.g0 {
         return Err(Error::invalid(format!(
@@ -203,8 +219,9 @@ impl Gait {
         let mean_of = |r: Range<usize>| [0, 1, 2].map(|k| mean(&acc[k][r.clone()]));
         let stance_means = stances.iter().map(|p| mean_of(foot_flat(p))).collect();
         let rest_means = rest_means(&stills);
-        let rest_gravity = median(rests.iter().map(|p| norm3(mean_of(p.range()))).collect());
+        let rest_gravity = rest_gravity_of(rests.iter().map(|p| norm3(mean_of(p.range()))), &brief);
         check_rest_gravity(recording.name(), rest_gravity, options)?;
+        let brief_warning = brief_stance_warning(&brief);
         Ok(Self {
             name: recording.name().to_string(),
             rate_hz: rate,
@@ -231,6 +248,7 @@ impl Gait {
                 .chain(sums.pitch_axis_warning(options.scaled_axes))
                 .chain(sums.clipping_warnings(rate))
                 .chain(offset_warning)
+                .chain(brief_warning)
                 .collect(),
         })
     }

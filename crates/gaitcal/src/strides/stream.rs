@@ -39,13 +39,13 @@ use super::windows::{TargetWindows, prepare_chains, target_chains};
 use super::{
     ANCHOR_SEARCH_S, Gait, GaitOptions, RecordingFit, RecordingFitOptions, StrideModel,
     WindowTarget, anchors_of, check_rest_gravity, implausible_warning, missed_stance_warning,
-    missed_stances, stride_is_plausible,
+    missed_stances, rest_gravity_of, stride_is_plausible,
 };
 use crate::error::{Error, Result, ensure_positive};
 use crate::recording::{ColumnMap, RecordingChunks};
 use crate::schema;
 use crate::segment::StillPeriod;
-use crate::stats::{mean, median, norm3};
+use crate::stats::{mean, norm3};
 
 pub use super::streamed::StreamedStrides;
 
@@ -347,7 +347,7 @@ fn prepare(
     let rests: Vec<StillPeriod> = kept.iter().map(|k| k.rest).collect();
     let offsets: Vec<RestOffset> = kept.iter().map(|k| k.offset).collect();
     let (gyro_offset, offset_warning) = combine_offsets(&offsets, options.gyro_offset);
-    let rest_gravity = median(kept.iter().map(|k| k.gravity_mps2).collect());
+    let rest_gravity = rest_gravity_of(kept.iter().map(|k| k.gravity_mps2), &brief);
     check_rest_gravity(&name, rest_gravity, options)?;
     let anchors = anchors_of(&rests, rate_hz);
     let near = near
@@ -361,6 +361,7 @@ fn prepare(
         })
         .collect();
     let stills: Vec<StanceStill> = kept.iter().map(|k| k.still).collect();
+    let brief_warning = super::events::brief_stance_warning(&brief);
     let gait = Gait {
         name,
         rate_hz,
@@ -387,6 +388,7 @@ fn prepare(
             .chain(sums.pitch_axis_warning(options.scaled_axes))
             .chain(sums.clipping_warnings(rate_hz))
             .chain(offset_warning)
+            .chain(brief_warning)
             .collect(),
     };
     Ok(Prepared {
@@ -492,6 +494,9 @@ pub fn stream_strides(
         samples: prepared.samples,
         chunks: prepared.chunks,
         stances: g.stances.len(),
+        gait: g.summary(),
+        stance_intervals: g.stance_intervals(),
+        temporal: g.temporal(),
         gyro_offset_radps: g.gyro_offset,
         rest_gravity_mps2: g.rest_gravity,
         implausible_strides: rows

@@ -2,7 +2,9 @@
 
 use serde::Serialize;
 
-use super::{StrideRow, missed_stances, stride_is_plausible};
+use super::{
+    GaitSummary, StanceInterval, StrideRow, Temporal, missed_stances, stride_is_plausible,
+};
 
 /// The strides of a recording read chunk by chunk ([`super::stream_strides`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -19,6 +21,12 @@ pub struct StreamedStrides {
     pub chunks: usize,
     /// The stances found.
     pub stances: usize,
+    /// What gait the recording shows.
+    pub gait: GaitSummary,
+    /// Every stance's start and end.
+    pub stance_intervals: Vec<StanceInterval>,
+    /// Each stride's temporal parameters, from its stance to the next.
+    pub temporal: Vec<Temporal>,
     /// The gyroscope offset removed (rad/s).
     pub gyro_offset_radps: [f64; 3],
     /// The median |f̄| over the rests (m/s²), the gravity the 3-D strides subtract.
@@ -43,23 +51,34 @@ impl StreamedStrides {
     /// within what a foot can do.
     pub fn to_csv(&self) -> String {
         let mut out = String::from(
-            "start_s,end_s,sagittal_dx_m,sagittal_dz_m,spatial_horizontal_m,spatial_dz_m,plausible\n",
+            "start_s,end_s,sagittal_dx_m,sagittal_dz_m,spatial_horizontal_m,spatial_dz_m,\
+             stance_start_s,stance_end_s,stride_time_s,stance_time_s,swing_time_s,cadence_spm,\
+             plausible\n",
         );
         let rows: Vec<[f64; 4]> = self
             .strides
             .iter()
             .map(|r| [r.start_s, r.end_s, r.spatial.horizontal_m, r.spatial.dz_m])
             .collect();
-        for (r, missed) in self.strides.iter().zip(missed_stances(&rows)) {
+        let cell =
+            |v: Option<f64>, digits: usize| v.map_or(String::new(), |v| format!("{v:.digits$}"));
+        for (k, (r, missed)) in self.strides.iter().zip(missed_stances(&rows)).enumerate() {
+            let (stance, t) = (self.stance_intervals.get(k), self.temporal.get(k));
             out.push_str(&format!(
-                "{:.4},{:.4},{:.5},{:.5},{:.5},{:.5},{}\n",
+                "{:.4},{:.4},{:.5},{:.5},{:.5},{:.5},{},{},{},{},{},{},{}\n",
                 r.start_s,
                 r.end_s,
                 r.sagittal.dx_m,
                 r.sagittal.dz_m,
                 r.spatial.horizontal_m,
                 r.spatial.dz_m,
-                !missed && stride_is_plausible(r.spatial.horizontal_m, r.spatial.dz_m)
+                cell(stance.map(|s| s.start_s), 4),
+                cell(stance.map(|s| s.end_s), 4),
+                cell(t.and_then(|t| t.stride_time_s), 4),
+                cell(t.and_then(|t| t.stance_time_s), 4),
+                cell(t.map(|t| t.swing_time_s), 4),
+                cell(t.and_then(|t| t.cadence_spm), 2),
+                !missed && stride_is_plausible(r.spatial.horizontal_m, r.spatial.dz_m),
             ));
         }
         out

@@ -63,6 +63,10 @@ pub struct PipelineArgs {
     /// rhythm finds in a swing too long for one stride (brisk walking, running).
     #[arg(long)]
     pub no_rhythm: bool,
+    /// Six-axis fits: take targets across a stride that lasts about twice its neighbours (a
+    /// stance missed there), which are refused otherwise.
+    #[arg(long)]
+    pub allow_missed_stances: bool,
     /// Six-axis: the gyroscope axes a sensitivity scales, pitch (y, default) or all.
     #[arg(long, value_name = "AXES", value_parser = parse::<ScaledAxes>)]
     pub axes: Option<ScaledAxes>,
@@ -126,6 +130,7 @@ impl PipelineArgs {
             scaled_axes: self.axes.unwrap_or_default(),
             impact_step: !self.no_impact_step,
             tilt_correction: !self.no_tilt_correction,
+            allow_missed_stances: self.allow_missed_stances,
             ..GaitOptions::default()
         })
     }
@@ -143,6 +148,7 @@ impl PipelineArgs {
             ("--stance-dps", self.stance_dps.is_some()),
             ("--detector", self.detector.is_some()),
             ("--no-rhythm", self.no_rhythm),
+            ("--allow-missed-stances", self.allow_missed_stances),
             ("--axes", self.axes.is_some()),
             ("--no-impact-step", self.no_impact_step),
             ("--no-tilt-correction", self.no_tilt_correction),

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use gaitcal::recording::{ColumnMap, Foot, Format, read_recording};
 use gaitcal::stats::mean_abs;
-use gaitcal::strides::{Gait, GaitOptions, StanceConfig};
+use gaitcal::strides::{Gait, GaitOptions, Method, StanceConfig};
 
 fn fixture(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -245,4 +245,38 @@ fn a_stride_across_a_missed_stance_is_flagged() {
         "{:?}",
         r.warnings
     );
+}
+
+/// A fit refuses a target across a stride that spans a missed stance, naming both, unless told
+/// to allow it: the fixed test alone misses most stances of the 2017-11-27 walk, and the
+/// distance walked (one target over every stride) then spans strides two and three footfalls
+/// long; with the rhythm's stances the same target fits.
+#[test]
+fn a_target_across_a_missed_stance_is_refused() {
+    let rec = read_recording(
+        &fixture("pyshoe/2017-11-27-11-13-10.csv"),
+        &ColumnMap::of(Format::Pyshoe),
+        None,
+    )
+    .unwrap();
+    let fit = |rhythm: bool, allow: bool| {
+        let options = GaitOptions {
+            stance: StanceConfig {
+                rhythm,
+                ..StanceConfig::SHOE
+            },
+            allow_missed_stances: allow,
+            ..GaitOptions::default()
+        };
+        let gait = Gait::new(&rec, &options).unwrap();
+        let target = gaitcal::strides::whole_recording_target(&gait, Some(22.0), None);
+        gaitcal::strides::fit_recording(&gait, &[target], Method::Spatial, (0.8, 1.2))
+    };
+    let e = fit(false, false).unwrap_err().to_string();
+    assert!(
+        e.contains("spans stride") && e.contains("a stance was missed there"),
+        "{e}"
+    );
+    assert!(fit(false, true).is_ok());
+    assert!(fit(true, false).is_ok());
 }

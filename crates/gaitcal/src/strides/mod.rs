@@ -76,7 +76,8 @@ pub use targets::{
     whole_recording_target, window_target,
 };
 pub(crate) use targets::{
-    implausible_warning, missed_stance_warning, missed_stances, stride_is_plausible,
+    duration_ratios, implausible_warning, missed_stance_warning, missed_stances,
+    stride_is_plausible,
 };
 
 /// A recording prepared for stride-by-stride reconstruction.

@@ -134,6 +134,9 @@ pub struct GaitOptions {
     pub gyro_offset: GyroOffset,
     /// The noise model of the ZUPT smoother (`ekf`); its g₀ is the stances' gravity.
     pub zupt: ZuptOptions,
+    /// Whether a fit takes targets that span a stride across a missed stance
+    /// ([`super::MISSED_STANCE_DURATION_RATIO`]); by default it refuses them.
+    pub allow_missed_stances: bool,
 }
 
 impl Default for GaitOptions {
@@ -150,6 +153,7 @@ impl Default for GaitOptions {
             impact_power: IMPACT_POWER,
             gyro_offset: GyroOffset::default(),
             zupt: ZuptOptions::default(),
+            allow_missed_stances: false,
         }
     }
 }

@@ -35,7 +35,7 @@ use super::offset::{
 use super::rhythm::{PeriodEstimator, Rhythm};
 use super::signals::{SignalSums, slow_gyroscope_warning};
 use super::stances::{Detection, detect, foot_flat, rhythm_of, stillness, too_few_stances};
-use super::windows::{TargetWindows, prepare_chains, target_chains};
+use super::windows::{TargetWindows, prepare_chains, refuse_missed_stances, target_chains};
 use super::{
     ANCHOR_SEARCH_S, Gait, GaitOptions, RecordingFit, RecordingFitOptions, StrideModel,
     WindowTarget, anchors_of, check_rest_gravity, implausible_warning, missed_stance_warning,
@@ -541,6 +541,7 @@ pub fn stream_fit(
     let prepared = prepare(path, map, rate_hz, &options.gait, rows, &times)?;
     let g = &prepared.gait;
     let windows: Vec<[usize; 2]> = prepared.near.chunks(2).map(|w| [w[0], w[1]]).collect();
+    refuse_missed_stances(g, targets, &windows)?;
     let chains = target_chains(&g.rests, g.rate_hz, targets, &windows)?;
     let mut pairs: Vec<[usize; 2]> = chains
         .iter()

@@ -154,10 +154,9 @@ pub const MISSED_STANCE_DURATION_RATIO: f64 = 1.7;
 /// How many strides on each side are a stride's neighbours for [`missed_stances`].
 const NEIGHBOURS: usize = 4;
 
-/// Whether each stride (start s, end s, …) spans a missed stance: it lasts at least
-/// [`MISSED_STANCE_DURATION_RATIO`] times the median duration of up to [`NEIGHBOURS`] strides
-/// on each side (none with fewer than two neighbours).
-pub(crate) fn missed_stances(strides: &[[f64; 4]]) -> Vec<bool> {
+/// Each stride's duration (start s, end s, …) over the median of up to [`NEIGHBOURS`] strides'
+/// on each side; None with fewer than two neighbours.
+pub(crate) fn duration_ratios(strides: &[[f64; 4]]) -> Vec<Option<f64>> {
     let d: Vec<f64> = strides.iter().map(|s| s[1] - s[0]).collect();
     (0..d.len())
         .map(|k| {
@@ -166,8 +165,17 @@ pub(crate) fn missed_stances(strides: &[[f64; 4]]) -> Vec<bool> {
                 .filter(|&j| j != k)
                 .map(|j| d[j])
                 .collect();
-            around.len() >= 2 && d[k] >= MISSED_STANCE_DURATION_RATIO * crate::stats::median(around)
+            (around.len() >= 2).then(|| d[k] / crate::stats::median(around))
         })
+        .collect()
+}
+
+/// Whether each stride spans a missed stance: it lasts at least
+/// [`MISSED_STANCE_DURATION_RATIO`] times its neighbours' median ([`duration_ratios`]).
+pub(crate) fn missed_stances(strides: &[[f64; 4]]) -> Vec<bool> {
+    duration_ratios(strides)
+        .into_iter()
+        .map(|r| r.is_some_and(|r| r >= MISSED_STANCE_DURATION_RATIO))
         .collect()
 }
 

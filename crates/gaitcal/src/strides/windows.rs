@@ -62,6 +62,7 @@ pub(super) fn target_windows(gait: &Gait, targets: &[WindowTarget]) -> Result<Ta
         .iter()
         .map(|t| [gait.anchor_near(t.start_s), gait.anchor_near(t.end_s)])
         .collect();
+    refuse_missed_stances(gait, targets, &windows)?;
     let anchors = target_chains(&gait.rests, gait.rate_hz, targets, &windows)?;
     let (strides, chains) = prepare_chains(&anchors, |a, b| gait.window(a, b))?;
     Ok(TargetWindows {
@@ -69,6 +70,49 @@ pub(super) fn target_windows(gait: &Gait, targets: &[WindowTarget]) -> Result<Ta
         chains,
         windows,
     })
+}
+
+/// Refuses a target whose window holds a stride of the recording that spans a missed stance
+/// ([`super::missed_stances`]): its strides would integrate across the stance, and the fit
+/// would take two strides' error as one's. `allow_missed_stances` lets them through.
+pub(super) fn refuse_missed_stances(
+    gait: &Gait,
+    targets: &[WindowTarget],
+    windows: &[[usize; 2]],
+) -> Result<()> {
+    if gait.options.allow_missed_stances {
+        return Ok(());
+    }
+    let rows: Vec<[f64; 4]> = gait
+        .anchors
+        .windows(2)
+        .map(|a| [gait.time_s(a[0]), gait.time_s(a[1]), 0.0, 0.0])
+        .collect();
+    let margin = (ANCHOR_SEARCH_S * gait.rate_hz).round() as usize;
+    for (k, ratio) in super::duration_ratios(&rows).into_iter().enumerate() {
+        let Some(ratio) = ratio.filter(|&r| r >= super::MISSED_STANCE_DURATION_RATIO) else {
+            continue;
+        };
+        let (a, b) = (gait.anchors[k], gait.anchors[k + 1]);
+        if let Some(j) = windows
+            .iter()
+            .position(|w| w[0] <= a + margin && b <= w[1] + margin)
+        {
+            return Err(Error::invalid(format!(
+                "the target {} ({:.3}–{:.3} s) spans stride {} ({:.2}–{:.2} s), which lasts \
+                 {ratio:.1} times its neighbours: a stance was missed there, and the target's \
+                 strides would run across it; give targets that leave it out, or allow strides \
+                 across missed stances",
+                j + 1,
+                targets[j].start_s,
+                targets[j].end_s,
+                k + 1,
+                rows[k][0],
+                rows[k][1],
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// The anchors of each target's chain of strides, from its window (the anchors nearest its

@@ -27,7 +27,7 @@ def client():
 
 
 def recordings(tmp_path):
-    """The six PyShoe recordings with their targets, and a broken one (a truncated row)."""
+    """The eight PyShoe recordings with their targets, and a broken one (a truncated row)."""
     files = sorted(p for p in PYSHOE.glob("*.csv") if not p.stem.endswith(("_targets", "_footfalls")))
     broken = tmp_path / "broken.csv"
     text = files[0].read_text().splitlines()
@@ -46,7 +46,7 @@ def test_a_study_of_recordings_equals_serial_calls_and_a_broken_file_is_a_row(cl
     assert bad["status"] == "error" and bad["error_type"] == "ParseError"
     assert "broken.csv:501:" in bad["error"]  # text[500] is the file's line 501
     good = table[table["status"] != "error"]
-    assert len(good) == 6
+    assert len(good) == 8
     for _, row in good.iterrows():
         rec = gaitcal.read_recording(row["file"], format="pyshoe")
         serial = gaitcal.fit_recording(rec, row["file"].replace(".csv", "_targets.csv"), axes="all", strict=False)

@@ -199,3 +199,26 @@ def test_a_fit_in_chunks_is_the_fit_read_whole():
     assert chunked.to_dict() == whole.to_dict() and chunked.converged
     with pytest.raises(gaitcal.ParameterError, match="a count must be 0 or more"):
         gaitcal.stream_fit(path, targets, format="pyshoe", chunk_samples=-5)
+
+
+def test_a_run_has_a_stance_per_footfall_with_its_events_and_temporal_parameters():
+    """The LLIO run: 29 stances for 29 footfalls, 16 of them brief (found from the gait's
+    rhythm); every stance's start and end, each stride's times with gaitmap's definitions
+    (stride = stance + swing, cadence = 120 / stride), and the gait summary."""
+    rec = gaitcal.read_recording(FIXTURES / "real" / "sensorconnect" / "SensorConnectData_35.csv",
+                                 format="pyshoe")
+    r = gaitcal.reconstruct_strides(rec).to_dict()
+    footfalls = (FIXTURES / "real" / "sensorconnect" / "SensorConnectData_35_footfalls.csv").read_text()
+    assert r["stances"] == len(footfalls.splitlines()) - 1 == 29
+    assert len(r["stance_intervals"]) == 29 and sum(s["brief"] for s in r["stance_intervals"]) == 16
+    assert r["gait"]["brief_stances"] == 16 and 120 < r["gait"]["cadence_spm"] < 150
+    strides = r["strides"]
+    assert strides[0]["stride_time_s"] is None and strides[0]["swing_time_s"] > 0
+    for s, (a, b) in zip(strides[1:], zip(r["stance_intervals"][1:], r["stance_intervals"][2:])):
+        assert s["stride_time_s"] == pytest.approx(b["start_s"] - a["start_s"], abs=1e-12)
+        assert s["stance_time_s"] + s["swing_time_s"] == pytest.approx(s["stride_time_s"], abs=1e-12)
+        assert s["cadence_spm"] == pytest.approx(120 / s["stride_time_s"])
+        assert not s["missed_stance"] and s["plausible"]
+    frame = gaitcal.reconstruct_strides(rec).strides_frame()
+    assert {"stride_time_s", "stance_time_s", "swing_time_s", "cadence_spm", "missed_stance"} <= set(frame.columns)
+    assert any("brief" in w for w in r["warnings"])

@@ -1060,3 +1060,62 @@ fn outputs_never_overwrite_the_targets_or_the_sensor_file() {
     std::fs::remove_file(&sensor6).unwrap();
     assert_eq!(snapshot(dir.path()), before);
 }
+
+/// The run's report holds every stance's start and end and each stride's temporal parameters;
+/// a fit whose target spans a stride across a missed stance (the fixed test alone, on the
+/// brisk walk) is refused with exit 2 naming it, and taken with --allow-missed-stances.
+#[test]
+fn stance_events_in_the_report_and_targets_across_a_missed_stance_refused() {
+    let run = fixture("real/sensorconnect/SensorConnectData_35.csv");
+    let out = gaitcal()
+        .args(["stairs", &run, "--format", "pyshoe", "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let intervals = r["stance_intervals"].as_array().unwrap();
+    assert_eq!(
+        (intervals.len(), r["gait"]["brief_stances"].as_u64()),
+        (29, Some(16))
+    );
+    let s = &r["strides"][5];
+    let (stride, stance, swing) = (
+        s["stride_time_s"].as_f64().unwrap(),
+        s["stance_time_s"].as_f64().unwrap(),
+        s["swing_time_s"].as_f64().unwrap(),
+    );
+    assert!(
+        (stance + swing - stride).abs() < 1e-12 && (0.6..1.0).contains(&stride),
+        "{s}"
+    );
+    assert_eq!(r["missed_stance_strides"].as_u64(), Some(0));
+
+    let walk = fixture("real/pyshoe/2017-11-27-11-13-10.csv");
+    let args = [
+        "fit",
+        &walk,
+        "--format",
+        "pyshoe",
+        "--total-distance",
+        "25",
+        "--no-rhythm",
+    ];
+    let (code, err) = fails(&args);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("spans stride") && err.contains("a stance was missed there"),
+        "{err}"
+    );
+    let out = gaitcal()
+        .args(args)
+        .arg("--allow-missed-stances")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_ne!(out.status.code(), Some(2), "{err}");
+    assert!(!err.contains("a stance was missed there"), "{err}");
+}

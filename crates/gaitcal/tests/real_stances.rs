@@ -280,3 +280,54 @@ fn a_target_across_a_missed_stance_is_refused() {
     assert!(fit(false, true).is_ok());
     assert!(fit(true, false).is_ok());
 }
+
+/// A recording that starts and ends mid-walk (the brisk walk from 0.3 s after its first
+/// footfall to 0.3 s after its last but one): the brief stances before the first stance the
+/// fixed test finds, and after its last, are found too, one per footfall; read in chunks, the
+/// same stances and strides.
+#[test]
+fn a_recording_cut_mid_walk_has_a_stance_per_footfall_and_streams_the_same() {
+    let name = "pyshoe/2017-11-27-11-25-12";
+    let path = fixture(&format!("{name}.csv"));
+    let text = std::fs::read_to_string(&path).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let ff: Vec<usize> = rows(&fixture(&format!("{name}_footfalls.csv")))
+        .iter()
+        .map(|r| r[0] as usize)
+        .collect();
+    let (from, to) = (ff[0] + 60, ff[ff.len() - 2] + 60);
+    let dir = tempfile::tempdir().unwrap();
+    let cut = dir.path().join("cut.csv");
+    let body: Vec<&str> = lines[1 + from..1 + to].to_vec();
+    std::fs::write(&cut, format!("{}\n{}\n", lines[0], body.join("\n"))).unwrap();
+    let inside: Vec<usize> = ff
+        .iter()
+        .filter(|&&s| s > from && s < to)
+        .map(|s| s - from)
+        .collect();
+    let map = ColumnMap::of(Format::Pyshoe);
+    // The rate given, as a chunked read needs it (the time column is checked against it).
+    let rate = read_recording(&cut, &map, None).unwrap().rate_hz();
+    let rec = read_recording(&cut, &map, Some(rate)).unwrap();
+    let gait = Gait::new(&rec, &GaitOptions::default()).unwrap();
+    let tol = (0.15 * rec.rate_hz()).round() as usize;
+    let found = inside
+        .iter()
+        .filter(|&&s| {
+            gait.stances()
+                .iter()
+                .any(|p| p.start <= s + tol && s.saturating_sub(tol) < p.end)
+        })
+        .count();
+    assert_eq!((gait.stances().len(), found), (inside.len(), inside.len()));
+    let streamed = gaitcal::strides::stream_strides(
+        &cut,
+        &map,
+        Some(rec.rate_hz()),
+        &GaitOptions::default(),
+        1024,
+    )
+    .unwrap();
+    assert_eq!(streamed.stance_intervals, gait.stance_intervals());
+    assert_eq!(streamed.strides, gait.reconstruct(1.0).unwrap().strides);
+}

@@ -235,19 +235,33 @@ pub(crate) fn with_brief_stances(
     rhythm: Option<Rhythm>,
 ) -> (Vec<StillPeriod>, Vec<StillPeriod>, Vec<bool>) {
     let mut out = (Vec::new(), Vec::new(), Vec::new());
-    for (k, (p, r)) in stances.iter().zip(rests).enumerate() {
-        if let (Some(q), Some(rhythm)) = (k.checked_sub(1).map(|j| stances[j]), rhythm) {
-            for b in rhythm.brief_stances(stat, norm, q.end, p.start) {
-                out.0.push(b);
-                out.1.push(b);
-                out.2.push(true);
-            }
+    for (k, [end, start]) in gaps(stances, stat.len()).into_iter().enumerate() {
+        for b in rhythm.map_or_else(Vec::new, |r| r.brief_stances(stat, norm, end, start)) {
+            out.0.push(b);
+            out.1.push(b);
+            out.2.push(true);
         }
-        out.0.push(*p);
-        out.1.push(*r);
-        out.2.push(false);
+        if let (Some(p), Some(r)) = (stances.get(k), rests.get(k)) {
+            out.0.push(*p);
+            out.1.push(*r);
+            out.2.push(false);
+        }
     }
     out
+}
+
+/// The stretches where brief stances may hide, `[end, start)`: before the first stance (a
+/// recording that starts mid-walk), between each two, and after the last, in a recording of
+/// `n` samples; one more than the stances.
+pub(crate) fn gaps(stances: &[StillPeriod], n: usize) -> Vec<[usize; 2]> {
+    (0..=stances.len())
+        .map(|k| {
+            [
+                k.checked_sub(1).map_or(0, |j| stances[j].end),
+                stances.get(k).map_or(n, |p| p.start),
+            ]
+        })
+        .collect()
 }
 
 #[cfg(test)]

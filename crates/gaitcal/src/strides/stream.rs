@@ -32,7 +32,7 @@ use super::fit::{check_fit, fit_windows};
 use super::offset::{
     RestOffset, StanceStill, combine_offsets, rest_means, rest_offset, stance_still,
 };
-use super::rhythm::{PeriodEstimator, Rhythm};
+use super::rhythm::{PeriodEstimator, Rhythm, gaps};
 use super::signals::{SignalSums, slow_gyroscope_warning};
 use super::stances::{Detection, detect, foot_flat, rhythm_of, stillness, too_few_stances};
 use super::windows::{TargetWindows, prepare_chains, refuse_missed_stances, target_chains};
@@ -138,61 +138,67 @@ impl KeptStance {
 /// the samples of each gap that may hide one (with the detector's window on both sides, so
 /// that the statistic is the whole recording's), and merged into `kept` in order. The file is
 /// read again only when a gap asks for it.
+#[allow(clippy::too_many_arguments)]
 fn add_brief_stances(
     path: &Path,
     map: &ColumnMap,
     rate_hz: f64,
     rows: usize,
+    samples: usize,
     options: &GaitOptions,
     rhythm: Rhythm,
     kept: Vec<KeptStance>,
 ) -> Result<(Vec<KeptStance>, Vec<bool>)> {
-    let gaps: Vec<usize> = (1..kept.len())
-        .filter(|&k| rhythm.may_hide_a_stance(kept[k - 1].stance.end, kept[k].stance.start))
+    let stances: Vec<StillPeriod> = kept.iter().map(|k| k.stance).collect();
+    let gaps: Vec<(usize, [usize; 2])> = gaps(&stances, samples)
+        .into_iter()
+        .enumerate()
+        .filter(|(_, [end, start])| rhythm.may_hide_a_stance(*end, *start))
         .collect();
-    if gaps.is_empty() {
-        let brief = vec![false; kept.len()];
-        return Ok((kept, brief));
-    }
     let margin = ((options.stance.window_s * rate_hz).round() as usize).max(1) + 1;
-    let mut chunks = RecordingChunks::open(path, map, Some(rate_hz))?;
-    let mut buffer = Samples::new();
-    let mut more = true;
     let mut found: Vec<Vec<KeptStance>> = Vec::with_capacity(gaps.len());
-    for &k in &gaps {
-        let (end, start) = (kept[k - 1].stance.end, kept[k].stance.start);
-        let (lo, hi) = (end.saturating_sub(margin), start + margin);
-        buffer.drop_before(lo);
-        while more && buffer.end() < hi {
-            more = buffer.append(&mut chunks, rows, [0.0; 3])?;
+    if !gaps.is_empty() {
+        let mut chunks = RecordingChunks::open(path, map, Some(rate_hz))?;
+        let (mut buffer, mut more) = (Samples::new(), true);
+        for &(_, [end, start]) in &gaps {
+            let (lo, hi) = (end.saturating_sub(margin), start + margin);
+            buffer.drop_before(lo);
+            while more && buffer.end() < hi {
+                more = buffer.append(&mut chunks, rows, [0.0; 3])?;
+            }
+            let (l0, l1) = (lo - buffer.base, hi.min(buffer.end()) - buffer.base);
+            let slice = |a: &[Vec<f64>; 3]| [0, 1, 2].map(|j| a[j][l0..l1].to_vec());
+            let (norm, stat) =
+                stillness(&slice(&buffer.gyro), &slice(&buffer.acc), rate_hz, options);
+            found.push(
+                rhythm
+                    .brief_stances(&stat, &norm, end - lo, start - lo)
+                    .iter()
+                    .map(|b| {
+                        let local = StillPeriod {
+                            start: b.start + l0,
+                            end: b.end + l0,
+                        };
+                        KeptStance::new(&buffer, &local, &local, rate_hz)
+                    })
+                    .collect(),
+            );
         }
-        let (l0, l1) = (lo - buffer.base, hi.min(buffer.end()) - buffer.base);
-        let slice = |a: &[Vec<f64>; 3]| [0, 1, 2].map(|j| a[j][l0..l1].to_vec());
-        let (norm, stat) = stillness(&slice(&buffer.gyro), &slice(&buffer.acc), rate_hz, options);
-        found.push(
-            rhythm
-                .brief_stances(&stat, &norm, end - lo, start - lo)
-                .iter()
-                .map(|b| {
-                    let local = StillPeriod {
-                        start: b.start + l0,
-                        end: b.end + l0,
-                    };
-                    KeptStance::new(&buffer, &local, &local, rate_hz)
-                })
-                .collect(),
-        );
     }
+    // Gap k lies before stance k (the last one after every stance).
     let mut merged = Vec::with_capacity(kept.len());
     let mut brief = Vec::with_capacity(kept.len());
-    let mut found = gaps.iter().zip(found).peekable();
-    for (k, stance) in kept.into_iter().enumerate() {
-        if let Some((_, f)) = found.next_if(|(g, _)| **g == k) {
+    let mut found = gaps.iter().map(|(k, _)| *k).zip(found).peekable();
+    let mut kept = kept.into_iter();
+    for k in 0..=stances.len() {
+        if let Some((_, f)) = found.next_if(|(g, _)| *g == k) {
             brief.extend(std::iter::repeat_n(true, f.len()));
             merged.extend(f);
         }
-        merged.push(stance);
-        brief.push(false);
+        if let Some(stance) = kept.next() {
+            merged.push(stance);
+            brief.push(false);
+        }
     }
     Ok((merged, brief))
 }
@@ -329,7 +335,16 @@ fn prepare(
     }
     let period_s = period.period_s();
     let (kept, brief) = match rhythm_of(period_s, rate_hz, options) {
-        Some(rhythm) => add_brief_stances(path, map, rate_hz, rows, options, rhythm, kept)?,
+        Some(rhythm) => add_brief_stances(
+            path,
+            map,
+            rate_hz,
+            rows,
+            buffer.end(),
+            options,
+            rhythm,
+            kept,
+        )?,
         None => {
             let brief = vec![false; kept.len()];
             (kept, brief)

@@ -215,7 +215,7 @@ pub(crate) fn column_map(
 /// the rate is the first chunk's time column's). A dict (the CLI's `gaitcal strides --json`);
 /// every warning is also issued as a `GaitcalWarning`.
 #[pyfunction]
-#[pyo3(signature = (path, format = "six-axis", map = None, rate_hz = None, header_rows = None, *, chunk_samples = None, stance_dps = None, detector = "shoe", tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665))]
+#[pyo3(signature = (path, format = "six-axis", map = None, rate_hz = None, header_rows = None, *, chunk_samples = None, stance_dps = None, detector = "shoe", tilt_correction = true, impact_step = true, drift = "linear", rhythm = true, g0 = 9.80665))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn stream_strides<'py>(
     py: Python<'py>,
@@ -230,6 +230,7 @@ pub(crate) fn stream_strides<'py>(
     tilt_correction: bool,
     impact_step: bool,
     drift: &str,
+    rhythm: bool,
     g0: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
     let m = column_map(py, format, map, header_rows)?;
@@ -242,6 +243,8 @@ pub(crate) fn stream_strides<'py>(
         tilt_correction,
         impact_step,
         drift,
+        rhythm,
+        false,
         g0,
     )?;
     let report = py

@@ -27,6 +27,8 @@ pub(crate) fn gait_options(
     tilt_correction: bool,
     impact_step: bool,
     drift: &str,
+    rhythm: bool,
+    allow_missed_stances: bool,
     g0: f64,
 ) -> PyResult<GaitOptions> {
     let base: StanceConfig = parse(py, detector)?;
@@ -34,8 +36,10 @@ pub(crate) fn gait_options(
         cutoff_hz,
         stance: StanceConfig {
             gyro_dps: stance_dps.unwrap_or(base.gyro_dps),
+            rhythm,
             ..base
         },
+        allow_missed_stances,
         scaled_axes: parse(py, axes)?,
         tilt_correction,
         impact_step,
@@ -51,10 +55,12 @@ pub(crate) fn gait_options(
 /// CLI's `gaitcal stairs --json`). `impact_step=False` removes each 3-D stride's velocity error
 /// as the paper's ramp alone, without the step at the impacts (docs/method.md). Stances come
 /// from `detector="shoe"` (SHOE, resting where the gyroscope norm is under `stance_dps`, 30) or
-/// `"gyro"` (stances where it is under `stance_dps` over 0.05 s). Every warning is also issued
-/// through `warnings.warn` as a `GaitcalWarning`.
+/// `"gyro"` (stances where it is under `stance_dps` over 0.05 s), with the brief stances the
+/// gait's rhythm finds in a swing too long for one stride (`rhythm=False`: the detector's own
+/// only). The dict holds every stance's interval, each stride's temporal parameters and the
+/// `gait` summary. Every warning is also issued through `warnings.warn` as a `GaitcalWarning`.
 #[pyfunction]
-#[pyo3(signature = (recording, sensitivity = 1.0, *, rise_m = None, risers = None, correct_accel = false, cutoff_hz = None, stance_dps = None, detector = "shoe", axes = "pitch", tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665))]
+#[pyo3(signature = (recording, sensitivity = 1.0, *, rise_m = None, risers = None, correct_accel = false, cutoff_hz = None, stance_dps = None, detector = "shoe", axes = "pitch", tilt_correction = true, impact_step = true, drift = "linear", rhythm = true, g0 = 9.80665))]
 #[allow(clippy::too_many_arguments)]
 pub fn reconstruct_strides(
     py: Python<'_>,
@@ -70,6 +76,7 @@ pub fn reconstruct_strides(
     tilt_correction: bool,
     impact_step: bool,
     drift: &str,
+    rhythm: bool,
     g0: f64,
 ) -> PyResult<PyStairsReport> {
     let options = gait_options(
@@ -81,6 +88,8 @@ pub fn reconstruct_strides(
         tilt_correction,
         impact_step,
         drift,
+        rhythm,
+        false,
         g0,
     )?;
     let geometry = match (rise_m, risers) {
@@ -156,13 +165,15 @@ pub(crate) fn targets_arg(
 /// and/or dz_m; `total_height` (negative for a descent) / `total_distance` (the distance walked,
 /// summed over strides) add one target over the whole recording. `method` is "3d", "2d" or "ekf"; `axes` the gyroscope
 /// axes S scales; `bracket` is (lo, hi), by default (0.8, 1.2). The dict has `sensitivity_se` and `sensitivity_ci95` (from the targets'
-/// scatter) besides the slope and the errors; `detector`, `stance_dps` and `impact_step` as for
-/// `reconstruct_strides`. A fit
+/// scatter) besides the slope and the errors; `detector`, `stance_dps`, `rhythm` and
+/// `impact_step` as for `reconstruct_strides`. A target across a stride that lasts about twice
+/// its neighbours (a stance missed there) raises `ParameterError` unless
+/// `allow_missed_stances=True`. A fit
 /// that did not converge (or whose targets no S reaches) raises `FitError`, the dict attached as
 /// `report`; `strict=False` returns the dict instead. Every warning is also issued through
 /// `warnings.warn` as a `GaitcalWarning`.
 #[pyfunction]
-#[pyo3(signature = (recording, targets = None, *, total_height = None, total_distance = None, method = "3d", axes = "pitch", bracket = None, cutoff_hz = None, stance_dps = None, detector = "shoe", tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665, strict = true))]
+#[pyo3(signature = (recording, targets = None, *, total_height = None, total_distance = None, method = "3d", axes = "pitch", bracket = None, cutoff_hz = None, stance_dps = None, detector = "shoe", tilt_correction = true, impact_step = true, drift = "linear", rhythm = true, allow_missed_stances = false, g0 = 9.80665, strict = true))]
 #[allow(clippy::too_many_arguments)]
 pub fn fit_recording<'py>(
     py: Python<'py>,
@@ -179,6 +190,8 @@ pub fn fit_recording<'py>(
     tilt_correction: bool,
     impact_step: bool,
     drift: &str,
+    rhythm: bool,
+    allow_missed_stances: bool,
     g0: f64,
     strict: bool,
 ) -> PyResult<PyRecordingFitReport> {
@@ -192,6 +205,8 @@ pub fn fit_recording<'py>(
             tilt_correction,
             impact_step,
             drift,
+            rhythm,
+            allow_missed_stances,
             g0,
         )?,
         method: parse(py, method)?,
@@ -223,7 +238,7 @@ fn fit_report(py: Python<'_>, fit: RecordingFit, strict: bool) -> PyResult<PyRec
 /// of `fit_recording(read_recording(path, ...), targets)`, keeping only the strides the targets
 /// cover (the CLI's `gaitcal fit REC --targets T --stream`). Whole-recording totals are refused.
 #[pyfunction]
-#[pyo3(signature = (path, targets, format = "six-axis", map = None, rate_hz = None, header_rows = None, *, chunk_samples = None, method = "3d", axes = "pitch", bracket = None, stance_dps = None, detector = "shoe", tilt_correction = true, impact_step = true, drift = "linear", g0 = 9.80665, strict = true))]
+#[pyo3(signature = (path, targets, format = "six-axis", map = None, rate_hz = None, header_rows = None, *, chunk_samples = None, method = "3d", axes = "pitch", bracket = None, stance_dps = None, detector = "shoe", tilt_correction = true, impact_step = true, drift = "linear", rhythm = true, allow_missed_stances = false, g0 = 9.80665, strict = true))]
 #[allow(clippy::too_many_arguments)]
 pub fn stream_fit<'py>(
     py: Python<'py>,
@@ -242,6 +257,8 @@ pub fn stream_fit<'py>(
     tilt_correction: bool,
     impact_step: bool,
     drift: &str,
+    rhythm: bool,
+    allow_missed_stances: bool,
     g0: f64,
     strict: bool,
 ) -> PyResult<PyRecordingFitReport> {
@@ -256,6 +273,8 @@ pub fn stream_fit<'py>(
             tilt_correction,
             impact_step,
             drift,
+            rhythm,
+            allow_missed_stances,
             g0,
         )?,
         method: parse(py, method)?,

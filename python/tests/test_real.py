@@ -222,3 +222,16 @@ def test_a_run_has_a_stance_per_footfall_with_its_events_and_temporal_parameters
     frame = gaitcal.reconstruct_strides(rec).strides_frame()
     assert {"stride_time_s", "stance_time_s", "swing_time_s", "cadence_spm", "missed_stance"} <= set(frame.columns)
     assert any("brief" in w for w in r["warnings"])
+
+
+def test_the_rhythm_can_be_turned_off_and_a_target_across_a_missed_stance_is_refused():
+    """rhythm=False keeps the fixed test's stances only (20 of the 2017-11-27 walk's 29); a fit over
+    the distance walked then spans strides across missed stances and is refused, unless
+    allow_missed_stances=True."""
+    rec = gaitcal.read_recording(FIXTURES / "real" / "pyshoe" / "2017-11-27-11-13-10.csv", format="pyshoe")
+    assert gaitcal.reconstruct_strides(rec).stances == 29
+    assert gaitcal.reconstruct_strides(rec, rhythm=False).stances == 20
+    with pytest.raises(gaitcal.GaitcalError, match="a stance was missed there"):
+        gaitcal.fit_recording(rec, total_distance=25.0, rhythm=False)
+    r = gaitcal.fit_recording(rec, total_distance=25.0, rhythm=False, allow_missed_stances=True, strict=False)
+    assert r.sensitivity > 0

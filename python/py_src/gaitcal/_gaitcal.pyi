@@ -276,6 +276,8 @@ def stream_fit(
     tilt_correction: bool = True,
     impact_step: bool = True,
     drift: str = "linear",
+    rhythm: bool = True,
+    allow_missed_stances: bool = False,
     g0: float = 9.80665,
     strict: bool = True,
 ) -> RecordingFitReport: ...
@@ -292,6 +294,7 @@ def stream_strides(
     tilt_correction: bool = True,
     impact_step: bool = True,
     drift: str = "linear",
+    rhythm: bool = True,
     g0: float = 9.80665,
 ) -> dict[str, Any]: ...
 def reconstruct_strides(
@@ -308,6 +311,7 @@ def reconstruct_strides(
     tilt_correction: bool = True,
     impact_step: bool = True,
     drift: str = "linear",
+    rhythm: bool = True,
     g0: float = 9.80665,
 ) -> StairsReport: ...
 def fit_recording(
@@ -325,6 +329,8 @@ def fit_recording(
     tilt_correction: bool = True,
     impact_step: bool = True,
     drift: str = "linear",
+    rhythm: bool = True,
+    allow_missed_stances: bool = False,
     g0: float = 9.80665,
     strict: bool = True,
 ) -> RecordingFitReport: ...

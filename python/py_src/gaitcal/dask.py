@@ -223,7 +223,7 @@ def _recording(job: dict):
 
 
 # fit_recording's options that also shape the strides (reconstruct_strides takes them).
-_STRIDE_OPTIONS = {"axes", "cutoff_hz", "stance_dps", "detector", "tilt_correction", "impact_step", "drift", "g0"}
+_STRIDE_OPTIONS = {"axes", "cutoff_hz", "stance_dps", "detector", "tilt_correction", "impact_step", "drift", "rhythm", "g0"}
 
 
 def _trial(job: dict):

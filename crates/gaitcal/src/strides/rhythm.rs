@@ -235,6 +235,7 @@ pub(crate) fn with_brief_stances(
     rhythm: Option<Rhythm>,
 ) -> (Vec<StillPeriod>, Vec<StillPeriod>, Vec<bool>) {
     let mut out = (Vec::new(), Vec::new(), Vec::new());
+    let rhythm = rhythm.filter(|_| completes(stances));
     for (k, [end, start]) in gaps(stances, stat.len()).into_iter().enumerate() {
         for b in rhythm.map_or_else(Vec::new, |r| r.brief_stances(stat, norm, end, start)) {
             out.0.push(b);
@@ -248,6 +249,14 @@ pub(crate) fn with_brief_stances(
         }
     }
     out
+}
+
+/// Whether the detector's own stances are enough for the rhythm to complete: two at least. The
+/// rhythm adds the stances a fixed test misses between, before and after its own; from none it
+/// would take the stillest instants of anything periodic for stances (an accelerometer read in
+/// the wrong unit, which no stance passes, gave a "walk" of brief stances).
+pub(crate) fn completes(stances: &[StillPeriod]) -> bool {
+    stances.len() >= 2
 }
 
 /// The stretches where brief stances may hide, `[end, start)`: before the first stance (a

@@ -32,7 +32,7 @@ use super::fit::{check_fit, fit_windows};
 use super::offset::{
     RestOffset, StanceStill, combine_offsets, rest_means, rest_offset, stance_still,
 };
-use super::rhythm::{PeriodEstimator, Rhythm, gaps};
+use super::rhythm::{PeriodEstimator, Rhythm, completes, gaps};
 use super::signals::{SignalSums, slow_gyroscope_warning};
 use super::stances::{Detection, detect, foot_flat, rhythm_of, stillness, too_few_stances};
 use super::windows::{TargetWindows, prepare_chains, refuse_missed_stances, target_chains};
@@ -153,7 +153,7 @@ fn add_brief_stances(
     let gaps: Vec<(usize, [usize; 2])> = gaps(&stances, samples)
         .into_iter()
         .enumerate()
-        .filter(|(_, [end, start])| rhythm.may_hide_a_stance(*end, *start))
+        .filter(|(_, [end, start])| completes(&stances) && rhythm.may_hide_a_stance(*end, *start))
         .collect();
     let margin = ((options.stance.window_s * rate_hz).round() as usize).max(1) + 1;
     let mut found: Vec<Vec<KeptStance>> = Vec::with_capacity(gaps.len());

@@ -1119,3 +1119,40 @@ fn stance_events_in_the_report_and_targets_across_a_missed_stance_refused() {
     assert_ne!(out.status.code(), Some(2), "{err}");
     assert!(!err.contains("a stance was missed there"), "{err}");
 }
+
+/// A target outside the recording (here 100 s after it) is refused naming it, in memory and in
+/// chunks, instead of being clamped to the last stance and fitted; a gravity that is not
+/// Earth's is refused up front, not blamed on the recording ("found 0 stances").
+#[test]
+fn a_target_outside_the_recording_and_an_absurd_g0_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = fixture("real/pyshoe/2017-11-22-11-22-03.csv");
+    let late = dir.path().join("late.csv");
+    std::fs::write(
+        &late,
+        "start_s,end_s,dx_m\n3.15,4.35,1.2\n130.0,131.2,1.2\n",
+    )
+    .unwrap();
+    let late_s = late.display().to_string();
+    for stream in [false, true] {
+        let mut args = vec!["fit", &rec, "--format", "pyshoe", "--targets", &late_s];
+        if stream {
+            args.push("--stream");
+        }
+        let (code, err) = fails(&args);
+        assert_eq!(code, 2, "{err}");
+        assert!(
+            err.contains("the target 2 (130.000–131.200 s) lies outside the recording"),
+            "{err}"
+        );
+    }
+    for g0 in ["0", "-9.8", "NaN", "1e300"] {
+        let flag = format!("--g0={g0}");
+        let (code, err) = fails(&["stairs", &rec, "--format", "pyshoe", &flag]);
+        assert_eq!(code, 2, "{g0}: {err}");
+        assert!(
+            err.contains("is not Earth's") && !err.contains("stances"),
+            "{g0}: {err}"
+        );
+    }
+}

@@ -959,6 +959,45 @@ fn cases() -> Vec<Case> {
             &["fit.svg", "the output folder does not exist"],
         ),
         case(
+            "output-is-targets",
+            vec![Text(
+                "t.svg",
+                std::fs::read_to_string(
+                    root().join("fixtures/real/pyshoe/2017-11-22-11-22-03_targets.csv"),
+                )
+                .unwrap(),
+            )],
+            &[
+                "fit",
+                pyshoe,
+                "--format",
+                "pyshoe",
+                "--targets",
+                "@t.svg",
+                "--plot",
+                "@t.svg",
+            ],
+            2,
+            &["t.svg", "would overwrite an input file"],
+        ),
+        case(
+            "targets-outside-recording",
+            vec![Text(
+                "t.csv",
+                "start_s,end_s,dx_m\n3.15,4.35,1.2\n130.0,131.2,1.2\n".into(),
+            )],
+            &["fit", pyshoe, "--format", "pyshoe", "--targets", "@t.csv"],
+            2,
+            &["the target 2 (130.000–131.200 s) lies outside the recording (0.005–32.450 s)"],
+        ),
+        case(
+            "recording-g0-zero",
+            vec![],
+            &["stairs", pyshoe, "--format", "pyshoe", "--g0", "0"],
+            2,
+            &["gravity g0 = 0.0000e0 m/s² is not Earth's"],
+        ),
+        case(
             "output-is-input",
             vec![Text("t.csv", joined(&lines))],
             &[

@@ -166,6 +166,7 @@ impl Gait {
     /// Prepares a recording: optional low-pass, stance detection, offset, anchors.
     pub fn new(recording: &Recording, options: &GaitOptions) -> Result<Self> {
         ensure_positive("gravity window (s)", options.gravity_s)?;
+        options::check_g0(options.g0)?;
         ensure_positive("stance window (s)", options.stance.window_s)?;
         ensure_positive("stance threshold (deg/s)", options.stance.gyro_dps)?;
         ensure_positive("stance duration (s)", options.stance.min_duration_s)?;

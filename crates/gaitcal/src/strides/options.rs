@@ -107,6 +107,18 @@ named_option!(ScaledAxes, "the scaled axes");
 named_option!(Method, "the method");
 named_option!(VelocityError, "the velocity error");
 
+/// Refuses a gravity that is not Earth's in m/s² (0, negative, not finite, or far off): with
+/// it no stance passes, and the recording would be blamed for it.
+pub(crate) fn check_g0(g0: f64) -> Result<()> {
+    if g0.is_finite() && (5.0..=20.0).contains(&g0) {
+        return Ok(());
+    }
+    Err(Error::invalid(format!(
+        "gravity g0 = {g0:.4e} m/s² is not Earth's: give it in m/s², between 5 and 20 (the \
+         standard gravity is {STANDARD_GRAVITY})"
+    )))
+}
+
 /// Options of the stride pipeline.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GaitOptions {

@@ -35,7 +35,9 @@ use super::offset::{
 use super::rhythm::{PeriodEstimator, Rhythm, completes, gaps};
 use super::signals::{SignalSums, slow_gyroscope_warning};
 use super::stances::{Detection, detect, foot_flat, rhythm_of, stillness, too_few_stances};
-use super::windows::{TargetWindows, prepare_chains, refuse_missed_stances, target_chains};
+use super::windows::{
+    TargetWindows, prepare_chains, refuse_missed_stances, refuse_outside, target_chains,
+};
 use super::{
     ANCHOR_SEARCH_S, Gait, GaitOptions, RecordingFit, RecordingFitOptions, StrideModel,
     WindowTarget, anchors_of, check_rest_gravity, implausible_warning, missed_stance_warning,
@@ -227,6 +229,7 @@ fn check_options(options: &GaitOptions, chunk_samples: usize) -> Result<()> {
         )));
     }
     ensure_positive("gravity window (s)", options.gravity_s)?;
+    super::options::check_g0(options.g0)?;
     ensure_positive("stance window (s)", options.stance.window_s)?;
     ensure_positive("stance threshold (deg/s)", options.stance.gyro_dps)?;
     ensure_positive("stance duration (s)", options.stance.min_duration_s)?;
@@ -556,6 +559,10 @@ pub fn stream_fit(
     let prepared = prepare(path, map, rate_hz, &options.gait, rows, &times)?;
     let g = &prepared.gait;
     let windows: Vec<[usize; 2]> = prepared.near.chunks(2).map(|w| [w[0], w[1]]).collect();
+    refuse_outside(
+        targets,
+        [g.start_s, g.time_s(prepared.samples.saturating_sub(1))],
+    )?;
     refuse_missed_stances(g, targets, &windows)?;
     let chains = target_chains(&g.rests, g.rate_hz, targets, &windows)?;
     let mut pairs: Vec<[usize; 2]> = chains

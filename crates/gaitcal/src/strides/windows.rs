@@ -57,7 +57,30 @@ pub(super) struct TargetWindows {
     pub(super) windows: Vec<[usize; 2]>,
 }
 
+/// Refuses a target that lies outside the recording (by more than the anchor search, 0.15 s):
+/// its window would be clamped to the first or last stance and fitted as if it were there.
+/// `span_s` is the recording's first and last sample's time.
+pub(super) fn refuse_outside(targets: &[WindowTarget], span_s: [f64; 2]) -> Result<()> {
+    let [first, last] = span_s;
+    for (j, t) in targets.iter().enumerate() {
+        if t.start_s < first - ANCHOR_SEARCH_S || t.end_s > last + ANCHOR_SEARCH_S {
+            return Err(Error::invalid(format!(
+                "the target {} ({:.3}–{:.3} s) lies outside the recording ({first:.3}–{last:.3} \
+                 s): targets are in the recording's own clock, its time column's (seconds)",
+                j + 1,
+                t.start_s,
+                t.end_s
+            )));
+        }
+    }
+    Ok(())
+}
+
 pub(super) fn target_windows(gait: &Gait, targets: &[WindowTarget]) -> Result<TargetWindows> {
+    refuse_outside(
+        targets,
+        [gait.start_s, gait.time_s(gait.norm.len().saturating_sub(1))],
+    )?;
     let windows: Vec<[usize; 2]> = targets
         .iter()
         .map(|t| [gait.anchor_near(t.start_s), gait.anchor_near(t.end_s)])

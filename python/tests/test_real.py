@@ -235,3 +235,11 @@ def test_the_rhythm_can_be_turned_off_and_a_target_across_a_missed_stance_is_ref
         gaitcal.fit_recording(rec, total_distance=25.0, rhythm=False)
     r = gaitcal.fit_recording(rec, total_distance=25.0, rhythm=False, allow_missed_stances=True, strict=False)
     assert r.sensitivity > 0
+
+
+def test_a_target_dict_outside_the_recording_is_refused_naming_it():
+    """A target window 100 s after the recording is refused, not clamped to its last stance."""
+    rec = gaitcal.read_recording(FIXTURES / "real" / "pyshoe" / "2017-11-22-11-22-03.csv", format="pyshoe")
+    targets = [{"start_s": 3.15, "end_s": 4.35, "dx_m": 1.2}, {"start_s": 130.0, "end_s": 131.2, "dx_m": 1.2}]
+    with pytest.raises(gaitcal.GaitcalError, match=r"the target 2 \(130.000–131.200 s\) lies outside the recording"):
+        gaitcal.fit_recording(rec, targets)

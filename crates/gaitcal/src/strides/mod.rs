@@ -6,7 +6,8 @@
 //!   gyroscope norm ([`StanceConfig::GYRO`]); within each stance the strides rest on its
 //!   longest run where the gyroscope norm stays below `gyro_dps` over the window
 //!   (`stances::rests_within`): a liberal segmentation that misses no footfall, and quiet
-//!   rests for everything that takes the foot as still.
+//!   rests for everything that takes the foot as still. The brief stances of brisk walking and
+//!   running come from the gait's rhythm (`rhythm`), their events and times from `events`.
 //! * **Strides** run from anchor to anchor, one anchor per stance: its rest's middle sample
 //!   (the first rest's last sample and the last rest's first, 0.1 s inside, at the ends of the
 //!   recording). Anchoring mid-stance keeps the landing impacts inside the stride, whereas the

@@ -331,6 +331,8 @@ pub fn recording_stairs(
 ) -> Result<RecordingStairsReport> {
     let reference = geometry.map(StairGeometry::reference).transpose()?;
     let r = gait.reconstruct(sensitivity)?;
+    // The same times for both methods' strides.
+    let temporal = gait.temporal();
     let climb = |t: &Totals, pick: &dyn Fn(&StrideRow) -> (f64, f64)| {
         let mut strides: Vec<Stride> = r
             .strides
@@ -341,8 +343,8 @@ pub fn recording_stairs(
             })
             .collect();
         flag_missed_stances(&mut strides);
-        for (s, t) in strides.iter_mut().zip(gait.temporal()) {
-            s.temporal = Some(t);
+        for (s, t) in strides.iter_mut().zip(&temporal) {
+            s.temporal = Some(*t);
         }
         Climb {
             vertical_m: t.vertical_m,

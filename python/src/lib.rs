@@ -9,6 +9,7 @@
 //! | `arrays` | array-likes in, numpy arrays and dicts out, option strings |
 //! | `sensor`, `trial`, `fit` | the paper's trials and their in-use fit |
 //! | `recording`, `strides` | six-axis recordings, their strides, stairs and fit |
+//! | `study` | a study of recordings: one S, cross-validated, saved |
 //! | `frames` | per-row tables as pandas DataFrames (optional) |
 //! | `filter`, `strapdown` | the shared numerics |
 //! | `lab`, `simulate` | the lab calibrations and the simulators |
@@ -26,6 +27,7 @@ mod sensor;
 mod simulate;
 mod strapdown;
 mod strides;
+mod study;
 mod trial;
 
 #[pymodule]
@@ -63,6 +65,13 @@ fn _gaitcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<fit::PyFitReport>()?;
     m.add_class::<strides::PyRecordingFitReport>()?;
     m.add_class::<strides::PyStairsReport>()?;
+    m.add_class::<study::PyStudyReport>()?;
+    m.add_function(wrap_pyfunction!(study::fit_study, m)?)?;
+    m.add_function(wrap_pyfunction!(study::_study_rows, m)?)?;
+    m.add_function(wrap_pyfunction!(study::_study_fit_row, m)?)?;
+    m.add_function(wrap_pyfunction!(study::_study_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(study::_study_evaluate_row, m)?)?;
+    m.add_function(wrap_pyfunction!(study::_study_assemble, m)?)?;
     m.add_function(wrap_pyfunction!(trial::read_trial, m)?)?;
     m.add_function(wrap_pyfunction!(trial::track, m)?)?;
     m.add_function(wrap_pyfunction!(strapdown::strapdown, m)?)?;

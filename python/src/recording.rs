@@ -15,6 +15,9 @@ use crate::trial::PyTrial;
 #[pyclass(module = "gaitcal", name = "Recording", frozen)]
 pub(crate) struct PyRecording {
     pub(crate) inner: gaitcal::recording::Recording,
+    /// The columns it was read through ([`gaitcal::recording::ColumnMap::describe`]), for an
+    /// in-use sensitivity's check; None for arrays and frames.
+    pub(crate) columns: Option<String>,
 }
 
 #[pymethods]
@@ -37,7 +40,10 @@ impl PyRecording {
             columns3(acc_mps2, "acc_mps2")?,
         )
         .py(py)?;
-        Ok(Self { inner })
+        Ok(Self {
+            inner,
+            columns: None,
+        })
     }
 
     /// A recording from a pandas DataFrame with one row per sample, in gaitmap's habit by
@@ -98,7 +104,10 @@ impl PyRecording {
             [column(ax)?, column(ay)?, column(az)?],
         )
         .py(py)?;
-        Ok(Self { inner })
+        Ok(Self {
+            inner,
+            columns: None,
+        })
     }
 
     /// The recording's name (its path when read from a file).
@@ -138,6 +147,7 @@ impl PyRecording {
         };
         Ok(Self {
             inner: cal.apply(&self.inner).py(py)?,
+            columns: self.columns.clone(),
         })
     }
     /// The sagittal trial of the paper's method (−gyro_y, acc_x, acc_z).
@@ -160,6 +170,7 @@ impl PyRecording {
         }
         Ok(Self {
             inner: self.inner.with_gyro_scaled(f),
+            columns: None,
         })
     }
     fn __len__(&self) -> usize {
@@ -192,7 +203,10 @@ pub(crate) fn read_recording(
     let inner = py
         .detach(|| gaitcal::recording::read_recording(&path, &m, rate_hz))
         .py(py)?;
-    Ok(PyRecording { inner })
+    Ok(PyRecording {
+        inner,
+        columns: Some(m.describe()),
+    })
 }
 
 pub(crate) fn column_map(

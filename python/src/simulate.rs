@@ -104,6 +104,7 @@ pub(crate) fn simulate_walk<'py>(
     Ok((
         PyRecording {
             inner: walk.recording,
+            columns: None,
         },
         to_dict(py, &walk.strides)?,
     ))

@@ -9,12 +9,51 @@ use gaitcal::strides::{
     DEFAULT_RECORDING_BRACKET, GaitOptions, RecordingFit, RecordingFitOptions, StanceConfig,
     WindowTarget, calibrate_recording, read_targets, window_target,
 };
+use gaitcal::study::ImuFile;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
 use crate::arrays::{parse, to_dict};
 use crate::errors::{IntoPy, ParameterError, fit_failed, warn_all};
 use crate::recording::PyRecording;
+
+/// What a `sensor=` file (gaitcal.imu6.v1 or v2) makes of a recording: the recording through
+/// its Ferraris part, and the sensitivity and axes to reconstruct at (its in-use S, else the
+/// ones given, else 1 on the pitch axis).
+struct InUse {
+    recording: gaitcal::recording::Recording,
+    sensitivity: f64,
+    axes: gaitcal::strides::ScaledAxes,
+    source: Option<String>,
+}
+
+impl InUse {
+    fn of(
+        py: Python<'_>,
+        recording: &PyRecording,
+        sensor: Option<PathBuf>,
+        sensitivity: Option<f64>,
+        axes: Option<&str>,
+    ) -> PyResult<Self> {
+        let axes = axes.map(|a| parse(py, a)).transpose()?;
+        let rec = &recording.inner;
+        py.detach(|| -> gaitcal::Result<Self> {
+            let file = sensor.map(|p| ImuFile::read(&p)).transpose()?;
+            let (sensitivity, axes) = ImuFile::sensitivity(file.as_ref(), sensitivity, axes)?;
+            let recording = match &file {
+                Some(f) => f.apply(rec, recording.columns.as_deref())?,
+                None => rec.clone(),
+            };
+            Ok(Self {
+                recording,
+                sensitivity,
+                axes,
+                source: file.and_then(|f| f.in_use).map(|u| u.source()),
+            })
+        })
+        .py(py)
+    }
+}
 
 /// The stride pipeline's options, from the keyword arguments both functions share.
 #[allow(clippy::too_many_arguments)]
@@ -60,31 +99,32 @@ pub(crate) fn gait_options(
 /// only). The dict holds every stance's interval, each stride's temporal parameters and the
 /// `gait` summary. Every warning is also issued through `warnings.warn` as a `GaitcalWarning`.
 #[pyfunction]
-#[pyo3(signature = (recording, sensitivity = 1.0, *, rise_m = None, risers = None, correct_accel = false, cutoff_hz = None, stance_dps = None, detector = "shoe", axes = "pitch", tilt_correction = true, impact_step = true, drift = "linear", rhythm = true, g0 = 9.80665))]
+#[pyo3(signature = (recording, sensitivity = None, *, sensor = None, rise_m = None, risers = None, correct_accel = false, cutoff_hz = None, stance_dps = None, detector = "shoe", axes = None, tilt_correction = true, impact_step = true, drift = "linear", rhythm = true, g0 = 9.80665))]
 #[allow(clippy::too_many_arguments)]
 pub fn reconstruct_strides(
     py: Python<'_>,
     recording: &PyRecording,
-    sensitivity: f64,
+    sensitivity: Option<f64>,
+    sensor: Option<PathBuf>,
     rise_m: Option<f64>,
     #[pyo3(from_py_with = crate::arrays::optional_count)] risers: Option<usize>,
     correct_accel: bool,
     cutoff_hz: Option<f64>,
     stance_dps: Option<f64>,
     detector: &str,
-    axes: &str,
+    axes: Option<&str>,
     tilt_correction: bool,
     impact_step: bool,
     drift: &str,
     rhythm: bool,
     g0: f64,
 ) -> PyResult<PyStairsReport> {
-    let options = gait_options(
+    let mut options = gait_options(
         py,
         cutoff_hz,
         stance_dps,
         detector,
-        axes,
+        axes.unwrap_or("pitch"),
         tilt_correction,
         impact_step,
         drift,
@@ -92,15 +132,19 @@ pub fn reconstruct_strides(
         false,
         g0,
     )?;
+    let in_use = InUse::of(py, recording, sensor, sensitivity, axes)?;
+    options.scaled_axes = in_use.axes;
+    let sensitivity = in_use.sensitivity;
     let geometry = match (rise_m, risers) {
         (Some(rise_m), Some(risers)) => Some(StairGeometry::Risers { rise_m, risers }),
         (None, None) => None,
         _ => return Err(ParameterError::new_err("give rise_m and risers together")),
     };
-    let rec = &recording.inner;
-    let report = py
+    let rec = &in_use.recording;
+    let mut report = py
         .detach(|| climb_recording(rec, &options, sensitivity, geometry.as_ref(), correct_accel))
         .py(py)?;
+    report.sensitivity_source = in_use.source;
     warn_all(py, &report.warnings)?;
     Ok(PyStairsReport { inner: report })
 }
@@ -173,7 +217,7 @@ pub(crate) fn targets_arg(
 /// `report`; `strict=False` returns the dict instead. Every warning is also issued through
 /// `warnings.warn` as a `GaitcalWarning`.
 #[pyfunction]
-#[pyo3(signature = (recording, targets = None, *, total_height = None, total_distance = None, method = "3d", axes = "pitch", bracket = None, cutoff_hz = None, stance_dps = None, detector = "shoe", tilt_correction = true, impact_step = true, drift = "linear", rhythm = true, allow_missed_stances = false, g0 = 9.80665, strict = true))]
+#[pyo3(signature = (recording, targets = None, *, total_height = None, total_distance = None, sensor = None, method = "3d", axes = None, bracket = None, cutoff_hz = None, stance_dps = None, detector = "shoe", tilt_correction = true, impact_step = true, drift = "linear", rhythm = true, allow_missed_stances = false, g0 = 9.80665, strict = true))]
 #[allow(clippy::too_many_arguments)]
 pub fn fit_recording<'py>(
     py: Python<'py>,
@@ -181,8 +225,9 @@ pub fn fit_recording<'py>(
     targets: Option<&Bound<'py, PyAny>>,
     total_height: Option<f64>,
     total_distance: Option<f64>,
+    sensor: Option<PathBuf>,
     method: &str,
-    axes: &str,
+    axes: Option<&str>,
     bracket: Option<(f64, f64)>,
     cutoff_hz: Option<f64>,
     stance_dps: Option<f64>,
@@ -195,13 +240,14 @@ pub fn fit_recording<'py>(
     g0: f64,
     strict: bool,
 ) -> PyResult<PyRecordingFitReport> {
-    let options = RecordingFitOptions {
+    let in_use = InUse::of(py, recording, sensor, None, axes)?;
+    let mut options = RecordingFitOptions {
         gait: gait_options(
             py,
             cutoff_hz,
             stance_dps,
             detector,
-            axes,
+            axes.unwrap_or("pitch"),
             tilt_correction,
             impact_step,
             drift,
@@ -213,12 +259,17 @@ pub fn fit_recording<'py>(
         bracket: bracket.unwrap_or(DEFAULT_RECORDING_BRACKET),
         total_height_m: total_height,
         total_distance_m: total_distance,
+        in_use_sensitivity: in_use.source.is_some().then_some(in_use.sensitivity),
     };
+    options.gait.scaled_axes = in_use.axes;
     let list = targets_arg(py, targets)?;
-    let rec = &recording.inner;
-    let fit = py
+    let rec = &in_use.recording;
+    let mut fit = py
         .detach(|| calibrate_recording(rec, &list, &options))
         .py(py)?;
+    if let Some(c) = &mut fit.in_use {
+        c.source = in_use.source;
+    }
     fit_report(py, fit, strict)
 }
 
@@ -281,6 +332,7 @@ pub fn stream_fit<'py>(
         bracket: bracket.unwrap_or(DEFAULT_RECORDING_BRACKET),
         total_height_m: None,
         total_distance_m: None,
+        in_use_sensitivity: None,
     };
     let list = targets_arg(py, Some(targets))?;
     let chunk = chunk_samples.unwrap_or(gaitcal::strides::DEFAULT_CHUNK_SAMPLES);

@@ -95,14 +95,57 @@ pub struct FitArgs {
     /// With --stream: the samples read at a time.
     #[arg(long, value_name = "N", requires = "stream", default_value_t = gaitcal::strides::DEFAULT_CHUNK_SAMPLES)]
     chunk_samples: usize,
+    /// A study of six-axis recordings (CSV: recording, and format, targets, total_distance_m,
+    /// total_height_m, group as known; paths relative to the file): each recording fitted,
+    /// then the mean S with its SD and interval, the S weighted by evidence, and the
+    /// leave-one-recording-out and leave-a-group-out errors.
+    #[arg(long, value_name = "FILE", conflicts_with = "files")]
+    study: Option<PathBuf>,
+    /// With --study: save the study's S with its interval, axes, rate and columns into this
+    /// six-axis calibration file (gaitcal.imu6.v2, created or updated), for --sensor of
+    /// stairs, strides and fit.
+    #[arg(long, value_name = "FILE", requires = "study")]
+    write_sensor: Option<PathBuf>,
     #[command(flatten)]
     pipeline: PipelineArgs,
     /// Trial CSV files (or one six-axis recording, with --format or --map).
-    #[arg(required = true, value_name = "FILES")]
+    #[arg(required_unless_present = "study", value_name = "FILES")]
     files: Vec<PathBuf>,
 }
 
 pub fn run(a: FitArgs) -> Result<(), Failure> {
+    if let Some(study) = &a.study {
+        let mut flags = a.pipeline.trial_flags();
+        flags.extend([
+            ("--height", a.height.is_some()),
+            ("--distance", a.distance.is_some()),
+            ("--zero-velocity", a.zero_velocity),
+            ("--stop-at-error", a.stop_at_error.is_some()),
+            ("--jobs", a.jobs.is_some()),
+            ("--memory-mib", a.memory_mib.is_some()),
+            ("--total-height", a.total_height.is_some()),
+            ("--total-distance", a.total_distance.is_some()),
+            ("--targets", a.targets.is_some()),
+            ("--stream", a.stream),
+            ("--plot", a.plot.is_some()),
+        ]);
+        refuse(
+            &flags,
+            "a study",
+            "each row gives its recording's targets, total_distance_m or total_height_m; the \
+             study takes the stride options, --rates, --min-converged and --write-sensor",
+        )?;
+        return crate::study::run(crate::study::StudyArgs {
+            study,
+            pipeline: &a.pipeline,
+            method: a.method,
+            bracket: a.bracket,
+            rates: a.rates.clone().map(|r| r.0).unwrap_or_default(),
+            min_converged: a.min_converged,
+            write_sensor: a.write_sensor.as_deref(),
+            json: a.json,
+        });
+    }
     if let Some(map) = a.pipeline.recording_map()? {
         let mut flags = a.pipeline.trial_flags();
         flags.extend([
@@ -319,12 +362,14 @@ fn recording(a: &FitArgs, map: &ColumnMap) -> Result<(), Failure> {
         Some(p) => read_targets(p)?,
         None => Vec::new(),
     };
+    let setup = a.pipeline.six_axis(None)?;
     let options = RecordingFitOptions {
-        gait: a.pipeline.gait_options()?,
+        gait: setup.gait,
         method: a.method.unwrap_or_default(),
         bracket: a.bracket.unwrap_or(DEFAULT_RECORDING_BRACKET),
         total_height_m: a.total_height,
         total_distance_m: a.total_distance,
+        in_use_sensitivity: setup.in_use,
     };
     if a.stream {
         let r = stream_fit(
@@ -337,7 +382,7 @@ fn recording(a: &FitArgs, map: &ColumnMap) -> Result<(), Failure> {
         )?;
         return report_recording_fit(a, &r);
     }
-    let rec = a.pipeline.read_recording(file, map)?;
+    let rec = a.pipeline.read_recording(file, map, &setup)?;
     if let Some(rates) = &a.rates {
         let r = fit_at_rates(&rec, &targets, &options, &rates.0)?;
         if a.json {
@@ -350,7 +395,10 @@ fn recording(a: &FitArgs, map: &ColumnMap) -> Result<(), Failure> {
         }
         return Ok(r.ensure_converged()?);
     }
-    let r = calibrate_recording(&rec, &targets, &options)?;
+    let mut r = calibrate_recording(&rec, &targets, &options)?;
+    if let Some(c) = &mut r.in_use {
+        c.source = setup.source;
+    }
     report_recording_fit(a, &r)
 }
 
@@ -416,9 +464,9 @@ fn recording_table(r: &RecordingFit) -> String {
         Method::Sagittal => "2-D sagittal strapdown".to_string(),
         Method::Smoothed => "3-D strapdown, ZUPT-aided Kalman smoother".to_string(),
     };
-    let axes = match (r.method, r.scaled_axes) {
-        (Method::Sagittal, _) | (_, ScaledAxes::Pitch) => "the pitch axis",
-        (_, ScaledAxes::All) => "all three axes",
+    let axes = match r.method {
+        Method::Sagittal => ScaledAxes::Pitch.describe(),
+        _ => r.scaled_axes.describe(),
     };
     let count = |n: usize, one: &str| format!("{n} {one}{}", plural(n, "", "s"));
     out += &format!(
@@ -476,6 +524,17 @@ fn recording_table(r: &RecordingFit) -> String {
             count(t.strides, "stride"),
             t.dx_m,
             t.dz_m
+        );
+    }
+    if let Some(c) = &r.in_use {
+        out += &format!(
+            "  in-use S = {:.4} {}: RMS error {:.2} cm there, {:.2} cm at S = 1; this \
+             recording's S is {:+.2} % from it\n",
+            c.sensitivity,
+            c.source.as_deref().unwrap_or("given"),
+            c.rms_error_m * 100.0,
+            c.rms_error_at_one_m * 100.0,
+            c.drift * 100.0
         );
     }
     for w in &r.warnings {

@@ -10,6 +10,7 @@ mod plot;
 mod simulate;
 mod stairs;
 mod strides;
+mod study;
 mod track;
 mod util;
 

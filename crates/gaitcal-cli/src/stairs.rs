@@ -178,8 +178,9 @@ fn recording(
     map: &ColumnMap,
     geometry: Option<&StairGeometry>,
 ) -> Result<(), Failure> {
-    let sensitivity = a.sensitivity.unwrap_or(1.0);
-    let mut rec = a.pipeline.read_recording(&a.file, map)?;
+    let setup = a.pipeline.six_axis(a.sensitivity)?;
+    let sensitivity = setup.sensitivity;
+    let mut rec = a.pipeline.read_recording(&a.file, map, &setup)?;
     if let Some(rates) = &a.rates {
         if a.plot.is_some() {
             return Err(Failure::Usage(
@@ -189,7 +190,7 @@ fn recording(
         }
         let all = climb_at_rates(
             &rec,
-            &a.pipeline.gait_options()?,
+            &setup.gait,
             sensitivity,
             geometry,
             a.correct_accel,
@@ -228,13 +229,8 @@ fn recording(
     if let Some(r) = a.decimate_to {
         rec = rec.decimated(r)?;
     }
-    let r = climb_recording(
-        &rec,
-        &a.pipeline.gait_options()?,
-        sensitivity,
-        geometry,
-        a.correct_accel,
-    )?;
+    let mut r = climb_recording(&rec, &setup.gait, sensitivity, geometry, a.correct_accel)?;
+    r.sensitivity_source = setup.source.clone();
     if a.json {
         print_json(&r.to_json());
     } else {
@@ -245,6 +241,12 @@ fn recording(
             r.stances,
             r.velocity_error
         );
+        if let Some(source) = &r.sensitivity_source {
+            println!(
+                "  in-use S {source}, on {}",
+                setup.gait.scaled_axes.describe()
+            );
+        }
         println!("  {}", r.gait);
         println!(
             "  {:>6} {:>9} {:>9} {:>12} {:>9} {:>12} {:>9}",

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use gaitcal::strides::{DEFAULT_CHUNK_SAMPLES, stream_strides};
+use gaitcal::strides::{DEFAULT_CHUNK_SAMPLES, stream_strides_at};
 
 use crate::Failure;
 use crate::util::{PipelineArgs, check_output, print_json, refuse, write};
@@ -41,21 +41,41 @@ pub fn run(a: StridesArgs) -> Result<(), Failure> {
     };
     let mut flags = a.pipeline.trial_flags();
     flags.extend([
-        ("--sensor", a.pipeline.sensor.is_some()),
         ("--cutoff", a.pipeline.cutoff.is_some()),
         ("--axes", a.pipeline.axes.is_some()),
     ]);
     refuse(
         &flags,
         "gaitcal strides",
-        "a recording read in chunks is taken as recorded (no six-axis calibration, no \
-         zero-phase low-pass over the whole file) at the recorded sensitivity",
+        "a recording read in chunks is taken as recorded (no zero-phase low-pass over the \
+         whole file), at the recorded sensitivity or at the in-use one of a --sensor file",
     )?;
-    if let Some(out) = &a.csv {
-        check_output(out, &[a.file.as_path()])?;
+    let setup = a.pipeline.six_axis(None)?;
+    if setup.file.as_ref().is_some_and(|f| f.ferraris.is_some()) {
+        return Err(Failure::Usage(
+            "--sensor holds a Ferraris calibration, which gaitcal strides does not apply to a \
+             recording read in chunks; give a sensor file with the in-use sensitivity only, or \
+             use gaitcal stairs"
+                .into(),
+        ));
     }
-    let options = a.pipeline.gait_options()?;
-    let r = stream_strides(&a.file, &map, a.pipeline.rate, &options, a.chunk_samples)?;
+    if let Some(out) = &a.csv {
+        let mut inputs = vec![a.file.as_path()];
+        inputs.extend(a.pipeline.sensor.as_deref());
+        check_output(out, &inputs)?;
+    }
+    let mut r = stream_strides_at(
+        &a.file,
+        &map,
+        a.pipeline.rate,
+        &setup.gait,
+        a.chunk_samples,
+        setup.sensitivity,
+    )?;
+    if let Some(f) = &setup.file {
+        f.check_recording(&r.path, Some(&map.describe()), r.rate_hz)?;
+    }
+    r.sensitivity_source = setup.source.clone();
     if let Some(out) = &a.csv {
         write(out, &r.to_csv())?;
     }
@@ -75,6 +95,13 @@ pub fn run(a: StridesArgs) -> Result<(), Failure> {
         r.stances,
         r.strides.len()
     );
+    if let Some(source) = &r.sensitivity_source {
+        println!(
+            "  in-use S = {:.4} {source}, on {}",
+            r.sensitivity,
+            setup.gait.scaled_axes.describe()
+        );
+    }
     println!("  {}", r.gait);
     let o = r.gyro_offset_radps.map(f64::to_degrees);
     println!(

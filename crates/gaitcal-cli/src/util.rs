@@ -8,10 +8,25 @@ use gaitcal::recording::{ColumnMap, Format, Recording, read_recording};
 use gaitcal::sensor::SensorFile;
 use gaitcal::strapdown::Drift;
 use gaitcal::strides::{GaitOptions, ScaledAxes, StanceConfig};
+use gaitcal::study::ImuFile;
 use gaitcal::trial::{PrepareOptions, ReadOptions, Trial, read_trial};
 use gaitcal::units::STANDARD_GRAVITY;
 
 use crate::Failure;
+
+/// A six-axis recording's setup from `--sensor` ([`PipelineArgs::six_axis`]).
+pub struct SixAxis {
+    /// The sensor file.
+    pub file: Option<ImuFile>,
+    /// The stride options, with the axes the sensitivity scales.
+    pub gait: GaitOptions,
+    /// The sensitivity to reconstruct at.
+    pub sensitivity: f64,
+    /// The file's in-use sensitivity, when it has one.
+    pub in_use: Option<f64>,
+    /// Where the in-use sensitivity came from.
+    pub source: Option<String>,
+}
 
 /// Options of the S-independent pipeline, shared by `fit`, `track` and `stairs`.
 #[derive(Debug, Clone, Args)]
@@ -19,7 +34,8 @@ pub struct PipelineArgs {
     /// Sensor file: for trials gaitcal.sensor.v1 (the accelerometer calibration, the gyroscope's
     /// unit and nominal sensitivity; without it, accelerometer columns must be in g or mps2);
     /// for six-axis recordings gaitcal.imu6.v1 (`gaitcal calibrate ferraris`), applied to the
-    /// raw recording.
+    /// raw recording, or gaitcal.imu6.v2 (`fit --study --write-sensor`), whose in-use S the
+    /// strides are reconstructed at.
     #[arg(long, value_name = "FILE")]
     pub sensor: Option<PathBuf>,
     /// Low-pass cut-off (Hz) of the zero-phase Butterworth filter: 15 Hz for trials (the
@@ -104,12 +120,40 @@ impl PipelineArgs {
         Ok(Some(map))
     }
 
-    /// Reads a six-axis recording with `map`, calibrated by `--sensor` (a `gaitcal.imu6.v1`
-    /// file from `gaitcal calibrate ferraris`) when given.
-    pub fn read_recording(&self, path: &Path, map: &ColumnMap) -> Result<Recording, Failure> {
+    /// What `--sensor` says of a six-axis recording: its lab calibration, and the sensitivity
+    /// and axes to reconstruct at (its in-use S, else `sensitivity` and --axes, else 1 on the
+    /// pitch axis), with the stride options.
+    pub fn six_axis(&self, sensitivity: Option<f64>) -> Result<SixAxis, Failure> {
+        let file = self.sensor.as_deref().map(ImuFile::read).transpose()?;
+        let (sensitivity, axes) = ImuFile::sensitivity(file.as_ref(), sensitivity, self.axes)?;
+        let mut gait = self.gait_options()?;
+        gait.scaled_axes = axes;
+        Ok(SixAxis {
+            source: file
+                .as_ref()
+                .and_then(|f| f.in_use.as_ref())
+                .map(|u| u.source()),
+            in_use: file
+                .as_ref()
+                .and_then(|f| f.in_use.as_ref())
+                .map(|u| u.sensitivity),
+            file,
+            gait,
+            sensitivity,
+        })
+    }
+
+    /// Reads a six-axis recording with `map`, through the lab calibration of `--sensor` when
+    /// it has one (after checking that its in-use S applies to this recording).
+    pub fn read_recording(
+        &self,
+        path: &Path,
+        map: &ColumnMap,
+        setup: &SixAxis,
+    ) -> Result<Recording, Failure> {
         let rec = read_recording(path, map, self.rate)?;
-        match &self.sensor {
-            Some(s) => Ok(gaitcal::lab::ImuCalibration::read(s)?.apply(&rec)?),
+        match &setup.file {
+            Some(f) => Ok(f.apply(&rec, Some(&map.describe()))?),
             None => Ok(rec),
         }
     }

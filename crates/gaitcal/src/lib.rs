@@ -34,6 +34,7 @@
 //! | [`recording`] | six-axis recordings and their column maps (gaitmap, imucal, any CSV) |
 //! | [`strides`] | stance detection, strides, the accelerometer check, targets, the recording fit |
 //! | [`stairs`] | stair climbs stride by stride, from a trial or a recording |
+//! | [`study`] | a study of recordings: one S, cross-validated, saved with the IMU's calibration |
 //! | [`lab`] | the lab calibrations: ±1 g poses, a known turn, offset against temperature |
 //! | [`sensor`] | the sensor file `gaitcal.sensor.v1` |
 //! | [`simulate`] | simulators with known truth (step-ups, stairs, lab recordings, walks) |
@@ -68,6 +69,7 @@ pub mod sensor;
 pub mod simulate;
 pub mod stairs;
 pub mod strides;
+pub mod study;
 pub mod trial;
 pub mod units;
 

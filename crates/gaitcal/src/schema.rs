@@ -5,6 +5,11 @@
 pub const SENSOR: &str = "gaitcal.sensor.v1";
 /// A six-axis IMU's calibration (`gaitcal calibrate ferraris`).
 pub const IMU6: &str = "gaitcal.imu6.v1";
+/// A six-axis IMU's calibration file with its optional parts: the Ferraris calibration (a v1
+/// document) and the in-use sensitivity of a study (`gaitcal fit --study --write-sensor`).
+pub const IMU6_V2: &str = "gaitcal.imu6.v2";
+/// The in-use fit of a study of six-axis recordings (`gaitcal fit --study`).
+pub const STUDY_FIT: &str = "gaitcal.study-fit.v1";
 /// The in-use fit of trials.
 pub const FIT: &str = "gaitcal.fit.v1";
 /// One trial's trajectory (`gaitcal track`).

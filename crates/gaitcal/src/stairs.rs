@@ -226,6 +226,8 @@ pub struct RecordingStairsReport {
     pub velocity_error: VelocityError,
     /// The gyroscope sensitivity used (recorded/true rate).
     pub sensitivity: f64,
+    /// Where that sensitivity came from, when it is an in-use one (a study's).
+    pub sensitivity_source: Option<String>,
     /// Stances found.
     pub stances: usize,
     /// What gait the recording shows: cadence, stance duration, brief stances.
@@ -372,6 +374,7 @@ pub fn recording_stairs(
         stance_intervals: gait.stance_intervals(),
         missed_stance_strides,
         sensitivity,
+        sensitivity_source: None,
         spatial,
         sagittal,
         reference,

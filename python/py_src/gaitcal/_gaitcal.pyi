@@ -24,6 +24,7 @@ __all__ = [
     "SignalError",
     "StairsReport",
     "Strapdown",
+    "StudyReport",
     "Trajectory",
     "Trial",
     "__version__",
@@ -35,6 +36,7 @@ __all__ = [
     "filtfilt",
     "fit",
     "fit_recording",
+    "fit_study",
     "fit_temperature",
     "read_recording",
     "read_trial",
@@ -216,6 +218,23 @@ class Recording:
     def __len__(self) -> int: ...
 
 @final
+class StudyReport:
+    """The in-use fit of a study of recordings, gaitcal.study-fit.v1."""
+
+    def to_dict(self) -> dict[str, Any]: ...
+    @property
+    def sensitivity(self) -> Optional[float]: ...
+    @property
+    def sensitivity_ci95(self) -> Optional[Tuple[float, float]]: ...
+    @property
+    def converged(self) -> bool: ...
+    @property
+    def warnings(self) -> list[str]: ...
+    def to_dataframe(self) -> Any: ...
+    def write_sensor(self, path: _PathLike) -> dict[str, Any]: ...
+    def raise_for_status(self) -> None: ...
+
+@final
 class RecordingFitReport:
     """The in-use fit of one recording, gaitcal.recording_fit.v1."""
 
@@ -299,15 +318,16 @@ def stream_strides(
 ) -> dict[str, Any]: ...
 def reconstruct_strides(
     recording: Recording,
-    sensitivity: float = 1.0,
+    sensitivity: Optional[float] = None,
     *,
+    sensor: Optional[_PathLike] = None,
     rise_m: Optional[float] = None,
     risers: Optional[int] = None,
     correct_accel: bool = False,
     cutoff_hz: Optional[float] = None,
     stance_dps: Optional[float] = None,
     detector: str = "shoe",
-    axes: str = "pitch",
+    axes: Optional[str] = None,
     tilt_correction: bool = True,
     impact_step: bool = True,
     drift: str = "linear",
@@ -320,8 +340,9 @@ def fit_recording(
     *,
     total_height: Optional[float] = None,
     total_distance: Optional[float] = None,
+    sensor: Optional[_PathLike] = None,
     method: str = "3d",
-    axes: str = "pitch",
+    axes: Optional[str] = None,
     bracket: Optional[Tuple[float, float]] = None,
     cutoff_hz: Optional[float] = None,
     stance_dps: Optional[float] = None,
@@ -334,6 +355,30 @@ def fit_recording(
     g0: float = 9.80665,
     strict: bool = True,
 ) -> RecordingFitReport: ...
+def fit_study(
+    study: Union[_PathLike, Sequence[dict[str, Any]]],
+    *,
+    strict: bool = True,
+    format: Optional[str] = None,
+    map: Optional[Sequence[str]] = None,
+    header_rows: Optional[int] = None,
+    rate_hz: Optional[float] = None,
+    method: str = "3d",
+    axes: str = "pitch",
+    bracket: Optional[Tuple[float, float]] = None,
+    rates: Optional[Sequence[float]] = None,
+    min_converged: Optional[int] = None,
+    sensor: Optional[_PathLike] = None,
+    cutoff_hz: Optional[float] = None,
+    stance_dps: Optional[float] = None,
+    detector: str = "shoe",
+    tilt_correction: bool = True,
+    impact_step: bool = True,
+    drift: str = "linear",
+    rhythm: bool = True,
+    allow_missed_stances: bool = False,
+    g0: float = 9.80665,
+) -> StudyReport: ...
 def read_trial(path: _PathLike, sensor: _SensorLike = None, rate_hz: Optional[float] = None) -> Trial: ...
 def track(
     trial: Union[_PathLike, Trial],

@@ -40,7 +40,7 @@ import gaitcal
 _PathLike = Union[str, "os.PathLike[str]"]
 _Targets = Union[None, str, Mapping[str, Any], Callable[[str], Any]]
 
-__all__ = ["fit_recordings", "fit_trials"]
+__all__ = ["fit_recordings", "fit_study", "fit_trials"]
 
 
 def _need(module: str):
@@ -127,6 +127,69 @@ def fit_trials(
         for i, p in enumerate(paths)
     ]
     return _run(jobs, client, n_workers, progress)
+
+
+def fit_study(
+    study: Any,
+    *,
+    client: Any = None,
+    n_workers: Optional[int] = None,
+    strict: bool = True,
+    **options: Any,
+) -> "gaitcal.StudyReport":
+    """:func:`gaitcal.fit_study` with each recording's passes as Dask tasks: the same report.
+
+    ``study`` is a study file or a list of row dicts; ``options`` are ``fit_study``'s. The first
+    pass (each recording's fit) and the second (its errors at the study's sensitivities, which
+    come from the first pass's rows alone) run on the cluster, each task reading its own file;
+    the study's rows are assembled here. A failing recording is a failed row, as in
+    ``fit_study``.
+    """
+    distributed = _need("distributed")
+    name, rows, labels, lines = gaitcal._gaitcal._study_rows(study)
+    options = dict(options)
+    rates = options.get("rates") or [None]
+    own = client is None
+    if own:
+        cluster = distributed.LocalCluster(
+            n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+            dashboard_address=None,
+        )
+        client = distributed.Client(cluster)
+    elif n_workers is not None:
+        raise gaitcal.ParameterError("n_workers applies only to the LocalCluster started without a client")
+    try:
+        out = []
+        for rate in rates:
+            fitted = client.gather(client.map(
+                gaitcal._gaitcal._study_fit_row, rows, labels, lines,
+                [rate] * len(rows), [options] * len(rows), pure=False,
+            ))
+            plans = gaitcal._gaitcal._study_plan(fitted)
+            todo = [i for i, r in enumerate(fitted) if r["error"] is None]
+            errors = client.gather(client.map(
+                _evaluate, [rows[i] for i in todo], [rate] * len(todo), [plans[i] for i in todo],
+                [options] * len(todo), pure=False,
+            ))
+            for i, (e, message) in zip(todo, errors):
+                if message is None:
+                    fitted[i]["errors"] = e
+                else:
+                    fitted[i]["error"] = message
+            out.append((rate, fitted))
+    finally:
+        if own:
+            client.close()
+            cluster.close()
+    return gaitcal._gaitcal._study_assemble(name, out, options, strict)
+
+
+def _evaluate(row: dict, rate: Any, plan: tuple, options: dict) -> tuple:
+    """One second-pass task: the row's errors, or the message of what failed."""
+    try:
+        return gaitcal._gaitcal._study_evaluate_row(row, rate, plan, options), None
+    except gaitcal.GaitcalError as e:
+        return None, str(e)
 
 
 def _targets_for(targets: _Targets, path: str) -> Any:

@@ -259,6 +259,35 @@ impl ColumnMap {
         Ok(())
     }
 
+    /// The six axes' sources in the mapping's own words, `gyro_x=COLUMN:UNIT:SCALE, ...`
+    /// (the project's schema when the header names them): what a calibration of these
+    /// columns holds for.
+    pub fn describe(&self) -> String {
+        let names = ["x", "y", "z"];
+        let mut parts: Vec<String> = (0..6)
+            .filter_map(|k| {
+                let q = if k < 3 {
+                    Quantity::Gyro(k)
+                } else {
+                    Quantity::Acc(k - 3)
+                };
+                let (_, src) = self.entries.iter().find(|(e, _)| *e == q)?;
+                let what = if k < 3 { "gyro" } else { "acc" };
+                let unit = src.unit.map_or(String::new(), |u| u.to_string());
+                Some(format!(
+                    "{what}_{}={}:{unit}:{}",
+                    names[k % 3],
+                    src.column,
+                    src.scale
+                ))
+            })
+            .collect();
+        if parts.is_empty() {
+            parts.push("the six-axis schema (gyro_<axis>_<unit>, acc_<axis>_<unit>)".into());
+        }
+        parts.join(", ")
+    }
+
     /// One entry, `QUANTITY=COLUMN[:UNIT[:SCALE]]`, for example `gyro_y=gyr_y:dps:-1` or
     /// `time=t:s` (`samples` for a counter). Replaces an entry for the same quantity.
     pub fn set(&mut self, spec: &str) -> Result<()> {

@@ -81,8 +81,28 @@ pub struct RecordingFit {
     pub targets: Vec<TargetResult>,
     /// The coarse scan of the bracket before the search: [S, RMS error (m)] at 21 points.
     pub scan: Vec<[f64; 2]>,
+    /// The targets at an in-use sensitivity saved earlier, when one was given
+    /// ([`RecordingFitOptions::in_use_sensitivity`]).
+    pub in_use: Option<InUseCheck>,
     /// Anything to know.
     pub warnings: Vec<String>,
+}
+
+/// How an in-use sensitivity saved earlier (a study's) reconstructs this recording's targets,
+/// beside the recorded rate (S = 1) and this recording's own fit.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct InUseCheck {
+    /// The in-use sensitivity.
+    pub sensitivity: f64,
+    /// Where it came from (the study and its date).
+    pub source: Option<String>,
+    /// The RMS error over all known components at it (m).
+    pub rms_error_m: f64,
+    /// The RMS error at S = 1 (m).
+    pub rms_error_at_one_m: f64,
+    /// This recording's fitted S over the in-use one, less 1: how far the gyroscope has moved
+    /// since (or how far this recording is from the study's).
+    pub drift: f64,
 }
 
 /// The bracket of S a recording is fitted in by default: ±20 % of the recorded rate, the
@@ -103,6 +123,8 @@ pub struct RecordingFitOptions {
     pub total_height_m: Option<f64>,
     /// The known distance walked, summed over strides (m).
     pub total_distance_m: Option<f64>,
+    /// An in-use sensitivity saved earlier, to check on these targets ([`InUseCheck`]).
+    pub in_use_sensitivity: Option<f64>,
 }
 
 impl Default for RecordingFitOptions {
@@ -113,6 +135,7 @@ impl Default for RecordingFitOptions {
             bracket: DEFAULT_RECORDING_BRACKET,
             total_height_m: None,
             total_distance_m: None,
+            in_use_sensitivity: None,
         }
     }
 }
@@ -126,12 +149,47 @@ pub fn calibrate_recording(
     options: &RecordingFitOptions,
 ) -> Result<RecordingFit> {
     let gait = Gait::new(recording, &options.gait)?;
+    let targets = recording_targets(
+        &gait,
+        targets,
+        options.total_distance_m,
+        options.total_height_m,
+    )?;
+    let mut fit = fit_recording(&gait, &targets, options.method, options.bracket)?;
+    if let Some(s) = options.in_use_sensitivity {
+        let rms_at = |s: f64| -> Result<f64> {
+            let r = evaluate_targets(&gait, &targets, options.method, s)?;
+            let e: Vec<f64> = r
+                .iter()
+                .flat_map(|t| t.error_dx_m.into_iter().chain(t.error_dz_m))
+                .collect();
+            Ok((e.iter().map(|v| v * v).sum::<f64>() / e.len().max(1) as f64).sqrt())
+        };
+        fit.in_use = Some(InUseCheck {
+            sensitivity: s,
+            source: None,
+            rms_error_m: rms_at(s)?,
+            rms_error_at_one_m: rms_at(1.0)?,
+            drift: fit.sensitivity / s - 1.0,
+        });
+    }
+    Ok(fit)
+}
+
+/// The targets given plus the whole-recording target of a known distance walked and height
+/// climbed, when known; an error when nothing is known.
+pub fn recording_targets(
+    gait: &Gait,
+    targets: &[WindowTarget],
+    total_distance_m: Option<f64>,
+    total_height_m: Option<f64>,
+) -> Result<Vec<WindowTarget>> {
     let mut targets = targets.to_vec();
-    if options.total_height_m.is_some() || options.total_distance_m.is_some() {
+    if total_height_m.is_some() || total_distance_m.is_some() {
         targets.push(whole_recording_target(
-            &gait,
-            options.total_distance_m,
-            options.total_height_m,
+            gait,
+            total_distance_m,
+            total_height_m,
         ));
     }
     if targets.is_empty() {
@@ -140,7 +198,7 @@ pub fn calibrate_recording(
              distance to fit",
         ));
     }
-    fit_recording(&gait, &targets, options.method, options.bracket)
+    Ok(targets)
 }
 
 impl RecordingFit {
@@ -463,6 +521,7 @@ pub(super) fn fit_windows(
         error_dz_sd_m: sz,
         targets: results,
         scan: scan.points,
+        in_use: None,
         warnings,
     })
 }

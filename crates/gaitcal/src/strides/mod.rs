@@ -59,8 +59,9 @@ pub use accel::{AccCorrection, AccModel, GravityCheck, RestSamples};
 use events::brief_stance_warning;
 pub use events::{GaitSummary, StanceInterval, Temporal};
 pub use fit::{
-    DEFAULT_RECORDING_BRACKET, RecordingFit, RecordingFitOptions, TargetResult,
-    calibrate_recording, evaluate_targets, fit_recording,
+    DEFAULT_RECORDING_BRACKET, InUseCheck, MAX_RECORDING_S, MIN_RECORDING_S, RecordingFit,
+    RecordingFitOptions, TargetResult, calibrate_recording, evaluate_targets, fit_recording,
+    recording_targets,
 };
 pub use offset::GyroOffset;
 use offset::{gyro_offset, rest_means, stance_still};
@@ -70,7 +71,9 @@ use rhythm::{PeriodEstimator, with_brief_stances};
 use signals::{SignalSums, slow_gyroscope_warning};
 use stances::{Detection, detect, foot_flat, rhythm_of, too_few_stances};
 pub use stances::{Detector, StanceConfig};
-pub use stream::{DEFAULT_CHUNK_SAMPLES, StreamedStrides, stream_fit, stream_strides};
+pub use stream::{
+    DEFAULT_CHUNK_SAMPLES, StreamedStrides, stream_fit, stream_strides, stream_strides_at,
+};
 pub use targets::MISSED_STANCE_DURATION_RATIO;
 pub use targets::{
     Horizontal, MAX_STRIDE_DX_M, MAX_STRIDE_DZ_M, WindowTarget, parse_targets, read_targets,

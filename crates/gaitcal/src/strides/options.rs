@@ -1,6 +1,6 @@
 //! The options of the stride pipeline, and the names they have in the shell and in Python.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::strapdown::Drift;
@@ -11,7 +11,7 @@ use crate::zupt::ZuptOptions;
 use super::{GyroOffset, StanceConfig};
 
 /// Which gyroscope axes a sensitivity applies to in 3-D: `pitch` or `all`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ScaledAxes {
     /// The pitch axis only (y), the paper's single gyroscope.
@@ -23,7 +23,7 @@ pub enum ScaledAxes {
 
 /// The stride reconstruction: per-stride sagittal (`2d`, the paper's), spatial (`3d`, with the
 /// velocity error as a ramp and a step) or spatial with the ZUPT-aided smoother (`ekf`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum Method {
     /// The paper's sagittal method.
     #[serde(rename = "2d")]
@@ -65,6 +65,14 @@ fn parse_name<T: Copy>(what: &str, s: &str, names: &[(&str, T)]) -> Result<T> {
 }
 
 impl ScaledAxes {
+    /// In words: "the pitch axis" or "all three axes".
+    pub fn describe(self) -> &'static str {
+        match self {
+            Self::Pitch => "the pitch axis",
+            Self::All => "all three axes",
+        }
+    }
+
     const NAMES: [(&'static str, Self); 2] = [("pitch", Self::Pitch), ("all", Self::All)];
 }
 

@@ -490,13 +490,27 @@ pub fn stream_strides(
     options: &GaitOptions,
     chunk_samples: usize,
 ) -> Result<StreamedStrides> {
+    stream_strides_at(path, map, rate_hz, options, chunk_samples, 1.0)
+}
+
+/// [`stream_strides`] at a sensitivity (recorded/true rate) on the axes `options` scale: an
+/// in-use one saved by a study, for example. The stances and the offset do not depend on it.
+pub fn stream_strides_at(
+    path: &Path,
+    map: &ColumnMap,
+    rate_hz: Option<f64>,
+    options: &GaitOptions,
+    chunk_samples: usize,
+    sensitivity: f64,
+) -> Result<StreamedStrides> {
+    crate::error::ensure_positive("sensitivity", sensitivity)?;
     let rows = chunk_samples;
     let prepared = prepare(path, map, rate_hz, options, rows, &[])?;
     let g = &prepared.gait;
     let pairs: Vec<[usize; 2]> = g.anchors.windows(2).map(|w| [w[0], w[1]]).collect();
     let mut strides = Vec::with_capacity(pairs.len());
     prepare_strides(&prepared, path, map, rows, &pairs, |[a, b], gait, model| {
-        let mut row = gait.stride_row(&model, 1.0);
+        let mut row = gait.stride_row(&model, sensitivity);
         (row.start_s, row.end_s) = (g.time_s(a), g.time_s(b));
         strides.push(row);
         Ok(())
@@ -517,6 +531,8 @@ pub fn stream_strides(
         temporal: g.temporal(),
         gyro_offset_radps: g.gyro_offset,
         rest_gravity_mps2: g.rest_gravity,
+        sensitivity,
+        sensitivity_source: None,
         implausible_strides: rows
             .iter()
             .zip(missed_stances(&rows))

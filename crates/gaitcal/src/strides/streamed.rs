@@ -31,7 +31,11 @@ pub struct StreamedStrides {
     pub gyro_offset_radps: [f64; 3],
     /// The median |f̄| over the rests (m/s²), the gravity the 3-D strides subtract.
     pub rest_gravity_mps2: f64,
-    /// Every stride at the recorded sensitivity.
+    /// The sensitivity the strides are reconstructed at (recorded/true rate; 1: as recorded).
+    pub sensitivity: f64,
+    /// Where that sensitivity came from, when it is an in-use one (a study's).
+    pub sensitivity_source: Option<String>,
+    /// Every stride at that sensitivity.
     pub strides: Vec<StrideRow>,
     /// The 3-D strides beyond what a foot can do in one stride (named in the warnings): a
     /// stretch with no stance (a ride, a missed stance) between two anchors.

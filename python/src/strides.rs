@@ -88,8 +88,9 @@ pub(crate) fn gait_options(
     })
 }
 
-/// Reconstructs a recording stride by stride at `sensitivity` (recorded/true rate), in 3-D and
-/// in the sagittal plane: a dict with the strides and both totals, the accelerometer check in
+/// Reconstructs a recording stride by stride at `sensitivity` (recorded/true rate, default 1;
+/// or the in-use S of a `sensor=` file, gaitcal.imu6.v2, on its axes), in 3-D and in the
+/// sagittal plane: a dict with the strides and both totals, the accelerometer check in
 /// stance and, with `correct_accel`, the in-use accelerometer correction applied first (the
 /// CLI's `gaitcal stairs --json`). `impact_step=False` removes each 3-D stride's velocity error
 /// as the paper's ramp alone, without the step at the impacts (docs/method.md). Stances come
@@ -204,7 +205,8 @@ pub(crate) fn targets_arg(
 }
 
 /// The in-use fit of one recording: the sensitivity (recorded/true rate) minimising the squared
-/// error of every known displacement. `targets` is a targets-file path or a list of dicts with
+/// error of every known displacement. With `sensor=` (a gaitcal.imu6.v2 file from
+/// `StudyReport.write_sensor`) the dict's `in_use` gives the targets' error at the saved S. `targets` is a targets-file path or a list of dicts with
 /// start_s, end_s and dx_m (the straight-line horizontal distance between the window's ends)
 /// and/or dz_m; `total_height` (negative for a descent) / `total_distance` (the distance walked,
 /// summed over strides) add one target over the whole recording. `method` is "3d", "2d" or "ekf"; `axes` the gyroscope

@@ -428,21 +428,9 @@ impl PyStudyReport {
     /// `sensor=` of the stride functions; returns the file as a dict.
     fn write_sensor<'py>(&self, py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyAny>> {
         let file = py
-            .detach(|| -> gaitcal::Result<ImuFile> {
-                let in_use = self.inner.in_use()?;
-                let mut file = if path.exists() {
-                    ImuFile::read(&path)?
-                } else {
-                    ImuFile {
-                        schema: gaitcal::schema::IMU6_V2.into(),
-                        ferraris: None,
-                        in_use: None,
-                    }
-                };
-                file.schema = gaitcal::schema::IMU6_V2.into();
-                file.in_use = Some(in_use);
-                gaitcal::io::write_atomic(&path, file.to_json().as_bytes())?;
-                Ok(file)
+            .detach(|| {
+                let file = ImuFile::read_or_new(&path)?;
+                file.save_in_use(&path, self.inner.in_use()?)
             })
             .py(py)?;
         to_dict(py, &file)

@@ -528,14 +528,16 @@ fn recording_table(r: &RecordingFit) -> String {
     }
     if let Some(c) = &r.in_use {
         out += &format!(
-            "  in-use S = {:.4} {}: RMS error {:.2} cm there, {:.2} cm at S = 1; this \
-             recording's S is {:+.2} % from it\n",
+            "  in-use S = {:.4}: RMS error {:.2} cm there, {:.2} cm at S = 1; this recording's S \
+             is {:+.2} % from it\n",
             c.sensitivity,
-            c.source.as_deref().unwrap_or("given"),
             c.rms_error_m * 100.0,
             c.rms_error_at_one_m * 100.0,
             c.drift * 100.0
         );
+        if let Some(source) = &c.source {
+            out += &format!("    {source}\n");
+        }
     }
     for w in &r.warnings {
         out += &format!("  warning: {w}\n");

@@ -26,7 +26,7 @@ pub struct StairsArgs {
     #[arg(value_name = "FILE")]
     file: PathBuf,
     /// Gyroscope sensitivity, in the sensor's unit (six-axis recordings: recorded/true rate,
-    /// default 1).
+    /// default 1, or the in-use S of a --sensor file from `fit --study --write-sensor`).
     #[arg(long, value_name = "S")]
     sensitivity: Option<f64>,
     /// Six-axis: apply the in-use accelerometer correction (|f| = g in every stance).
@@ -234,8 +234,12 @@ fn recording(
     if a.json {
         print_json(&r.to_json());
     } else {
+        let s = match &r.sensitivity_source {
+            Some(_) => format!("{sensitivity:.4}"),
+            None => sensitivity.to_string(),
+        };
         println!(
-            "{}: {} strides at S = {sensitivity} (six-axis, {} stances; 3-D velocity error {})",
+            "{}: {} strides at S = {s} (six-axis, {} stances; 3-D velocity error {})",
             r.path,
             r.spatial.strides.len(),
             r.stances,

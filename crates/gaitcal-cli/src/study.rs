@@ -10,7 +10,7 @@ use gaitcal::study::{
 };
 
 use crate::Failure;
-use crate::util::{PipelineArgs, check_output, print_json, write};
+use crate::util::{PipelineArgs, check_output, print_json};
 
 /// What `fit --study` takes from the command line.
 pub struct StudyArgs<'a> {
@@ -25,15 +25,26 @@ pub struct StudyArgs<'a> {
 }
 
 pub fn run(a: StudyArgs<'_>) -> Result<(), Failure> {
-    let rows = read_study(a.study)?;
-    if let Some(out) = a.write_sensor {
-        // The sensor file may be updated in place (that is what it is for), but no recording,
-        // targets file or the study itself is ever overwritten.
-        let mut inputs: Vec<&Path> = vec![a.study];
-        inputs.extend(rows.iter().map(|r| r.path.as_path()));
-        inputs.extend(rows.iter().filter_map(|r| r.targets.as_deref()));
-        check_output(out, &inputs)?;
+    if a.write_sensor.is_some() && a.rates.len() > 1 {
+        return Err(Failure::Usage(
+            "--write-sensor saves the S of one rate: give one --rates HZ (S depends on the rate)"
+                .into(),
+        ));
     }
+    let rows = read_study(a.study)?;
+    // The sensor file may be updated in place (that is what it is for), but no recording,
+    // targets file or the study itself is ever overwritten; an existing file that is no
+    // calibration fails before the fit.
+    let existing = match a.write_sensor {
+        Some(out) => {
+            let mut inputs: Vec<&Path> = vec![a.study];
+            inputs.extend(rows.iter().map(|r| r.path.as_path()));
+            inputs.extend(rows.iter().filter_map(|r| r.targets.as_deref()));
+            check_output(out, &inputs)?;
+            Some(ImuFile::read_or_new(out)?)
+        }
+        None => None,
+    };
     let options = StudyOptions {
         fit: RecordingFitOptions {
             gait: a.pipeline.gait_options()?,
@@ -59,25 +70,15 @@ pub fn run(a: StudyArgs<'_>) -> Result<(), Failure> {
         print!("{}", table(&report));
     }
     report.ensure_converged()?;
-    if let Some(out) = a.write_sensor {
+    if let (Some(out), Some(file)) = (a.write_sensor, existing) {
         let in_use = report.in_use()?;
-        let mut file = match std::fs::metadata(out) {
-            Ok(_) => ImuFile::read(out)?,
-            Err(_) => ImuFile {
-                schema: gaitcal::schema::IMU6_V2.into(),
-                ferraris: None,
-                in_use: None,
-            },
-        };
-        file.schema = gaitcal::schema::IMU6_V2.into();
         let line = format!(
             "in-use S = {:.4} (on {}) written to {}",
             in_use.sensitivity,
             in_use.scaled_axes.describe(),
             out.display()
         );
-        file.in_use = Some(in_use);
-        write(out, &file.to_json())?;
+        file.save_in_use(out, in_use)?;
         if !a.json {
             println!("{line}");
         }
@@ -190,7 +191,7 @@ pub fn table(r: &StudyFit) -> String {
         }
         if let (Some(one), Some(mean)) = (&s.error_at_one, &s.error_at_mean) {
             out += &format!(
-                "  all {} targets' components: {} at S = 1, {} at the mean S (in sample)\n",
+                "  all {} known components: {} at S = 1, {} at the mean S (in sample)\n",
                 one.components,
                 pooled_line(one),
                 pooled_line(mean)

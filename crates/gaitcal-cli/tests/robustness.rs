@@ -991,6 +991,51 @@ fn cases() -> Vec<Case> {
             &["the target 2 (130.000–131.200 s) lies outside the recording (0.005–32.450 s)"],
         ),
         case(
+            "study-unknown-column",
+            vec![Text("s.csv", "recording,targetz\na.csv,b.csv\n".into())],
+            &["fit", "--study", "@s.csv"],
+            2,
+            &["s.csv:1:2 (column 'targetz'): unknown column 'targetz'"],
+        ),
+        case(
+            "study-bad-number",
+            vec![Text(
+                "s.csv",
+                "recording,total_distance_m\na.csv,ten\n".into(),
+            )],
+            &["fit", "--study", "@s.csv"],
+            2,
+            &["s.csv:2:2 (column 'total_distance_m'): 'ten' is not a finite number (m)"],
+        ),
+        case(
+            "write-sensor-is-study",
+            vec![Text("s.csv", "recording,targets\na.csv,b.csv\n".into())],
+            &["fit", "--study", "@s.csv", "--write-sensor", "@s.csv"],
+            2,
+            &["s.csv: the output would overwrite an input file"],
+        ),
+        case(
+            "sensor-other-columns",
+            vec![Text(
+                "imu.json",
+                r#"{"schema": "gaitcal.imu6.v2", "in_use": {"sensitivity": 0.96,
+                "sensitivity_sd": null, "sensitivity_ci95": null, "scaled_axes": "pitch",
+                "method": "3d", "rate_hz": 200.0, "columns": "gyro_x=gyr_x:dps:1",
+                "study": "s.csv", "recordings": 6, "converged": 6, "date": "2026-12-19"}}"#
+                    .into(),
+            )],
+            &[
+                "stairs",
+                pyshoe,
+                "--format",
+                "pyshoe",
+                "--sensor",
+                "@imu.json",
+            ],
+            2,
+            &["the in-use sensitivity was fitted on other columns (gyro_x=gyr_x:dps:1)"],
+        ),
+        case(
             "recording-g0-zero",
             vec![],
             &["stairs", pyshoe, "--format", "pyshoe", "--g0", "0"],

@@ -305,6 +305,18 @@ fn the_saved_sensitivity_is_the_one_given_by_hand() {
     let (code, _, err) = gaitcal(&["fit", "--study", STUDY, "--sensor", &imu_s]);
     assert_eq!(code, 2);
     assert!(err.contains("holds an in-use sensitivity"), "{err}");
+    // One rate's S is saved, never one of several.
+    let (code, _, err) = gaitcal(&[
+        "fit",
+        "--study",
+        STUDY,
+        "--rates",
+        "200,100",
+        "--write-sensor",
+        &imu_s,
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("saves the S of one rate"), "{err}");
     // Options that do not apply to a study are refused.
     let (code, _, err) = gaitcal(&["fit", "--study", STUDY, "--total-distance", "10"]);
     assert_eq!(code, 2);

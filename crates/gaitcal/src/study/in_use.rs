@@ -154,6 +154,28 @@ impl ImuFile {
         serde_json::to_string_pretty(self).unwrap_or_default()
     }
 
+    /// The calibration file at `path` to update, or an empty one when there is none yet: read
+    /// before a study is fitted, so that a path that is no calibration fails first.
+    pub fn read_or_new(path: &Path) -> Result<Self> {
+        if std::fs::metadata(path).is_ok() {
+            return Self::read(path);
+        }
+        Ok(Self {
+            schema: schema::IMU6_V2.into(),
+            ferraris: None,
+            in_use: None,
+        })
+    }
+
+    /// This file with `in_use` (replacing any earlier one), written to `path` as
+    /// `gaitcal.imu6.v2`, atomically; its Ferraris part is kept.
+    pub fn save_in_use(mut self, path: &Path, in_use: InUseSensitivity) -> Result<Self> {
+        self.schema = schema::IMU6_V2.into();
+        self.in_use = Some(in_use);
+        crate::io::write_atomic(path, self.to_json().as_bytes())?;
+        Ok(self)
+    }
+
     /// `rec` through the Ferraris matrices, after checking that it is a recording the in-use
     /// S applies to ([`ImuFile::check_recording`]); `columns` is the recording's
     /// [`crate::recording::ColumnMap::describe`], None when unknown (a recording made from arrays).

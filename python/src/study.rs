@@ -5,8 +5,8 @@ use std::path::PathBuf;
 
 use gaitcal::strides::{DEFAULT_RECORDING_BRACKET, RecordingFitOptions};
 use gaitcal::study::{
-    ImuFile, RecordingRow, RowErrors, RowPlan, StudyFit, StudyOptions, StudyRow, assemble,
-    evaluate_row, fit_row, fit_study as core_fit_study, plan, prepare, read_study,
+    ImuFile, RecordingRow, RowErrors, RowPlan, STUDY_COLUMNS, StudyFit, StudyOptions, StudyRow,
+    assemble, evaluate_row, fit_row, fit_study as core_fit_study, plan, prepare, read_study,
 };
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -116,15 +116,6 @@ fn study_options(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult
     })
 }
 
-const ROW_KEYS: [&str; 6] = [
-    "recording",
-    "format",
-    "targets",
-    "total_distance_m",
-    "total_height_m",
-    "group",
-];
-
 /// The study's rows: a study file's, or a list of dicts (paths as given).
 fn study_rows(py: Python<'_>, study: &Bound<'_, PyAny>) -> PyResult<(String, Vec<StudyRow>)> {
     if let Ok(list) = study.cast::<PyList>() {
@@ -133,15 +124,15 @@ fn study_rows(py: Python<'_>, study: &Bound<'_, PyAny>) -> PyResult<(String, Vec
             let d = item.cast::<PyDict>().map_err(|_| {
                 refuse(format!(
                     "study row {i}: a dict with {}",
-                    ROW_KEYS.join(", ")
+                    STUDY_COLUMNS.join(", ")
                 ))
             })?;
             for key in d.keys() {
                 let key: String = key.extract()?;
-                if !ROW_KEYS.contains(&key.as_str()) {
+                if !STUDY_COLUMNS.contains(&key.as_str()) {
                     return Err(refuse(format!(
                         "study row {i}: unknown key '{key}': a row has {}",
-                        ROW_KEYS.join(", ")
+                        STUDY_COLUMNS.join(", ")
                     )));
                 }
             }

@@ -50,6 +50,11 @@ __all__ = [
     "update_sensor_accel",
     "update_sensor_gyro",
     "update_sensor_temperature",
+    "_study_assemble",
+    "_study_evaluate_row",
+    "_study_fit_row",
+    "_study_plan",
+    "_study_rows",
 ]
 
 _ArrayLike: TypeAlias = npt.ArrayLike
@@ -476,3 +481,21 @@ def calibrate_ferraris(
     angle_deg: float = -360.0,
     g0: float = 9.80665,
 ) -> dict[str, Any]: ...
+
+# The two passes of a study apart, for gaitcal.dask.fit_study (private).
+_Plan = Tuple[Optional[float], Optional[float], Optional[float]]
+
+def _study_rows(study: Any) -> Tuple[str, list[dict[str, Any]], list[str], list[int]]: ...
+def _study_fit_row(
+    row: dict[str, Any], name: str, line: int, rate_hz: Optional[float], options: dict[str, Any]
+) -> dict[str, Any]: ...
+def _study_plan(rows: Sequence[dict[str, Any]]) -> list[_Plan]: ...
+def _study_evaluate_row(
+    row: dict[str, Any], rate_hz: Optional[float], plan: _Plan, options: dict[str, Any]
+) -> dict[str, Any]: ...
+def _study_assemble(
+    name: str,
+    rates: Sequence[Tuple[Optional[float], Sequence[dict[str, Any]]]],
+    options: dict[str, Any],
+    strict: bool = True,
+) -> StudyReport: ...

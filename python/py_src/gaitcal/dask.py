@@ -145,19 +145,10 @@ def fit_study(
     the study's rows are assembled here. A failing recording is a failed row, as in
     ``fit_study``.
     """
-    distributed = _need("distributed")
     name, rows, labels, lines = gaitcal._gaitcal._study_rows(study)
     options = dict(options)
     rates = options.get("rates") or [None]
-    own = client is None
-    if own:
-        cluster = distributed.LocalCluster(
-            n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-            dashboard_address=None,
-        )
-        client = distributed.Client(cluster)
-    elif n_workers is not None:
-        raise gaitcal.ParameterError("n_workers applies only to the LocalCluster started without a client")
+    client, close = _client(client, n_workers)
     try:
         out = []
         for rate in rates:
@@ -178,9 +169,7 @@ def fit_study(
                     fitted[i]["error"] = message
             out.append((rate, fitted))
     finally:
-        if own:
-            client.close()
-            cluster.close()
+        close()
     return gaitcal._gaitcal._study_assemble(name, out, options, strict)
 
 
@@ -210,15 +199,7 @@ def _targets_for(targets: _Targets, path: str) -> Any:
 def _run(jobs: list, client: Any, n_workers: Optional[int], progress: bool) -> Any:
     pd = _need("pandas")
     distributed = _need("distributed")
-    own = client is None
-    if own:
-        cluster = distributed.LocalCluster(
-            n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-            dashboard_address=None,
-        )
-        client = distributed.Client(cluster)
-    elif n_workers is not None:
-        raise gaitcal.ParameterError("n_workers applies only to the LocalCluster started without a client")
+    client, close = _client(client, n_workers)
     try:
         futures = client.map(_one_file, jobs, pure=False)
         if progress:
@@ -230,10 +211,29 @@ def _run(jobs: list, client: Any, n_workers: Optional[int], progress: bool) -> A
             except Exception as e:  # the worker itself failed (killed, out of memory, ...)
                 rows.append(_error_row(job, e, 0.0))
     finally:
-        if own:
-            client.close()
-            cluster.close()
+        close()
     return pd.DataFrame(rows, columns=_COLUMNS)
+
+
+def _client(client: Any, n_workers: Optional[int]) -> tuple:
+    """The client to use and how to close what was started for the call: a LocalCluster of one
+    single-threaded worker process per core when no client is given."""
+    distributed = _need("distributed")
+    if client is not None:
+        if n_workers is not None:
+            raise gaitcal.ParameterError("n_workers applies only to the LocalCluster started without a client")
+        return client, lambda: None
+    cluster = distributed.LocalCluster(
+        n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+        dashboard_address=None,
+    )
+    client = distributed.Client(cluster)
+
+    def close() -> None:
+        client.close()
+        cluster.close()
+
+    return client, close
 
 
 _COLUMNS = [

@@ -69,7 +69,8 @@ pub struct StudyRow {
     pub line: u64,
 }
 
-const COLUMNS: [&str; 6] = [
+/// The columns of a study file (and the keys of a study row from Python).
+pub const STUDY_COLUMNS: [&str; 6] = [
     "recording",
     "format",
     "targets",
@@ -96,12 +97,12 @@ pub fn read_study(path: &Path) -> Result<Vec<StudyRow>> {
         .map(str::to_string)
         .collect();
     for (i, name) in header.iter().enumerate() {
-        if !COLUMNS.contains(&name.as_str()) {
+        if !STUDY_COLUMNS.contains(&name.as_str()) {
             return Err(Error::parse(
                 at(1).at_named_column(i + 1, name.clone()),
                 format!(
                     "unknown column '{name}': a study has the columns {}",
-                    COLUMNS.join(", ")
+                    STUDY_COLUMNS.join(", ")
                 ),
             ));
         }

@@ -305,6 +305,25 @@ fn the_saved_sensitivity_is_the_one_given_by_hand() {
     let (code, _, err) = gaitcal(&["fit", "--study", STUDY, "--sensor", &imu_s]);
     assert_eq!(code, 2);
     assert!(err.contains("holds an in-use sensitivity"), "{err}");
+    // `strides` reads in chunks and applies no Ferraris matrices: a file with them is refused.
+    let ferraris = dir.path().join("ferraris.json");
+    std::fs::write(
+        &ferraris,
+        r#"{"schema": "gaitcal.imu6.v1", "acc_offset_mps2": [0, 0, 0],
+        "acc_matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "gyro_offset_radps": [0, 0, 0],
+        "gyro_matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "g0": 9.80665}"#,
+    )
+    .unwrap();
+    let (code, _, err) = gaitcal(&[
+        "strides",
+        rec,
+        "--format",
+        "pyshoe",
+        "--sensor",
+        &ferraris.display().to_string(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("holds a Ferraris calibration"), "{err}");
     // One rate's S is saved, never one of several.
     let (code, _, err) = gaitcal(&[
         "fit",

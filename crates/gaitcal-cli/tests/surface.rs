@@ -542,7 +542,12 @@ fn strides_in_chunks_are_the_in_memory_strides() {
             vec!["--cutoff", "5"],
             "--cutoff does not apply to gaitcal strides",
         ),
-        (vec!["--sensor", SENSOR], "--sensor does not apply"),
+        // A trial's sensor file is no six-axis calibration (an in-use S file applies:
+        // tests/study.rs).
+        (
+            vec!["--sensor", SENSOR],
+            "schema 'gaitcal.sensor.v1' is neither gaitcal.imu6.v1 nor gaitcal.imu6.v2",
+        ),
         (vec!["--axes", "all"], "--axes does not apply"),
     ] {
         let (code, out, err) =

@@ -290,3 +290,17 @@ def test_track_never_overwrites_its_trial_or_sensor_file(tmp_path):
         with pytest.raises(gaitcal.GaitcalError, match="overwrite an input"):
             gaitcal.track(str(trial), 0.64, str(sensor), csv=str(out))
     assert (trial.read_bytes(), sensor.read_bytes()) == before
+
+
+def test_a_trial_given_twice_is_refused(tmp_path):
+    path = FIXTURES / "stepup" / "trial_01.csv"
+    copy = tmp_path / "copy.csv"
+    copy.write_bytes(path.read_bytes())
+    sensor = FIXTURES / "stepup" / "sensor.json"
+    with pytest.raises(gaitcal.ParameterError, match="is given twice"):
+        gaitcal.fit([path, path], sensor=sensor, height=0.202)
+    with pytest.raises(gaitcal.ParameterError, match="holds the same samples as"):
+        gaitcal.fit([path, copy], sensor=sensor, height=0.202)
+    trial, _ = gaitcal.simulate_stepup(1)
+    with pytest.raises(gaitcal.ParameterError, match="given twice"):
+        gaitcal.fit([trial, trial], height=0.202)

@@ -11,10 +11,11 @@ import gaitcal
 
 @pytest.fixture(scope="module")
 def batches():
-    trials = [gaitcal.simulate_stepup(100 + i, sensitivity=0.66, lab_seed=1)[0] for i in range(40)]
-    # The fit is fast (milliseconds for a handful of trials); repeat the trials so that each
-    # call takes a few hundred milliseconds and the timing is not thread start-up noise.
-    return trials[:20] * 15, trials[20:] * 15
+    # The fit is fast (milliseconds for a handful of trials); 300 trials a call take a few
+    # hundred milliseconds, so that the timing is not thread start-up noise. Each is its own
+    # trial: a fit refuses a trial given twice.
+    trials = [gaitcal.simulate_stepup(100 + i, sensitivity=0.66, lab_seed=1)[0] for i in range(600)]
+    return trials[:300], trials[300:]
 
 
 def run(trials):

@@ -991,6 +991,13 @@ fn cases() -> Vec<Case> {
             &["the target 2 (130.000–131.200 s) lies outside the recording (0.005–32.450 s)"],
         ),
         case(
+            "duplicate-trial",
+            vec![Text("copy.csv", joined(&trial_lines()))],
+            &fit_with(&["--height", "0.202", "@copy.csv"]),
+            2,
+            &["holds the same samples as", "give each trial once"],
+        ),
+        case(
             "study-unknown-column",
             vec![Text("s.csv", "recording,targetz\na.csv,b.csv\n".into())],
             &["fit", "--study", "@s.csv"],

@@ -185,9 +185,30 @@ struct RatePass {
 
 struct TrialPass {
     name: String,
+    fingerprint: u64,
     unit: Unit,
     nominal: f64,
     rates: Vec<RatePass>,
+}
+
+/// Refuses a trial given twice (the same path, or a copy: the same samples): it would count
+/// twice in the mean, and the interval over trials would narrow with every copy.
+fn refuse_duplicates<'a>(trials: impl Iterator<Item = (&'a str, u64)>) -> Result<()> {
+    let mut seen: std::collections::HashMap<u64, &str> = std::collections::HashMap::new();
+    for (name, print) in trials {
+        if let Some(first) = seen.insert(print, name) {
+            let what = if first == name {
+                format!("{name} is given twice")
+            } else {
+                format!("{name} holds the same samples as {first}")
+            };
+            return Err(Error::invalid(format!(
+                "{what}: a trial given twice counts twice in the mean and narrows its interval; \
+                 give each trial once"
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// The most worker threads a fit starts: the machine's cores (more only wait).
@@ -236,6 +257,7 @@ fn fit_parallel<S: TrialSource + ?Sized>(
     let budget = options.memory_budget_bytes;
     let pass1 = par_map(options.jobs, n, |i| -> Result<TrialPass> {
         let trial = source.load(i)?;
+        let fingerprint = trial.fingerprint();
         let filtered = FilteredTrial::new(&trial, sensor, &options.prepare)?;
         drop(trial);
         let nominal = filtered.nominal_sensitivity();
@@ -269,12 +291,14 @@ fn fit_parallel<S: TrialSource + ?Sized>(
         tick();
         Ok(TrialPass {
             name: filtered.name().to_string(),
+            fingerprint,
             unit: filtered.gyro_unit(),
             nominal,
             rates: out,
         })
     })?;
     let mut pass1 = first_error(pass1)?;
+    refuse_duplicates(pass1.iter().map(|t| (t.name.as_str(), t.fingerprint)))?;
     let (unit, nominal) = (pass1[0].unit, pass1[0].nominal);
     if let Some(other) = pass1.iter().find(|t| t.unit != unit) {
         return Err(Error::invalid(format!(
@@ -354,13 +378,17 @@ fn fit_lockstep<S: TrialSource + ?Sized>(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<FitParts> {
     let n = source.len();
+    let mut prints = Vec::with_capacity(n);
     let filtered = (0..n)
         .map(|i| {
-            let f = FilteredTrial::new(&*source.load(i)?, sensor, &options.prepare);
+            let trial = source.load(i)?;
+            prints.push(trial.fingerprint());
+            let f = FilteredTrial::new(&trial, sensor, &options.prepare);
             progress(i + 1, 2 * n);
             f
         })
         .collect::<Result<Vec<_>>>()?;
+    refuse_duplicates(filtered.iter().map(|f| f.name()).zip(prints))?;
     let unit = filtered[0].gyro_unit();
     let nominal = filtered[0].nominal_sensitivity();
     if let Some(other) = filtered.iter().find(|f| f.gyro_unit() != unit) {

@@ -58,6 +58,23 @@ pub struct Trial {
 }
 
 impl Trial {
+    /// A hash of the trial's rate and samples (not its name): two trials with the same
+    /// fingerprint are the same recording given twice (the same path, or a copy).
+    pub fn fingerprint(&self) -> u64 {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::hash::DefaultHasher::new();
+        self.rate_hz.to_bits().hash(&mut h);
+        self.start_s.to_bits().hash(&mut h);
+        for c in [&self.gyro, &self.acc_x, &self.acc_z] {
+            c.unit.suffix().hash(&mut h);
+            c.values.iter().for_each(|v| v.to_bits().hash(&mut h));
+        }
+        if let Some(t) = &self.temp_c {
+            t.iter().for_each(|v| v.to_bits().hash(&mut h));
+        }
+        h.finish()
+    }
+
     /// Builds a trial, checking units, lengths and values. `name` is used in messages and
     /// reports (the file path for a trial read from disk).
     pub fn new(

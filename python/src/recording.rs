@@ -23,15 +23,17 @@ pub(crate) struct PyRecording {
 #[pymethods]
 impl PyRecording {
     /// A recording from arrays: `gyro_radps` and `acc_mps2` of shape (n, 3), one row per
-    /// sample (x, y, z), in rad/s and m/s².
+    /// sample (x, y, z), in rad/s and m/s²; its first sample at `start_s` (s), the clock its
+    /// targets are given in (a logger's time column rarely starts at 0).
     #[staticmethod]
-    #[pyo3(signature = (gyro_radps, acc_mps2, rate_hz, name = "array"))]
+    #[pyo3(signature = (gyro_radps, acc_mps2, rate_hz, name = "array", *, start_s = 0.0))]
     fn from_arrays(
         py: Python<'_>,
         gyro_radps: &Bound<'_, PyAny>,
         acc_mps2: &Bound<'_, PyAny>,
         rate_hz: f64,
         name: &str,
+        start_s: f64,
     ) -> PyResult<Self> {
         let inner = gaitcal::recording::Recording::new(
             name,
@@ -39,6 +41,7 @@ impl PyRecording {
             columns3(gyro_radps, "gyro_radps")?,
             columns3(acc_mps2, "acc_mps2")?,
         )
+        .and_then(|r| r.with_start(start_s))
         .py(py)?;
         Ok(Self {
             inner,
@@ -49,9 +52,10 @@ impl PyRecording {
     /// A recording from a pandas DataFrame with one row per sample, in gaitmap's habit by
     /// default: `columns` names the gyroscope x, y, z then the accelerometer x, y, z columns
     /// (default `gyr_x`, `gyr_y`, `gyr_z`, `acc_x`, `acc_y`, `acc_z`), the gyroscope in
-    /// `gyro_unit` ("dps", gaitmap's, or "radps") and the accelerometer in m/s².
+    /// `gyro_unit` ("dps", gaitmap's, or "radps") and the accelerometer in m/s²; its first
+    /// sample at `start_s` (s), the clock its targets are given in.
     #[staticmethod]
-    #[pyo3(signature = (df, rate_hz, columns = None, *, gyro_unit = "dps", name = "dataframe"))]
+    #[pyo3(signature = (df, rate_hz, columns = None, *, gyro_unit = "dps", name = "dataframe", start_s = 0.0))]
     fn from_dataframe(
         py: Python<'_>,
         df: &Bound<'_, PyAny>,
@@ -59,6 +63,7 @@ impl PyRecording {
         columns: Option<Vec<String>>,
         gyro_unit: &str,
         name: &str,
+        start_s: f64,
     ) -> PyResult<Self> {
         let names = columns.unwrap_or_else(|| {
             ["gyr_x", "gyr_y", "gyr_z", "acc_x", "acc_y", "acc_z"]
@@ -103,6 +108,7 @@ impl PyRecording {
             [scaled(gx)?, scaled(gy)?, scaled(gz)?],
             [column(ax)?, column(ay)?, column(az)?],
         )
+        .and_then(|r| r.with_start(start_s))
         .py(py)?;
         Ok(Self {
             inner,
@@ -114,6 +120,11 @@ impl PyRecording {
     #[getter]
     fn name(&self) -> &str {
         self.inner.name()
+    }
+    /// The time of the first sample (s), in the clock targets are given in.
+    #[getter]
+    fn start_s(&self) -> f64 {
+        self.inner.start_s()
     }
     /// The sampling rate (Hz).
     #[getter]

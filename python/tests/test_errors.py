@@ -304,3 +304,20 @@ def test_a_trial_given_twice_is_refused(tmp_path):
     trial, _ = gaitcal.simulate_stepup(1)
     with pytest.raises(gaitcal.ParameterError, match="given twice"):
         gaitcal.fit([trial, trial], height=0.202)
+
+
+def test_a_recording_from_arrays_keeps_the_clock_its_targets_are_in():
+    pyshoe = FIXTURES / "real" / "pyshoe"
+    rec = gaitcal.read_recording(pyshoe / "2017-11-22-11-22-03.csv", format="pyshoe")
+    targets = pyshoe / "2017-11-22-11-22-03_targets.csv"
+    assert rec.start_s > 0
+    same = gaitcal.Recording.from_arrays(rec.gyro, rec.acc, rec.rate_hz, start_s=rec.start_s)
+    assert same.start_s == rec.start_s
+    a = gaitcal.fit_recording(rec, targets).sensitivity
+    assert gaitcal.fit_recording(same, targets).sensitivity == a
+    # Started at 0, the last targets fall after the recording's end: refused, naming one.
+    shifted = gaitcal.Recording.from_arrays(rec.gyro[2000:], rec.acc[2000:], rec.rate_hz)
+    with pytest.raises(gaitcal.ParameterError, match="lies outside the recording"):
+        gaitcal.fit_recording(shifted, targets)
+    with pytest.raises(gaitcal.ParameterError, match="start time must be a finite"):
+        gaitcal.Recording.from_arrays(rec.gyro, rec.acc, rec.rate_hz, start_s=float("nan"))

@@ -199,7 +199,9 @@ class Recording:
     """A six-axis recording in SI units, sensor frame x forward, y left, z up."""
 
     @staticmethod
-    def from_arrays(gyro_radps: _ArrayLike, acc_mps2: _ArrayLike, rate_hz: float, name: str = "array") -> Recording: ...
+    def from_arrays(
+        gyro_radps: _ArrayLike, acc_mps2: _ArrayLike, rate_hz: float, name: str = "array", *, start_s: float = 0.0
+    ) -> Recording: ...
     @staticmethod
     def from_dataframe(
         df: Any,
@@ -208,9 +210,12 @@ class Recording:
         *,
         gyro_unit: str = "dps",
         name: str = "dataframe",
+        start_s: float = 0.0,
     ) -> Recording: ...
     @property
     def name(self) -> str: ...
+    @property
+    def start_s(self) -> float: ...
     @property
     def rate_hz(self) -> float: ...
     @property

@@ -74,6 +74,18 @@ impl Recording {
         })
     }
 
+    /// The same recording with its first sample at `start_s` (s): the clock its targets and
+    /// events are given in (a file's time column starts where the logger's clock stood).
+    pub fn with_start(mut self, start_s: f64) -> Result<Self> {
+        if !start_s.is_finite() {
+            return Err(Error::invalid(format!(
+                "the start time must be a finite number of seconds, not {start_s}"
+            )));
+        }
+        self.start_s = start_s;
+        Ok(self)
+    }
+
     /// The recording's name (its path when read from a file).
     pub fn name(&self) -> &str {
         &self.name

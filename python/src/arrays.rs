@@ -43,6 +43,7 @@ pub(crate) fn floats<'py>(x: &Bound<'py, PyAny>, name: &str) -> PyResult<Floats<
     {
         return Ok(Floats { array });
     }
+    refuse_complex(x, name)?;
     let numpy = py.import("numpy")?;
     let converted = numpy
         .call_method1("asarray", (x, "float64"))
@@ -61,6 +62,22 @@ pub(crate) fn floats<'py>(x: &Bound<'py, PyAny>, name: &str) -> PyResult<Floats<
     Ok(Floats { array })
 }
 
+/// A complex array is a TypeError: numpy would drop its imaginary part with a mere warning.
+fn refuse_complex(x: &Bound<'_, PyAny>, name: &str) -> PyResult<()> {
+    let numpy = x.py().import("numpy")?;
+    let complex = numpy
+        .call_method1("iscomplexobj", (x,))
+        .and_then(|v| v.extract::<bool>())
+        .unwrap_or(false);
+    if complex {
+        return Err(PyTypeError::new_err(format!(
+            "{name} must hold real numbers, not complex ones (their imaginary part would be \
+             dropped)"
+        )));
+    }
+    Ok(())
+}
+
 /// [`floats`] into an owned vector (one memcpy), for values the result keeps.
 pub(crate) fn owned_floats(x: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
     Ok(floats(x, name)?.as_slice().to_vec())
@@ -69,6 +86,7 @@ pub(crate) fn owned_floats(x: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64
 /// Three columns from an (n, 3) array-like (one row per sample, numpy's and pandas' habit).
 /// A (3, n) array is refused with the transpose named, as is any other shape.
 pub(crate) fn columns3(x: &Bound<'_, PyAny>, name: &str) -> PyResult<[Vec<f64>; 3]> {
+    refuse_complex(x, name)?;
     let a = x
         .extract::<PyArrayLike2<'_, f64, AllowTypeChange>>()
         .map_err(|e| {

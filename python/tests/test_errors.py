@@ -321,3 +321,28 @@ def test_a_recording_from_arrays_keeps_the_clock_its_targets_are_in():
         gaitcal.fit_recording(shifted, targets)
     with pytest.raises(gaitcal.ParameterError, match="start time must be a finite"):
         gaitcal.Recording.from_arrays(rec.gyro, rec.acc, rec.rate_hz, start_s=float("nan"))
+
+
+def test_numpy_inputs_meet_the_checks_a_file_meets():
+    n = 400
+    gyro, acc = np.zeros((n, 3)), np.tile([0.0, 0.0, 9.81], (n, 1))
+    wild = gyro.copy()
+    wild[10, 1] = 1e300
+    with pytest.raises(gaitcal.ParameterError, match=r"gyroscope y reads 1.0000e300 rad/s at sample 10"):
+        gaitcal.Recording.from_arrays(wild, acc, 200.0)
+    wild[10, 1] = 1e30
+    with pytest.raises(gaitcal.ParameterError, match="beyond any body-worn IMU's range"):
+        gaitcal.Recording.from_arrays(wild, acc, 200.0)
+    with pytest.raises(TypeError, match="not complex"):
+        gaitcal.Recording.from_arrays(gyro + 1j, acc, 200.0)
+    with pytest.raises(TypeError, match="not complex"):
+        gaitcal.filtfilt(np.ones(100) + 1j, 1000.0)
+    walk, targets = gaitcal.simulate_walk(seed=1)
+    with pytest.raises(gaitcal.ParameterError, match="dx_m = NaN"):
+        gaitcal.fit_recording(walk, [{"start_s": 1.0, "end_s": 3.4, "dx_m": float("nan")}])
+
+
+def test_a_whole_walk_tracked_as_one_trial_is_refused():
+    rec = gaitcal.read_recording(FIXTURES / "real" / "pyshoe" / "2017-11-22-11-22-03.csv", format="pyshoe")
+    with pytest.raises(gaitcal.ParameterError, match="not one movement"):
+        gaitcal.track(rec.sagittal(), sensitivity=1.0)

@@ -63,6 +63,23 @@ impl Recording {
             [&gyro_radps[0], &gyro_radps[1], &gyro_radps[2]],
             [&acc_mps2[0], &acc_mps2[1], &acc_mps2[2]],
         )?;
+        // The range a file's cells are held to, for samples from any front end: a sample of
+        // 1e300 (or a wrong unit) is named, never a NaN or a kilometre in every total.
+        for (what, data, limit, unit) in [
+            ("gyroscope", &gyro_radps, MAX_GYRO_RADPS, "rad/s"),
+            ("accelerometer", &acc_mps2, MAX_ACC_MPS2, "m/s²"),
+        ] {
+            for (axis, v) in ["x", "y", "z"].iter().zip(data) {
+                if let Some(k) = v.iter().position(|x| x.abs() > limit) {
+                    return Err(Error::invalid(format!(
+                        "the {what} {axis} reads {:.4e} {unit} at sample {k}, beyond any \
+                         body-worn IMU's range (±{limit:.0} {unit}): a corrupt sample, or the \
+                         wrong unit (the gyroscope in rad/s, the accelerometer in m/s²)",
+                        v[k]
+                    )));
+                }
+            }
+        }
         Ok(Self {
             name: name.into(),
             rate_hz,

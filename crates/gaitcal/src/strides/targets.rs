@@ -127,7 +127,14 @@ pub fn window_target(
             "a target needs finite start_s < end_s, not {start_s} and {end_s}"
         )));
     }
-    let (dx_m, dz_m) = (dx_m.filter(|v| !v.is_nan()), dz_m.filter(|v| !v.is_nan()));
+    for (key, v) in [("dx_m", dx_m), ("dz_m", dz_m)] {
+        if let Some(v) = v.filter(|v| !v.is_finite()) {
+            return Err(Error::invalid(format!(
+                "the target {start_s}–{end_s} s has {key} = {v}: give a finite displacement in m, \
+                 or leave it out (None) when it is not known"
+            )));
+        }
+    }
     if dx_m.is_none() && dz_m.is_none() {
         return Err(Error::invalid(format!(
             "the target {start_s}–{end_s} s gives neither dx_m nor dz_m"

@@ -86,8 +86,13 @@ impl Track {
     }
 }
 
+/// The farthest one trial's movement may go (m): a trial is one movement between two rests
+/// (the paper's step-up, a stride), and twice a sprinter's stride (4–5 m) is beyond any. A
+/// whole walk given as one trial integrates to hundreds of metres.
+pub const MAX_MOVEMENT_M: f64 = 10.0;
+
 /// Tracks a trial at `sensitivity` (in the sensor's unit), processed at `decimate_to` Hz (the
-/// trial's own rate when None).
+/// trial's own rate when None). A movement beyond [`MAX_MOVEMENT_M`] is refused.
 pub fn track(
     trial: &Trial,
     sensor: &SensorFile,
@@ -104,6 +109,16 @@ pub fn track(
     let p = PreparedTrial::new(trial, sensor, decimate_to, options)?;
     let sd = p.strapdown(drift, options.g0)?;
     let trajectory = sd.trajectory(sensitivity);
+    let (dx, dz) = (trajectory.displacement.dx_m, trajectory.displacement.dz_m);
+    if !(dx.hypot(dz) <= MAX_MOVEMENT_M) {
+        return Err(Error::invalid(format!(
+            "{}: the trial moves dx {dx:.1} m, dz {dz:.1} m between its rests at S = \
+             {sensitivity}: not one movement (a trial is a step-up or a stride). A walk is \
+             reconstructed stride by stride (a six-axis recording's strides); else the \
+             sensitivity or the units are wrong",
+            p.name
+        )));
+    }
     let report = TrackReport {
         schema: schema::TRACK,
         path: p.name.clone(),

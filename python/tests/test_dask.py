@@ -1,5 +1,6 @@
 """gaitcal.dask on a two-worker LocalCluster against serial gaitcal calls on the same files."""
 
+import os
 import pathlib
 import shutil
 
@@ -81,5 +82,32 @@ def test_options_that_do_not_apply_are_refused(client):
         gaitcal.dask.fit_recordings([PYSHOE / "x.csv"], fit={"strict": True}, client=client)
     with pytest.raises(gaitcal.ParameterError, match="n_workers"):
         gaitcal.dask.fit_trials([STEPUP / "trial_01.csv"], client=client, n_workers=3)
-    with pytest.raises(gaitcal.ParameterError, match="no targets"):
-        gaitcal.dask.fit_recordings([PYSHOE / "x.csv"], targets={}, client=client)
+
+
+def test_one_files_targets_failing_is_its_row_and_paths_of_any_kind(client, tmp_path):
+    files = sorted(p for p in PYSHOE.glob("2017-11-22-*[0-9].csv"))[:3]
+    by_path = {p: PYSHOE / f"{p.stem}_targets.csv" for p in files[:2]}  # keyed by Path, one missing
+    table = gaitcal.dask.fit_recordings(files, by_path, read={"format": "pyshoe"}, client=client)
+    assert list(table["status"])[:2] == ["converged", "converged"]
+    assert table["status"][2] == "error" and "no targets given" in table["error"][2]
+
+    def targets(path):
+        if path.endswith("11-26-46.csv"):
+            raise ValueError("no footfalls for this one")
+        return os.path.join(os.path.dirname(path), pathlib.Path(path).stem + "_targets.csv")
+
+    table = gaitcal.dask.fit_recordings([os.fsencode(f) for f in files], targets, read={"format": "pyshoe"},
+                                        client=client)
+    assert list(table["status"]) == ["converged", "error", "converged"]
+    assert table["error_type"][1] == "ValueError" and "no footfalls" in table["error"][1]
+
+
+def test_a_parquet_folder_of_an_earlier_study_is_refused_unless_overwritten(client, tmp_path):
+    files = sorted(p for p in PYSHOE.glob("2017-11-22-*[0-9].csv"))[:3]
+    out = tmp_path / "strides"
+    gaitcal.dask.fit_recordings(files, read={"format": "pyshoe"}, client=client, parquet=out)
+    assert len(pd.read_parquet(out)["file"].unique()) == 3
+    with pytest.raises(gaitcal.ParameterError, match="holds 3 partitions of an earlier study"):
+        gaitcal.dask.fit_recordings(files[:1], read={"format": "pyshoe"}, client=client, parquet=out)
+    gaitcal.dask.fit_recordings(files[:1], read={"format": "pyshoe"}, client=client, parquet=out, overwrite=True)
+    assert list(pd.read_parquet(out)["file"].unique()) == [os.fspath(files[0])]

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import os
 import pathlib
+import shutil
 import socket
 import time
 import warnings
@@ -61,6 +62,7 @@ def fit_recordings(
     client: Any = None,
     n_workers: Optional[int] = None,
     parquet: Optional[_PathLike] = None,
+    overwrite: bool = False,
     progress: bool = False,
 ) -> Any:
     """The in-use fit of every six-axis recording in ``paths``, one Dask task per file.
@@ -75,26 +77,26 @@ def fit_recordings(
     Returns a pandas DataFrame, one row per file: ``file``, ``status``, ``sensitivity``,
     ``sensitivity_se``, ``ci95_low``, ``ci95_high``, ``slope_m_per_unit``, ``rms_error_m``,
     ``error_dx_mae_m``, ``targets``, ``strides``, ``warnings``, ``error``, ``error_type``,
-    ``seconds`` (the task's own time) and ``worker``.
+    ``seconds`` (the task's own time) and ``worker``. A file whose targets cannot be found (a
+    mapping without it, a function that raises) is that file's error row. ``parquet=DIR`` must
+    not hold an earlier study's partitions unless ``overwrite=True``, which removes them.
     """
-    if isinstance(paths, (str, os.PathLike)):
-        paths = [paths]
-    files = [os.fspath(p) for p in paths]
+    files = _paths(paths)
     fit_options = dict(fit or {})
     if "strict" in fit_options:
         raise gaitcal.ParameterError("gaitcal.dask sets strict itself: a failed fit is a row, not an exception")
-    jobs = [
-        {
-            "kind": "recording",
-            "path": f,
-            "file_id": i,
-            "targets": _targets_for(targets, f),
-            "read": dict(read or {}),
-            "fit": fit_options,
-            "parquet": None if parquet is None else os.fspath(parquet),
-        }
-        for i, f in enumerate(files)
-    ]
+    if isinstance(targets, Mapping):
+        targets = {os.fsdecode(k): v for k, v in targets.items()}
+    folder = _parquet_folder(parquet, overwrite)
+    jobs = []
+    for i, f in enumerate(files):
+        job = {"kind": "recording", "path": f, "file_id": i, "read": dict(read or {}), "fit": fit_options,
+               "parquet": folder, "targets": None, "targets_error": None}
+        try:
+            job["targets"] = _targets_for(targets, f)
+        except Exception as e:  # noqa: BLE001 - one file's targets failing is that file's row
+            job["targets_error"] = (type(e).__name__, str(e))
+        jobs.append(job)
     return _run(jobs, client, n_workers, progress)
 
 
@@ -105,26 +107,20 @@ def fit_trials(
     client: Any = None,
     n_workers: Optional[int] = None,
     parquet: Optional[_PathLike] = None,
+    overwrite: bool = False,
     progress: bool = False,
 ) -> Any:
     """The paper's fit of every sagittal trial in ``paths`` on its own, one Dask task per file:
     ``fit`` are :func:`gaitcal.fit`'s options (``height``, ``distance``, ``sensor``, ``rates``,
     ...). One row per file as for :func:`fit_recordings` (``sensitivity`` the trial's own; its
     ``ci95_*`` and ``sensitivity_se`` are empty, one trial having no scatter)."""
-    if isinstance(paths, (str, os.PathLike)):
-        paths = [paths]
     fit_options = dict(fit or {})
     if "strict" in fit_options or "jobs" in fit_options:
         raise gaitcal.ParameterError("gaitcal.dask sets strict and jobs itself: one task per file, a failed fit is a row")
+    folder = _parquet_folder(parquet, overwrite)
     jobs = [
-        {
-            "kind": "trial",
-            "path": os.fspath(p),
-            "file_id": i,
-            "fit": fit_options,
-            "parquet": None if parquet is None else os.fspath(parquet),
-        }
-        for i, p in enumerate(paths)
+        {"kind": "trial", "path": p, "file_id": i, "fit": fit_options, "parquet": folder}
+        for i, p in enumerate(_paths(paths))
     ]
     return _run(jobs, client, n_workers, progress)
 
@@ -179,6 +175,30 @@ def _evaluate(row: dict, rate: Any, plan: tuple, options: dict) -> tuple:
         return gaitcal._gaitcal._study_evaluate_row(row, rate, plan, options), None
     except gaitcal.GaitcalError as e:
         return None, str(e)
+
+
+def _paths(paths: Any) -> list:
+    """The paths as str: one path or many, each a str, bytes or os.PathLike."""
+    if isinstance(paths, (str, bytes, os.PathLike)):
+        paths = [paths]
+    return [os.fsdecode(p) for p in paths]
+
+
+def _parquet_folder(parquet: Optional[_PathLike], overwrite: bool) -> Optional[str]:
+    """The Parquet folder, refused when it holds an earlier study's partitions (they would be
+    read back with this one's) unless ``overwrite``, which removes them."""
+    if parquet is None:
+        return None
+    folder = pathlib.Path(os.fsdecode(parquet))
+    old = sorted(folder.glob("file_id=*")) if folder.is_dir() else []
+    if old and not overwrite:
+        raise gaitcal.ParameterError(
+            f"{folder} holds {len(old)} partitions of an earlier study, which would be read back with this "
+            "one's: give an empty folder, or overwrite=True to remove them"
+        )
+    for p in old:
+        shutil.rmtree(p)
+    return os.fspath(folder)
 
 
 def _targets_for(targets: _Targets, path: str) -> Any:
@@ -252,6 +272,11 @@ def _error_row(job: dict, e: BaseException, seconds: float) -> dict:
 def _one_file(job: dict) -> dict:
     """One task: read the file, fit it, write its strides; every failure is the row's."""
     t0 = time.perf_counter()
+    if job.get("targets_error") is not None:
+        kind, message = job["targets_error"]
+        row = _error_row(job, gaitcal.ParameterError(message), 0.0)
+        row["error_type"] = kind
+        return row
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", gaitcal.GaitcalWarning)

@@ -991,6 +991,20 @@ fn cases() -> Vec<Case> {
             &["the target 2 (130.000–131.200 s) lies outside the recording (0.005–32.450 s)"],
         ),
         case(
+            "huge-targets",
+            vec![Sparse("t.csv", 32 << 20)],
+            &["fit", pyshoe, "--format", "pyshoe", "--targets", "@t.csv"],
+            2,
+            &["t.csv", "32.0 MiB", "over the 16 MiB"],
+        ),
+        case(
+            "simulate-too-many-trials",
+            vec![],
+            &["simulate", "--out", "@sim", "--trials", "100000000"],
+            2,
+            &["100000000 trials: a session holds at most 1000"],
+        ),
+        case(
             "duplicate-trial",
             vec![Text("copy.csv", joined(&trial_lines()))],
             &fit_with(&["--height", "0.202", "@copy.csv"]),

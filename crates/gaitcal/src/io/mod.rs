@@ -27,30 +27,44 @@ const BINARY_PROBE_BYTES: u64 = 64 << 10;
 /// first 64 KiB: a regular file before it is
 /// read (from its size), anything else (a pipe, a device) once that much has been read.
 pub fn read_input(path: &Path) -> Result<Vec<u8>> {
+    read_input_at_most(path, MAX_INPUT_BYTES)
+}
+
+/// The largest side input read (bytes): a targets, study, sections or calibration file. A
+/// targets row is some 40 bytes, so this is some 400,000 targets; a pipe or a wrong path is
+/// refused once this much has been read, not at [`MAX_INPUT_BYTES`].
+pub const MAX_SIDE_INPUT_BYTES: u64 = 16 << 20;
+
+/// [`read_input`] of a file that may hold at most `max_bytes`.
+pub fn read_input_at_most(path: &Path, max_bytes: u64) -> Result<Vec<u8>> {
     let io = |source| Error::Io {
         path: path.to_path_buf(),
         source,
     };
     let too_large = |size: Option<u64>| {
-        let size = size.map_or(format!("over {} MiB", MAX_INPUT_BYTES >> 20), |s| {
+        let size = size.map_or(format!("over {} MiB", max_bytes >> 20), |s| {
             format!("{:.1} MiB", s as f64 / f64::from(1u32 << 20))
         });
+        let advice = if max_bytes < MAX_INPUT_BYTES {
+            "is this the file you meant?"
+        } else {
+            "split it (a long six-axis recording is read in chunks by `gaitcal strides` and \
+             `gaitcal fit --stream`; Python: stream_strides, stream_fit)"
+        };
         io(std::io::Error::other(format!(
-            "the file is {size}, over the {} MiB gaitcal reads whole: split it (a long \
-             six-axis recording is read in chunks by `gaitcal strides` and `gaitcal fit \
-             --stream`; Python: stream_strides, stream_fit)",
-            MAX_INPUT_BYTES >> 20
+            "the file is {size}, over the {} MiB gaitcal reads whole for it: {advice}",
+            max_bytes >> 20
         )))
     };
     let file = std::fs::File::open(path).map_err(io)?;
     let meta = file.metadata().map_err(io)?;
-    if meta.is_file() && meta.len() > MAX_INPUT_BYTES {
+    if meta.is_file() && meta.len() > max_bytes {
         return Err(too_large(Some(meta.len())));
     }
     // Text has no NUL byte: a device, a disk image or a binary file is refused from its first
     // 64 KiB instead of being read to the limit.
     let mut bytes = Vec::new();
-    let mut reader = file.take(MAX_INPUT_BYTES + 1);
+    let mut reader = file.take(max_bytes + 1);
     (&mut reader)
         .take(BINARY_PROBE_BYTES)
         .read_to_end(&mut bytes)
@@ -61,15 +75,16 @@ pub fn read_input(path: &Path) -> Result<Vec<u8>> {
         )));
     }
     reader.read_to_end(&mut bytes).map_err(io)?;
-    if bytes.len() as u64 > MAX_INPUT_BYTES {
+    if bytes.len() as u64 > max_bytes {
         return Err(too_large(None));
     }
     Ok(bytes)
 }
 
-/// A whole input file as text: [`read_input`], then UTF-8 with an optional byte-order mark.
+/// A whole side input (a sensor, calibration or study file) as text: at most
+/// [`MAX_SIDE_INPUT_BYTES`], then UTF-8 with an optional byte-order mark.
 pub fn read_text(path: &Path) -> Result<String> {
-    text_of(&read_input(path)?, path)
+    text_of(&read_input_at_most(path, MAX_SIDE_INPUT_BYTES)?, path)
 }
 
 /// Bytes read from `path` as text: UTF-8 with an optional byte-order mark.

@@ -4,12 +4,12 @@ use std::ops::Range;
 use std::path::Path;
 
 use crate::error::{Error, Location, Result};
-use crate::io::{read_input, text_of};
+use crate::io::{MAX_SIDE_INPUT_BYTES, read_input_at_most, text_of};
 
 /// Named sample ranges of a calibration session, as imucal's `ferraris_sections.json`:
 /// `{"x_p": {"start": 540, "end": 1271}, ...}` (end exclusive), in file order.
 pub fn read_sections(path: &Path) -> Result<Vec<(String, Range<usize>)>> {
-    parse_sections(&read_input(path)?, path)
+    parse_sections(&read_input_at_most(path, MAX_SIDE_INPUT_BYTES)?, path)
 }
 
 /// [`read_sections`] of bytes already read from `path` (named in errors).

@@ -39,9 +39,15 @@ pub struct Session {
     pub recordings: usize,
 }
 
+/// The most step-ups one simulated session holds: each is made in memory (some 0.2 MB of CSV
+/// text at 1 kHz) before the session is written, so a thousand take some 200 MB; a typo of
+/// 1e8 trials is refused at once rather than filling memory.
+pub const MAX_SESSION_TRIALS: usize = 1000;
+
 /// Simulates a session of `kind` with the sensor `sensor`, seeded by `seed` (the recordings
 /// take consecutive seeds from it); the sensor file says the gyroscope reads
 /// `lab_sensitivity`.
+
 pub fn simulate_session(
     kind: SessionKind,
     sensor: &SimSensor,
@@ -97,6 +103,13 @@ pub fn simulate_session(
         SessionKind::StepUps { trials, config } => {
             if trials == 0 {
                 return Err(Error::invalid("a session needs at least one trial"));
+            }
+            if trials > MAX_SESSION_TRIALS {
+                return Err(Error::invalid(format!(
+                    "{trials} trials: a session holds at most {MAX_SESSION_TRIALS} (its files are \
+                     made in memory before they are written); simulate several sessions with \
+                     other seeds"
+                )));
             }
             let sims = simulate_stepups(&config, sensor, trials, seed)?;
             let mut truths = Vec::new();

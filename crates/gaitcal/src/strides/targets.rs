@@ -7,7 +7,7 @@ use serde::Serialize;
 use super::Gait;
 use crate::error::{Error, Location, Result};
 use crate::io::csv::read_columns_allowing_empty;
-use crate::io::read_input;
+use crate::io::{MAX_SIDE_INPUT_BYTES, read_input_at_most};
 
 /// What a target's horizontal component measures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
@@ -40,7 +40,7 @@ pub struct WindowTarget {
 /// Reads a targets file: a CSV with `start_s`, `end_s` and at least one of `dx_m`, `dz_m`
 /// (an empty cell: not known for that row), through the CSV reader every input shares.
 pub fn read_targets(path: &Path) -> Result<Vec<WindowTarget>> {
-    parse_targets(&read_input(path)?, path)
+    parse_targets(&read_input_at_most(path, MAX_SIDE_INPUT_BYTES)?, path)
 }
 
 /// [`read_targets`] of bytes already read from `path` (named in errors).

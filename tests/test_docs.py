@@ -62,7 +62,7 @@ def test_console_blocks_print_what_they_show(path, gaitcal_cli, tmp_path):
         args = []
         for w in words[1:]:
             # Files the docs write go to a scratch folder; the ones they read are the repository's.
-            if w in ("my-sensor.json", "imu.json", "stairs.svg", "fit.svg", "path.csv", "path.svg"):
+            if w in ("my-sensor.json", "pyshoe-imu.json", "stairs.svg", "fit.svg", "path.csv", "path.svg"):
                 w = str(tmp_path / w)
             args.extend(expand(w))
         run = subprocess.run([gaitcal_cli, *args], cwd=ROOT, capture_output=True, text=True)

@@ -105,6 +105,24 @@ fn fit_with(args: &[&'static str]) -> Vec<&'static str> {
     a
 }
 
+/// The imucal session's sections with one section's range replaced.
+fn sections_with(name: &str, start: usize, end: usize) -> String {
+    let text = std::fs::read_to_string(fixture("real/imucal/ferraris_sections.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v[name] = serde_json::json!({"start": start, "end": end});
+    v.to_string()
+}
+
+const FERRARIS: [&str; 7] = [
+    "calibrate",
+    "ferraris",
+    "%real/imucal/ferraris_session.csv",
+    "--rate",
+    "102.4",
+    "--sections",
+    "@s.json",
+];
+
 /// A PyShoe trial with every data row's cells passed through `f` (cells, row index).
 fn pyshoe_with(f: impl Fn(&mut Vec<String>, usize)) -> String {
     let text = std::fs::read_to_string(fixture("real/pyshoe/2017-11-22-11-22-03.csv")).unwrap();
@@ -870,6 +888,106 @@ fn cases() -> Vec<Case> {
             ],
             0,
             &["sensitivity 0.9824", "from 6 still sections"],
+        ),
+        case(
+            "ferraris-turn-that-does-not-turn",
+            vec![Text("s.json", sections_with("z_rot", 9205, 9206))],
+            &FERRARIS,
+            2,
+            &[
+                "the gyroscope matrix would be near-singular",
+                "the section 'z_rot' turns by only",
+            ],
+        ),
+        case(
+            "ferraris-turn-cut-mid-rotation",
+            vec![Text("s.json", sections_with("z_rot", 9300, 9400))],
+            &FERRARIS,
+            2,
+            &["the turn section 'z_rot' starts while turning (165.8 deg/s at its first sample"],
+        ),
+        case(
+            "gyro-turn-cut-mid-rotation",
+            vec![Text("s.json", sections_with("z_rot", 9300, 9400))],
+            &[
+                "calibrate",
+                "gyro",
+                "%real/imucal/ferraris_session.csv",
+                "--format",
+                "imucal",
+                "--rate",
+                "102.4",
+                "--axis",
+                "z",
+                "--sections",
+                "@s.json",
+                "--turn",
+                "z_rot",
+                "--angle",
+                "-360",
+            ],
+            2,
+            &["the turn section 9300..9400 starts while turning"],
+        ),
+        case(
+            "imu6-near-singular",
+            vec![Text(
+                "imu.json",
+                r#"{"schema": "gaitcal.imu6.v1", "acc_offset_mps2": [0, 0, 0],
+                "acc_matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "gyro_offset_radps": [0, 0, 0],
+                "gyro_matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1e-6]], "g0": 9.80665}"#
+                    .into(),
+            )],
+            &[
+                "stairs",
+                pyshoe,
+                "--format",
+                "pyshoe",
+                "--sensor",
+                "@imu.json",
+            ],
+            2,
+            &["imu.json: the gyroscope matrix is near-singular (condition 1.000e6, over 3)"],
+        ),
+        case(
+            "imu6-huge-offset",
+            vec![Text(
+                "imu.json",
+                r#"{"schema": "gaitcal.imu6.v1", "acc_offset_mps2": [1e300, 0, 0],
+                "acc_matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "gyro_offset_radps": [0, 0, 0],
+                "gyro_matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "g0": 9.80665}"#
+                    .into(),
+            )],
+            &[
+                "stairs",
+                pyshoe,
+                "--format",
+                "pyshoe",
+                "--sensor",
+                "@imu.json",
+            ],
+            2,
+            &["the accelerometer offset 1.0000e300 m/s² is beyond any body-worn IMU's range"],
+        ),
+        case(
+            "imu6-unknown-key",
+            vec![Text(
+                "imu.json",
+                r#"{"schema": "gaitcal.imu6.v1", "acc_offset_mps2": [0, 0, 0],
+                "acc_matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "gyro_offset_radps": [0, 0, 0],
+                "gyro_matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "g0": 9.80665, "gain": 2}"#
+                    .into(),
+            )],
+            &[
+                "stairs",
+                pyshoe,
+                "--format",
+                "pyshoe",
+                "--sensor",
+                "@imu.json",
+            ],
+            2,
+            &["unknown field `gain`"],
         ),
         case(
             "accelerometer-zero",

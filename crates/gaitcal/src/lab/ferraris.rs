@@ -26,9 +26,16 @@ use crate::recording::Recording;
 use crate::schema;
 use crate::stats::{mean, norm3};
 
+/// The largest condition number of a calibration's gain-and-misalignment matrix. A MEMS
+/// sensor's gains lie within ±20 % of nominal (condition ≤ 1.2/0.8 = 1.5) and its axes within a
+/// few degrees of square; 3 leaves room for both. A matrix beyond it inverts a turn that did not
+/// turn, or a pose given as a turn, into a gain of thousands on one axis.
+pub const MAX_MATRIX_CONDITION: f64 = 3.0;
+
 /// A six-axis IMU's calibration, `gaitcal.imu6.v1`: `x = M⁻¹(u − b)` for both sensors, in the
 /// units a recording is read in (m/s², rad/s), matrices row by row.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ImuCalibration {
     /// Always [`schema::IMU6`].
     pub schema: String,
@@ -72,7 +79,55 @@ fn rows(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
     [0, 1, 2].map(|r| [0, 1, 2].map(|c| m[(r, c)]))
 }
 
+/// The condition number of a 3×3 matrix (its largest singular value over its smallest);
+/// infinite when singular or not finite.
+fn condition(m: &Matrix3<f64>) -> f64 {
+    if !m.iter().all(|v| v.is_finite()) {
+        return f64::INFINITY;
+    }
+    let sv = m.singular_values();
+    let (hi, lo) = (sv.max(), sv.min());
+    if lo > 0.0 { hi / lo } else { f64::INFINITY }
+}
+
 impl ImuCalibration {
+    /// An error unless this is a calibration of a real IMU: finite offsets within a body-worn
+    /// IMU's range, gain matrices no worse conditioned than [`MAX_MATRIX_CONDITION`], and
+    /// Earth's gravity.
+    pub fn check(&self) -> Result<()> {
+        use crate::recording::{MAX_ACC_MPS2, MAX_GYRO_RADPS};
+        for (what, m) in [
+            ("accelerometer", &self.acc_matrix),
+            ("gyroscope", &self.gyro_matrix),
+        ] {
+            let c = condition(&matrix(m));
+            if !(c <= MAX_MATRIX_CONDITION) {
+                return Err(Error::invalid(format!(
+                    "the {what} matrix is near-singular (condition {c:.3e}, over \
+                     {MAX_MATRIX_CONDITION}): no IMU's gains and axes look so; not a calibration"
+                )));
+            }
+        }
+        for (what, b, limit, unit) in [
+            ("accelerometer", self.acc_offset_mps2, MAX_ACC_MPS2, "m/s²"),
+            ("gyroscope", self.gyro_offset_radps, MAX_GYRO_RADPS, "rad/s"),
+        ] {
+            if let Some(v) = b.iter().find(|v| !(v.abs() <= limit)) {
+                return Err(Error::invalid(format!(
+                    "the {what} offset {v:.4e} {unit} is beyond any body-worn IMU's range \
+                     (±{limit:.0} {unit}): not a calibration"
+                )));
+            }
+        }
+        if !(self.g0.is_finite() && (5.0..=20.0).contains(&self.g0)) {
+            return Err(Error::invalid(format!(
+                "its gravity g0 = {:.4e} m/s² is not Earth's (5 to 20 m/s²)",
+                self.g0
+            )));
+        }
+        Ok(())
+    }
+
     /// `M⁻¹(u − b)` for every sample of both sensors: the recording in true units.
     pub fn apply(&self, rec: &Recording) -> Result<Recording> {
         let invert = |m: &[[f64; 3]; 3], what: &str| {
@@ -126,6 +181,8 @@ impl ImuCalibration {
                 ),
             ));
         }
+        cal.check()
+            .map_err(|e| Error::parse(Location::file(path), e.to_string()))?;
         Ok(cal)
     }
 
@@ -191,12 +248,35 @@ pub fn calibrate_ferraris(
         .map(|t| {
             let r = section(t)?;
             let g = rec.gyro();
+
             Ok(Vector3::from_fn(|k, _| {
                 g[k][r.clone()].iter().map(|v| v - b_g[k]).sum::<f64>() * dt
             }))
         })
         .collect::<Result<_>>()?;
     let m_g = Matrix3::from_columns(&[0, 1, 2].map(|i| integrals[i] / theta));
+    let c = condition(&m_g);
+    if !(c <= MAX_MATRIX_CONDITION) {
+        // The turn whose integral is the smallest is the one that did not turn.
+        let weak = (0..3)
+            .min_by(|&a, &b| integrals[a].norm().total_cmp(&integrals[b].norm()))
+            .unwrap_or(0);
+        return Err(Error::invalid(format!(
+            "the gyroscope matrix would be near-singular (condition {c:.3e}, over \
+             {MAX_MATRIX_CONDITION}): the section '{}' turns by only {:.2}° where {angle_deg}° \
+             were given (a section of a few samples, a still pose given as a turn, or a turn \
+             cut short): give each turn section from rest to rest",
+            TURNS[weak],
+            integrals[weak].norm().to_degrees()
+        )));
+    }
+    for t in TURNS {
+        let g = rec.gyro();
+        let rates: Vec<f64> = section(t)?
+            .map(|i| norm3([0, 1, 2].map(|k| g[k][i] - b_g[k])))
+            .collect();
+        super::turn::check_turn_ends(&format!("'{t}'"), &rates)?;
+    }
     let inv_g = m_g.try_inverse().ok_or_else(|| {
         Error::invalid("the three turns do not span three axes: is each one about its own axis?")
     })?;

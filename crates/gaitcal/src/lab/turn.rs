@@ -110,6 +110,39 @@ pub fn calibrate_turn(
     Ok(cal)
 }
 
+/// The largest share of a turn's peak rate that its first and last samples may keep. A turn
+/// section runs from rest to rest (the imucal session's end at 0.2 % of their peaks); one cut
+/// mid-turn starts or ends at a large share of it (30 % for `z_rot` cut to 9300..9400) and
+/// misses the angle turned outside it.
+pub const TURN_END_FRACTION: f64 = 0.05;
+
+/// An error unless a turn section's rates (|ω − offset| per sample, rad/s) are still at both
+/// ends against its peak ([`TURN_END_FRACTION`]); `name` names the section.
+pub(crate) fn check_turn_ends(name: &str, rates: &[f64]) -> Result<()> {
+    let (Some(&first), Some(&last)) = (rates.first(), rates.last()) else {
+        return Ok(());
+    };
+    if rates.len() < 3 {
+        return Err(Error::invalid(format!(
+            "the turn section {name} has {} samples: a turn runs from rest to rest",
+            rates.len()
+        )));
+    }
+    let peak = rates.iter().copied().fold(0.0, f64::max);
+    if first.max(last) > TURN_END_FRACTION * peak {
+        let end = if first >= last { "starts" } else { "ends" };
+        return Err(Error::invalid(format!(
+            "the turn section {name} {end} while turning ({:.1} deg/s at its first sample, \
+             {:.1} at its last, {:.1} at its peak): a turn runs from rest to rest, else the \
+             angle turned outside the section is missed",
+            first.to_degrees(),
+            last.to_degrees(),
+            peak.to_degrees()
+        )));
+    }
+    Ok(())
+}
+
 /// The known-angle calibration of a turn given by its sample range, with the offset from
 /// still sample ranges (the static poses of a Ferraris session): `S = ∫(ω − ω̄_still) dt / angle`.
 pub fn calibrate_turn_window(
@@ -135,6 +168,11 @@ pub fn calibrate_turn_window(
     } else {
         mean(&still_samples)
     };
+    let rates: Vec<f64> = gyro[turn.clone()]
+        .iter()
+        .map(|w| (w - offset).abs())
+        .collect();
+    check_turn_ends(&format!("{}..{}", turn.start, turn.end), &rates)?;
     let mut cal = sensitivity_from_turn(&gyro[turn.clone()], rate_hz, offset, angle_deg)?;
     cal.window_s = Some([turn.start as f64 / rate_hz, (turn.end - 1) as f64 / rate_hz]);
     Ok(cal)

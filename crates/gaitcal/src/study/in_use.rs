@@ -122,14 +122,15 @@ impl ImuFile {
 
     /// An error unless the parts are what their schema says.
     fn check(&self) -> Result<()> {
-        if let Some(f) = &self.ferraris
-            && f.schema != schema::IMU6
-        {
-            return Err(Error::invalid(format!(
-                "its ferraris part has schema '{}', not {}",
-                f.schema,
-                schema::IMU6
-            )));
+        if let Some(f) = &self.ferraris {
+            if f.schema != schema::IMU6 {
+                return Err(Error::invalid(format!(
+                    "its ferraris part has schema '{}', not {}",
+                    f.schema,
+                    schema::IMU6
+                )));
+            }
+            f.check()?;
         }
         if let Some(u) = &self.in_use {
             let s = u.sensitivity;

@@ -101,7 +101,7 @@ impl ImuCalibration {
             ("gyroscope", &self.gyro_matrix),
         ] {
             let c = condition(&matrix(m));
-            if !(c <= MAX_MATRIX_CONDITION) {
+            if c.is_nan() || c > MAX_MATRIX_CONDITION {
                 return Err(Error::invalid(format!(
                     "the {what} matrix is near-singular (condition {c:.3e}, over \
                      {MAX_MATRIX_CONDITION}): no IMU's gains and axes look so; not a calibration"
@@ -112,7 +112,7 @@ impl ImuCalibration {
             ("accelerometer", self.acc_offset_mps2, MAX_ACC_MPS2, "m/s²"),
             ("gyroscope", self.gyro_offset_radps, MAX_GYRO_RADPS, "rad/s"),
         ] {
-            if let Some(v) = b.iter().find(|v| !(v.abs() <= limit)) {
+            if let Some(v) = b.iter().find(|v| v.is_nan() || v.abs() > limit) {
                 return Err(Error::invalid(format!(
                     "the {what} offset {v:.4e} {unit} is beyond any body-worn IMU's range \
                      (±{limit:.0} {unit}): not a calibration"
@@ -256,7 +256,7 @@ pub fn calibrate_ferraris(
         .collect::<Result<_>>()?;
     let m_g = Matrix3::from_columns(&[0, 1, 2].map(|i| integrals[i] / theta));
     let c = condition(&m_g);
-    if !(c <= MAX_MATRIX_CONDITION) {
+    if c.is_nan() || c > MAX_MATRIX_CONDITION {
         // The turn whose integral is the smallest is the one that did not turn.
         let weak = (0..3)
             .min_by(|&a, &b| integrals[a].norm().total_cmp(&integrals[b].norm()))

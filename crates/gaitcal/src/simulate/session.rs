@@ -47,7 +47,6 @@ pub const MAX_SESSION_TRIALS: usize = 1000;
 /// Simulates a session of `kind` with the sensor `sensor`, seeded by `seed` (the recordings
 /// take consecutive seeds from it); the sensor file says the gyroscope reads
 /// `lab_sensitivity`.
-
 pub fn simulate_session(
     kind: SessionKind,
     sensor: &SimSensor,

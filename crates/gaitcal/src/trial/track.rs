@@ -110,7 +110,8 @@ pub fn track(
     let sd = p.strapdown(drift, options.g0)?;
     let trajectory = sd.trajectory(sensitivity);
     let (dx, dz) = (trajectory.displacement.dx_m, trajectory.displacement.dz_m);
-    if !(dx.hypot(dz) <= MAX_MOVEMENT_M) {
+    let moved = dx.hypot(dz);
+    if moved.is_nan() || moved > MAX_MOVEMENT_M {
         return Err(Error::invalid(format!(
             "{}: the trial moves dx {dx:.1} m, dz {dz:.1} m between its rests at S = \
              {sensitivity}: not one movement (a trial is a step-up or a stride). A walk is \

@@ -890,6 +890,13 @@ fn cases() -> Vec<Case> {
             &["sensitivity 0.9824", "from 6 still sections"],
         ),
         case(
+            "ferraris-still-over-turn",
+            vec![Text("s.json", sections_with("x_p", 9205, 9512))],
+            &FERRARIS,
+            2,
+            &["section 'x_p' is not still", "deg/s (SD)"],
+        ),
+        case(
             "ferraris-turn-that-does-not-turn",
             vec![Text("s.json", sections_with("z_rot", 9205, 9206))],
             &FERRARIS,

@@ -230,6 +230,9 @@ pub fn calibrate_ferraris(
     let mean_of =
         |data: &[Vec<f64>; 3], r: &Range<usize>| Vector3::from_fn(|k, _| mean(&data[k][r.clone()]));
     let poses: Vec<Range<usize>> = POSES.iter().map(|p| section(p)).collect::<Result<_>>()?;
+    for (name, r) in POSES.iter().zip(&poses) {
+        super::update::check_still(rec, name, r)?;
+    }
     let acc: Vec<Vector3<f64>> = poses.iter().map(|r| mean_of(rec.acc(), r)).collect();
     let b_a = acc.iter().sum::<Vector3<f64>>() / 6.0;
     let m_a = Matrix3::from_columns(&[0, 1, 2].map(|i| (acc[2 * i] - acc[2 * i + 1]) / (2.0 * g0)));

@@ -228,6 +228,28 @@ fn sd_dps(radps: &[f64]) -> f64 {
         .to_degrees()
 }
 
+/// An error unless section `name` (`range` of `rec`) is still: each gyroscope axis's SD under
+/// [`MAX_STILL_SD_DPS`]. One rule for `calibrate gyro --sections` and `calibrate ferraris`: a
+/// still section laid over a turn would put the turn into the offset.
+pub(crate) fn check_still(
+    rec: &crate::recording::Recording,
+    name: &str,
+    range: &std::ops::Range<usize>,
+) -> Result<()> {
+    if let Some((k, sd)) = (0..3)
+        .map(|k| (k, sd_dps(&rec.gyro()[k][range.clone()])))
+        .find(|(_, sd)| sd.is_nan() || *sd > MAX_STILL_SD_DPS)
+    {
+        return Err(Error::invalid(format!(
+            "section '{name}' is not still: the gyroscope's {} axis varies by {sd:.1} deg/s \
+             (SD) in it, over {MAX_STILL_SD_DPS} deg/s; its mean would be a wrong offset: check \
+             the sections file",
+            ["x", "y", "z"][k]
+        )));
+    }
+    Ok(())
+}
+
 /// One gyroscope axis of a six-axis session (imucal's Ferraris sessions): the known angle over
 /// the section named `turn`, the offset from the sections whose names do not end in `_rot`.
 /// Every still section must be still (each axis's SD under [`MAX_STILL_SD_DPS`]), and there
@@ -268,18 +290,8 @@ pub fn calibrate_session_turn(
                 rec.len()
             )));
         }
-        if let Some((k, sd)) = (0..3)
-            .map(|k| (k, sd_dps(&rec.gyro()[k][r.clone()])))
-            .find(|(_, sd)| sd.is_nan() || *sd > MAX_STILL_SD_DPS)
-        {
-            return Err(Error::invalid(format!(
-                "{}: section '{name}' is not still: the gyroscope's {} axis varies by \
-                 {sd:.1} deg/s (SD) in it, over {MAX_STILL_SD_DPS} deg/s; its mean would be a \
-                 wrong offset: check the sections file",
-                sections.display(),
-                ["x", "y", "z"][k]
-            )));
-        }
+        check_still(&rec, name, r)
+            .map_err(|e| Error::invalid(format!("{}: {e}", sections.display())))?;
     }
     let still: Vec<_> = still_named.iter().map(|(_, r)| r.clone()).collect();
     let dps: Vec<f64> = rec.gyro()[axis].iter().map(|v| v.to_degrees()).collect();

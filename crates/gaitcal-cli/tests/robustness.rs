@@ -890,6 +890,71 @@ fn cases() -> Vec<Case> {
             &["sensitivity 0.9824", "from 6 still sections"],
         ),
         case(
+            "trial-cell-out-of-range",
+            vec![Text("t.csv", with_cell(499, 1, "-1e6"))],
+            &fit("@t.csv"),
+            2,
+            &[
+                "t.csv:501: the column 'gyro_mV' reads -1.0000e6 mV, outside what any sensor gives (-100000 to 100000 mV)",
+            ],
+        ),
+        case(
+            "trial-temperature-out-of-range",
+            vec![Text("t.csv", with_cell(499, 4, "1000"))],
+            &fit("@t.csv"),
+            2,
+            &[
+                "the column 'temp_C' reads 1.0000e3 °C, outside what any sensor gives (-60 to 150 °C)",
+            ],
+        ),
+        case(
+            "temperature-log-out-of-range",
+            vec![Text("log.csv", {
+                let text = std::fs::read_to_string(fixture("lab/temperature.csv")).unwrap();
+                let mut l: Vec<String> = text.lines().map(str::to_string).collect();
+                l[5] = "0.005,1e300,1310.1343".into();
+                joined(&l)
+            })],
+            &["calibrate", "temperature", "@log.csv"],
+            2,
+            &["log.csv:6: the column 'temp_C' reads 1.0000e300 °C"],
+        ),
+        case(
+            "accel-wrong-axis",
+            vec![],
+            &[
+                "calibrate",
+                "accel",
+                "--up",
+                "%lab/accel_x_up.csv",
+                "--down",
+                "%lab/accel_x_down.csv",
+                "--axis",
+                "z",
+            ],
+            2,
+            &[
+                "the z axis moves by only 0.3736 mV",
+                "is the axis the one the poses pointed?",
+            ],
+        ),
+        case(
+            "gyro-angle-not-degrees",
+            vec![],
+            &[
+                "calibrate",
+                "gyro",
+                "%lab/gyro_turn_90.csv",
+                "--angle",
+                "9000",
+            ],
+            2,
+            &[
+                "the turn of 9000° gives a sensitivity of 0.0068 mV/(deg/s)",
+                "integrates to 91.4°",
+            ],
+        ),
+        case(
             "ferraris-still-over-turn",
             vec![Text("s.json", sections_with("x_p", 9205, 9512))],
             &FERRARIS,

@@ -17,6 +17,16 @@ pub const STANDARD_GRAVITY: f64 = 9.80665;
 /// The nominal sensitivity of the paper's gyroscope, Murata ENC-03J: 0.67 mV/(deg/s) ± 20 %.
 pub const ENC03J_NOMINAL_MV_PER_DPS: f64 = 0.67;
 
+/// The largest rate a body-worn gyroscope reads (rad/s): 100 rad/s ≈ 5700 deg/s, beyond the
+/// ±2000 deg/s of a foot IMU's widest range.
+pub const MAX_GYRO_RADPS: f64 = 100.0;
+/// The largest specific force a body-worn accelerometer reads (m/s²): about 200 g.
+pub const MAX_ACC_MPS2: f64 = 2000.0;
+
+/// The temperatures a body-worn sensor logs (°C): beyond the −40 to 125 °C of an
+/// industrial-grade chip by 20–25 °C, so that a cell outside is corrupt, never a reading.
+pub const TEMPERATURE_RANGE_C: (f64, f64) = (-60.0, 150.0);
+
 /// The datasheet tolerance of the ENC-03J sensitivity (±20 %).
 pub const ENC03J_TOLERANCE: f64 = 0.2;
 
@@ -95,6 +105,22 @@ impl Unit {
         match self {
             Self::RadPerSec => 1.0,
             _ => std::f64::consts::PI / 180.0,
+        }
+    }
+
+    /// The largest magnitude a cell in this unit can hold from a body-worn sensor: ±100 V of a
+    /// voltage (an analog IMU's output spans a few volts), 2³² ADC counts, and the six-axis
+    /// ranges ([`MAX_GYRO_RADPS`], [`MAX_ACC_MPS2`]). Beyond it a cell is corrupt or in
+    /// another unit, never data.
+    pub fn max_abs(self) -> f64 {
+        match self {
+            Self::MilliVolt => 1e5,
+            Self::Volt => 100.0,
+            Self::Counts => 4_294_967_296.0,
+            Self::DegPerSec => MAX_GYRO_RADPS.to_degrees(),
+            Self::RadPerSec => MAX_GYRO_RADPS,
+            Self::G => MAX_ACC_MPS2 / STANDARD_GRAVITY,
+            Self::MetersPerSec2 => MAX_ACC_MPS2,
         }
     }
 

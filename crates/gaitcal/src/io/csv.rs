@@ -123,6 +123,29 @@ pub(crate) struct Columns {
     pub(crate) header: Location,
 }
 
+/// An error naming the first cell of `values` (read from `column` of `file`, one per line of
+/// `lines`) outside `range`: a corrupt cell or a wrong unit, never data.
+pub(crate) fn check_cells(
+    values: &[f64],
+    lines: &[u64],
+    file: &Location,
+    column: &str,
+    range: (f64, f64),
+    unit: &str,
+) -> Result<()> {
+    if let Some(k) = values.iter().position(|v| !(range.0..=range.1).contains(v)) {
+        return Err(Error::parse(
+            file.clone().at_line(lines.get(k).copied().unwrap_or(0)),
+            format!(
+                "the column '{column}' reads {:.4e} {unit}, outside what any sensor gives ({} to \
+                 {} {unit}): a corrupt cell, or the wrong unit for this column",
+                values[k], range.0, range.1
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// The fields of one CSV line (its commas and one; the numeric tables gaitcal reads quote no
 /// comma).
 pub(crate) fn fields_of(line: &[u8]) -> usize {

@@ -95,7 +95,7 @@ impl ImuCalibration {
     /// IMU's range, gain matrices no worse conditioned than [`MAX_MATRIX_CONDITION`], and
     /// Earth's gravity.
     pub fn check(&self) -> Result<()> {
-        use crate::recording::{MAX_ACC_MPS2, MAX_GYRO_RADPS};
+        use crate::units::{MAX_ACC_MPS2, MAX_GYRO_RADPS};
         for (what, m) in [
             ("accelerometer", &self.acc_matrix),
             ("gyroscope", &self.gyro_matrix),

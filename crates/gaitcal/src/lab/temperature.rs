@@ -7,11 +7,11 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use crate::error::{Error, Result, ensure_finite};
-use crate::io::csv::{read_columns, unit_of};
+use crate::io::csv::{check_cells, read_columns, unit_of};
 use crate::io::read_input;
 use crate::stats::mean;
 use crate::trial::Channel;
-use crate::units::Unit;
+use crate::units::{TEMPERATURE_RANGE_C, Unit};
 
 /// The fitted offset-vs-temperature model `V = β₁·T + β₀` (paper Eq. 1).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -148,6 +148,24 @@ pub fn read_temperature_log(path: &Path) -> Result<TemperatureLog> {
     })?;
     let gyro = columns.values.pop().unwrap_or_default();
     let temp_c = columns.values.pop().unwrap_or_default();
+    let file = crate::error::Location::file(path);
+    let m = unit.max_abs();
+    check_cells(
+        &gyro,
+        &columns.lines,
+        &file,
+        &format!("gyro_{unit}"),
+        (-m, m),
+        unit.suffix(),
+    )?;
+    check_cells(
+        &temp_c,
+        &columns.lines,
+        &file,
+        "temp_C",
+        TEMPERATURE_RANGE_C,
+        "°C",
+    )?;
     Ok(TemperatureLog {
         temp_c,
         gyro: Channel::new(unit, gyro),

@@ -70,6 +70,19 @@ pub fn calibrate_accel_axis(
     let unit = up_channel.unit;
     let pose = calibrate_poses(&up_channel.values, &down_channel.values, unit)?;
     let per_g = pose.calibration.sensitivity_per_g;
+    // Pointed up and then down, the axis moves by 2 g: far more than its noise. An axis that
+    // barely moves is not the one the poses pointed (a wrong --axis, or the same pose twice).
+    let noise = pose.up_sd.max(pose.down_sd);
+    if per_g.is_nan() || per_g.abs() <= MIN_POSE_SIGNAL_TO_NOISE * noise {
+        return Err(Error::invalid(format!(
+            "the {axis} axis moves by only {:.4} {unit} between {} and {} (half the difference, \
+             against an SD of {noise:.4} {unit} in each): these are not the {axis} axis pointed \
+             up and down; is the axis the one the poses pointed?",
+            per_g.abs(),
+            up.display(),
+            down.display()
+        )));
+    }
     let warnings = [("+1 g", pose.up_sd), ("-1 g", pose.down_sd)]
         .into_iter()
         .filter(|(_, sd)| *sd > MAX_POSE_SD_G * per_g)
@@ -142,6 +155,22 @@ pub fn calibrate_gyro_turn(
         angle_deg,
         &StillConfig::default(),
     )?;
+    // A turn's S far outside the datasheet's tolerance is a wrong angle (or a wrong unit), not
+    // a sensor that drifted: twice the tolerance is the most a sensitivity moves in use.
+    let tolerance = g.tolerance.unwrap_or(crate::units::ENC03J_TOLERANCE);
+    let ratio = turn.sensitivity_per_dps / nominal;
+    if !((1.0 - 2.0 * tolerance)..=(1.0 + 2.0 * tolerance)).contains(&ratio) {
+        return Err(Error::invalid(format!(
+            "{}: the turn of {angle_deg}° gives a sensitivity of {:.4} {}/(deg/s), {ratio:.3} × \
+             the nominal {nominal} — beyond twice its ±{:.0} % tolerance; at the nominal it \
+             integrates to {:.1}°: is the angle the turn's, in degrees?",
+            file.display(),
+            turn.sensitivity_per_dps,
+            channel.unit,
+            tolerance * 100.0,
+            turn.angle_at(nominal)
+        )));
+    }
     g.sensitivity_per_dps = Some(turn.sensitivity_per_dps);
     g.offset = Some(turn.offset);
     if g.nominal_per_dps.is_none() {
@@ -215,6 +244,11 @@ pub struct SessionTurn {
     pub still_sections: usize,
 }
 
+/// The least ±1 g signal (half the difference of the poses' means) over the poses' noise (their
+/// larger SD): a still accelerometer's noise is some milli-g, so 1 g stands hundreds of SDs
+/// above it; an axis under 20 SDs did not turn over between the poses.
+pub const MIN_POSE_SIGNAL_TO_NOISE: f64 = 20.0;
+
 /// The most a still section's gyroscope may vary (SD of any axis, deg/s): a resting MEMS
 /// gyroscope's noise is a few tenths of a deg/s; the still-period detector's own limit.
 pub const MAX_STILL_SD_DPS: f64 = 2.0;
@@ -260,7 +294,7 @@ pub fn calibrate_session_turn(
     rate_hz: Option<f64>,
     axis: usize,
     sections: &Path,
-    turn: &str,
+    turn_name: &str,
     angle_deg: f64,
 ) -> Result<SessionTurn> {
     if axis > 2 {
@@ -270,9 +304,11 @@ pub fn calibrate_session_turn(
     let named = read_sections(sections)?;
     let window = named
         .iter()
-        .find(|(n, _)| n == turn)
+        .find(|(n, _)| n == turn_name)
         .map(|(_, r)| r.clone())
-        .ok_or_else(|| Error::invalid(format!("{}: no section '{turn}'", sections.display())))?;
+        .ok_or_else(|| {
+            Error::invalid(format!("{}: no section '{turn_name}'", sections.display()))
+        })?;
     let still_named: Vec<_> = named.iter().filter(|(n, _)| !n.ends_with("_rot")).collect();
     if still_named.is_empty() {
         return Err(Error::invalid(format!(
@@ -296,6 +332,19 @@ pub fn calibrate_session_turn(
     let still: Vec<_> = still_named.iter().map(|(_, r)| r.clone()).collect();
     let dps: Vec<f64> = rec.gyro()[axis].iter().map(|v| v.to_degrees()).collect();
     let turn = calibrate_turn_window(&dps, rec.rate_hz(), window, &still, angle_deg)?;
+    // The same bound as a lab turn's: the recorded/true rate of a gyroscope in its stated unit
+    // lies within twice the datasheet tolerance of 1.
+    let reach = 2.0 * crate::units::ENC03J_TOLERANCE;
+    if (turn.sensitivity_per_dps - 1.0).abs() > reach {
+        return Err(Error::invalid(format!(
+            "{}: the turn '{turn_name}' of {angle_deg}° gives a sensitivity of {:.4} (recorded/true \
+             rate), beyond 1 ± {reach}; as recorded it integrates to {:.1}°: is the angle the \
+             turn's, in degrees, and the axis its axis?",
+            file.display(),
+            turn.sensitivity_per_dps,
+            turn.angle_at(1.0),
+        )));
+    }
     Ok(SessionTurn {
         axis,
         turn,

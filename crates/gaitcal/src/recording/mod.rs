@@ -25,11 +25,7 @@ pub use crate::io::csv::suggest_format;
 pub use chunks::RecordingChunks;
 pub use columns::{ColumnMap, ColumnSource, Foot, Format, Quantity, TimeUnit};
 
-/// The largest rate a body-worn gyroscope reads (rad/s): 100 rad/s ≈ 5700 deg/s, beyond the
-/// ±2000 deg/s of a foot IMU's widest range.
-pub const MAX_GYRO_RADPS: f64 = 100.0;
-/// The largest specific force a body-worn accelerometer reads (m/s²): about 200 g.
-pub const MAX_ACC_MPS2: f64 = 2000.0;
+pub use crate::units::{MAX_ACC_MPS2, MAX_GYRO_RADPS};
 /// The sampling rates a foot IMU records at, at most and at least (Hz): below 10 Hz no stride
 /// is resolved (a time column in ms read as s gives 0.2 Hz).
 pub const MIN_RATE_HZ: f64 = 10.0;

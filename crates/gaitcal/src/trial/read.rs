@@ -4,10 +4,10 @@ use std::path::Path;
 
 use super::{Channel, Trial};
 use crate::error::{Error, Location, Result, ensure_positive};
-use crate::io::csv::{read_columns, unit_of};
+use crate::io::csv::{check_cells, read_columns, unit_of};
 use crate::io::read_input;
 use crate::io::time::time_base;
-use crate::units::Unit;
+use crate::units::{TEMPERATURE_RANGE_C, Unit};
 
 /// Options for reading a trial.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -142,7 +142,7 @@ pub fn parse_trial(bytes: &[u8], path: &Path, options: &ReadOptions) -> Result<T
     if let Some(rate) = options.rate_hz {
         ensure_positive("sampling rate (Hz)", rate)?;
     }
-    let (mut columns, (signs, units, has_time, has_temp)) = read_columns(
+    let (mut columns, (signs, units, has_time, has_temp, names)) = read_columns(
         bytes,
         path,
         |names, loc| {
@@ -171,6 +171,7 @@ pub fn parse_trial(bytes: &[u8], path: &Path, options: &ReadOptions) -> Result<T
                     [h.gyro.unit, h.acc_x.unit, h.acc_z.unit],
                     has_time,
                     has_temp,
+                    [h.gyro.name, h.acc_x.name, h.acc_z.name],
                 ),
             ))
         },
@@ -184,6 +185,20 @@ pub fn parse_trial(bytes: &[u8], path: &Path, options: &ReadOptions) -> Result<T
     let time = if has_time { columns.values.pop() } else { None };
     let temp = if has_temp { columns.values.pop() } else { None };
     let file = Location::file(path);
+    for ((values, unit), name) in columns.values.iter().zip(units).zip(&names) {
+        let m = unit.max_abs();
+        check_cells(values, &columns.lines, &file, name, (-m, m), unit.suffix())?;
+    }
+    if let Some(t) = &temp {
+        check_cells(
+            t,
+            &columns.lines,
+            &file,
+            "temp_C",
+            TEMPERATURE_RANGE_C,
+            "°C",
+        )?;
+    }
     let (rate_hz, start_s) = match (&time, options.rate_hz) {
         (Some(t), _) => {
             let tb = time_base(t, &columns.lines, &file)?;

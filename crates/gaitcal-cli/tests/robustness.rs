@@ -955,6 +955,17 @@ fn cases() -> Vec<Case> {
             ],
         ),
         case(
+            "sections-duplicate-name",
+            vec![Text("s.json", {
+                let text =
+                    std::fs::read_to_string(fixture("real/imucal/ferraris_sections.json")).unwrap();
+                text.replacen('{', "{\"z_rot\": {\"start\": 1, \"end\": 2}, ", 1)
+            })],
+            &FERRARIS,
+            2,
+            &["s.json: section 'z_rot' is given twice: give each section once"],
+        ),
+        case(
             "ferraris-still-over-turn",
             vec![Text("s.json", sections_with("x_p", 9205, 9512))],
             &FERRARIS,

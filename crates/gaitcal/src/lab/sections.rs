@@ -6,6 +6,33 @@ use std::path::Path;
 use crate::error::{Error, Location, Result};
 use crate::io::{MAX_SIDE_INPUT_BYTES, read_input_at_most, text_of};
 
+/// A JSON object's entries in file order, a key given twice kept twice (a map would keep the
+/// last silently).
+struct Entries(Vec<(String, serde_json::Value)>);
+
+impl<'de> serde::Deserialize<'de> for Entries {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct Visit;
+        impl<'de> serde::de::Visitor<'de> for Visit {
+            type Value = Entries;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("an object of named sections")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> std::result::Result<Entries, A::Error> {
+                let mut out = Vec::new();
+                while let Some(entry) = map.next_entry::<String, serde_json::Value>()? {
+                    out.push(entry);
+                }
+                Ok(Entries(out))
+            }
+        }
+        d.deserialize_map(Visit)
+    }
+}
+
 /// Named sample ranges of a calibration session, as imucal's `ferraris_sections.json`:
 /// `{"x_p": {"start": 540, "end": 1271}, ...}` (end exclusive), in file order.
 pub fn read_sections(path: &Path) -> Result<Vec<(String, Range<usize>)>> {
@@ -20,8 +47,16 @@ pub fn parse_sections(bytes: &[u8], path: &Path) -> Result<Vec<(String, Range<us
             .at_line(e.line() as u64)
             .at_column(e.column())
     };
-    let value: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&text)
+    let Entries(value) = serde_json::from_str(&text)
         .map_err(|e| Error::parse(loc(&e), format!("not a JSON object of sections: {e}")))?;
+    for (i, (name, _)) in value.iter().enumerate() {
+        if value[..i].iter().any(|(n, _)| n == name) {
+            return Err(Error::parse(
+                Location::file(path),
+                format!("section '{name}' is given twice: give each section once"),
+            ));
+        }
+    }
     value
         .into_iter()
         .map(|(name, v)| {

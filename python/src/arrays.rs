@@ -156,3 +156,38 @@ pub(crate) fn to_dict<'py, T: serde::Serialize>(
     let text = serde_json::to_string(value).map_err(|e| PyValueError::new_err(e.to_string()))?;
     py.import("json")?.call_method1("loads", (text,))
 }
+
+/// A dict (or list) as JSON text for the core: numpy arrays and scalars as lists and numbers;
+/// anything else JSON cannot hold is a TypeError naming its type.
+pub(crate) fn json_text(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<String> {
+    let py = obj.py();
+    let helper = pyo3::types::PyModule::from_code(
+        py,
+        c"def default(o):\n    if hasattr(o, 'tolist'):\n        return o.tolist()\n    raise TypeError(f'{type(o).__name__} is not a number, string, list or dict')\n",
+        c"gaitcal_json.py",
+        c"gaitcal_json",
+    )?;
+    let kwargs = pyo3::types::PyDict::new(py);
+    kwargs.set_item("default", helper.getattr("default")?)?;
+    py.import("json")?
+        .call_method("dumps", (obj,), Some(&kwargs))
+        .map_err(|e| PyTypeError::new_err(format!("{what}: {}", e.value(py))))?
+        .extract()
+}
+
+/// A JSON error's message in the dict's words: the key it concerns (the last key before its
+/// column in `text`) instead of "line 1 column N" of a text the user never saw.
+pub(crate) fn name_the_key(text: &str, message: &str, column: usize) -> String {
+    let head = &text[..column.min(text.len())];
+    let key = head.rfind("\":").and_then(|colon| {
+        let start = head[..colon].rfind('"')?;
+        Some(&head[start + 1..colon])
+    });
+    let message = message
+        .rfind(" at line ")
+        .map_or(message, |i| &message[..i]);
+    match key {
+        Some(k) => format!("the key '{k}': {message}"),
+        None => message.to_string(),
+    }
+}

@@ -147,13 +147,16 @@ impl PyRecording {
         let cal = match calibration.extract::<PathBuf>() {
             Ok(p) => gaitcal::lab::ImuCalibration::read(&p).py(py)?,
             Err(_) => {
-                let text: String = py
-                    .import("json")?
-                    .call_method1("dumps", (calibration,))?
-                    .extract()?;
-                serde_json::from_str(&text).map_err(|e| {
-                    ParameterError::new_err(format!("not a six-axis calibration: {e}"))
-                })?
+                let text = crate::arrays::json_text(calibration, "calibration")?;
+                let cal: gaitcal::lab::ImuCalibration =
+                    serde_json::from_str(&text).map_err(|e| {
+                        ParameterError::new_err(format!(
+                            "not a six-axis calibration: {}",
+                            crate::arrays::name_the_key(&text, &e.to_string(), e.column())
+                        ))
+                    })?;
+                cal.check().py(py)?;
+                cal
             }
         };
         Ok(Self {

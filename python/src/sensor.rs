@@ -87,13 +87,18 @@ pub(crate) fn sensor_arg(
         return Ok(Some(s.inner));
     }
     if obj.is_instance_of::<PyDict>() {
-        let text: String = py
-            .import("json")?
-            .call_method1("dumps", (obj,))?
-            .extract()?;
-        return Ok(Some(
-            SensorFile::from_json(&text, std::path::Path::new("<dict>")).py(py)?,
-        ));
+        let text = crate::arrays::json_text(obj, "sensor")?;
+        return match SensorFile::from_json(&text, std::path::Path::new("<dict>")) {
+            Ok(s) => Ok(Some(s)),
+            // In the dict's words: the key, not a column of JSON text the user never saw.
+            Err(gaitcal::Error::Sensor { location, message }) if location.column.is_some() => {
+                Err(crate::errors::SensorFileError::new_err(format!(
+                    "sensor dict: {}",
+                    crate::arrays::name_the_key(&text, &message, location.column.unwrap_or(0))
+                )))
+            }
+            Err(e) => Err(e).py(py),
+        };
     }
     if let Ok(path) = obj.extract::<PathBuf>() {
         return Ok(Some(py.detach(|| SensorFile::read(&path)).py(py)?));

@@ -1,5 +1,6 @@
 """Bad input raises GaitcalError (a ValueError) or TypeError with a clear message; never a panic."""
 
+import json
 import pathlib
 import numpy as np
 import pytest
@@ -346,3 +347,22 @@ def test_a_whole_walk_tracked_as_one_trial_is_refused():
     rec = gaitcal.read_recording(FIXTURES / "real" / "pyshoe" / "2017-11-22-11-22-03.csv", format="pyshoe")
     with pytest.raises(gaitcal.ParameterError, match="not one movement"):
         gaitcal.track(rec.sagittal(), sensitivity=1.0)
+
+
+def test_dict_errors_name_the_key_and_numpy_values_are_taken():
+    cal = {"schema": "gaitcal.imu6.v1", "acc_offset_mps2": [0.0, 0.0, 0.0], "acc_matrix": np.eye(3),
+           "gyro_offset_radps": np.zeros(3), "gyro_matrix": np.eye(3), "g0": 9.80665}
+    walk, _ = gaitcal.simulate_walk(seed=1)
+    assert len(walk.calibrated(cal)) == len(walk)  # numpy arrays in the dict are lists
+    with pytest.raises(gaitcal.ParameterError, match="the key 'g0'") as e:
+        walk.calibrated({**cal, "g0": "nine"})
+    assert "line 1 column" not in str(e.value)
+    with pytest.raises(gaitcal.GaitcalError, match="near-singular"):
+        walk.calibrated({**cal, "gyro_matrix": np.diag([1.0, 1.0, 1e-6])})
+    with pytest.raises(TypeError, match="object is not a number, string, list or dict"):
+        walk.calibrated({**cal, "g0": object()})
+    sensor = json.loads((FIXTURES / "stepup" / "sensor.json").read_text())
+    sensor["gyro"]["tolerance"] = "wide"
+    with pytest.raises(gaitcal.SensorFileError, match="the key 'tolerance'") as e:
+        gaitcal.read_trial(FIXTURES / "stepup" / "trial_01.csv", sensor=sensor)
+    assert "line 1 column" not in str(e.value)

@@ -162,6 +162,21 @@ fn a_failed_row_stands_alone_and_min_converged_decides_the_exit() {
     assert!(rows[1]["error"].as_str().unwrap().contains("missing.csv"));
     assert_eq!(r["rates"][0]["study"]["failed"], 1);
     assert!(rows[0]["converged"].as_bool().unwrap() && rows[2]["converged"].as_bool().unwrap());
+    // A recording listed twice is refused: it would count twice.
+    let twice = dir.path().join("twice.csv");
+    std::fs::write(
+        &twice,
+        "recording,format,targets\n\
+         2017-11-22-11-22-03.csv,pyshoe,2017-11-22-11-22-03_targets.csv\n\
+         ./2017-11-22-11-22-03.csv,pyshoe,2017-11-22-11-22-03_targets.csv\n",
+    )
+    .unwrap();
+    let (code, _, err) = gaitcal(&["fit", "--study", &twice.display().to_string()]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("a recording listed twice counts twice"),
+        "{err}"
+    );
     // A study file with an unknown column is bad input, named where it is.
     let bad = dir.path().join("bad.csv");
     std::fs::write(&bad, "recording,targetz\na.csv,b.csv\n").unwrap();

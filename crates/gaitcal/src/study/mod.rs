@@ -351,6 +351,20 @@ pub fn fit_study(study: &str, rows: &[StudyRow], options: &StudyOptions) -> Resu
     if rows.is_empty() {
         return Err(Error::invalid("the study lists no recording"));
     }
+    // A recording listed twice would count twice in the mean and narrow its interval.
+    let canonical: Vec<PathBuf> = rows
+        .iter()
+        .map(|r| std::fs::canonicalize(&r.path).unwrap_or_else(|_| r.path.clone()))
+        .collect();
+    for (i, p) in canonical.iter().enumerate() {
+        if let Some(j) = canonical[..i].iter().position(|q| q == p) {
+            return Err(Error::invalid(format!(
+                "{} (line {}) is {} (line {}) again: a recording listed twice counts twice in \
+                 the mean and narrows its interval; list each once",
+                rows[i].recording, rows[i].line, rows[j].recording, rows[j].line
+            )));
+        }
+    }
     if let Some(u) = options.calibration.as_ref().and_then(|c| c.in_use.as_ref()) {
         return Err(Error::invalid(format!(
             "the sensor file holds an in-use sensitivity (S = {:.4} {}): a study fits S from \

@@ -113,16 +113,26 @@ pub struct FitArgs {
     files: Vec<PathBuf>,
 }
 
+impl FitArgs {
+    /// The options of the paper's trials alone, which a recording and a study refuse.
+    fn trial_only_flags(&self) -> Vec<(&'static str, bool)> {
+        let mut flags = self.pipeline.trial_flags();
+        flags.extend([
+            ("--height", self.height.is_some()),
+            ("--distance", self.distance.is_some()),
+            ("--zero-velocity", self.zero_velocity),
+            ("--stop-at-error", self.stop_at_error.is_some()),
+            ("--jobs", self.jobs.is_some()),
+            ("--memory-mib", self.memory_mib.is_some()),
+        ]);
+        flags
+    }
+}
+
 pub fn run(a: FitArgs) -> Result<(), Failure> {
     if let Some(study) = &a.study {
-        let mut flags = a.pipeline.trial_flags();
+        let mut flags = a.trial_only_flags();
         flags.extend([
-            ("--height", a.height.is_some()),
-            ("--distance", a.distance.is_some()),
-            ("--zero-velocity", a.zero_velocity),
-            ("--stop-at-error", a.stop_at_error.is_some()),
-            ("--jobs", a.jobs.is_some()),
-            ("--memory-mib", a.memory_mib.is_some()),
             ("--total-height", a.total_height.is_some()),
             ("--total-distance", a.total_distance.is_some()),
             ("--targets", a.targets.is_some()),
@@ -147,16 +157,8 @@ pub fn run(a: FitArgs) -> Result<(), Failure> {
         });
     }
     if let Some(map) = a.pipeline.recording_map()? {
-        let mut flags = a.pipeline.trial_flags();
-        flags.extend([
-            ("--height", a.height.is_some()),
-            ("--distance", a.distance.is_some()),
-            ("--zero-velocity", a.zero_velocity),
-            ("--stop-at-error", a.stop_at_error.is_some()),
-            ("--jobs", a.jobs.is_some()),
-            ("--memory-mib", a.memory_mib.is_some()),
-            ("--min-converged", a.min_converged.is_some()),
-        ]);
+        let mut flags = a.trial_only_flags();
+        flags.push(("--min-converged", a.min_converged.is_some()));
         refuse(
             &flags,
             "a six-axis recording",

@@ -219,18 +219,14 @@ pub fn fit_row(
     rate_hz: Option<f64>,
 ) -> (RecordingRow, Option<Prepared>) {
     let mut out = RecordingRow::new(row);
-    match prepare_row(row, options, rate_hz, &mut out) {
-        Ok(p) => {
-            match fit_recording(&p.gait, &p.targets, options.fit.method, options.fit.bracket) {
-                Ok(fit) => {
-                    out.set_fit(&fit);
-                    (out, Some(p))
-                }
-                Err(e) => {
-                    out.error = Some(e.to_string());
-                    (out, None)
-                }
-            }
+    let fitted = prepare_row(row, options, rate_hz, &mut out).and_then(|p| {
+        let fit = fit_recording(&p.gait, &p.targets, options.fit.method, options.fit.bracket)?;
+        Ok((fit, p))
+    });
+    match fitted {
+        Ok((fit, p)) => {
+            out.set_fit(&fit);
+            (out, Some(p))
         }
         Err(e) => {
             out.error = Some(e.to_string());

@@ -139,6 +139,34 @@ fn pyshoe_with(f: impl Fn(&mut Vec<String>, usize)) -> String {
     out.join("\n") + "\n"
 }
 
+/// A PyShoe trial (over 1 MiB) with lone-CR line ends, and a comment line after the header padded so that
+/// a CR is the last byte of the chunked reader's first 1 MiB buffer (its next byte, which says
+/// whether a LF follows, is only in the next).
+/// With `bad_row`, that data row's gyro_y cell is not a number.
+fn cr_at_buffer_end(bad_row: Option<usize>) -> String {
+    const BUFFER: usize = 1 << 20;
+    let text = std::fs::read_to_string(fixture("real/pyshoe/2017-11-22-11-30-14.csv")).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    if let Some(row) = bad_row {
+        let mut cells: Vec<&str> = lines[row + 1].split(',').collect();
+        cells[5] = "x";
+        lines[row + 1] = cells.join(",");
+    }
+    let text = lines.join("\r") + "\r";
+    let header_end = text.find('\r').unwrap() + 1;
+    let (header, rest) = text.split_at(header_end);
+    let base = header.len() + "#\r".len();
+    let cr = rest
+        .match_indices('\r')
+        .map(|(k, _)| k)
+        .take_while(|k| base + k < BUFFER)
+        .last()
+        .unwrap();
+    let padded = format!("{header}#{}\r{rest}", "x".repeat(BUFFER - 1 - base - cr));
+    assert_eq!(padded.as_bytes()[BUFFER - 1], b'\r');
+    padded
+}
+
 fn cases() -> Vec<Case> {
     use Input::*;
     let lines = trial_lines();
@@ -800,6 +828,100 @@ fn cases() -> Vec<Case> {
             ],
             2,
             &["r.csv:3585", "the sampling rate drifts", "--rate HZ"],
+        ),
+        case(
+            "stream-time-not-increasing",
+            vec![Text(
+                "r.csv",
+                pyshoe_with(|c, i| {
+                    if i == 2999 {
+                        c[0] = format!("{}", c[0].parse::<f64>().unwrap() - 1.0);
+                    }
+                }),
+            )],
+            &[
+                "strides",
+                "@r.csv",
+                "--format",
+                "pyshoe",
+                "--chunk-samples",
+                "2048",
+            ],
+            2,
+            // The file's line, not the chunk's, and the line before named relative to it.
+            &["r.csv:3001: time_s does not increase", "on the line before"],
+        ),
+        case(
+            "cr-line-ends",
+            vec![Text(
+                "r.csv",
+                pyshoe_with(|c, i| {
+                    if i == 5000 {
+                        c[5] = "x".into();
+                    }
+                })
+                .replace('\n', "\r"),
+            )],
+            &["stairs", "@r.csv", "--format", "pyshoe"],
+            2,
+            &["r.csv:5002:6", "gyro_y"],
+        ),
+        case(
+            "stream-cr-line-ends",
+            vec![Text("r.csv", cr_at_buffer_end(None))],
+            &[
+                "strides",
+                "@r.csv",
+                "--format",
+                "pyshoe",
+                "--chunk-samples",
+                "1024",
+            ],
+            0,
+            &[
+                "36 stances, 35 strides",
+                "path 48.69 m, height change -0.441 m",
+            ],
+        ),
+        case(
+            "stream-cr-bad-cell",
+            // Data row 8900 is in a chunk after the buffer's end, on file line 8903 (after
+            // the header and the comment line).
+            vec![Text("r.csv", cr_at_buffer_end(Some(8900)))],
+            &[
+                "strides",
+                "@r.csv",
+                "--format",
+                "pyshoe",
+                "--chunk-samples",
+                "1024",
+            ],
+            2,
+            &["r.csv:8903:6", "gyro_y"],
+        ),
+        case(
+            "header-of-commas",
+            vec![Text("r.csv", ",".repeat(1 << 20) + "\n1\n")],
+            &["stairs", "@r.csv", "--rate", "100"],
+            2,
+            &["r.csv:1: a line over 64 KiB"],
+        ),
+        case(
+            "targets-line-too-long",
+            vec![Text(
+                "t.csv",
+                format!("start_s,end_s,dx_m\n1,2,0.5\n{}\n", ",".repeat(1 << 17)),
+            )],
+            &[
+                "fit",
+                "%real/pyshoe/2017-11-22-11-22-03.csv",
+                "--format",
+                "pyshoe",
+                "--targets",
+                "@t.csv",
+            ],
+            2,
+            &["t.csv:3: a line over 64 KiB"],
         ),
         case(
             "targets-device",

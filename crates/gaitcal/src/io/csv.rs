@@ -2,11 +2,62 @@
 //! more header rows, comma-separated fields, numeric cells with their line and column in every
 //! error, and the sampling rate from a time column.
 
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::path::Path;
 
 use crate::error::{Error, Location, Result};
 use crate::units::Unit;
+
+/// The longest line a CSV input may hold (bytes): a six-axis row is under 200, and a header
+/// of a few hundred columns a few KiB. A line is bounded before it is split into fields, each
+/// of which costs memory (a header of nothing but commas would otherwise take some 64 bytes a
+/// comma).
+pub(crate) const MAX_LINE_BYTES: usize = 1 << 16;
+
+/// `bytes` with every line ending in `\n`, after checking that no line is over
+/// [`MAX_LINE_BYTES`]. Files from old Mac software end lines with a lone `\r`: the CSV reader
+/// takes it as a line end but does not count it as one, so that every error would name line 1;
+/// such a file is copied with its lone `\r`s made `\n`s (a `\r\n` file is taken as it is).
+pub(crate) fn with_line_ends_checked<'a>(bytes: &'a [u8], path: &Path) -> Result<Cow<'a, [u8]>> {
+    let (mut line, mut start, mut lone_cr) = (1u64, 0usize, false);
+    for end in memchr::memchr2_iter(b'\n', b'\r', bytes) {
+        if end - start > MAX_LINE_BYTES {
+            return Err(line_too_long(path, line));
+        }
+        if bytes[end] == b'\r' && bytes.get(end + 1) == Some(&b'\n') {
+            continue; // the line ends at the \n that follows
+        }
+        lone_cr |= bytes[end] == b'\r';
+        line += 1;
+        start = end + 1;
+    }
+    if bytes.len() - start > MAX_LINE_BYTES {
+        return Err(line_too_long(path, line));
+    }
+    if !lone_cr {
+        return Ok(Cow::Borrowed(bytes));
+    }
+    let mut copy = bytes.to_vec();
+    for k in memchr::memchr_iter(b'\r', bytes) {
+        if bytes.get(k + 1) != Some(&b'\n') {
+            copy[k] = b'\n';
+        }
+    }
+    Ok(Cow::Owned(copy))
+}
+
+/// The error for a line over [`MAX_LINE_BYTES`].
+pub(crate) fn line_too_long(path: &Path, line: u64) -> Error {
+    Error::parse(
+        Location::file(path).at_line(line),
+        format!(
+            "a line over {} KiB: is this a CSV file? (a row of a recording or table is under \
+             1 KiB)",
+            MAX_LINE_BYTES >> 10
+        ),
+    )
+}
 
 pub(crate) fn unit_of(
     name: &str,
@@ -235,7 +286,8 @@ fn read_table<T>(
     pick: impl FnOnce(&[String], &Location) -> Result<(Vec<(usize, String)>, T)>,
 ) -> Result<(Columns, T)> {
     let file = Location::file(path);
-    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    let bytes = with_line_ends_checked(bytes, path)?;
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&bytes);
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(false)
         .comment(Some(b'#'))
@@ -403,5 +455,32 @@ mod tests {
         let (kept, w) = cut("\u{feff}t,a,b\r\n0,1,2\r\n1");
         assert_eq!(kept, "\u{feff}t,a,b\r\n0,1,2\r\n");
         assert!(w.unwrap().contains("r.csv:3:"));
+    }
+
+    /// Lone CRs become LFs (CRLF files are taken as they are), and a line over the bound is
+    /// refused at its line, counted with every kind of line end.
+    #[test]
+    fn lone_carriage_returns_end_lines_and_long_lines_are_refused() {
+        let p = Path::new("r.csv");
+        let ends = |text: &str| with_line_ends_checked(text.as_bytes(), p).map(Cow::into_owned);
+        let crlf = b"a\r\nb\r\n";
+        assert!(matches!(
+            with_line_ends_checked(crlf, p),
+            Ok(Cow::Borrowed(_))
+        ));
+        assert_eq!(ends("a\rb\r\nc\rd").unwrap(), b"a\nb\r\nc\nd");
+        let long = "x".repeat(MAX_LINE_BYTES + 1);
+        for (text, line) in [
+            (format!("a\r{long}\n"), 2),
+            (format!("a\r\nb\n{long}"), 3),
+            (format!("a\rb\r\nc\r{long}\r"), 4),
+        ] {
+            let e = ends(&text).unwrap_err().to_string();
+            assert!(
+                e.starts_with(&format!("r.csv:{line}: a line over 64 KiB")),
+                "{e}"
+            );
+        }
+        assert!(ends(&"x".repeat(MAX_LINE_BYTES)).is_ok());
     }
 }

@@ -75,14 +75,19 @@ pub fn time_base(time: &[f64], lines: &[u64], file: &Location) -> Result<TimeBas
     }
     for i in 1..n {
         if time[i] <= time[i - 1] {
+            // The sample before is named relative to this line: a chunk's lines are shifted
+            // to the file's once the message is written.
+            let before = match lines[i] - lines[i - 1] {
+                1 => "on the line before".to_string(),
+                k => format!("{k} lines before"),
+            };
             return Err(Error::parse(
                 file.clone().at_line(lines[i]),
                 format!(
-                    "time_s does not increase: {} s follows {} s (line {}); give the sampling \
+                    "time_s does not increase: {} s follows {} s {before}; give the sampling \
                      rate with --rate HZ to ignore the time column",
                     time[i],
                     time[i - 1],
-                    lines[i - 1]
                 ),
             ));
         }

@@ -3,15 +3,12 @@
 //! (units, plausible cells, a time column that agrees with the rate) holds chunk by chunk, with
 //! errors naming the file's own line.
 
-use std::io::{BufRead, BufReader, Read};
+use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 
 use super::{ColumnMap, Recording, check_rate_agrees, parse_columns};
 use crate::error::{Error, Location, Result};
-use crate::io::csv::cut_off_warning;
-
-/// The longest line a recording may hold (bytes): a six-axis row is under 200.
-const MAX_LINE_BYTES: usize = 1 << 16;
+use crate::io::csv::{MAX_LINE_BYTES, cut_off_warning, line_too_long};
 
 /// A recording read `rows` samples at a time.
 pub struct RecordingChunks {
@@ -111,21 +108,66 @@ impl RecordingChunks {
         self.cut_off_warning.as_deref()
     }
 
-    /// Reads one line into `line_buf`; false at the end of the file.
+    /// Reads one line into `line_buf`, ended by `\n`, `\r\n` or a lone `\r` (made a `\n`, as a
+    /// whole file read does: [`crate::io::csv::with_line_ends_checked`]); false at the end of
+    /// the file.
     fn read_line(&mut self) -> Result<bool> {
+        let io = |source| Error::Io {
+            path: self.path.clone(),
+            source,
+        };
         self.line_buf.clear();
-        let read = (&mut self.reader)
-            .take(MAX_LINE_BYTES as u64 + 1)
-            .read_until(b'\n', &mut self.line_buf)
-            .map_err(|source| Error::Io {
-                path: self.path.clone(),
-                source,
-            })?;
-        if read == 0 {
+        loop {
+            let buf = self.reader.fill_buf().map_err(io)?;
+            if buf.is_empty() {
+                break;
+            }
+            if self.line_buf.last() == Some(&b'\r') {
+                // A `\r` ended the last buffer's bytes: a `\n` may follow it.
+                if buf[0] == b'\n' {
+                    self.line_buf.push(b'\n');
+                    self.reader.consume(1);
+                }
+                break;
+            }
+            let Some(k) = memchr::memchr2(b'\n', b'\r', buf) else {
+                let n = buf.len();
+                self.line_buf.extend_from_slice(buf);
+                self.reader.consume(n);
+                if self.line_buf.len() > MAX_LINE_BYTES {
+                    break;
+                }
+                continue;
+            };
+            let (end, next) = (buf[k], buf.get(k + 1).copied());
+            self.line_buf.extend_from_slice(&buf[..=k]);
+            self.reader.consume(k + 1);
+            if end == b'\n' {
+                break;
+            }
+            match next {
+                Some(b'\n') => {
+                    self.line_buf.push(b'\n');
+                    self.reader.consume(1);
+                    break;
+                }
+                Some(_) => break,
+                None => {} // the `\r` ended the buffer: look at the next byte
+            }
+        }
+        if self.line_buf.is_empty() {
             self.eof = true;
             return Ok(false);
         }
         self.line += 1;
+        let ends = match self.line_buf.as_slice() {
+            [.., b'\r', b'\n'] => 2,
+            [.., b'\n' | b'\r'] => 1,
+            _ => 0,
+        };
+        if self.line_buf.len() - ends > MAX_LINE_BYTES {
+            return Err(line_too_long(&self.path, self.line));
+        }
         let at = Location::file(&self.path).at_line(self.line);
         if self.line_buf.contains(&0) {
             return Err(Error::parse(
@@ -133,18 +175,12 @@ impl RecordingChunks {
                 "binary data (NUL bytes), not CSV text: is this the file you meant?",
             ));
         }
-        if self.line_buf.len() > MAX_LINE_BYTES {
-            return Err(Error::parse(
-                at,
-                format!(
-                    "a line over {} KiB: is this a CSV recording?",
-                    MAX_LINE_BYTES >> 10
-                ),
-            ));
+        if let Some(end @ b'\r') = self.line_buf.last_mut() {
+            *end = b'\n'; // a lone `\r`
         }
         if !self.line_buf.ends_with(b"\n") {
             // The last line: after the header, one with fewer fields is a row cut off.
-            let header = self.header.split(|&b| b == b'\n').rev().nth(1);
+            let header = self.header.trim_ascii_end().rsplit(|&b| b == b'\n').next();
             if let Some(w) = header
                 .filter(|_| self.header_lines > 0)
                 .and_then(|h| cut_off_warning(&self.path, self.line, &self.line_buf, h))

@@ -12,7 +12,7 @@
 use std::path::Path;
 
 use crate::error::{Error, Location, Result, ensure_positive, ensure_six_axis};
-use crate::io::csv::{read_columns_with_header, without_cut_off_line};
+use crate::io::csv::{read_columns_with_header, with_line_ends_checked, without_cut_off_line};
 use crate::io::read_input;
 use crate::io::time::{TimeBase, time_base};
 use crate::trial::{Channel, Trial};
@@ -249,7 +249,8 @@ pub fn parse_recording(
     map: &ColumnMap,
     rate_hz: Option<f64>,
 ) -> Result<Recording> {
-    let (bytes, cut_off) = without_cut_off_line(bytes, path);
+    let bytes = with_line_ends_checked(bytes, path)?;
+    let (bytes, cut_off) = without_cut_off_line(&bytes, path);
     let mut recording = parse_complete(bytes, path, map, rate_hz)?;
     recording.read_warning = cut_off;
     Ok(recording)

@@ -84,12 +84,13 @@ pub const STUDY_COLUMNS: [&str; 6] = [
 /// relative to the study file's folder.
 pub fn read_study(path: &Path) -> Result<Vec<StudyRow>> {
     let text = crate::io::read_text(path)?;
+    let text = crate::io::csv::with_line_ends_checked(text.as_bytes(), path)?;
     let folder = path.parent().unwrap_or(Path::new(""));
     let at = |line: u64| Location::file(path).at_line(line);
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .comment(Some(b'#'))
-        .from_reader(text.as_bytes());
+        .from_reader(&*text);
     let header: Vec<String> = reader
         .headers()
         .map_err(|e| Error::parse(at(1), format!("not CSV: {e}")))?

@@ -6,6 +6,7 @@
 
 mod calibrate;
 mod fit;
+mod memory;
 mod plot;
 mod simulate;
 mod stairs;
@@ -14,6 +15,7 @@ mod study;
 mod track;
 mod util;
 
+use std::io::Write;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -62,19 +64,40 @@ fn main() -> ExitCode {
             .map(|s| s.to_string())
             .or_else(|| info.payload().downcast_ref::<String>().cloned())
             .unwrap_or_default();
-        // `println!` panics when stdout is closed (`gaitcal fit … | head`): the reader chose to
-        // stop reading, which is not an error of ours. End quietly, as a filter would.
-        if message.contains("failed printing to stdout") && message.contains("Broken pipe") {
-            std::process::exit(0);
+        // `println!` panics when stdout cannot be written. Closed (`gaitcal fit … | head`): the
+        // reader chose to stop reading, which is not an error of ours, so end quietly, as a
+        // filter would. Full or failing (`> /dev/full`): the report is lost, so say so.
+        if let Some(why) = message.strip_prefix("failed printing to stdout: ") {
+            if why.contains("Broken pipe") {
+                std::process::exit(0);
+            }
+            std::process::exit(stdout_failed(why));
+        }
+        // Nothing can be said on a stderr that cannot be written: exit as an error would.
+        if message.starts_with("failed printing to stderr") {
+            std::process::exit(2);
         }
         let location = info
             .location()
             .map(|l| format!(" at {}:{}", l.file(), l.line()))
             .unwrap_or_default();
-        eprintln!("gaitcal: internal error{location}: {message} (this is a bug; please report it)");
+        say(&format!(
+            "gaitcal: internal error{location}: {message} (this is a bug; please report it)"
+        ));
         std::process::exit(3);
     }));
-    let cli = Cli::parse();
+    // Help, the version and usage errors, printed as clap does, but a failure to print them
+    // is said (clap's own `exit` ignores it).
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = e.exit_code();
+            return match e.print().and_then(|()| std::io::stdout().flush()) {
+                Err(why) if code == 0 => ExitCode::from(stdout_failed(&why.to_string()) as u8),
+                _ => ExitCode::from(code as u8),
+            };
+        }
+    };
     let result = match cli.command {
         Command::Fit(a) => fit::run(a),
         Command::Track(a) => track::run(a),
@@ -83,10 +106,14 @@ fn main() -> ExitCode {
         Command::Simulate(a) => simulate::run(a),
         Command::Calibrate(c) => calibrate::run(c),
     };
+    // The report's last bytes may still be buffered: a failure to write them is a failure.
+    if let Err(e) = std::io::stdout().flush() {
+        return ExitCode::from(stdout_failed(&e.to_string()) as u8);
+    }
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure::Core(e)) => {
-            eprintln!("gaitcal: error: {}", one_line(&e.to_string()));
+            say(&format!("gaitcal: error: {}", one_line(&e.to_string())));
             if e.is_fit_failure() {
                 ExitCode::from(1)
             } else {
@@ -94,10 +121,26 @@ fn main() -> ExitCode {
             }
         }
         Err(Failure::Usage(m)) => {
-            eprintln!("gaitcal: error: {}", one_line(&m));
+            say(&format!("gaitcal: error: {}", one_line(&m)));
             ExitCode::from(2)
         }
     }
+}
+
+/// Writes a line to stderr; one that cannot be written is lost (there is nowhere else to say
+/// it), without the panic `eprintln!` would raise.
+pub fn say(line: &str) {
+    let _ = writeln!(std::io::stderr(), "{line}");
+}
+
+/// Says that the output could not be written to standard output, and gives the exit code (2:
+/// where the output goes is part of the usage).
+fn stdout_failed(why: &str) -> i32 {
+    say(&format!(
+        "gaitcal: error: the output could not be written to standard output: {why} (write it \
+         to a file with the command's output options, or free space on the device)"
+    ));
+    2
 }
 
 fn one_line(s: &str) -> String {

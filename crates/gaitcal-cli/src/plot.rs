@@ -56,7 +56,7 @@ pub fn encode(svg: &str, format: PlotFormat) -> Result<Vec<u8>, Failure> {
         .or_else(|| families.first().cloned());
     match sans {
         Some(family) => fonts.set_sans_serif_family(family),
-        None => eprintln!("gaitcal: warning: no font found on this system: the PNG has no text"),
+        None => crate::say("gaitcal: warning: no font found on this system: the PNG has no text"),
     }
     let failed = |what: &str| Failure::Usage(format!("the PNG could not be {what}"));
     let tree = usvg::Tree::from_str(svg, &options).map_err(|_| failed("drawn"))?;

@@ -1514,7 +1514,8 @@ fn the_docs_table_lists_exactly_these_cases() {
         .filter_map(|l| l.strip_prefix("| `"))
         .filter_map(|l| l.split('`').next())
         .collect();
-    let tested: BTreeSet<&str> = cases().iter().map(|c| c.id).collect();
+    let mut tested: BTreeSet<&str> = cases().iter().map(|c| c.id).collect();
+    tested.extend(ENVIRONMENT_CASES);
     assert_eq!(rows, tested);
 }
 
@@ -1537,4 +1538,139 @@ fn a_reader_that_stops_reading_ends_the_run_quietly() {
         !stderr.contains("internal error") && !stderr.contains("panicked"),
         "{stderr}"
     );
+}
+
+/// The cases of [`clean_exits_where_output_memory_or_the_file_fail`], rows of the table too.
+const ENVIRONMENT_CASES: [&str; 5] = [
+    "stdout-full",
+    "stderr-full",
+    "help-to-full-stdout",
+    "out-of-memory",
+    "changed-between-passes",
+];
+
+/// `gaitcal ARGS REDIRECT` run by `sh -c` after `before` (a `ulimit`), with `env` set: its
+/// exit code and stderr (unless redirected).
+fn run_in_shell(
+    before: &str,
+    args: &[String],
+    redirect: &str,
+    env: &[(&str, &str)],
+) -> (Option<i32>, String) {
+    let quoted: Vec<String> = args.iter().map(|a| format!("'{a}'")).collect();
+    let script = format!(
+        "{before} exec '{}' {} {redirect}",
+        env!("CARGO_BIN_EXE_gaitcal"),
+        quoted.join(" "),
+    );
+    let out = std::process::Command::new("sh")
+        .args(["-c", &script])
+        .current_dir(root())
+        .env("RUST_BACKTRACE", "1")
+        .envs(env.iter().copied())
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+/// Item 21 of the second hostile-input round: an output that cannot be written, memory that
+/// runs out and a recording that changes between the passes of a chunked read are each a
+/// clean exit with a message, never "internal error" (exit 3) or SIGABRT.
+#[test]
+fn clean_exits_where_output_memory_or_the_file_fail() {
+    let rec = fixture("real/pyshoe/2017-11-22-11-22-03.csv");
+    let stairs = |json: bool| {
+        let mut a = vec![
+            "stairs".to_string(),
+            rec.clone(),
+            "--format".into(),
+            "pyshoe".into(),
+        ];
+        if json {
+            a.push("--json".into());
+        }
+        a
+    };
+    let clean = |id: &str, (code, stderr): (Option<i32>, String), want: i32, says: &[&str]| {
+        assert_eq!(code, Some(want), "{id}: {stderr}");
+        for s in says {
+            assert!(stderr.contains(s), "{id}: missing `{s}` in\n{stderr}");
+        }
+        for bad in [
+            "internal error",
+            "panicked",
+            "stack backtrace",
+            "memory allocation of",
+        ] {
+            assert!(!stderr.contains(bad), "{id}: {stderr}");
+        }
+    };
+    let full = [
+        "could not be written to standard output",
+        "No space left on device",
+    ];
+    // The report, as text or JSON, to a full device.
+    for json in [false, true] {
+        let run = run_in_shell("", &stairs(json), ">/dev/full", &[]);
+        clean("stdout-full", run, 2, &full);
+    }
+    // A stderr on a full device: nothing can be said, but the exit code is the error's, and a
+    // run that succeeds (its warnings on stdout) still succeeds.
+    let mut bad_rate = stairs(false);
+    bad_rate.extend(["--rate".into(), "-1".into()]);
+    let (code, _) = run_in_shell("", &bad_rate, "2>/dev/full", &[]);
+    assert_eq!(code, Some(2), "stderr-full");
+    let (code, _) = run_in_shell("", &stairs(false), "2>/dev/full >/dev/null", &[]);
+    assert_eq!(code, Some(0), "stderr-full");
+    let run = run_in_shell("", &["--help".to_string()], ">/dev/full", &[]);
+    clean("help-to-full-stdout", run, 2, &full);
+
+    let dir = tempfile::tempdir().unwrap();
+    // A 40 MB recording read whole under a 100 MB address space.
+    let big = dir.path().join("big.csv");
+    let text = std::fs::read_to_string(&rec).unwrap();
+    let (header, rows) = text.split_once('\n').unwrap();
+    let mut long = String::with_capacity(45 << 20);
+    long.push_str(header);
+    long.push('\n');
+    let mut n = 0u64;
+    while long.len() < 40 << 20 {
+        for row in rows.lines() {
+            let (_, rest) = row.split_once(',').unwrap();
+            n += 1;
+            long.push_str(&format!("{:.3},{rest}\n", n as f64 * 0.005));
+        }
+    }
+    std::fs::write(&big, &long).unwrap();
+    let mut args = stairs(false);
+    args[1] = big.display().to_string();
+    let run = run_in_shell("ulimit -v 100000;", &args, ">/dev/null", &[]);
+    clean(
+        "out-of-memory",
+        run,
+        2,
+        &["out of memory: an allocation of"],
+    );
+
+    // A recording truncated once pass 1 of a chunked read has read it (the debug build's
+    // test hook): refused, where it panicked on a range.
+    let copy = dir.path().join("r.csv");
+    std::fs::copy(&rec, &copy).unwrap();
+    let args = ["strides", &copy.display().to_string(), "--format", "pyshoe"].map(String::from);
+    let run = run_in_shell(
+        "",
+        &args,
+        ">/dev/null",
+        &[("GAITCAL_TEST_TRUNCATE_AFTER_PASS_ONE", "400000")],
+    );
+    clean(
+        "changed-between-passes",
+        run,
+        2,
+        &["r.csv: the file changed while it was read"],
+    );
+    assert_eq!(std::fs::metadata(&copy).unwrap().len(), 400_000);
 }

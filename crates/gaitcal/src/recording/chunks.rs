@@ -5,10 +5,43 @@
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
+use std::time::SystemTime;
 
 use super::{ColumnMap, Recording, check_rate_agrees, parse_columns};
 use crate::error::{Error, Location, Result};
 use crate::io::csv::{MAX_LINE_BYTES, cut_off_warning, line_too_long};
+
+/// What a file was when it was opened: its length and modification time. A recording read in
+/// chunks is read more than once (the stances, then the strides); a file whose stamp changes
+/// between the passes, or while one reads it, is refused, since its samples are no longer
+/// the ones the first pass counted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FileStamp {
+    len: u64,
+    modified: Option<SystemTime>,
+}
+
+impl FileStamp {
+    fn of(file: &std::fs::File) -> std::io::Result<Self> {
+        let meta = file.metadata()?;
+        Ok(Self {
+            len: meta.len(),
+            modified: meta.modified().ok(),
+        })
+    }
+}
+
+/// The error for a file whose [`FileStamp`] changed.
+pub(crate) fn changed_while_reading(path: &Path) -> Error {
+    Error::Io {
+        path: path.to_path_buf(),
+        source: std::io::Error::other(
+            "the file changed while it was read (its size or modification time is not what it \
+             was when it was first opened): a recording read in chunks is read twice, so it \
+             must not change meanwhile; wait until it is complete, or copy it first",
+        ),
+    }
+}
 
 /// A recording read `rows` samples at a time.
 pub struct RecordingChunks {
@@ -28,6 +61,8 @@ pub struct RecordingChunks {
     /// once, by its time column checked against the rate, or by the rate alone.
     time_column: Option<bool>,
     reader: BufReader<std::fs::File>,
+    /// The file when it was opened, checked again at its end.
+    stamp: FileStamp,
     /// The header (and any comment lines before it), prefixed to every chunk.
     header: Vec<u8>,
     header_lines: u64,
@@ -65,6 +100,7 @@ impl RecordingChunks {
             jitter_warning: None,
             cut_off_warning: None,
             time_column: None,
+            stamp: FileStamp::of(&file).map_err(io)?,
             reader: BufReader::with_capacity(1 << 20, file),
             header: Vec::new(),
             header_lines: 0,
@@ -89,6 +125,26 @@ impl RecordingChunks {
         }
         chunks.header_lines = chunks.line;
         Ok(chunks)
+    }
+
+    /// [`RecordingChunks::open`] for a further pass over a file: refused unless the file is
+    /// what it was (`stamp`) when the first pass opened it.
+    pub fn open_again(
+        path: &Path,
+        map: &ColumnMap,
+        rate_hz: Option<f64>,
+        stamp: FileStamp,
+    ) -> Result<Self> {
+        let chunks = Self::open(path, map, rate_hz)?;
+        if chunks.stamp != stamp {
+            return Err(changed_while_reading(path));
+        }
+        Ok(chunks)
+    }
+
+    /// The file as it was when opened.
+    pub fn stamp(&self) -> FileStamp {
+        self.stamp
     }
 
     /// The sampling rate (Hz): given, or the first chunk's once read.
@@ -120,6 +176,10 @@ impl RecordingChunks {
         loop {
             let buf = self.reader.fill_buf().map_err(io)?;
             if buf.is_empty() {
+                // The end of the file: it must be the file that was opened.
+                if FileStamp::of(self.reader.get_ref()).map_err(io)? != self.stamp {
+                    return Err(changed_while_reading(&self.path));
+                }
                 break;
             }
             if self.line_buf.last() == Some(&b'\r') {
@@ -287,4 +347,50 @@ impl RecordingChunks {
 fn is_skipped(line: &[u8]) -> bool {
     let t = line.trim_ascii();
     t.is_empty() || t.starts_with(b"#")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::recording::Format;
+
+    /// A file that grows while a pass reads it is refused at the pass's end, and one changed
+    /// after a pass is refused when it is opened again.
+    #[test]
+    fn a_file_that_changes_while_it_is_read_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("r.csv");
+        let mut text =
+            "time_s,gyro_x_dps,gyro_y_dps,gyro_z_dps,acc_x_g,acc_y_g,acc_z_g\n".to_string();
+        for i in 0..3000 {
+            text += &format!("{},1,2,3,0,0,1\n", f64::from(i) * 0.01);
+        }
+        std::fs::write(&path, &text).unwrap();
+        let map = ColumnMap::of(Format::Gaitcal);
+        let read_all = |chunks: &mut RecordingChunks| -> Result<usize> {
+            let mut n = 0;
+            while let Some(c) = chunks.next_chunk(1024)? {
+                n += c.len();
+            }
+            Ok(n)
+        };
+        let mut first = RecordingChunks::open(&path, &map, None).unwrap();
+        assert_eq!(read_all(&mut first).unwrap(), 3000);
+        let stamp = first.stamp();
+        let mut again = RecordingChunks::open_again(&path, &map, Some(100.0), stamp).unwrap();
+        assert_eq!(read_all(&mut again).unwrap(), 3000);
+
+        let mut during = RecordingChunks::open(&path, &map, None).unwrap();
+        assert!(during.next_chunk(1024).unwrap().is_some());
+        std::fs::write(&path, text.clone() + "30,1,2,3,0,0,1\n").unwrap();
+        let e = read_all(&mut during).unwrap_err().to_string();
+        assert!(
+            e.contains("r.csv: the file changed while it was read"),
+            "{e}"
+        );
+        let Err(e) = RecordingChunks::open_again(&path, &map, None, stamp) else {
+            panic!("a changed file opened again");
+        };
+        assert!(e.to_string().contains("changed while it was read"), "{e}");
+    }
 }

@@ -22,7 +22,8 @@ mod chunks;
 mod columns;
 
 pub use crate::io::csv::suggest_format;
-pub use chunks::RecordingChunks;
+pub(crate) use chunks::changed_while_reading;
+pub use chunks::{FileStamp, RecordingChunks};
 pub use columns::{ColumnMap, ColumnSource, Foot, Format, Quantity, TimeUnit};
 
 pub use crate::units::{MAX_ACC_MPS2, MAX_GYRO_RADPS};

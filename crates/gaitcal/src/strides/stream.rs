@@ -44,7 +44,7 @@ use super::{
     missed_stances, rest_gravity_of, stride_is_plausible,
 };
 use crate::error::{Error, Result, ensure_positive};
-use crate::recording::{ColumnMap, RecordingChunks};
+use crate::recording::{ColumnMap, FileStamp, RecordingChunks};
 use crate::schema;
 use crate::segment::StillPeriod;
 use crate::stats::{mean, norm3};
@@ -142,8 +142,7 @@ impl KeptStance {
 /// read again only when a gap asks for it.
 #[allow(clippy::too_many_arguments)]
 fn add_brief_stances(
-    path: &Path,
-    map: &ColumnMap,
+    again: &ReadAgain,
     rate_hz: f64,
     rows: usize,
     samples: usize,
@@ -160,7 +159,7 @@ fn add_brief_stances(
     let margin = ((options.stance.window_s * rate_hz).round() as usize).max(1) + 1;
     let mut found: Vec<Vec<KeptStance>> = Vec::with_capacity(gaps.len());
     if !gaps.is_empty() {
-        let mut chunks = RecordingChunks::open(path, map, Some(rate_hz))?;
+        let mut chunks = again.open(Some(rate_hz))?;
         let (mut buffer, mut more) = (Samples::new(), true);
         for &(_, [end, start]) in &gaps {
             let (lo, hi) = (end.saturating_sub(margin), start + margin);
@@ -205,6 +204,19 @@ fn add_brief_stances(
     Ok((merged, brief))
 }
 
+/// A recording to read again, as it was when pass 1 opened it.
+struct ReadAgain<'a> {
+    path: &'a Path,
+    map: &'a ColumnMap,
+    stamp: FileStamp,
+}
+
+impl ReadAgain<'_> {
+    fn open(&self, rate_hz: Option<f64>) -> Result<RecordingChunks> {
+        RecordingChunks::open_again(self.path, self.map, rate_hz, self.stamp)
+    }
+}
+
 /// What pass 1 finds: everything the preparation of a recording gives but its samples.
 struct Prepared {
     /// The recording prepared, without its samples: stances, rests, anchors (global sample
@@ -212,6 +224,8 @@ struct Prepared {
     gait: Gait,
     samples: usize,
     chunks: usize,
+    /// The file as pass 1 opened it.
+    stamp: FileStamp,
     /// The anchor near each time asked ([`Gait::anchor_near`]).
     near: Vec<usize>,
 }
@@ -339,8 +353,11 @@ fn prepare(
     let period_s = period.period_s();
     let (kept, brief) = match rhythm_of(period_s, rate_hz, options) {
         Some(rhythm) => add_brief_stances(
-            path,
-            map,
+            &ReadAgain {
+                path,
+                map,
+                stamp: chunks.stamp(),
+            },
             rate_hz,
             rows,
             buffer.end(),
@@ -413,6 +430,7 @@ fn prepare(
         gait,
         samples: buffer.end(),
         chunks: reads,
+        stamp: chunks.stamp(),
         near,
     })
 }
@@ -429,7 +447,14 @@ fn prepare_strides(
     mut take: impl FnMut([usize; 2], &Gait, StrideModel) -> Result<()>,
 ) -> Result<()> {
     let whole = &prepared.gait;
-    let mut chunks = RecordingChunks::open(path, map, Some(whole.rate_hz))?;
+    #[cfg(debug_assertions)]
+    test_hook::after_pass_one(path);
+    let again = ReadAgain {
+        path,
+        map,
+        stamp: prepared.stamp,
+    };
+    let mut chunks = again.open(Some(whole.rate_hz))?;
     let h = (whole.options.gravity_s * whole.rate_hz).round() as usize;
     let mut buffer = Samples::new();
     let mut k = 0;
@@ -461,6 +486,10 @@ fn prepare_strides(
         };
         while k < pairs.len() && ready(pairs[k][1]) {
             let [a, b] = pairs[k];
+            if b >= end {
+                // Fewer samples than pass 1 read (a file that changed without its stamp).
+                return Err(crate::recording::changed_while_reading(path));
+            }
             let model = gait.window(a - base, b - base)?;
             take(pairs[k], &gait, model)?;
             k += 1;
@@ -603,4 +632,22 @@ pub fn stream_fit(
         windows,
     };
     fit_windows(g, &tw, targets, options.method, options.bracket)
+}
+
+/// A hook for tests of a file that changes between the passes, in debug builds only:
+/// `GAITCAL_TEST_TRUNCATE_AFTER_PASS_ONE=BYTES` truncates the recording to BYTES once pass 1
+/// has read it (the CLI's robustness cases run the debug binary).
+#[cfg(debug_assertions)]
+mod test_hook {
+    pub(super) fn after_pass_one(path: &std::path::Path) {
+        let Some(bytes) = std::env::var("GAITCAL_TEST_TRUNCATE_AFTER_PASS_ONE")
+            .ok()
+            .and_then(|b| b.parse::<u64>().ok())
+        else {
+            return;
+        };
+        if let Ok(file) = std::fs::OpenOptions::new().write(true).open(path) {
+            let _ = file.set_len(bytes);
+        }
+    }
 }

@@ -182,7 +182,7 @@ def test_a_recording_read_in_chunks_gives_the_strides_read_whole():
     rate = gaitcal.read_recording(path, format="pyshoe").rate_hz
     whole = gaitcal.reconstruct_strides(gaitcal.read_recording(path, format="pyshoe", rate_hz=rate)).to_dict()
     chunked = gaitcal.stream_strides(path, format="pyshoe", rate_hz=rate, chunk_samples=1024)
-    assert chunked["schema"] == "gaitcal.streamed-strides.v1" and chunked["chunks"] == 7
+    assert chunked["schema"] == "gaitcal.streamed-strides.v2" and chunked["chunks"] == 7
     assert len(chunked["strides"]) == len(whole["strides"]) == 22  # VICON's 23 footfalls
     for a, b in zip(chunked["strides"], whole["strides"]):
         assert (a["start_s"], a["spatial"]["horizontal_m"], a["spatial"]["dz_m"]) == (b["start_s"], b["dx_m"], b["dz_m"])

@@ -295,7 +295,7 @@ fn recording(
             println!("  reference: vertical {:.3} m", reference.vertical_m);
         }
         println!(
-            "  accelerometer in stance: {:.3} m/s² ({:+.1} % from g)",
+            "  accelerometer at rest: {:.3} m/s² ({:+.1} % from g)",
             r.gravity.median_mps2, r.gravity.error_pct
         );
         if let Some(c) = &r.accel_correction {

@@ -25,7 +25,7 @@ pub struct StridesArgs {
     /// Write one row a stride (times, sagittal and 3-D displacements) to this CSV file.
     #[arg(long, value_name = "OUT.csv")]
     csv: Option<PathBuf>,
-    /// Print the gaitcal.streamed-strides.v1 JSON report (every stride) instead of the summary.
+    /// Print the gaitcal.streamed-strides.v2 JSON report (every stride) instead of the summary.
     #[arg(long)]
     json: bool,
     #[command(flatten)]
@@ -105,8 +105,9 @@ pub fn run(a: StridesArgs) -> Result<(), Failure> {
     println!("  {}", r.gait);
     let o = r.gyro_offset_radps.map(f64::to_degrees);
     println!(
-        "  gyroscope offset [{:.3}, {:.3}, {:.3}] deg/s; gravity at rest {:.4} m/s²",
-        o[0], o[1], o[2], r.rest_gravity_mps2
+        "  gyroscope offset [{:.3}, {:.3}, {:.3}] deg/s; accelerometer at rest {:.3} m/s² \
+         ({:+.1} % from g)",
+        o[0], o[1], o[2], r.gravity.median_mps2, r.gravity.error_pct
     );
     println!(
         "  3-D: path {:.2} m, height change {:+.3} m; sagittal: forward {:.2} m, up {:+.3} m",

@@ -1156,3 +1156,61 @@ fn a_target_outside_the_recording_and_an_absurd_g0_are_refused() {
         );
     }
 }
+
+/// `strides` (read in chunks) and `stairs` (read whole) report one accelerometer check: the
+/// same samples, the same figure, the same warning. On the brisk walk the strides' rests read
+/// 10.76 m/s² (their brief stances hold the foot's acceleration); the check reads the standing
+/// periods, 9.80. An accelerometer 3 % high is warned about by both.
+#[test]
+fn strides_and_stairs_report_one_accelerometer_check() {
+    let json = |cmd: &str, path: &str| -> Value {
+        let out = gaitcal()
+            .args([cmd, path, "--format", "pyshoe", "--json"])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let high = dir.path().join("high.csv");
+    let text = std::fs::read_to_string(fixture("real/pyshoe/2017-11-22-11-22-03.csv")).unwrap();
+    let mut lines = text.lines();
+    let mut out = format!("{}\n", lines.next().unwrap());
+    for line in lines {
+        let mut cells: Vec<String> = line.split(',').map(str::to_string).collect();
+        for c in &mut cells[1..4] {
+            *c = format!("{}", c.parse::<f64>().unwrap() * 1.03);
+        }
+        out += &(cells.join(",") + "\n");
+    }
+    std::fs::write(&high, out).unwrap();
+    let high = high.display().to_string();
+    for (path, median) in [
+        (fixture("real/pyshoe/2017-11-22-11-22-03.csv"), 9.804),
+        (fixture("real/pyshoe/2017-11-27-11-25-12.csv"), 9.801),
+        (high, 9.804 * 1.03),
+    ] {
+        let (streamed, whole) = (json("strides", &path), json("stairs", &path));
+        assert_eq!(streamed["gravity"], whole["gravity"], "{path}");
+        let m = whole["gravity"]["median_mps2"].as_f64().unwrap();
+        assert!((m - median).abs() < 2e-3, "{path}: {m}");
+        let warned = |r: &Value| {
+            r["warnings"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .filter(|w| w.as_str().unwrap().contains("the accelerometer reads"))
+                .count()
+        };
+        let expected = usize::from(median > 10.0);
+        assert_eq!(
+            (warned(&streamed), warned(&whole)),
+            (expected, expected),
+            "{path}"
+        );
+    }
+}

@@ -21,6 +21,6 @@ pub const RECORDING_FIT: &str = "gaitcal.recording-fit.v1";
 /// The in-use fit of a six-axis recording at several rates (`gaitcal fit REC --rates`).
 pub const RECORDING_RATES: &str = "gaitcal.recording-rates.v1";
 /// The strides of a recording read in chunks (`gaitcal strides REC --stream`).
-pub const STREAMED_STRIDES: &str = "gaitcal.streamed-strides.v1";
+pub const STREAMED_STRIDES: &str = "gaitcal.streamed-strides.v2";
 /// The truth of a simulated session (`gaitcal simulate`).
 pub const TRUTH: &str = "gaitcal.truth.v1";

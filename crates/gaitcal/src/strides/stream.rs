@@ -559,7 +559,7 @@ pub fn stream_strides_at(
         stance_intervals: g.stance_intervals(),
         temporal: g.temporal(),
         gyro_offset_radps: g.gyro_offset,
-        rest_gravity_mps2: g.rest_gravity,
+        gravity: g.gravity_check(),
         sensitivity,
         sensitivity_source: None,
         implausible_strides: rows
@@ -572,6 +572,7 @@ pub fn stream_strides_at(
             .warnings
             .iter()
             .cloned()
+            .chain(g.gravity_check().warning)
             .chain(implausible_warning("3-D", &rows))
             .chain(missed_stance_warning(&rows))
             .collect(),

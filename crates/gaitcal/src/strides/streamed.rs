@@ -3,7 +3,8 @@
 use serde::Serialize;
 
 use super::{
-    GaitSummary, StanceInterval, StrideRow, Temporal, missed_stances, stride_is_plausible,
+    GaitSummary, GravityCheck, StanceInterval, StrideRow, Temporal, missed_stances,
+    stride_is_plausible,
 };
 
 /// The strides of a recording read chunk by chunk ([`super::stream_strides`]).
@@ -29,8 +30,9 @@ pub struct StreamedStrides {
     pub temporal: Vec<Temporal>,
     /// The gyroscope offset removed (rad/s).
     pub gyro_offset_radps: [f64; 3],
-    /// The median |f̄| over the rests (m/s²), the gravity the 3-D strides subtract.
-    pub rest_gravity_mps2: f64,
+    /// What the accelerometer reads at rest, against g₀: the same check, from the same
+    /// samples, as the in-memory report's ([`super::Gait::gravity_check`]).
+    pub gravity: GravityCheck,
     /// The sensitivity the strides are reconstructed at (recorded/true rate; 1: as recorded).
     pub sensitivity: f64,
     /// Where that sensitivity came from, when it is an in-use one (a study's).
@@ -45,7 +47,7 @@ pub struct StreamedStrides {
 }
 
 impl StreamedStrides {
-    /// The `gaitcal.streamed-strides.v1` JSON document.
+    /// The `gaitcal.streamed-strides.v2` JSON document.
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).unwrap_or_default()
     }

@@ -1214,3 +1214,49 @@ fn strides_and_stairs_report_one_accelerometer_check() {
         );
     }
 }
+
+/// A total distance over the strides that are each a target adds no evidence: the fit, its
+/// standard error and its evidence are the per-stride fit's, and a warning names the total
+/// (counted, it narrowed the SE 4×, 0.00296 → 0.00079, and moved S to 0.9637).
+#[test]
+fn a_total_over_targeted_strides_counts_once() {
+    let fit = |extra: &[&str]| -> Value {
+        let out = gaitcal()
+            .args([
+                "fit",
+                &fixture("real/pyshoe/2017-11-22-11-22-03.csv"),
+                "--format",
+                "pyshoe",
+                "--targets",
+                &fixture("real/pyshoe/2017-11-22-11-22-03_targets.csv"),
+                "--json",
+            ])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let strides = fit(&[]);
+    // The sum of the targets file's 22 dx_m.
+    let total = fit(&["--total-distance", "27.339198"]);
+    for key in [
+        "sensitivity",
+        "sensitivity_se",
+        "independent_components",
+        "rms_error_m",
+    ] {
+        assert_eq!(total[key], strides[key], "{key}");
+    }
+    assert!((strides["sensitivity_se"].as_f64().unwrap() - 0.00296).abs() < 1e-5);
+    assert_eq!(total["targets"].as_array().unwrap().len(), 23);
+    let warnings = total["warnings"].to_string();
+    assert!(
+        warnings.contains("target 23 (3.150–29.340 s) spans exactly the strides of targets 1–22"),
+        "{warnings}"
+    );
+}

@@ -924,6 +924,25 @@ fn cases() -> Vec<Case> {
             &["t.csv:3: a line over 64 KiB"],
         ),
         case(
+            "redundant-total",
+            vec![],
+            &[
+                "fit",
+                "%real/pyshoe/2017-11-22-11-22-03.csv",
+                "--format",
+                "pyshoe",
+                "--targets",
+                "%real/pyshoe/2017-11-22-11-22-03_targets.csv",
+                "--total-distance",
+                "27.339198",
+            ],
+            0,
+            &[
+                "target 23 (3.150–29.340 s) spans exactly the strides of targets 1–22",
+                "left out of the fit",
+            ],
+        ),
+        case(
             "targets-device",
             vec![],
             &[

@@ -2,8 +2,36 @@
 
 use serde::Serialize;
 
-use super::Gait;
-use crate::stats::{median_midpoint, norm3};
+use super::{Gait, GaitOptions};
+use crate::error::{Error, Result};
+use crate::stats::{median, median_midpoint, norm3};
+
+/// The median |f̄| over the rests, the brief ones left out when there are others: a brief
+/// stance's one sample reads the foot's acceleration at its stillest instant too (10.9 m/s²
+/// over the brisk walk's brief stances, 9.80 over its rested ones).
+pub(super) fn rest_gravity_of(gravity: impl Iterator<Item = f64>, brief: &[bool]) -> f64 {
+    let all: Vec<(f64, bool)> = gravity.zip(brief.iter().copied()).collect();
+    let rested: Vec<f64> = all.iter().filter(|(_, b)| !b).map(|(g, _)| *g).collect();
+    if rested.is_empty() {
+        median(all.iter().map(|(g, _)| *g).collect())
+    } else {
+        median(rested)
+    }
+}
+
+pub(super) fn check_rest_gravity(
+    name: &str,
+    rest_gravity: f64,
+    options: &GaitOptions,
+) -> Result<()> {
+    if rest_gravity.is_nan() || rest_gravity <= 0.1 * options.g0 {
+        return Err(Error::invalid(format!(
+            "{name}: the accelerometer reads {rest_gravity:.3} m/s² at rest, not gravity: is it \
+             recorded, and mapped to the right columns and unit (--format, --map)?"
+        )));
+    }
+    Ok(())
+}
 
 /// Which samples the accelerometer check reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

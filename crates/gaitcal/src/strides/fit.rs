@@ -3,7 +3,7 @@
 use serde::Serialize;
 
 use super::targets::whole_recording_target;
-use super::windows::{TargetWindows, independent_evidence, target_windows};
+use super::windows::{TargetWindows, independent_evidence, redundant_targets, target_windows};
 use super::{Gait, GaitOptions, Method, ScaledAxes, VelocityError, WindowTarget};
 use crate::error::{Error, Result};
 use crate::optimize::{FminboundOptions, Status, fminbound};
@@ -359,23 +359,37 @@ pub(super) fn fit_windows(
     bracket: (f64, f64),
 ) -> Result<RecordingFit> {
     let (lo, hi) = bracket;
-    let overlapping = (1..tw.windows.len())
+    // A target that others tile adds no evidence: it is left out of the fit (and said).
+    let redundant = redundant_targets(&gait.windows_by_stance(&tw.windows), targets);
+    let fitted: Vec<usize> = (0..targets.len())
+        .filter(|&j| redundant[j].is_none())
+        .collect();
+    let windows: Vec<[usize; 2]> = fitted.iter().map(|&j| tw.windows[j]).collect();
+    let kept: Vec<WindowTarget> = fitted.iter().map(|&j| targets[j]).collect();
+    let overlapping = (1..windows.len())
         .filter(|&j| {
-            tw.windows[..j]
+            windows[..j]
                 .iter()
-                .any(|v| v[0] < tw.windows[j][1] && tw.windows[j][0] < v[1])
+                .any(|v| v[0] < windows[j][1] && windows[j][0] < v[1])
         })
         .count();
-    // Every known component's error at S.
-    let errors = |s: f64| {
+    // Every fitted component at S, in target order, and its error.
+    let components = |s: f64| {
         let at = tw.strides_at(method, s, gait.scale(s));
-        let mut out = Vec::with_capacity(2 * targets.len());
-        for (j, t) in targets.iter().enumerate() {
+        let mut out = Vec::with_capacity(2 * fitted.len());
+        for &j in &fitted {
+            let t = &targets[j];
             let (h, v) = tw.chain_displacement(j, &at, method, t.horizontal);
-            out.extend(t.dx_m.map(|x| h - x));
-            out.extend(t.dz_m.map(|z| v - z));
+            out.extend(t.dx_m.map(|x| (h, x)));
+            out.extend(t.dz_m.map(|z| (v, z)));
         }
         out
+    };
+    let errors = |s: f64| -> Vec<f64> {
+        components(s)
+            .iter()
+            .map(|(got, known)| got - known)
+            .collect()
     };
     let cost = |s: f64| errors(s).iter().map(|e| e * e).sum::<f64>();
     let scan = scan_bracket(bracket, &errors);
@@ -389,29 +403,20 @@ pub(super) fn fit_windows(
         },
     )?;
     let s = solution.x;
-    // Every known component at S, in target order: the slope and the standard error.
-    let components = |s: f64| {
-        let at = tw.strides_at(method, s, gait.scale(s));
-        let mut out = Vec::with_capacity(2 * targets.len());
-        for (j, t) in targets.iter().enumerate() {
-            let (h, v) = tw.chain_displacement(j, &at, method, t.horizontal);
-            out.extend(t.dx_m.map(|_| h));
-            out.extend(t.dz_m.map(|_| v));
-        }
-        out
-    };
-    let jacobian = central_slope(s, components);
+    // The slope and the standard error.
+    let jacobian = central_slope(s, |s| components(s).iter().map(|(got, _)| *got).collect());
     let slope: f64 = jacobian.iter().sum();
     let results = target_results(gait, tw, targets, method, s);
-    let ex: Vec<f64> = results.iter().filter_map(|r| r.error_dx_m).collect();
-    let ez: Vec<f64> = results.iter().filter_map(|r| r.error_dz_m).collect();
+    let fitted_results = || fitted.iter().map(|&j| &results[j]);
+    let ex: Vec<f64> = fitted_results().filter_map(|r| r.error_dx_m).collect();
+    let ez: Vec<f64> = fitted_results().filter_map(|r| r.error_dz_m).collect();
     let count = ex.len() + ez.len();
     // One parameter, linearised least squares: SE² = (Σr²/(m − 1)) / ΣJ², m the number of
     // known components. It reflects the scatter of the targets about the model only.
     // Overlapping windows share strides, so their errors are not independent: the evidence is
     // counted at most once per stretch of recording the windows cover (`independent_evidence`),
     // the SE widened by √(m/m_eff) and the t quantile taken at m_eff − 1 degrees of freedom.
-    let (independent_stretches, evidence) = independent_evidence(&tw.windows, targets);
+    let (independent_stretches, evidence) = independent_evidence(&windows, &kept);
     let jj: f64 = jacobian.iter().map(|j| j * j).sum();
     let sensitivity_se = (evidence > 1 && jj > 0.0)
         .then(|| {
@@ -478,7 +483,7 @@ pub(super) fn fit_windows(
                 .join(", ")
         ));
     }
-    let what = match targets.len() {
+    let what = match fitted.len() {
         1 => "the target".to_string(),
         n => format!("the {n} targets together"),
     };
@@ -486,15 +491,29 @@ pub(super) fn fit_windows(
         &what,
         slope,
         s,
-        MIN_INFORMATION_M * targets.len() as f64,
+        MIN_INFORMATION_M * fitted.len() as f64,
         "m",
     ));
     if overlapping > 0 {
         warnings.push(format!(
             "{overlapping} of the {} targets overlap others: their errors share strides, so \
              the interval of S counts {evidence} independent of the {count} known components",
-            targets.len()
+            fitted.len()
         ));
+    }
+    for (j, tiles) in redundant.iter().enumerate() {
+        if let Some(tiles) = tiles {
+            let r = &results[j];
+            warnings.push(format!(
+                "target {} ({:.3}–{:.3} s) spans exactly the strides of targets {}: its error is \
+                 theirs summed, so it adds no evidence of its own and is left out of the fit \
+                 and of the interval of S (its error at S is still reported)",
+                j + 1,
+                r.window_s[0],
+                r.window_s[1],
+                numbered(tiles)
+            ));
+        }
     }
     warnings.extend(gait.warnings().iter().cloned());
     warnings.extend(gait.gravity_check().warning);
@@ -524,6 +543,25 @@ pub(super) fn fit_windows(
         in_use: None,
         warnings,
     })
+}
+
+/// Target numbers (from 0) as a reader counts them (from 1), runs joined: "1–22", "2, 5–7".
+fn numbered(indices: &[usize]) -> String {
+    let mut runs: Vec<[usize; 2]> = Vec::new();
+    for &k in indices {
+        match runs.last_mut() {
+            Some(run) if run[1] + 1 == k => run[1] = k,
+            _ => runs.push([k, k]),
+        }
+    }
+    runs.iter()
+        .map(|&[a, b]| match b - a {
+            0 => format!("{}", a + 1),
+            1 => format!("{}, {}", a + 1, b + 1),
+            _ => format!("{}–{}", a + 1, b + 1),
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 #[cfg(test)]

@@ -32,16 +32,17 @@ use std::ops::Range;
 
 use serde::Serialize;
 
-use crate::error::{Error, Result, ensure_positive};
+use crate::error::{Result, ensure_positive};
 use crate::filter::{Padding, butter_lowpass, filtfilt_many};
 use crate::recording::Recording;
 use crate::segment::StillPeriod;
-use crate::stats::{mean, median, norm3};
+use crate::stats::{mean, norm3};
 use crate::strapdown::{Drift, Strapdown, StrapdownOptions};
 use crate::strapdown3d::{Strapdown3d, Strapdown3dOptions};
 use crate::zupt::{ZuptOptions, ZuptSmoother};
 
 mod accel;
+mod chunked;
 mod events;
 mod fit;
 mod offset;
@@ -56,6 +57,7 @@ mod targets;
 mod windows;
 
 pub use accel::{AccCorrection, AccModel, GravityCheck, RestSamples};
+use accel::{check_rest_gravity, rest_gravity_of};
 use events::brief_stance_warning;
 pub use events::{GaitSummary, StanceInterval, Temporal};
 pub use fit::{
@@ -141,29 +143,6 @@ fn anchors_of(rests: &[StillPeriod], rate: f64) -> Vec<usize> {
             }
         })
         .collect()
-}
-
-/// The median |f̄| over the rests, the brief ones left out when there are others: a brief
-/// stance's one sample reads the foot's acceleration at its stillest instant too (10.9 m/s²
-/// over the brisk walk's brief stances, 9.80 over its rested ones).
-fn rest_gravity_of(gravity: impl Iterator<Item = f64>, brief: &[bool]) -> f64 {
-    let all: Vec<(f64, bool)> = gravity.zip(brief.iter().copied()).collect();
-    let rested: Vec<f64> = all.iter().filter(|(_, b)| !b).map(|(g, _)| *g).collect();
-    if rested.is_empty() {
-        median(all.iter().map(|(g, _)| *g).collect())
-    } else {
-        median(rested)
-    }
-}
-
-fn check_rest_gravity(name: &str, rest_gravity: f64, options: &GaitOptions) -> Result<()> {
-    if rest_gravity.is_nan() || rest_gravity <= 0.1 * options.g0 {
-        return Err(Error::invalid(format!(
-            "{name}: the accelerometer reads {rest_gravity:.3} m/s² at rest, not gravity: is it \
-             recorded, and mapped to the right columns and unit (--format, --map)?"
-        )));
-    }
-    Ok(())
 }
 
 impl Gait {

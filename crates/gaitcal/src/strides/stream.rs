@@ -28,6 +28,7 @@ use std::path::Path;
 
 use std::ops::Range;
 
+use super::chunked::{ReadAgain, Samples};
 use super::fit::{check_fit, fit_windows};
 use super::offset::{
     RestOffset, StanceStill, combine_offsets, rest_means, rest_offset, stance_still,
@@ -53,57 +54,6 @@ pub use super::streamed::StreamedStrides;
 
 /// The samples read at a time by default: 2¹⁹ (44 min at 200 Hz, 25 MB of samples).
 pub const DEFAULT_CHUNK_SAMPLES: usize = 1 << 19;
-
-/// A buffer of consecutive samples from `base` on.
-struct Samples {
-    base: usize,
-    gyro: [Vec<f64>; 3],
-    acc: [Vec<f64>; 3],
-}
-
-impl Samples {
-    fn new() -> Self {
-        Self {
-            base: 0,
-            gyro: Default::default(),
-            acc: Default::default(),
-        }
-    }
-    fn len(&self) -> usize {
-        self.gyro[0].len()
-    }
-    /// The global index one past the last sample.
-    fn end(&self) -> usize {
-        self.base + self.len()
-    }
-    /// Drops the samples before global index `to`.
-    fn drop_before(&mut self, to: usize) {
-        let k = to.saturating_sub(self.base).min(self.len());
-        for axis in self.gyro.iter_mut().chain(self.acc.iter_mut()) {
-            axis.drain(..k);
-        }
-        self.base += k;
-    }
-    /// Appends the next chunk, less `offset` on the gyroscope; false at the end of the file.
-    fn append(
-        &mut self,
-        chunks: &mut RecordingChunks,
-        rows: usize,
-        offset: [f64; 3],
-    ) -> Result<bool> {
-        let Some(chunk) = chunks.next_chunk(rows)? else {
-            return Ok(false);
-        };
-        let (gyro, acc) = chunk.into_samples();
-        for ((axis, new), o) in self.gyro.iter_mut().zip(gyro).zip(offset) {
-            axis.extend(new.into_iter().map(|v| v - o));
-        }
-        for (axis, new) in self.acc.iter_mut().zip(acc) {
-            axis.extend(new);
-        }
-        Ok(true)
-    }
-}
 
 /// What pass 1 keeps of a stance and its rest.
 struct KeptStance {
@@ -202,19 +152,6 @@ fn add_brief_stances(
         }
     }
     Ok((merged, brief))
-}
-
-/// A recording to read again, as it was when pass 1 opened it.
-struct ReadAgain<'a> {
-    path: &'a Path,
-    map: &'a ColumnMap,
-    stamp: FileStamp,
-}
-
-impl ReadAgain<'_> {
-    fn open(&self, rate_hz: Option<f64>) -> Result<RecordingChunks> {
-        RecordingChunks::open_again(self.path, self.map, rate_hz, self.stamp)
-    }
 }
 
 /// What pass 1 finds: everything the preparation of a recording gives but its samples.
@@ -448,7 +385,7 @@ fn prepare_strides(
 ) -> Result<()> {
     let whole = &prepared.gait;
     #[cfg(debug_assertions)]
-    test_hook::after_pass_one(path);
+    super::chunked::test_hook::after_pass_one(path);
     let again = ReadAgain {
         path,
         map,
@@ -633,22 +570,4 @@ pub fn stream_fit(
         windows,
     };
     fit_windows(g, &tw, targets, options.method, options.bracket)
-}
-
-/// A hook for tests of a file that changes between the passes, in debug builds only:
-/// `GAITCAL_TEST_TRUNCATE_AFTER_PASS_ONE=BYTES` truncates the recording to BYTES once pass 1
-/// has read it (the CLI's robustness cases run the debug binary).
-#[cfg(debug_assertions)]
-mod test_hook {
-    pub(super) fn after_pass_one(path: &std::path::Path) {
-        let Some(bytes) = std::env::var("GAITCAL_TEST_TRUNCATE_AFTER_PASS_ONE")
-            .ok()
-            .and_then(|b| b.parse::<u64>().ok())
-        else {
-            return;
-        };
-        if let Ok(file) = std::fs::OpenOptions::new().write(true).open(path) {
-            let _ = file.set_len(bytes);
-        }
-    }
 }

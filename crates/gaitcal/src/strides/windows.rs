@@ -1,6 +1,7 @@
 //! The target windows of a recording's fit: the strides chained between the anchors nearest
 //! to each target's ends, each stride prepared once however many targets chain it, and how much
-//! independent evidence overlapping windows hold.
+//! independent evidence overlapping windows hold, and which targets add none (other targets tile
+//! their windows).
 
 use nalgebra::UnitQuaternion;
 
@@ -45,6 +46,106 @@ pub(super) fn independent_evidence(
     let stretches = covered_by(|_| true);
     let evidence = count(dx).min(covered_by(dx)) + count(dz).min(covered_by(dz));
     (stretches, evidence)
+}
+
+/// For each target whose window other targets tile exactly, end to end, for every component
+/// it knows, those targets; None for the others. The windows' ends are taken as
+/// [`Gait::windows_by_stance`] gives them: two ends in one stance are one place. Such a target's error is theirs summed (a total
+/// distance over strides that are each a target), so it adds no evidence of its own: counted,
+/// it would narrow the interval of S by the square root of its weight (4× for a walk's total
+/// over its 22 strides) and pull S towards itself. Longer windows are tried first, so that the
+/// total is the one left out, never the strides; of two targets with one window, the later.
+pub(super) fn redundant_targets(
+    windows: &[[usize; 2]],
+    targets: &[WindowTarget],
+) -> Vec<Option<Vec<usize>>> {
+    let n = targets.len();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by_key(|&j| {
+        (
+            std::cmp::Reverse(windows[j][1] - windows[j][0]),
+            std::cmp::Reverse(j),
+        )
+    });
+    let mut out: Vec<Option<Vec<usize>>> = vec![None; n];
+    for &j in &order {
+        let [a, b] = windows[j];
+        // The targets (kept so far, knowing the component) that tile [a, b): a walk over the
+        // windows in order of their starts, each reached end remembering the tile to it.
+        let tiles = |knows: fn(&WindowTarget) -> bool, out: &[Option<Vec<usize>>]| {
+            let mut inside: Vec<usize> = (0..n)
+                .filter(|&k| {
+                    let [c, d] = windows[k];
+                    k != j && out[k].is_none() && knows(&targets[k]) && a <= c && c < d && d <= b
+                })
+                .collect();
+            inside.sort_by_key(|&k| windows[k][0]);
+            let mut reached = std::collections::BTreeMap::from([(a, None)]);
+            for &k in &inside {
+                if reached.contains_key(&windows[k][0]) {
+                    reached.entry(windows[k][1]).or_insert(Some(k));
+                }
+            }
+            let mut chain = Vec::new();
+            let mut at = b;
+            while let Some(Some(k)) = reached.get(&at).copied() {
+                chain.push(k);
+                at = windows[k][0];
+            }
+            (at == a && !chain.is_empty()).then_some(chain)
+        };
+        let t = &targets[j];
+        let mut all = Vec::new();
+        let mut tiled = b > a;
+        for (known, knows) in [
+            (
+                t.dx_m.is_some(),
+                (|t| t.dx_m.is_some()) as fn(&WindowTarget) -> bool,
+            ),
+            (t.dz_m.is_some(), |t| t.dz_m.is_some()),
+        ] {
+            if known && tiled {
+                match tiles(knows, &out) {
+                    Some(chain) => all.extend(chain),
+                    None => tiled = false,
+                }
+            }
+        }
+        if tiled {
+            out[j] = Some(all);
+        }
+    }
+    // Named by the targets kept: a tile left out itself (a longer window tried before it) is
+    // its own tiles, shortest windows expanded first.
+    for &j in order.iter().rev() {
+        if let Some(tiles) = out[j].take() {
+            let mut kept: Vec<usize> = tiles
+                .iter()
+                .flat_map(|&k| out[k].clone().unwrap_or_else(|| vec![k]))
+                .collect();
+            kept.sort_unstable();
+            kept.dedup();
+            out[j] = Some(kept);
+        }
+    }
+    out
+}
+
+impl Gait {
+    /// Windows with each end in a stance moved to the stance's first sample: the foot does not
+    /// move between two samples of one stance, so windows that end anywhere in it end at one
+    /// place (a whole-recording target ends at the last stance's anchor, a last stride's target
+    /// where its footfall was timed, later in the same stance).
+    pub(super) fn windows_by_stance(&self, windows: &[[usize; 2]]) -> Vec<[usize; 2]> {
+        let place = |i: usize| {
+            let k = self.stances.partition_point(|p| p.end <= i);
+            match self.stances.get(k) {
+                Some(p) if p.start <= i => p.start,
+                _ => i,
+            }
+        };
+        windows.iter().map(|w| w.map(place)).collect()
+    }
 }
 
 /// The windows of the targets: chained strides between the anchors nearest to each target's
@@ -301,6 +402,57 @@ mod tests {
     use super::*;
     use crate::simulate::{WalkConfig, simulate_walk};
     use crate::strides::GaitOptions;
+
+    /// A total over strides that are each a target is left out, naming them; windows that
+    /// overlap without tiling, a total of a component its strides do not know, and the strides
+    /// themselves are kept.
+    #[test]
+    fn a_target_that_others_tile_is_redundant() {
+        let t = |dx: Option<f64>, dz: Option<f64>| WindowTarget {
+            start_s: 0.0,
+            end_s: 1.0,
+            dx_m: dx,
+            dz_m: dz,
+            horizontal: Horizontal::Path,
+        };
+        let (x, z, xz) = (
+            t(Some(1.0), None),
+            t(None, Some(0.2)),
+            t(Some(1.0), Some(0.2)),
+        );
+        // Strides 0–10, 10–20, 20–30, a total 0–30.
+        let strides = [[0, 10], [10, 20], [20, 30]];
+        let with_total = |total: [usize; 2], kinds: [WindowTarget; 4]| {
+            let mut w = strides.to_vec();
+            w.push(total);
+            redundant_targets(&w, &kinds)
+        };
+        assert_eq!(
+            with_total([0, 30], [x, x, x, x]),
+            [None, None, None, Some(vec![0, 1, 2])]
+        );
+        // Given first, the total is still the one left out.
+        let w = [[0, 30], [0, 10], [10, 20], [20, 30]];
+        assert_eq!(redundant_targets(&w, &[x, x, x, x])[0], Some(vec![1, 2, 3]));
+        // Not tiled: a gap, a window past the total's end, a component the strides lack.
+        assert_eq!(with_total([0, 25], [x, x, x, x])[3], None);
+        assert_eq!(with_total([0, 30], [x, z, x, x])[3], None);
+        assert_eq!(with_total([0, 30], [xz, xz, x, xz])[3], None);
+        assert_eq!(
+            with_total([0, 30], [xz, xz, xz, xz])[3],
+            Some(vec![0, 1, 2])
+        );
+        // Sliding windows overlap (their evidence is counted by `independent_evidence`) but
+        // tile nothing; the middle one is covered, not tiled.
+        let sliding = [[0, 20], [10, 30], [20, 40]];
+        assert_eq!(redundant_targets(&sliding, &[x, x, x]), [None, None, None]);
+        // A total over the strides and a two-stride target over the first two: both are left
+        // out, each named by the strides it spans (the total is tiled by the two-stride
+        // target and the last stride, itself left out later).
+        let w = [[0, 10], [10, 20], [20, 30], [0, 20], [0, 30]];
+        let r = redundant_targets(&w, &[x, x, x, x, x]);
+        assert_eq!(r, [None, None, None, Some(vec![0, 1]), Some(vec![0, 1, 2])]);
+    }
 
     #[test]
     fn overlapping_targets_share_their_strides_and_chain_as_if_alone() {

@@ -228,7 +228,8 @@ pub(crate) fn check_sensitivity(s: f64) -> PyResult<()> {
         Ok(())
     } else {
         Err(ParameterError::new_err(format!(
-            "sensitivity must be a finite number > 0, got {s}"
+            "sensitivity must be a finite number > 0, got {}",
+            gaitcal::error::Num(s)
         )))
     }
 }

@@ -943,6 +943,50 @@ fn cases() -> Vec<Case> {
             ],
         ),
         case(
+            "huge-number",
+            vec![],
+            &[
+                "fit",
+                "%real/pyshoe/2017-11-22-11-22-03.csv",
+                "--format",
+                "pyshoe",
+                "--total-distance",
+                "1e300",
+            ],
+            2,
+            &["dx 1e300 m must be a distance"],
+        ),
+        case(
+            "tiny-number",
+            vec![],
+            &[
+                "stairs",
+                "%real/pyshoe/2017-11-22-11-22-03.csv",
+                "--format",
+                "pyshoe",
+                "--rate",
+                "1e-300",
+            ],
+            2,
+            &["the time column says 200.0014 Hz but --rate (rate_hz) says 1e-300 Hz"],
+        ),
+        case(
+            "fitted-rate-in-message",
+            vec![],
+            &[
+                "stairs",
+                "%real/pyshoe/2017-11-22-11-22-03.csv",
+                "--format",
+                "pyshoe",
+                "--cutoff",
+                "150",
+            ],
+            2,
+            &[
+                "cut-off 150 Hz is at or above the Nyquist frequency 100.001 Hz of a 200.001 Hz signal",
+            ],
+        ),
+        case(
             "targets-device",
             vec![],
             &[
@@ -1506,6 +1550,14 @@ fn every_bad_input_gets_its_exit_code_and_a_message_and_nothing_panics_or_is_los
             "{}: {stderr}",
             c.id
         );
+        // Numbers are printed at a sensible precision: no run of a dozen digits (1e300 as 301
+        // of them, a fitted rate as 200.00143652398953).
+        let longest_digits = stderr
+            .split(|c: char| !c.is_ascii_digit())
+            .map(str::len)
+            .max()
+            .unwrap_or(0);
+        assert!(longest_digits < 12, "{}: {stderr}", c.id);
         if c.code == 2 {
             assert!(
                 stderr.starts_with("gaitcal: error: ") || stderr.starts_with("error: "),

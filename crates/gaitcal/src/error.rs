@@ -247,12 +247,62 @@ pub(crate) fn ensure_six_axis(what: &str, gyro: [&[f64]; 3], acc: [&[f64]; 3]) -
 }
 
 /// Checks that a scalar parameter is finite and strictly positive.
+/// A number as a message prints it (the front ends use it too): six significant digits, in exponent form beyond 1e6 and
+/// below 1e-3. `{}` of an f64 prints every digit (1e300 as 301 of them, a rate fitted to a time
+/// column as 200.00143652398953), where a reader needs the magnitude and a few figures.
+#[derive(Debug, Clone, Copy)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        let a = x.abs();
+        if !x.is_finite() || x == 0.0 {
+            return write!(f, "{x}");
+        }
+        if !(1e-3..1e6).contains(&a) {
+            // `{:.5e}` rounds to six significant digits; its trailing zeros are dropped.
+            let text = format!("{x:.5e}");
+            let (mantissa, exponent) = text.split_once('e').unwrap_or((&text, "0"));
+            let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+            return write!(f, "{mantissa}e{exponent}");
+        }
+        // Six significant digits: as many decimals as the magnitude leaves.
+        let decimals = (5 - a.log10().floor() as i32).max(0) as usize;
+        let text = format!("{x:.decimals$}");
+        let text = if text.contains('.') {
+            text.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            &text
+        };
+        write!(f, "{text}")
+    }
+}
+
+/// A number printed with `.1` decimals (`{:.decimals$}`) while that stays short (under 1e9 in
+/// magnitude), and as [`Num`] beyond: a time or a ratio from a corrupt cell (1e300) would
+/// otherwise print some 300 digits.
+#[derive(Debug, Clone, Copy)]
+pub struct Fixed(pub f64, pub usize);
+
+impl std::fmt::Display for Fixed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let Self(x, decimals) = *self;
+        if x.is_finite() && x.abs() < 1e9 {
+            write!(f, "{x:.decimals$}")
+        } else {
+            write!(f, "{}", Num(x))
+        }
+    }
+}
+
 pub(crate) fn ensure_positive(what: &str, value: f64) -> Result<()> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
         Err(Error::invalid(format!(
-            "{what} must be a finite number > 0, got {value}"
+            "{what} must be a finite number > 0, got {}",
+            Num(value)
         )))
     }
 }
@@ -260,6 +310,31 @@ pub(crate) fn ensure_positive(what: &str, value: f64) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn numbers_in_messages_have_six_significant_digits() {
+        for (x, text) in [
+            (1e300, "1e300"),
+            (-1e-300, "-1e-300"),
+            (4.336839839590623e-18, "4.33684e-18"),
+            (200.00143652398953, "200.001"),
+            (100.00071826199476, "100.001"),
+            (0.1234567891234, "0.123457"),
+            (0.2, "0.2"),
+            (15.0, "15"),
+            (123456.7, "123457"),
+            (999999.9, "1000000"),
+            (0.001, "0.001"),
+            (0.0, "0"),
+            (-3.5, "-3.5"),
+            (f64::NAN, "NaN"),
+        ] {
+            assert_eq!(Num(x).to_string(), text, "{x}");
+        }
+        assert_eq!(Fixed(14.0001756, 3).to_string(), "14.000");
+        assert_eq!(Fixed(1e300, 3).to_string(), "1e300");
+        assert_eq!(Fixed(-2.5e9, 0).to_string(), "-2.5e9");
+    }
 
     #[test]
     fn location_prints_file_line_column_and_name() {

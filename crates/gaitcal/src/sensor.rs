@@ -10,7 +10,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Location, Result};
+use crate::error::{Error, Location, Num, Result};
 use crate::io::read_text;
 use crate::schema::SENSOR as SENSOR_SCHEMA;
 use crate::units::Unit;
@@ -166,13 +166,13 @@ impl GyroCalibration {
             if let Some(v) = v
                 && !(v.is_finite() && v > 0.0)
             {
-                return Err(format!("gyro.{key} must be > 0, got {v}"));
+                return Err(format!("gyro.{key} must be > 0, got {}", Num(v)));
             }
         }
         if let Some(t) = self.tolerance
             && !(t.is_finite() && t > 0.0 && t < 1.0)
         {
-            return Err(format!("gyro.tolerance must be in (0, 1), got {t}"));
+            return Err(format!("gyro.tolerance must be in (0, 1), got {}", Num(t)));
         }
         for (key, v) in [
             ("temp_coeff_per_C", self.temp_coeff_per_c),
@@ -182,7 +182,7 @@ impl GyroCalibration {
             if let Some(v) = v
                 && !v.is_finite()
             {
-                return Err(format!("gyro.{key} must be finite, got {v}"));
+                return Err(format!("gyro.{key} must be finite, got {}", Num(v)));
             }
         }
         Ok(())

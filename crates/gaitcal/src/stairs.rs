@@ -8,7 +8,7 @@
 
 use serde::Serialize;
 
-use crate::error::{Error, Result, ensure_positive};
+use crate::error::{Error, Num, Result, ensure_positive};
 use crate::recording::Recording;
 use crate::schema;
 use crate::segment::{period_mean, pitch_from_gravity};
@@ -58,7 +58,8 @@ impl StairGeometry {
                 Ok(())
             } else {
                 Err(Error::invalid(format!(
-                    "stair {what} {v} m must be in (0, 1) m"
+                    "stair {what} {v} m must be in (0, 1) m",
+                    v = Num(v)
                 )))
             }
         };

@@ -3,7 +3,7 @@
 use serde::Serialize;
 
 use super::FitOptions;
-use crate::error::{Error, Result};
+use crate::error::{Error, Num, Result};
 use crate::sensor::SensorFile;
 use crate::strapdown::Displacement;
 use crate::units::ENC03J_TOLERANCE;
@@ -40,14 +40,16 @@ impl Target {
             && !(h.is_finite() && h > 0.0 && h <= MAX_HEIGHT_M)
         {
             return Err(Error::invalid(format!(
-                "height target {h} m is not a step height: it must be > 0 and at most {MAX_HEIGHT_M} m"
+                "height target {h} m is not a step height: it must be > 0 and at most {MAX_HEIGHT_M} m",
+                h = Num(h)
             )));
         }
         if let Some(d) = self.distance_m
             && !(d.is_finite() && d > 0.0 && d <= MAX_DISTANCE_M)
         {
             return Err(Error::invalid(format!(
-                "distance target {d} m must be > 0 and at most {MAX_DISTANCE_M} m"
+                "distance target {d} m must be > 0 and at most {MAX_DISTANCE_M} m",
+                d = Num(d)
             )));
         }
         match (self.height_m, self.distance_m, self.zero_velocity) {

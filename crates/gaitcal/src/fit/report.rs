@@ -3,7 +3,7 @@
 use serde::Serialize;
 
 use super::objective::{Objective, Target};
-use crate::error::{Error, Result};
+use crate::error::{Error, Num, Result};
 use crate::optimize::{Solution, Status};
 use crate::sensitivity::{
     MIN_INFORMATION_M, MIN_INFORMATION_MPS, central_slope, information_warning,
@@ -197,11 +197,11 @@ impl FitReport {
             .filter_map(|r| {
                 let need = self.options.min_converged.unwrap_or(r.n_trials).max(1);
                 match r.sensitivity {
-                    None => Some(format!("at {} Hz no trial converged", r.rate_hz)),
+                    None => Some(format!("at {} Hz no trial converged", Num(r.rate_hz))),
                     Some(_) if r.n_converged < need => Some(format!(
                         "at {} Hz {} of {} {} converged ({} needed; --min-converged / \
                          min_converged sets how many)",
-                        r.rate_hz,
+                        Num(r.rate_hz),
                         r.n_converged,
                         r.n_trials,
                         plural(r.n_trials, "trial", "trials"),
@@ -221,6 +221,8 @@ impl FitReport {
             Err(Error::FitFailed(format!(
                 "{}; the optimum may lie outside the bracket [{lo}, {hi}]: widen it (--bracket)",
                 failed.join("; "),
+                lo = Num(lo),
+                hi = Num(hi),
             )))
         }
     }

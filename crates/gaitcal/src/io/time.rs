@@ -15,7 +15,7 @@
 
 use serde::Serialize;
 
-use crate::error::{Error, Location, Result};
+use crate::error::{Error, Fixed, Location, Num, Result};
 
 /// The longest step between two time stamps, in median steps, that is jitter whatever follows
 /// it: one lost sample makes a step of 2, a stamp late by most of a period next to an early one
@@ -86,8 +86,8 @@ pub fn time_base(time: &[f64], lines: &[u64], file: &Location) -> Result<TimeBas
                 format!(
                     "time_s does not increase: {} s follows {} s {before}; give the sampling \
                      rate with --rate HZ to ignore the time column",
-                    time[i],
-                    time[i - 1],
+                    Num(time[i]),
+                    Num(time[i - 1]),
                 ),
             ));
         }
@@ -114,14 +114,16 @@ pub fn time_base(time: &[f64], lines: &[u64], file: &Location) -> Result<TimeBas
                 return Err(Error::parse(
                     file.clone().at_line(lines[i]),
                     format!(
-                        "non-uniform sampling: a time step of {dt:.3} s after line {} is {:.0}× \
-                         the sampling period {:.6} s, and the stamps after it stay {lost:.0} \
+                        "non-uniform sampling: a time step of {} s after line {} is {}× \
+                         the sampling period {:.6} s, and the stamps after it stay {} \
                          periods behind (dropped samples?); gaitcal integrates on a regular \
                          grid: split the recording at the gap, or give --rate HZ to ignore the \
                          time column",
+                        Fixed(dt, 3),
                         lines[i - 1],
-                        dt / median,
-                        median
+                        Fixed(dt / median, 0),
+                        median,
+                        Fixed(lost, 0)
                     ),
                 ));
             }

@@ -21,7 +21,7 @@ use std::ops::Range;
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Location, Result};
+use crate::error::{Error, Location, Num, Result};
 use crate::recording::Recording;
 use crate::schema;
 use crate::stats::{mean, norm3};
@@ -203,7 +203,8 @@ pub fn calibrate_ferraris(
 ) -> Result<FerrarisReport> {
     if !(angle_deg.is_finite() && angle_deg.abs() > 1.0) {
         return Err(Error::invalid(format!(
-            "the turns' angle must be a known angle in degrees (e.g. -360), not {angle_deg}"
+            "the turns' angle must be a known angle in degrees (e.g. -360), not {angle_deg}",
+            angle_deg = Num(angle_deg)
         )));
     }
     let n = rec.len();
@@ -270,7 +271,8 @@ pub fn calibrate_ferraris(
              were given (a section of a few samples, a still pose given as a turn, or a turn \
              cut short): give each turn section from rest to rest",
             TURNS[weak],
-            integrals[weak].norm().to_degrees()
+            integrals[weak].norm().to_degrees(),
+            angle_deg = Num(angle_deg)
         )));
     }
     for t in TURNS {

@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use crate::error::{Error, Result, ensure_finite, ensure_positive};
+use crate::error::{Error, Num, Result, ensure_finite, ensure_positive};
 use crate::segment::{StillConfig, motion_window, period_mean, still_periods_scaled};
 use crate::stats::mean;
 use crate::strapdown::cumulative_trapezoid;
@@ -59,7 +59,8 @@ pub fn sensitivity_from_turn(
     }
     if !(angle_deg.is_finite() && angle_deg != 0.0) {
         return Err(Error::invalid(format!(
-            "the known angle must be finite and non-zero, got {angle_deg}"
+            "the known angle must be finite and non-zero, got {angle_deg}",
+            angle_deg = Num(angle_deg)
         )));
     }
     let corrected: Vec<f64> = turn.iter().map(|v| v - offset).collect();
@@ -71,7 +72,9 @@ pub fn sensitivity_from_turn(
     if sensitivity <= 0.0 {
         return Err(Error::invalid(format!(
             "the turn integrates to {integral} unit·s, of the opposite sign to the known angle \
-             {angle_deg}°: is the sign of the angle right?"
+             {angle_deg}°: is the sign of the angle right?",
+            integral = Num(integral),
+            angle_deg = Num(angle_deg)
         )));
     }
     Ok(TurnCalibration {

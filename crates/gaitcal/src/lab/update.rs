@@ -6,7 +6,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Num, Result};
 use crate::recording::{ColumnMap, Format, read_recording};
 use crate::segment::StillConfig;
 use crate::sensor::{GyroCalibration, SensorFile};
@@ -168,7 +168,9 @@ pub fn calibrate_gyro_turn(
             turn.sensitivity_per_dps,
             channel.unit,
             tolerance * 100.0,
-            turn.angle_at(nominal)
+            turn.angle_at(nominal),
+            angle_deg = Num(angle_deg),
+            nominal = Num(nominal)
         )));
     }
     g.sensitivity_per_dps = Some(turn.sensitivity_per_dps);
@@ -343,6 +345,8 @@ pub fn calibrate_session_turn(
             file.display(),
             turn.sensitivity_per_dps,
             turn.angle_at(1.0),
+            angle_deg = Num(angle_deg),
+            reach = Num(reach),
         )));
     }
     Ok(SessionTurn {

@@ -19,7 +19,7 @@
 
 use biquad::{Biquad, Coefficients, DirectForm2Transposed};
 
-use crate::error::{Error, Result, ensure_finite, ensure_positive};
+use crate::error::{Error, Num, Result, ensure_finite, ensure_positive};
 
 /// The cut-off the paper uses (§2): 15 Hz.
 pub const PAPER_CUTOFF_HZ: f64 = 15.0;
@@ -82,7 +82,10 @@ pub fn butter_lowpass(cutoff_hz: f64, rate_hz: f64) -> Result<Coefficients<f64>>
     if cutoff_hz >= nyquist {
         return Err(Error::invalid(format!(
             "cut-off {cutoff_hz} Hz is at or above the Nyquist frequency {nyquist} Hz of a \
-             {rate_hz} Hz signal"
+             {rate_hz} Hz signal",
+            cutoff_hz = Num(cutoff_hz),
+            nyquist = Num(nyquist),
+            rate_hz = Num(rate_hz)
         )));
     }
     // scipy normalises to fs = 2 (Wn = 2·fc/fs), pre-warps with fs2 = 2·fs = 4.
@@ -92,7 +95,9 @@ pub fn butter_lowpass(cutoff_hz: f64, rate_hz: f64) -> Result<Coefficients<f64>>
             "cut-off {cutoff_hz} Hz is too low for a {rate_hz} Hz signal: below {} of the \
              Nyquist frequency the filter's poles sit so near 1 that its state loses every digit \
              (scipy returns NaN there); low-pass at a higher cut-off, or not at all",
-            MIN_NORMALIZED_CUTOFF
+            MIN_NORMALIZED_CUTOFF,
+            cutoff_hz = Num(cutoff_hz),
+            rate_hz = Num(rate_hz)
         )));
     }
     let fs = 2.0;
@@ -248,7 +253,9 @@ pub fn decimation_factor(from_hz: f64, to_hz: f64) -> Result<usize> {
     if q < 1.0 || (ratio - q).abs() > 1e-9 * ratio {
         return Err(Error::invalid(format!(
             "cannot decimate {from_hz} Hz to {to_hz} Hz: the factor {ratio:.6} is not a whole \
-             number"
+             number",
+            from_hz = Num(from_hz),
+            to_hz = Num(to_hz)
         )));
     }
     Ok(q as usize)

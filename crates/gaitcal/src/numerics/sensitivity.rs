@@ -7,7 +7,7 @@
 //! change of S moves a target by less than [`MIN_INFORMATION_M`], the precision of a
 //! measured height or distance.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Num, Result};
 
 /// A 1 % change of S must move a displacement target by at least this much (m), or the fit
 /// carries too little information and says so.
@@ -24,7 +24,9 @@ pub fn check_bracket(bracket: (f64, f64)) -> Result<()> {
     let (lo, hi) = bracket;
     if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo) {
         return Err(Error::invalid(format!(
-            "the bracket [{lo}, {hi}] must satisfy 0 < lo < hi (sensitivities are positive)"
+            "the bracket [{lo}, {hi}] must satisfy 0 < lo < hi (sensitivities are positive)",
+            lo = Num(lo),
+            hi = Num(hi)
         )));
     }
     Ok(())

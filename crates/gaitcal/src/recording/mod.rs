@@ -11,7 +11,7 @@
 
 use std::path::Path;
 
-use crate::error::{Error, Location, Result, ensure_positive, ensure_six_axis};
+use crate::error::{Error, Location, Num, Result, ensure_positive, ensure_six_axis};
 use crate::io::csv::{read_columns_with_header, with_line_ends_checked, without_cut_off_line};
 use crate::io::read_input;
 use crate::io::time::{TimeBase, time_base};
@@ -93,7 +93,8 @@ impl Recording {
     pub fn with_start(mut self, start_s: f64) -> Result<Self> {
         if !start_s.is_finite() {
             return Err(Error::invalid(format!(
-                "the start time must be a finite number of seconds, not {start_s}"
+                "the start time must be a finite number of seconds, not {start_s}",
+                start_s = Num(start_s)
             )));
         }
         self.start_s = start_s;
@@ -164,7 +165,9 @@ impl Recording {
             return Err(Error::invalid(format!(
                 "{}: {rate_hz} Hz is not reached from {} Hz by keeping every q-th sample \
                  (within 5 %)",
-                self.name, self.rate_hz
+                self.name,
+                Num(self.rate_hz),
+                rate_hz = Num(rate_hz)
             )));
         }
         let q = q as usize;
@@ -280,7 +283,8 @@ fn check_rate_agrees(path: &Path, by_time_hz: f64, given_hz: f64) -> Result<()> 
         return Err(Error::invalid(format!(
             "{}: the time column says {by_time_hz:.4} Hz but --rate (rate_hz) says {given_hz} Hz: \
              drop --rate to read the time column as it comes, or check which is right",
-            path.display()
+            path.display(),
+            given_hz = Num(given_hz)
         )));
     }
     Ok(())

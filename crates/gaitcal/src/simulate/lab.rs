@@ -8,7 +8,7 @@ use super::SimSensor;
 use super::trials::{
     FootState, SimulatedTrial, TemperatureProfile, minimum_jerk, normal, record, written,
 };
-use crate::error::{Error, Result, ensure_positive};
+use crate::error::{Error, Num, Result, ensure_positive};
 use crate::lab::TemperatureLog;
 use crate::trial::{Channel, Trial};
 use crate::units::Unit;
@@ -68,7 +68,8 @@ pub fn simulate_turn(
 ) -> Result<SimulatedTrial> {
     if !(angle_deg.is_finite() && angle_deg.abs() <= 720.0) {
         return Err(Error::invalid(format!(
-            "turn angle {angle_deg}° must be within ±720°"
+            "turn angle {angle_deg}° must be within ±720°",
+            angle_deg = Num(angle_deg)
         )));
     }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);

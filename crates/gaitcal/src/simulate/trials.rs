@@ -23,7 +23,7 @@ use rand_distr::{Distribution, Normal};
 use serde::Serialize;
 
 use super::SimSensor;
-use crate::error::{Error, Result, ensure_positive};
+use crate::error::{Error, Num, Result, ensure_positive};
 use crate::trial::{Channel, Trial};
 use crate::units::Unit;
 
@@ -361,7 +361,9 @@ pub(crate) fn record(
     let samples = duration_s * rate_hz;
     if !(samples.is_finite() && samples <= 1e8) {
         return Err(Error::invalid(format!(
-            "a simulated recording of {duration_s} s at {rate_hz} Hz is too long (at most 10⁸ samples)"
+            "a simulated recording of {duration_s} s at {rate_hz} Hz is too long (at most 10⁸ samples)",
+            duration_s = Num(duration_s),
+            rate_hz = Num(rate_hz)
         )));
     }
     let n = samples.round() as usize + 1;
@@ -447,7 +449,8 @@ pub fn simulate_stepup(
     for (what, v) in [("height", config.height_m), ("distance", config.distance_m)] {
         if !v.is_finite() || v.abs() > 5.0 {
             return Err(Error::invalid(format!(
-                "simulated {what} {v} m is not a step"
+                "simulated {what} {v} m is not a step",
+                v = Num(v)
             )));
         }
     }
@@ -509,7 +512,8 @@ pub fn simulate_stairs(
     for (what, v) in [("rise", config.rise_m), ("run", config.run_m)] {
         if !(v.is_finite() && v > 0.0 && v < 1.0) {
             return Err(Error::invalid(format!(
-                "stair {what} {v} m must be in (0, 1)"
+                "stair {what} {v} m must be in (0, 1)",
+                v = Num(v)
             )));
         }
     }

@@ -3,9 +3,11 @@
 use serde::Serialize;
 
 use super::targets::whole_recording_target;
-use super::windows::{TargetWindows, independent_evidence, redundant_targets, target_windows};
+use super::windows::{
+    TargetWindows, independent_evidence, numbered, redundant_targets, target_windows,
+};
 use super::{Gait, GaitOptions, Method, ScaledAxes, VelocityError, WindowTarget};
-use crate::error::{Error, Result};
+use crate::error::{Error, Num, Result};
 use crate::optimize::{FminboundOptions, Status, fminbound};
 use crate::recording::Recording;
 use crate::schema;
@@ -343,7 +345,9 @@ pub(super) fn check_fit(targets: &[WindowTarget], bracket: (f64, f64)) -> Result
     if lo < MIN_RECORDING_S || hi > MAX_RECORDING_S {
         return Err(Error::invalid(format!(
             "the bracket [{lo}, {hi}] must lie within [{MIN_RECORDING_S}, {MAX_RECORDING_S}]: S \
-             is recorded/true rate, near 1 for a gyroscope in its stated unit (--bracket)"
+             is recorded/true rate, near 1 for a gyroscope in its stated unit (--bracket)",
+            lo = Num(lo),
+            hi = Num(hi)
         )));
     }
     Ok(())
@@ -441,7 +445,9 @@ pub(super) fn fit_windows(
             "the targets are unreachable: no S in [{lo}, {hi}] brings any of their errors to \
              zero (each keeps one sign over the bracket); the closest, S = {s:.4}, leaves {:.2} \
              cm RMS",
-            (solution.fx / count.max(1) as f64).sqrt() * 100.0
+            (solution.fx / count.max(1) as f64).sqrt() * 100.0,
+            lo = Num(lo),
+            hi = Num(hi)
         ));
         // A known height of the wrong sign: a descent given as a rise, or the reverse.
         if let Some(r) = results.iter().find(|r| {
@@ -469,7 +475,9 @@ pub(super) fn fit_windows(
     } else if !converged {
         warnings.push(format!(
             "the search ended {} in [{lo}, {hi}]: widen the bracket",
-            status.as_str()
+            status.as_str(),
+            lo = Num(lo),
+            hi = Num(hi)
         ));
     }
     if scan.minima.len() > 1 {
@@ -543,25 +551,6 @@ pub(super) fn fit_windows(
         in_use: None,
         warnings,
     })
-}
-
-/// Target numbers (from 0) as a reader counts them (from 1), runs joined: "1–22", "2, 5–7".
-fn numbered(indices: &[usize]) -> String {
-    let mut runs: Vec<[usize; 2]> = Vec::new();
-    for &k in indices {
-        match runs.last_mut() {
-            Some(run) if run[1] + 1 == k => run[1] = k,
-            _ => runs.push([k, k]),
-        }
-    }
-    runs.iter()
-        .map(|&[a, b]| match b - a {
-            0 => format!("{}", a + 1),
-            1 => format!("{}, {}", a + 1, b + 1),
-            _ => format!("{}–{}", a + 1, b + 1),
-        })
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
 #[cfg(test)]

@@ -2,6 +2,7 @@
 //! None of it changes a result; each is a warning (or part of an error) that names the option
 //! that fixes it, for a recording read wrong still gives stances and strides, all of them wrong.
 
+use crate::error::Num;
 use std::ops::Range;
 
 use super::options::ScaledAxes;
@@ -152,7 +153,8 @@ impl SignalSums {
             format!(
                 "the accelerometer averages {mean:.3} m/s², where a foot's averages 1–2 g (g = \
                  {g0} m/s²): is it in g, or in another unit than m/s² (--map acc_x=COLUMN:g, and \
-                 y and z the same)?"
+                 y and z the same)?",
+                g0 = Num(g0)
             )
         })
     }

@@ -5,7 +5,7 @@ use std::path::Path;
 use serde::Serialize;
 
 use super::Gait;
-use crate::error::{Error, Location, Result};
+use crate::error::{Error, Location, Num, Result};
 use crate::io::csv::read_columns_allowing_empty;
 use crate::io::{MAX_SIDE_INPUT_BYTES, read_input_at_most};
 
@@ -124,7 +124,9 @@ pub fn window_target(
 ) -> Result<WindowTarget> {
     if !(start_s.is_finite() && end_s.is_finite() && start_s < end_s) {
         return Err(Error::invalid(format!(
-            "a target needs finite start_s < end_s, not {start_s} and {end_s}"
+            "a target needs finite start_s < end_s, not {start_s} and {end_s}",
+            start_s = Num(start_s),
+            end_s = Num(end_s)
         )));
     }
     for (key, v) in [("dx_m", dx_m), ("dz_m", dz_m)] {
@@ -269,12 +271,17 @@ pub(crate) fn implausible_warning(method: &str, strides: &[[f64; 4]]) -> Option<
 pub(crate) fn check_target(t: &WindowTarget, strides: usize) -> Result<()> {
     let window = format!("the target {:.3}–{:.3} s", t.start_s, t.end_s);
     let n = strides as f64;
+    let count = format!(
+        "{strides} {}",
+        crate::fit::plural(strides, "stride", "strides")
+    );
     if let Some(dx) = t.dx_m
         && !(dx.is_finite() && dx >= 0.0 && dx <= MAX_STRIDE_DX_M * n)
     {
         return Err(Error::invalid(format!(
             "{window}: dx {dx} m must be a distance, at least 0 and at most {MAX_STRIDE_DX_M} m \
-             per stride ({strides} strides)"
+             per stride ({count})",
+            dx = Num(dx)
         )));
     }
     if let Some(dz) = t.dz_m
@@ -282,7 +289,8 @@ pub(crate) fn check_target(t: &WindowTarget, strides: usize) -> Result<()> {
     {
         return Err(Error::invalid(format!(
             "{window}: dz {dz} m is not a climb: at most {MAX_STRIDE_DZ_M} m per stride up or \
-             down ({strides} strides)"
+             down ({count})",
+            dz = Num(dz)
         )));
     }
     Ok(())

@@ -7,7 +7,7 @@ use nalgebra::UnitQuaternion;
 
 use super::targets::check_target;
 use super::{ANCHOR_SEARCH_S, Gait, Horizontal, Method, StrideModel, WindowTarget};
-use crate::error::{Error, Result};
+use crate::error::{Error, Fixed, Result};
 use crate::segment::StillPeriod;
 use crate::strapdown3d::Displacement3;
 
@@ -131,6 +131,25 @@ pub(super) fn redundant_targets(
     out
 }
 
+/// Target numbers (from 0) as a reader counts them (from 1), runs joined: "1–22", "2, 5–7".
+pub(super) fn numbered(indices: &[usize]) -> String {
+    let mut runs: Vec<[usize; 2]> = Vec::new();
+    for &k in indices {
+        match runs.last_mut() {
+            Some(run) if run[1] + 1 == k => run[1] = k,
+            _ => runs.push([k, k]),
+        }
+    }
+    runs.iter()
+        .map(|&[a, b]| match b - a {
+            0 => format!("{}", a + 1),
+            1 => format!("{}, {}", a + 1, b + 1),
+            _ => format!("{}–{}", a + 1, b + 1),
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 impl Gait {
     /// Windows with each end in a stance moved to the stance's first sample: the foot does not
     /// move between two samples of one stance, so windows that end anywhere in it end at one
@@ -166,11 +185,11 @@ pub(super) fn refuse_outside(targets: &[WindowTarget], span_s: [f64; 2]) -> Resu
     for (j, t) in targets.iter().enumerate() {
         if t.start_s < first - ANCHOR_SEARCH_S || t.end_s > last + ANCHOR_SEARCH_S {
             return Err(Error::invalid(format!(
-                "the target {} ({:.3}–{:.3} s) lies outside the recording ({first:.3}–{last:.3} \
+                "the target {} ({}–{} s) lies outside the recording ({first:.3}–{last:.3} \
                  s): targets are in the recording's own clock, its time column's (seconds)",
                 j + 1,
-                t.start_s,
-                t.end_s
+                Fixed(t.start_s, 3),
+                Fixed(t.end_s, 3)
             )));
         }
     }

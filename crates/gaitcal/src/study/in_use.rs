@@ -17,7 +17,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Location, Result};
+use crate::error::{Error, Location, Num, Result};
 use crate::lab::ImuCalibration;
 use crate::recording::Recording;
 use crate::schema;
@@ -229,7 +229,9 @@ impl ImuFile {
             return Err(Error::invalid(format!(
                 "a sensitivity ({s}) was given and the sensor file holds an in-use one (S = \
                  {:.4} from {}): give one of them",
-                u.sensitivity, u.study
+                u.sensitivity,
+                u.study,
+                s = Num(s)
             )));
         }
         if let Some(a) = axes

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{InUseSensitivity, StudyOptions, StudyRow, in_use::RATE_TOLERANCE, today_utc};
-use crate::error::{Error, Result};
+use crate::error::{Error, Num, Result};
 use crate::schema;
 use crate::stats::{mean, mean_abs, mean_sd, t975};
 use crate::strides::{Method, RecordingFit, ScaledAxes};
@@ -426,7 +426,9 @@ impl StudyFit {
             .iter()
             .filter(|r| r.study.converged < self.min_converged.max(1))
             .map(|r| {
-                let at = r.rate_hz.map_or(String::new(), |h| format!(" at {h} Hz"));
+                let at = r
+                    .rate_hz
+                    .map_or(String::new(), |h| format!(" at {h} Hz", h = Num(h)));
                 format!(
                     "{} of {} recordings converged{at}, fewer than the {} required",
                     r.study.converged, r.study.recordings, self.min_converged

@@ -3,7 +3,7 @@
 //! the initial pitch and the motion window. It is computed once per trial and rate; only the
 //! strapdown runs inside the search.
 
-use crate::error::{Error, Location, Result};
+use crate::error::{Error, Location, Num, Result};
 use crate::filter::{
     PAPER_CUTOFF_HZ, Padding, butter_lowpass, decimate, decimation_factor, filtfilt_many,
 };
@@ -131,7 +131,8 @@ impl FilteredTrial {
             saturated(&c.values, c.unit).map(|(value, count)| {
                 format!(
                     "{what} is held at {value}, a rail of its unit, for {count} samples: \
-                     a clipped or saturated channel makes the displacement, and so the fit, wrong"
+                     a clipped or saturated channel makes the displacement, and so the fit, wrong",
+                    value = Num(value)
                 )
             })
         })

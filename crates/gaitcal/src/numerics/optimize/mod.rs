@@ -17,7 +17,7 @@
 //! A solution on the edge of the bracket means the bracket did not hold the optimum: it is
 //! reported as [`Status::OnBoundary`], never as [`Status::Converged`].
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Num, Result};
 
 /// How a search ended. Serialised as [`Status::as_str`] (`converged`, `on_boundary`, …).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -132,7 +132,9 @@ impl Default for BrentqOptions {
 pub(crate) fn check_bracket(lo: f64, hi: f64) -> Result<()> {
     if !(lo.is_finite() && hi.is_finite()) {
         return Err(Error::invalid(format!(
-            "bracket bounds must be finite, got [{lo}, {hi}]"
+            "bracket bounds must be finite, got [{lo}, {hi}]",
+            lo = Num(lo),
+            hi = Num(hi)
         )));
     }
     if lo >= hi {

@@ -41,7 +41,7 @@
 //! Both passes use the same fast sine and cosine (`fused::sin_cos`, within 4e-16 of libm's for
 //! |θ| < 50 rad, and libm's own beyond 1e6 rad).
 
-use crate::error::{Error, Result, ensure_finite, ensure_positive};
+use crate::error::{Error, Num, Result, ensure_finite, ensure_positive};
 
 mod fused;
 mod reference;
@@ -264,7 +264,8 @@ fn check_window_shape(
         return Err(Error::invalid(format!(
             "a sampling rate of {rate_hz} Hz is implausible for a body-worn IMU \
              ({MIN_STRAPDOWN_RATE_HZ}–{MAX_STRAPDOWN_RATE_HZ} Hz): its integration would not \
-             be finite"
+             be finite",
+            rate_hz = Num(rate_hz)
         )));
     }
     ensure_positive("g0", options.g0)?;

@@ -6,7 +6,6 @@ use clap::Args;
 use gaitcal::simulate::{SessionKind, SimSensor, StairsConfig, StepUpConfig, simulate_session};
 
 use crate::Failure;
-use crate::util::write;
 
 /// Write simulated recordings (the paper's analog IMU, 12-bit ADC) with their truth.
 ///
@@ -91,17 +90,17 @@ pub fn run(a: SimulateArgs) -> Result<(), Failure> {
         gyro_sensitivity_mv_per_dps: a.sensitivity,
         ..SimSensor::default()
     };
-    let session = simulate_session(kind, &sensor, a.lab_sensitivity, a.seed)?;
     std::fs::create_dir_all(&a.out).map_err(|source| gaitcal::Error::Io {
         path: a.out.clone(),
         source,
     })?;
-    for (name, contents) in &session.files {
-        write(&a.out.join(name), contents)?;
-    }
+    // Each file is written as it is made: memory holds one trial.
+    let recordings = simulate_session(kind, &sensor, a.lab_sensitivity, a.seed, |name, text| {
+        gaitcal::io::write_atomic(&a.out.join(name), text.as_bytes())
+    })?;
     println!(
         "wrote {} recordings, sensor.json and truth.json to {} (true S = {} mV/(deg/s))",
-        session.recordings,
+        recordings,
         a.out.display(),
         a.sensitivity
     );

@@ -1612,7 +1612,8 @@ fn a_reader_that_stops_reading_ends_the_run_quietly() {
 }
 
 /// The cases of [`clean_exits_where_output_memory_or_the_file_fail`], rows of the table too.
-const ENVIRONMENT_CASES: [&str; 5] = [
+const ENVIRONMENT_CASES: [&str; 6] = [
+    "simulate-streams-to-disk",
     "stdout-full",
     "stderr-full",
     "help-to-full-stdout",
@@ -1725,6 +1726,21 @@ fn clean_exits_where_output_memory_or_the_file_fail() {
         2,
         &["out of memory: an allocation of"],
     );
+
+    // A simulated session is written a trial at a time: 200 step-ups (30 MB of CSV, 80 MB
+    // when they were all made before the first was written) under a 40 MB address space.
+    let sim = dir.path().join("sim");
+    let args = [
+        "simulate",
+        "--out",
+        &sim.display().to_string(),
+        "--trials",
+        "200",
+    ]
+    .map(String::from);
+    let (code, stderr) = run_in_shell("ulimit -v 40000;", &args, ">/dev/null", &[]);
+    assert_eq!(code, Some(0), "simulate-streams-to-disk: {stderr}");
+    assert_eq!(std::fs::read_dir(&sim).unwrap().count(), 202);
 
     // A recording truncated once pass 1 of a chunked read has read it (the debug build's
     // test hook): refused, where it panicked on a range.

@@ -20,7 +20,7 @@ mod walk;
 pub use adc::Adc;
 pub use lab::{simulate_static_pose, simulate_temperature_log, simulate_turn};
 pub use sensor::{SimSensor, lab_sensor_file};
-pub use session::{Session, SessionKind, simulate_session};
+pub use session::{SessionKind, simulate_session};
 pub use trials::{
     GaitStyle, Movement, Range, SimulatedTrial, StairsConfig, StepUpConfig, TemperatureProfile,
     Truth, simulate_stairs, simulate_stepup, simulate_stepups,

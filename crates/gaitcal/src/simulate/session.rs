@@ -9,7 +9,7 @@ use crate::schema;
 
 use super::{
     SimSensor, StairsConfig, StepUpConfig, lab_sensor_file, simulate_stairs, simulate_static_pose,
-    simulate_stepups, simulate_temperature_log, simulate_turn,
+    simulate_stepup, simulate_temperature_log, simulate_turn,
 };
 
 /// What a session holds.
@@ -30,43 +30,43 @@ pub enum SessionKind {
     Lab,
 }
 
-/// A simulated session: file names and their contents, `sensor.json` and `truth.json` last.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Session {
-    /// (file name, contents), in the order written.
-    pub files: Vec<(String, String)>,
-    /// How many of them are recordings (the rest: the sensor file and the truth).
-    pub recordings: usize,
-}
-
-/// The most step-ups one simulated session holds: each is made in memory (some 0.2 MB of CSV
-/// text at 1 kHz) before the session is written, so a thousand take some 200 MB; a typo of
-/// 1e8 trials is refused at once rather than filling memory.
+/// The most step-ups one simulated session holds. Each is handed to the writer as it is made
+/// (some 0.2 MB of CSV at 1 kHz), so memory holds one; a thousand are 200 MB of files, and a
+/// typo of 1e8 trials (20 TB) is refused at once.
 pub const MAX_SESSION_TRIALS: usize = 1000;
 
 /// Simulates a session of `kind` with the sensor `sensor`, seeded by `seed` (the recordings
 /// take consecutive seeds from it); the sensor file says the gyroscope reads
-/// `lab_sensitivity`.
+/// `lab_sensitivity`. Each file is handed to `write` (its name, its contents) as soon as it is
+/// made, the recordings first, then `sensor.json` and `truth.json`; returns how many are
+/// recordings.
 pub fn simulate_session(
     kind: SessionKind,
     sensor: &SimSensor,
     lab_sensitivity: f64,
     seed: u64,
-) -> Result<Session> {
+    mut write: impl FnMut(&str, String) -> Result<()>,
+) -> Result<usize> {
     let lab_file = lab_sensor_file(sensor, lab_sensitivity, seed.wrapping_add(1_000_000))?;
-    let mut files: Vec<(String, String)> = Vec::new();
+    // The recordings' names, in the order written.
+    let mut names: Vec<String> = Vec::new();
+    let mut put = |names: &mut Vec<String>, name: String, contents: String| -> Result<()> {
+        write(&name, contents)?;
+        names.push(name);
+        Ok(())
+    };
     let truth = match kind {
         SessionKind::Lab => {
             for axis in ['x', 'z'] {
                 for up in [true, false] {
-                    let seed = seed.wrapping_add(files.len() as u64);
+                    let seed = seed.wrapping_add(names.len() as u64);
                     let trial = simulate_static_pose(sensor, axis, up, 2.0, 100.0, seed)?;
                     let name = format!("accel_{axis}_{}.csv", if up { "up" } else { "down" });
-                    files.push((name, trial.to_csv()));
+                    put(&mut names, name, trial.to_csv())?;
                 }
             }
             let turn = simulate_turn(sensor, 90.0, 200.0, seed.wrapping_add(10))?;
-            files.push(("gyro_turn_90.csv".into(), turn.trial.to_csv()));
+            put(&mut names, "gyro_turn_90.csv".into(), turn.trial.to_csv())?;
             let log_rate = 0.05;
             let log = simulate_temperature_log(
                 sensor,
@@ -76,8 +76,7 @@ pub fn simulate_session(
                 24.0,
                 seed.wrapping_add(11),
             )?;
-            files.push(("temperature.csv".into(), log.to_csv(log_rate)));
-            let names: Vec<&String> = files.iter().map(|(n, _)| n).collect();
+            put(&mut names, "temperature.csv".into(), log.to_csv(log_rate))?;
             json!({
                 "schema": schema::TRUTH,
                 "kind": "lab",
@@ -89,7 +88,7 @@ pub fn simulate_session(
         }
         SessionKind::Stairs(config) => {
             let sim = simulate_stairs(&config, sensor, seed)?;
-            files.push(("stairs.csv".into(), sim.trial.to_csv()));
+            put(&mut names, "stairs.csv".into(), sim.trial.to_csv())?;
             json!({
                 "schema": schema::TRUTH,
                 "kind": "stairs",
@@ -105,19 +104,17 @@ pub fn simulate_session(
             }
             if trials > MAX_SESSION_TRIALS {
                 return Err(Error::invalid(format!(
-                    "{trials} trials: a session holds at most {MAX_SESSION_TRIALS} (its files are \
-                     made in memory before they are written); simulate several sessions with \
-                     other seeds"
+                    "{trials} trials: a session holds at most {MAX_SESSION_TRIALS}; simulate \
+                     several sessions with other seeds"
                 )));
             }
-            let sims = simulate_stepups(&config, sensor, trials, seed)?;
             let mut truths = Vec::new();
-            for (i, sim) in sims.iter().enumerate() {
+            for i in 0..trials {
+                let seed = seed.wrapping_add(i as u64);
+                let sim = simulate_stepup(&config, sensor, seed)?;
                 let name = format!("trial_{:02}.csv", i + 1);
-                truths.push(
-                    json!({"file": name, "seed": seed.wrapping_add(i as u64), "truth": sim.truth}),
-                );
-                files.push((name, sim.trial.to_csv()));
+                truths.push(json!({"file": name, "seed": seed, "truth": sim.truth}));
+                put(&mut names, name, sim.trial.to_csv())?;
             }
             json!({
                 "schema": schema::TRUTH,
@@ -129,11 +126,10 @@ pub fn simulate_session(
             })
         }
     };
-    let recordings = files.len();
-    files.push(("sensor.json".into(), lab_file.to_json() + "\n"));
-    files.push((
-        "truth.json".into(),
+    write("sensor.json", lab_file.to_json() + "\n")?;
+    write(
+        "truth.json",
         serde_json::to_string_pretty(&truth).unwrap_or_default() + "\n",
-    ));
-    Ok(Session { files, recordings })
+    )?;
+    Ok(names.len())
 }

@@ -5,7 +5,7 @@ use std::path::Path;
 use serde::Serialize;
 
 use super::Gait;
-use crate::error::{Error, Location, Num, Result};
+use crate::error::{Error, Fixed, Location, Num, Result};
 use crate::io::csv::read_columns_allowing_empty;
 use crate::io::{MAX_SIDE_INPUT_BYTES, read_input_at_most};
 
@@ -132,14 +132,18 @@ pub fn window_target(
     for (key, v) in [("dx_m", dx_m), ("dz_m", dz_m)] {
         if let Some(v) = v.filter(|v| !v.is_finite()) {
             return Err(Error::invalid(format!(
-                "the target {start_s}–{end_s} s has {key} = {v}: give a finite displacement in m, \
-                 or leave it out (None) when it is not known"
+                "the target {}–{} s has {key} = {v}: give a finite displacement in m, or leave \
+                 it out (None) when it is not known",
+                Fixed(start_s, 3),
+                Fixed(end_s, 3)
             )));
         }
     }
     if dx_m.is_none() && dz_m.is_none() {
         return Err(Error::invalid(format!(
-            "the target {start_s}–{end_s} s gives neither dx_m nor dz_m"
+            "the target {}–{} s gives neither dx_m nor dz_m",
+            Fixed(start_s, 3),
+            Fixed(end_s, 3)
         )));
     }
     Ok(WindowTarget {

@@ -366,3 +366,45 @@ def test_dict_errors_name_the_key_and_numpy_values_are_taken():
     with pytest.raises(gaitcal.SensorFileError, match="the key 'tolerance'") as e:
         gaitcal.read_trial(FIXTURES / "stepup" / "trial_01.csv", sensor=sensor)
     assert "line 1 column" not in str(e.value)
+
+
+PYSHOE = FIXTURES / "real" / "pyshoe" / "2017-11-22-11-22-03.csv"
+
+
+def test_a_total_over_the_targeted_strides_counts_once():
+    rec = gaitcal.read_recording(PYSHOE, format="pyshoe")
+    targets = PYSHOE.with_name("2017-11-22-11-22-03_targets.csv")
+    strides = gaitcal.fit_recording(rec, targets).to_dict()
+    with pytest.warns(gaitcal.GaitcalWarning, match="spans exactly the strides of targets 1–22"):
+        total = gaitcal.fit_recording(rec, targets, total_distance=27.339198).to_dict()
+    for key in ["sensitivity", "sensitivity_se", "independent_components"]:
+        assert total[key] == strides[key], key
+    assert len(total["targets"]) == len(strides["targets"]) + 1
+
+
+def test_streamed_and_whole_strides_report_one_accelerometer_check():
+    streamed = gaitcal.stream_strides(PYSHOE, format="pyshoe", chunk_samples=2048)
+    whole = gaitcal.reconstruct_strides(gaitcal.read_recording(PYSHOE, format="pyshoe")).to_dict()
+    assert streamed["schema"] == "gaitcal.streamed-strides.v2" and "rest_gravity_mps2" not in streamed
+    assert streamed["gravity"] == whole["gravity"]
+    assert abs(streamed["gravity"]["median_mps2"] - 9.804) < 1e-3
+
+
+def test_a_recording_with_lone_carriage_returns_reads_whole_and_in_chunks(tmp_path):
+    p = tmp_path / "cr.csv"
+    p.write_bytes(PYSHOE.read_bytes().replace(b"\n", b"\r"))
+    whole = gaitcal.read_recording(p, format="pyshoe")
+    assert np.array_equal(whole.gyro, gaitcal.read_recording(PYSHOE, format="pyshoe").gyro)
+    chunked = gaitcal.stream_strides(p, format="pyshoe", chunk_samples=1024)
+    assert chunked["strides"] == gaitcal.stream_strides(PYSHOE, format="pyshoe", chunk_samples=1024)["strides"]
+
+
+def test_numbers_in_messages_have_a_sensible_precision():
+    rec = gaitcal.read_recording(PYSHOE, format="pyshoe")
+    with pytest.raises(gaitcal.ParameterError, match=r"dx 1e300 m must be a distance") as e:
+        gaitcal.fit_recording(rec, total_distance=1e300)
+    assert "000000000000" not in str(e.value)
+    with pytest.raises(gaitcal.ParameterError, match=r"the target 1 \(3\.150–1e300 s\) lies outside"):
+        gaitcal.fit_recording(rec, [{"start_s": 3.15, "end_s": 1e300, "dx_m": 1.0}])
+    with pytest.raises(gaitcal.ParameterError, match=r"got -1e-300"):
+        gaitcal.Strapdown(np.zeros(10), np.zeros(10), np.full(10, 9.81), FS).displacement(-1e-300)

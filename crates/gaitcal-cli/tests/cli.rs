@@ -57,6 +57,17 @@ fn fit_json(args: &[&str]) -> Value {
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
+/// Runs a command that must succeed; returns its JSON report.
+fn json_of<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Value {
+    let out = gaitcal().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
 /// Runs a command that must fail; returns (exit code, stderr).
 fn fails(args: &[&str]) -> (i32, String) {
     let out = gaitcal().args(args).output().unwrap();
@@ -1163,18 +1174,7 @@ fn a_target_outside_the_recording_and_an_absurd_g0_are_refused() {
 /// periods, 9.80. An accelerometer 3 % high is warned about by both.
 #[test]
 fn strides_and_stairs_report_one_accelerometer_check() {
-    let json = |cmd: &str, path: &str| -> Value {
-        let out = gaitcal()
-            .args([cmd, path, "--format", "pyshoe", "--json"])
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        serde_json::from_slice(&out.stdout).unwrap()
-    };
+    let json = |cmd: &str, path: &str| json_of(&[cmd, path, "--format", "pyshoe", "--json"]);
     let dir = tempfile::tempdir().unwrap();
     let high = dir.path().join("high.csv");
     let text = std::fs::read_to_string(fixture("real/pyshoe/2017-11-22-11-22-03.csv")).unwrap();
@@ -1220,26 +1220,20 @@ fn strides_and_stairs_report_one_accelerometer_check() {
 /// (counted, it narrowed the SE 4×, 0.00296 → 0.00079, and moved S to 0.9637).
 #[test]
 fn a_total_over_targeted_strides_counts_once() {
-    let fit = |extra: &[&str]| -> Value {
-        let out = gaitcal()
-            .args([
-                "fit",
-                &fixture("real/pyshoe/2017-11-22-11-22-03.csv"),
-                "--format",
-                "pyshoe",
-                "--targets",
-                &fixture("real/pyshoe/2017-11-22-11-22-03_targets.csv"),
-                "--json",
-            ])
-            .args(extra)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        serde_json::from_slice(&out.stdout).unwrap()
+    let fit = |extra: &[&str]| {
+        let rec = fixture("real/pyshoe/2017-11-22-11-22-03.csv");
+        let targets = fixture("real/pyshoe/2017-11-22-11-22-03_targets.csv");
+        let mut args = vec![
+            "fit",
+            &rec,
+            "--format",
+            "pyshoe",
+            "--targets",
+            &targets,
+            "--json",
+        ];
+        args.extend(extra);
+        json_of(&args)
     };
     let strides = fit(&[]);
     // The sum of the targets file's 22 dx_m.

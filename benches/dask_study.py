@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
 """gaitcal.dask on a study of many files: the speed-up of 2 workers over 1, and peak memory.
 
-    python benches/dask_study.py              # 1,000 recordings (the six PyShoe trials, linked)
+    python benches/dask_study.py              # 1,000 recordings (the eight PyShoe trials, linked)
     python benches/dask_study.py --files 200
 
-The study's files are symbolic links to the six shipped PyShoe recordings (and their targets)
+The study's files are symbolic links to the eight shipped PyShoe recordings (and their targets)
 in a scratch folder, so that every task reads a file of its own by path, as on a cluster. Each
 configuration runs on a fresh LocalCluster of single-threaded worker processes; the time is the
 wall time of `fit_recordings` (the cluster already started), and the memory each worker's peak
@@ -46,7 +46,7 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--files", type=int, default=1000)
     args = p.parse_args()
-    sources = sorted(f for f in PYSHOE.glob("*.csv") if not f.stem.endswith(("_targets", "_footfalls")))
+    sources = sorted(f for f in PYSHOE.glob("*.csv") if f.with_name(f"{f.stem}_targets.csv").exists())
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="gaitcal-dask-"))
     files = []
     for i in range(args.files):

@@ -29,7 +29,7 @@ def client():
 
 def recordings(tmp_path):
     """The eight PyShoe recordings with their targets, and a broken one (a truncated row)."""
-    files = sorted(p for p in PYSHOE.glob("*.csv") if not p.stem.endswith(("_targets", "_footfalls")))
+    files = sorted(p for p in PYSHOE.glob("*.csv") if p.with_name(f"{p.stem}_targets.csv").exists())
     broken = tmp_path / "broken.csv"
     text = files[0].read_text().splitlines()
     broken.write_text("\n".join(text[:500] + [text[500].rsplit(",", 3)[0]] + text[501:]) + "\n")
@@ -111,3 +111,60 @@ def test_a_parquet_folder_of_an_earlier_study_is_refused_unless_overwritten(clie
         gaitcal.dask.fit_recordings(files[:1], read={"format": "pyshoe"}, client=client, parquet=out)
     gaitcal.dask.fit_recordings(files[:1], read={"format": "pyshoe"}, client=client, parquet=out, overwrite=True)
     assert list(pd.read_parquet(out)["file"].unique()) == [os.fspath(files[0])]
+
+
+def test_a_study_runs_on_a_cluster_started_from_the_command_line(tmp_path):
+    """A scheduler and two workers started as a lab would (`dask scheduler`, `dask worker`),
+    reached by address: a 100-file study gives every serial row, and both workers work."""
+    import subprocess
+    import sys
+    import time
+
+    dask_cli = pathlib.Path(sys.executable).with_name("dask")
+    scheduler_file = tmp_path / "scheduler.json"
+    env = {**os.environ, "DASK_DISTRIBUTED__WORKER__DAEMON": "False"}
+    procs = [subprocess.Popen([dask_cli, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                               "--scheduler-file", scheduler_file], stderr=subprocess.DEVNULL, env=env)]
+    try:
+        deadline = time.monotonic() + 60
+        while not scheduler_file.exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        address = __import__("json").loads(scheduler_file.read_text())["address"]
+        assert address.startswith("tcp://127.0.0.1:")
+        for name in ["w1", "w2"]:
+            procs.append(subprocess.Popen([dask_cli, "worker", address, "--nworkers", "1", "--nthreads", "1",
+                                           "--no-dashboard", "--name", name], stderr=subprocess.DEVNULL, env=env))
+        with Client(address) as c:
+            c.wait_for_workers(2, timeout=60)
+        sources = sorted(p for p in PYSHOE.glob("*.csv") if p.with_name(f"{p.stem}_targets.csv").exists())
+        files = []
+        for i in range(100):
+            src = sources[i % len(sources)]
+            link = tmp_path / f"subject{i:03d}.csv"
+            os.symlink(src, link)
+            os.symlink(PYSHOE / f"{src.stem}_targets.csv", tmp_path / f"subject{i:03d}_targets.csv")
+            files.append(link)
+        table = gaitcal.dask.fit_recordings(files, read={"format": "pyshoe"}, client=address)
+        assert list(table["file"]) == [str(f) for f in files]
+        assert table["worker"].nunique() == 2
+        serial = {}
+        for src in sources:
+            fit = gaitcal.fit_recording(gaitcal.read_recording(src, format="pyshoe"),
+                                        PYSHOE / f"{src.stem}_targets.csv", strict=False)
+            serial[src.name] = fit
+        for i, row in table.iterrows():
+            fit = serial[sources[i % len(sources)].name]
+            assert row["status"] == fit.status and row["sensitivity"] == fit.sensitivity, row["file"]
+            assert (row["ci95_low"], row["ci95_high"]) == fit.sensitivity_ci95
+            assert row["rms_error_m"] == fit.to_dict()["rms_error_m"]
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+        for p in procs:
+            p.wait(timeout=30)
+
+
+def test_an_address_no_scheduler_answers_at_is_a_clear_error():
+    with pytest.raises(gaitcal.ParameterError, match="no Dask scheduler answers at 'tcp://127.0.0.1:9'"):
+        gaitcal.dask.fit_recordings([str(PYSHOE / "2017-11-22-11-22-03.csv")], read={"format": "pyshoe"},
+                                    client="tcp://127.0.0.1:9")

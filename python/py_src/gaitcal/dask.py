@@ -12,8 +12,9 @@ NFS share, a SLURM cluster's scratch) moves only paths and result rows, never sa
                                         client=Client("tcp://scheduler:8786"),
                                         parquet="study/strides")
 
-Without ``client`` a ``LocalCluster`` of one single-threaded worker process per core is
-started for the call and closed after it. The result has one row per file, in the order given:
+``client`` is a ``distributed.Client`` or a scheduler's address (``"tcp://host:8786"``, connected
+to for the call). Without it a ``LocalCluster`` of one single-threaded worker process per core
+is started for the call and closed after it. The result has one row per file, in the order given:
 ``status`` is the fit's (``converged``, ``unreachable``, ``on_boundary``, ...) or ``error``
 when the file could not be read or fitted, with ``error`` and ``error_type`` saying why; a
 failing file never stops the study. Progress: ``progress=True`` shows Dask's progress bar;
@@ -77,7 +78,8 @@ def fit_recordings(
     Returns a pandas DataFrame, one row per file: ``file``, ``status``, ``sensitivity``,
     ``sensitivity_se``, ``ci95_low``, ``ci95_high``, ``slope_m_per_unit``, ``rms_error_m``,
     ``error_dx_mae_m``, ``targets``, ``strides``, ``warnings``, ``error``, ``error_type``,
-    ``seconds`` (the task's own time) and ``worker``. A file whose targets cannot be found (a
+    ``seconds`` (the task's own time) and ``worker`` (the Dask worker's name: by default its
+address, which names its machine). A file whose targets cannot be found (a
     mapping without it, a function that raises) is that file's error row. ``parquet=DIR`` must
     not hold an earlier study's partitions unless ``overwrite=True``, which removes them.
     """
@@ -236,12 +238,22 @@ def _run(jobs: list, client: Any, n_workers: Optional[int], progress: bool) -> A
 
 
 def _client(client: Any, n_workers: Optional[int]) -> tuple:
-    """The client to use and how to close what was started for the call: a LocalCluster of one
-    single-threaded worker process per core when no client is given."""
+    """The client to use and how to close what was started for the call: a ``distributed.Client``
+    as given; a scheduler's address (``"tcp://host:8786"``), connected to for the call; or,
+    with neither, a LocalCluster of one single-threaded worker process per core."""
     distributed = _need("distributed")
+    if client is not None and n_workers is not None:
+        raise gaitcal.ParameterError("n_workers applies only to the LocalCluster started without a client")
+    if isinstance(client, str):
+        try:
+            connected = distributed.Client(client, timeout=10)
+        except (OSError, TimeoutError, ValueError) as e:
+            raise gaitcal.ParameterError(
+                f"no Dask scheduler answers at {client!r} ({e}): start one with `dask scheduler`, "
+                "and workers with `dask worker ADDRESS`"
+            ) from e
+        return connected, connected.close
     if client is not None:
-        if n_workers is not None:
-            raise gaitcal.ParameterError("n_workers applies only to the LocalCluster started without a client")
         return client, lambda: None
     cluster = distributed.LocalCluster(
         n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
@@ -262,10 +274,19 @@ _COLUMNS = [
 ]
 
 
+def _worker_name() -> str:
+    """The Dask worker running the task: its name (by default its address, ``tcp://host:port``,
+    which names the machine), or the host's name outside a worker."""
+    try:
+        return str(_need("distributed").get_worker().name)
+    except ValueError:  # not in a worker
+        return socket.gethostname()
+
+
 def _error_row(job: dict, e: BaseException, seconds: float) -> dict:
     row = dict.fromkeys(_COLUMNS)
     row.update(file=job["path"], status="error", error=str(e), error_type=type(e).__name__,
-               seconds=seconds, worker=socket.gethostname(), warnings="")
+               seconds=seconds, worker=_worker_name(), warnings="")
     return row
 
 
@@ -287,7 +308,7 @@ def _one_file(job: dict) -> dict:
     except Exception as e:  # noqa: BLE001 - a failing file is a row, whatever failed
         return _error_row(job, e, time.perf_counter() - t0)
     row.update(file=job["path"], error=None, error_type=None, seconds=time.perf_counter() - t0,
-               worker=socket.gethostname())
+               worker=_worker_name())
     return row
 
 

@@ -2,62 +2,13 @@
 //! more header rows, comma-separated fields, numeric cells with their line and column in every
 //! error, and the sampling rate from a time column.
 
-use std::borrow::Cow;
 use std::collections::HashMap;
 use std::path::Path;
 
 use crate::error::{Error, Location, Result};
 use crate::units::Unit;
 
-/// The longest line a CSV input may hold (bytes): a six-axis row is under 200, and a header
-/// of a few hundred columns a few KiB. A line is bounded before it is split into fields, each
-/// of which costs memory (a header of nothing but commas would otherwise take some 64 bytes a
-/// comma).
-pub(crate) const MAX_LINE_BYTES: usize = 1 << 16;
-
-/// `bytes` with every line ending in `\n`, after checking that no line is over
-/// [`MAX_LINE_BYTES`]. Files from old Mac software end lines with a lone `\r`: the CSV reader
-/// takes it as a line end but does not count it as one, so that every error would name line 1;
-/// such a file is copied with its lone `\r`s made `\n`s (a `\r\n` file is taken as it is).
-pub(crate) fn with_line_ends_checked<'a>(bytes: &'a [u8], path: &Path) -> Result<Cow<'a, [u8]>> {
-    let (mut line, mut start, mut lone_cr) = (1u64, 0usize, false);
-    for end in memchr::memchr2_iter(b'\n', b'\r', bytes) {
-        if end - start > MAX_LINE_BYTES {
-            return Err(line_too_long(path, line));
-        }
-        if bytes[end] == b'\r' && bytes.get(end + 1) == Some(&b'\n') {
-            continue; // the line ends at the \n that follows
-        }
-        lone_cr |= bytes[end] == b'\r';
-        line += 1;
-        start = end + 1;
-    }
-    if bytes.len() - start > MAX_LINE_BYTES {
-        return Err(line_too_long(path, line));
-    }
-    if !lone_cr {
-        return Ok(Cow::Borrowed(bytes));
-    }
-    let mut copy = bytes.to_vec();
-    for k in memchr::memchr_iter(b'\r', bytes) {
-        if bytes.get(k + 1) != Some(&b'\n') {
-            copy[k] = b'\n';
-        }
-    }
-    Ok(Cow::Owned(copy))
-}
-
-/// The error for a line over [`MAX_LINE_BYTES`].
-pub(crate) fn line_too_long(path: &Path, line: u64) -> Error {
-    Error::parse(
-        Location::file(path).at_line(line),
-        format!(
-            "a line over {} KiB: is this a CSV file? (a row of a recording or table is under \
-             1 KiB)",
-            MAX_LINE_BYTES >> 10
-        ),
-    )
-}
+pub(crate) use super::line_ends::{MAX_LINE_BYTES, line_too_long, with_line_ends_checked};
 
 pub(crate) fn unit_of(
     name: &str,
@@ -89,7 +40,7 @@ pub(crate) fn unit_of(
 
 /// One numeric cell. The location is only built for an error: this runs for every cell.
 fn cell(
-    record: &csv::ByteRecord,
+    raw: Option<&[u8]>,
     index: usize,
     name: &str,
     file: &Location,
@@ -101,8 +52,7 @@ fn cell(
             .at_line(line)
             .at_named_column(index + 1, name.to_string())
     };
-    let raw = record
-        .get(index)
+    let raw = raw
         .ok_or_else(|| Error::parse(at(), "missing cell"))?
         .trim_ascii();
     if let Some(v) = parse_simple_decimal(raw) {
@@ -377,14 +327,34 @@ fn read_table<T>(
     let (picked, extra) = pick(&names, &header)?;
     let mut values = vec![Vec::new(); picked.len()];
     let mut lines = Vec::new();
-    // One record, reused for every row.
-    let mut record = csv::ByteRecord::new();
-    while reader.read_byte_record(&mut record).map_err(csv_error)? {
-        let line = record.position().map_or(0, |p| p.line());
-        for ((index, name), column) in picked.iter().zip(values.iter_mut()) {
-            column.push(cell(&record, *index, name, &file, line, empty_as_nan)?);
+    let position = reader.position().clone();
+    let rest = &bytes[(position.byte() as usize).min(bytes.len())..];
+    if let Some(rows) = simple_rows(
+        rest,
+        position.line(),
+        names.len(),
+        &picked,
+        &file,
+        empty_as_nan,
+    ) {
+        (values, lines) = rows?;
+    } else {
+        // One record, reused for every row.
+        let mut record = csv::ByteRecord::new();
+        while reader.read_byte_record(&mut record).map_err(csv_error)? {
+            let line = record.position().map_or(0, |p| p.line());
+            for ((index, name), column) in picked.iter().zip(values.iter_mut()) {
+                column.push(cell(
+                    record.get(*index),
+                    *index,
+                    name,
+                    &file,
+                    line,
+                    empty_as_nan,
+                )?);
+            }
+            lines.push(line);
         }
-        lines.push(line);
     }
     if lines.is_empty() {
         return Err(Error::parse(
@@ -400,6 +370,71 @@ fn read_table<T>(
         },
         extra,
     ))
+}
+
+/// Each picked column's values, and each row's line.
+type Rows = (Vec<Vec<f64>>, Vec<u64>);
+
+/// The data rows of a plain CSV (no quotes; what a recorder writes) read without the general
+/// reader: lines split at `\n` (the file's line ends are `\n` by now), blank and `#` lines
+/// skipped as the reader skips them, fields split at commas, and each picked cell read by
+/// [`cell`]. `data` is the file after its header, whose first line is `first_line`. None when
+/// a quote makes the file more than plain, for the general reader; otherwise the values and
+/// each row's line, or the first error, named at the row's own line (the general reader names
+/// a row after a blank or comment line at that line).
+fn simple_rows(
+    data: &[u8],
+    first_line: u64,
+    fields: usize,
+    picked: &[(usize, String)],
+    file: &Location,
+    empty_as_nan: bool,
+) -> Option<Result<Rows>> {
+    if memchr::memchr(b'"', data).is_some() {
+        return None;
+    }
+    let rows_guess = memchr::memchr_iter(b'\n', data).count() + 1;
+    let mut values = vec![Vec::with_capacity(rows_guess); picked.len()];
+    let mut lines = Vec::with_capacity(rows_guess);
+    let mut cells: Vec<&[u8]> = Vec::with_capacity(fields);
+    // Line ends and commas found by memchr (vectorised), not byte by byte.
+    let mut from = 0;
+    let ends = memchr::memchr_iter(b'\n', data).chain(std::iter::once(data.len()));
+    for (line, to) in (first_line..).zip(ends) {
+        let row = &data[from..to];
+        from = to + 1;
+        if !row.is_empty() && row[0] != b'#' {
+            cells.clear();
+            let mut at = 0;
+            for comma in memchr::memchr_iter(b',', row) {
+                cells.push(&row[at..comma]);
+                at = comma + 1;
+            }
+            cells.push(&row[at..]);
+            if cells.len() != fields {
+                return Some(Err(Error::parse(
+                    file.clone().at_line(line),
+                    format!(
+                        "this row has {} fields but the header has {fields}",
+                        cells.len()
+                    ),
+                )));
+            }
+            for ((index, name), column) in picked.iter().zip(values.iter_mut()) {
+                let raw = cells[*index];
+                let v = match parse_simple_decimal(raw) {
+                    Some(v) => v,
+                    None => match cell(Some(raw), *index, name, file, line, empty_as_nan) {
+                        Ok(v) => v,
+                        Err(e) => return Some(Err(e)),
+                    },
+                };
+                column.push(v);
+            }
+            lines.push(line);
+        }
+    }
+    Some(Ok((values, lines)))
 }
 
 /// The six-axis format a file's first two lines look like, as the `--format` / `format=` value
@@ -457,30 +492,88 @@ mod tests {
         assert!(w.unwrap().contains("r.csv:3:"));
     }
 
-    /// Lone CRs become LFs (CRLF files are taken as they are), and a line over the bound is
-    /// refused at its line, counted with every kind of line end.
+    /// The plain-CSV fast path and the general reader give the same values (bit for bit),
+    /// lines and errors: each input is read as it is, and with a last comment line holding a
+    /// quote, which sends it to the general reader and changes nothing else. (Blank and comment
+    /// lines among the rows are left out: the general reader names the row after one at that
+    /// line, the fast path at the row's own, as `blank_lines_do_not_shift_the_line_named`
+    /// checks.)
     #[test]
-    fn lone_carriage_returns_end_lines_and_long_lines_are_refused() {
-        let p = Path::new("r.csv");
-        let ends = |text: &str| with_line_ends_checked(text.as_bytes(), p).map(Cow::into_owned);
-        let crlf = b"a\r\nb\r\n";
-        assert!(matches!(
-            with_line_ends_checked(crlf, p),
-            Ok(Cow::Borrowed(_))
-        ));
-        assert_eq!(ends("a\rb\r\nc\rd").unwrap(), b"a\nb\r\nc\nd");
-        let long = "x".repeat(MAX_LINE_BYTES + 1);
-        for (text, line) in [
-            (format!("a\r{long}\n"), 2),
-            (format!("a\r\nb\n{long}"), 3),
-            (format!("a\rb\r\nc\r{long}\r"), 4),
+    fn the_fast_path_reads_what_the_general_reader_reads() {
+        use proptest::prelude::*;
+        let cell = prop_oneof![
+            (-1e6..1e6f64).prop_map(|v| format!("{v}")),
+            (-1000i64..1000).prop_map(|v| format!("{}", v as f64 / 1000.0)),
+            Just(String::new()),
+            Just(" 1.5 ".to_string()),
+            Just("1e-3".to_string()),
+            Just("x".to_string()),
+            Just("\"2\"".to_string()),
+        ];
+        let row = prop_oneof![
+            8 => proptest::collection::vec(cell, 3).prop_map(|c| c.join(",")),
+            1 => Just("1,2".to_string()),
+            1 => Just("1,2,3,4".to_string()),
+        ];
+        let body = (
+            proptest::collection::vec(row, 0..12),
+            any::<bool>(),
+            any::<bool>(),
+        );
+        let mut runner = proptest::test_runner::TestRunner::new(proptest::test_runner::Config {
+            cases: 2000,
+            failure_persistence: None,
+            ..Default::default()
+        });
+        let p = Path::new("t.csv");
+        let read = |text: &str| {
+            let pick = |names: &[String], _: &Location| -> Result<(Vec<(usize, String)>, ())> {
+                Ok(([0, 2].map(|i| (i, names[i].clone())).to_vec(), ()))
+            };
+            match read_columns_allowing_empty(text.as_bytes(), p, pick) {
+                Ok((c, ())) => Ok((
+                    c.values
+                        .iter()
+                        .map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
+                        .collect::<Vec<_>>(),
+                    c.lines,
+                )),
+                Err(e) => Err(e.to_string()),
+            }
+        };
+        runner
+            .run(&body, |(rows, crlf, comment_first)| {
+                let end = if crlf { "\r\n" } else { "\n" };
+                let head = if comment_first {
+                    format!("# made by hand{end}")
+                } else {
+                    String::new()
+                };
+                let text = format!("{head}a,b,c{end}{}", rows.join(end));
+                let general = format!("{text}{end}#\"{end}");
+                let text = format!("{text}{end}");
+                prop_assert_eq!(read(&text), read(&general), "{:?}", text);
+                Ok(())
+            })
+            .unwrap();
+    }
+
+    #[test]
+    fn blank_lines_do_not_shift_the_line_named() {
+        let pick = |names: &[String], _: &Location| -> Result<(Vec<(usize, String)>, ())> {
+            Ok((vec![(1, names[1].clone())], ()))
+        };
+        for text in [
+            "a,b,c\n\n0,x,0\n",
+            "a,b,c\r\n\r\n0,x,0\r\n",
+            "a,b,c\r\n0,0,0\r\n0,x,0\r\n",
         ] {
-            let e = ends(&text).unwrap_err().to_string();
-            assert!(
-                e.starts_with(&format!("r.csv:{line}: a line over 64 KiB")),
-                "{e}"
-            );
+            let e = read_columns(text.as_bytes(), Path::new("t.csv"), pick)
+                .err()
+                .unwrap();
+            assert!(e.to_string().starts_with("t.csv:3:2 (column 'b')"), "{e}");
         }
-        assert!(ends(&"x".repeat(MAX_LINE_BYTES)).is_ok());
+        let (c, ()) = read_columns(b"a,b,c\n\n# note\n0,1,0\n", Path::new("t.csv"), pick).unwrap();
+        assert_eq!(c.lines, [4]);
     }
 }

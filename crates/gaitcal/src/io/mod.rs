@@ -4,6 +4,7 @@
 //! filling memory. Every output goes through [`write_atomic`].
 
 pub mod csv;
+mod line_ends;
 pub mod time;
 
 mod atomic;

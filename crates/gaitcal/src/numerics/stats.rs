@@ -29,26 +29,34 @@ pub fn mean_abs(x: &[f64]) -> Option<f64> {
 }
 
 /// The median (the upper middle of an even count) of a non-empty list; NaN for an empty one.
+/// By selection (`select_nth_unstable`, O(n)), not a sort: the same element a sort puts there.
 pub fn median(mut v: Vec<f64>) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+    let middle = v.len() / 2;
+    *v.select_nth_unstable_by(middle, f64::total_cmp).1
 }
 
 /// The median with an even count's two middle values averaged (the textbook median); NaN for
-/// an empty list.
+/// an empty list. By selection: the lower middle is the largest of the elements selected
+/// before the upper one.
 pub fn median_midpoint(mut v: Vec<f64>) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
-    v.sort_by(f64::total_cmp);
     let n = v.len();
+    let (below, upper, _) = v.select_nth_unstable_by(n / 2, f64::total_cmp);
+    let upper = *upper;
     if n % 2 == 1 {
-        v[n / 2]
+        upper
     } else {
-        (v[n / 2 - 1] + v[n / 2]) / 2.0
+        let lower = below
+            .iter()
+            .copied()
+            .max_by(f64::total_cmp)
+            .unwrap_or(upper);
+        (lower + upper) / 2.0
     }
 }
 

@@ -268,10 +268,17 @@ fn parse_complete(
 ) -> Result<Recording> {
     if let Some(r) = rate_hz {
         ensure_positive("sampling rate (Hz)", r)?;
-        // A time column in seconds must agree with the rate given; one that cannot be read
-        // (or counts samples) is replaced by it, as asked.
+        // A time column in seconds must agree with the rate given, and the samples read with
+        // it are the recording's at that rate (the file is parsed once); one that cannot be
+        // read (or counts samples) is replaced by the rate, as asked.
         if let Ok(by_time) = parse_columns(bytes, path, map, None) {
             check_rate_agrees(path, by_time.rate_hz, r)?;
+            return Ok(Recording {
+                rate_hz: r,
+                start_s: 0.0,
+                time_base: None,
+                ..by_time
+            });
         }
     }
     parse_columns(bytes, path, map, rate_hz)

@@ -23,8 +23,6 @@
 //! it whose statistic is within 1.5–10 times the minimum as the stance made the strides of the
 //! brisk walk and the run 9–17 % short, against 3 % with the one sample (`docs/accuracy.md`).
 
-use std::collections::VecDeque;
-
 use crate::segment::StillPeriod;
 
 /// The shortest stride cycle searched (s): 300 steps a minute, beyond a sprinter's cadence.
@@ -54,7 +52,11 @@ pub(crate) struct PeriodEstimator {
     rate_hz: f64,
     partial: f64,
     in_block: usize,
-    recent: VecDeque<f64>,
+    /// The last `max_lag + 1` reduced samples, newest first, as one contiguous slice
+    /// `recent[head..head + max_lag + 1]`: each is written twice, `max_lag + 1` apart, so that
+    /// the window never wraps and the per-lag sums below run as one vectorised pass.
+    recent: Vec<f64>,
+    head: usize,
     max_lag: usize,
     /// Σ x_i·x_{i+l}, Σ x_i, Σ x_{i+l} and the count of pairs, per lag l.
     sxy: Vec<f64>,
@@ -78,7 +80,8 @@ impl PeriodEstimator {
             rate_hz: reduced,
             partial: 0.0,
             in_block: 0,
-            recent: VecDeque::with_capacity(max_lag + 1),
+            recent: vec![0.0; 2 * (max_lag + 1)],
+            head: 0,
             max_lag,
             sxy: vec![0.0; max_lag + 1],
             sx: vec![0.0; max_lag + 1],
@@ -104,13 +107,24 @@ impl PeriodEstimator {
     }
 
     fn push(&mut self, y: f64) {
-        self.recent.push_front(y);
-        self.recent.truncate(self.max_lag + 1);
-        for (l, &x) in self.recent.iter().enumerate() {
-            self.sxy[l] += x * y;
-            self.sx[l] += x;
-            self.sy[l] += y;
-            self.pairs[l] += 1.0;
+        let m = self.max_lag + 1;
+        self.head = (self.head + m - 1) % m;
+        (self.recent[self.head], self.recent[self.head + m]) = (y, y);
+        // The samples seen so far, the newest first (the count is exact in f64).
+        let seen = (self.n as usize + 1).min(m);
+        let window = &self.recent[self.head..self.head + seen];
+        // Each lag's sums are added to in the same order as one sample at a time would.
+        for ((((x, sxy), sx), sy), pairs) in window
+            .iter()
+            .zip(&mut self.sxy)
+            .zip(&mut self.sx)
+            .zip(&mut self.sy)
+            .zip(&mut self.pairs)
+        {
+            *sxy += x * y;
+            *sx += x;
+            *sy += y;
+            *pairs += 1.0;
         }
         self.sum += y;
         self.sum2 += y * y;

@@ -1,5 +1,6 @@
 //! Criterion benches of the pipeline at 1000/500/200/100 Hz on simulated 5 s trials and a
-//! simulated 20-stride six-axis walk, with throughput in samples/s:
+//! simulated 20-stride six-axis walk, and of the six-axis pipeline from a real recording's
+//! CSV, with throughput in samples/s:
 //! `cargo bench -p gaitcal --bench pipeline`.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
@@ -158,5 +159,61 @@ fn stride_pipeline(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, strapdown, filtering, in_use_fit, stride_pipeline);
+/// What users run on real data, from the CSV's bytes: the shipped PyShoe trial (6,490 samples
+/// at 200 Hz) repeated 20 times with its time column renumbered (129,800 samples, 17 MB), read
+/// (`parse_recording`), prepared (`Gait::new`) and reconstructed at S = 1, each step and the
+/// three together, in samples a second.
+fn csv_pipeline(c: &mut Criterion) {
+    use gaitcal::recording::{ColumnMap, Format, parse_recording};
+    use gaitcal::strides::{Gait, GaitOptions};
+    use std::path::Path;
+    let trial = include_str!("../../../fixtures/real/pyshoe/2017-11-22-11-22-03.csv");
+    let mut rows = trial.lines();
+    let mut text = format!("{}\n", rows.next().unwrap());
+    let rows: Vec<&str> = rows.collect();
+    let mut n = 0u32;
+    for _ in 0..20 {
+        for row in &rows {
+            let (_, rest) = row.split_once(',').unwrap();
+            n += 1;
+            text += &format!("{:.6},{rest}\n", f64::from(n) * 0.005);
+        }
+    }
+    let bytes = text.into_bytes();
+    let (path, map, options) = (
+        Path::new("pyshoe.csv"),
+        ColumnMap::of(Format::Pyshoe),
+        GaitOptions::default(),
+    );
+    let mut g = c.benchmark_group("csv_pipeline");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(u64::from(n)));
+    g.bench_function("read", |b| {
+        b.iter(|| black_box(parse_recording(black_box(&bytes), path, &map, None).unwrap()))
+    });
+    let rec = parse_recording(&bytes, path, &map, None).unwrap();
+    g.bench_function("prepare", |b| {
+        b.iter(|| black_box(Gait::new(&rec, &options).unwrap()))
+    });
+    let gait = Gait::new(&rec, &options).unwrap();
+    g.bench_function("reconstruct", |b| {
+        b.iter(|| black_box(gait.reconstruct(1.0).unwrap()))
+    });
+    g.bench_function("all", |b| {
+        b.iter(|| {
+            let rec = parse_recording(black_box(&bytes), path, &map, None).unwrap();
+            black_box(Gait::new(&rec, &options).unwrap().reconstruct(1.0).unwrap())
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    strapdown,
+    filtering,
+    in_use_fit,
+    stride_pipeline,
+    csv_pipeline
+);
 criterion_main!(benches);

@@ -35,8 +35,16 @@ fn recordings() -> Vec<(&'static str, ColumnMap, Option<f64>)> {
         ("real/pyshoe/2017-11-22-11-48-35.csv", pyshoe(), None),
         ("real/pyshoe/2017-11-27-11-13-10.csv", pyshoe(), None),
         ("real/pyshoe/2017-11-27-11-25-12.csv", pyshoe(), None),
-        ("real/sensorconnect/SensorConnectData_31.csv", pyshoe(), None),
-        ("real/sensorconnect/SensorConnectData_35.csv", pyshoe(), None),
+        (
+            "real/sensorconnect/SensorConnectData_31.csv",
+            pyshoe(),
+            None,
+        ),
+        (
+            "real/sensorconnect/SensorConnectData_35.csv",
+            pyshoe(),
+            None,
+        ),
         (
             "real/gaitmap/stair_up_instep.csv",
             ColumnMap::of(Format::Gaitmap(Foot::Left)),

@@ -9,6 +9,8 @@ use crate::error::{Error, Location, Result};
 use crate::units::Unit;
 
 pub(crate) use super::line_ends::{MAX_LINE_BYTES, line_too_long, with_line_ends_checked};
+pub(crate) use super::plain_rows::parse_simple_decimal;
+use super::plain_rows::simple_rows;
 
 pub(crate) fn unit_of(
     name: &str,
@@ -39,7 +41,7 @@ pub(crate) fn unit_of(
 }
 
 /// One numeric cell. The location is only built for an error: this runs for every cell.
-fn cell(
+pub(super) fn cell(
     raw: Option<&[u8]>,
     index: usize,
     name: &str,
@@ -76,45 +78,6 @@ fn cell(
         ));
     }
     Ok(v)
-}
-
-/// Clinger's fast path (1990) for the plain decimals a recorder writes (`-1310.1343`): when
-/// the digits form an integer m < 2⁵³ and there are at most 22 decimals, `m / 10^k` is one
-/// correctly rounded division of two exact doubles, so it equals the correctly rounded value of
-/// the decimal, the same double `str::parse` gives. Anything else returns None and takes the
-/// general parser.
-pub(crate) fn parse_simple_decimal(s: &[u8]) -> Option<f64> {
-    const POW10: [f64; 23] = [
-        1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
-        1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
-    ];
-    let (negative, digits) = match s.split_first()? {
-        (b'-', rest) => (true, rest),
-        (b'+', rest) => (false, rest),
-        _ => (false, s),
-    };
-    let mut mantissa: u64 = 0;
-    let mut decimals: Option<usize> = None;
-    let mut count = 0usize;
-    for &b in digits {
-        match b {
-            b'0'..=b'9' => {
-                mantissa = mantissa.checked_mul(10)?.checked_add(u64::from(b - b'0'))?;
-                count += 1;
-                if let Some(d) = decimals.as_mut() {
-                    *d += 1;
-                }
-            }
-            b'.' if decimals.is_none() => decimals = Some(0),
-            _ => return None,
-        }
-    }
-    let k = decimals.unwrap_or(0);
-    if count == 0 || mantissa >= 1 << 53 || k >= POW10.len() {
-        return None;
-    }
-    let v = mantissa as f64 / POW10[k];
-    Some(if negative { -v } else { v })
 }
 
 /// Numeric columns picked out of a CSV file, with the file line of every row.
@@ -372,71 +335,6 @@ fn read_table<T>(
     ))
 }
 
-/// Each picked column's values, and each row's line.
-type Rows = (Vec<Vec<f64>>, Vec<u64>);
-
-/// The data rows of a plain CSV (no quotes; what a recorder writes) read without the general
-/// reader: lines split at `\n` (the file's line ends are `\n` by now), blank and `#` lines
-/// skipped as the reader skips them, fields split at commas, and each picked cell read by
-/// [`cell`]. `data` is the file after its header, whose first line is `first_line`. None when
-/// a quote makes the file more than plain, for the general reader; otherwise the values and
-/// each row's line, or the first error, named at the row's own line (the general reader names
-/// a row after a blank or comment line at that line).
-fn simple_rows(
-    data: &[u8],
-    first_line: u64,
-    fields: usize,
-    picked: &[(usize, String)],
-    file: &Location,
-    empty_as_nan: bool,
-) -> Option<Result<Rows>> {
-    if memchr::memchr(b'"', data).is_some() {
-        return None;
-    }
-    let rows_guess = memchr::memchr_iter(b'\n', data).count() + 1;
-    let mut values = vec![Vec::with_capacity(rows_guess); picked.len()];
-    let mut lines = Vec::with_capacity(rows_guess);
-    let mut cells: Vec<&[u8]> = Vec::with_capacity(fields);
-    // Line ends and commas found by memchr (vectorised), not byte by byte.
-    let mut from = 0;
-    let ends = memchr::memchr_iter(b'\n', data).chain(std::iter::once(data.len()));
-    for (line, to) in (first_line..).zip(ends) {
-        let row = &data[from..to];
-        from = to + 1;
-        if !row.is_empty() && row[0] != b'#' {
-            cells.clear();
-            let mut at = 0;
-            for comma in memchr::memchr_iter(b',', row) {
-                cells.push(&row[at..comma]);
-                at = comma + 1;
-            }
-            cells.push(&row[at..]);
-            if cells.len() != fields {
-                return Some(Err(Error::parse(
-                    file.clone().at_line(line),
-                    format!(
-                        "this row has {} fields but the header has {fields}",
-                        cells.len()
-                    ),
-                )));
-            }
-            for ((index, name), column) in picked.iter().zip(values.iter_mut()) {
-                let raw = cells[*index];
-                let v = match parse_simple_decimal(raw) {
-                    Some(v) => v,
-                    None => match cell(Some(raw), *index, name, file, line, empty_as_nan) {
-                        Ok(v) => v,
-                        Err(e) => return Some(Err(e)),
-                    },
-                };
-                column.push(v);
-            }
-            lines.push(line);
-        }
-    }
-    Some(Ok((values, lines)))
-}
-
 /// The six-axis format a file's first two lines look like, as the `--format` / `format=` value
 /// to give: gaitmap's two-row header, imucal's session export, PyShoe's trials or the
 /// project's six-axis schema. None when it looks like none of them.
@@ -509,16 +407,25 @@ mod tests {
             Just("1e-3".to_string()),
             Just("x".to_string()),
             Just("\"2\"".to_string()),
+            Just("-0".to_string()),
+            Just("+.5".to_string()),
+            Just("5.".to_string()),
+            Just("0.00000000000000000000123".to_string()),
+            Just("12345678901234567890".to_string()),
+            Just("18446744073709551617".to_string()),
         ];
         let row = prop_oneof![
             8 => proptest::collection::vec(cell, 3).prop_map(|c| c.join(",")),
             1 => Just("1,2".to_string()),
             1 => Just("1,2,3,4".to_string()),
         ];
+        // Picked in the file's order, in reverse, and one column twice.
+        let picks = prop_oneof![Just([0, 2]), Just([2, 0]), Just([1, 1])];
         let body = (
             proptest::collection::vec(row, 0..12),
             any::<bool>(),
             any::<bool>(),
+            picks,
         );
         let mut runner = proptest::test_runner::TestRunner::new(proptest::test_runner::Config {
             cases: 2000,
@@ -526,9 +433,9 @@ mod tests {
             ..Default::default()
         });
         let p = Path::new("t.csv");
-        let read = |text: &str| {
+        let read = |text: &str, picks: [usize; 2]| {
             let pick = |names: &[String], _: &Location| -> Result<(Vec<(usize, String)>, ())> {
-                Ok(([0, 2].map(|i| (i, names[i].clone())).to_vec(), ()))
+                Ok((picks.map(|i| (i, names[i].clone())).to_vec(), ()))
             };
             match read_columns_allowing_empty(text.as_bytes(), p, pick) {
                 Ok((c, ())) => Ok((
@@ -542,7 +449,7 @@ mod tests {
             }
         };
         runner
-            .run(&body, |(rows, crlf, comment_first)| {
+            .run(&body, |(rows, crlf, comment_first, picks)| {
                 let end = if crlf { "\r\n" } else { "\n" };
                 let head = if comment_first {
                     format!("# made by hand{end}")
@@ -552,7 +459,7 @@ mod tests {
                 let text = format!("{head}a,b,c{end}{}", rows.join(end));
                 let general = format!("{text}{end}#\"{end}");
                 let text = format!("{text}{end}");
-                prop_assert_eq!(read(&text), read(&general), "{:?}", text);
+                prop_assert_eq!(read(&text, picks), read(&general, picks), "{:?}", text);
                 Ok(())
             })
             .unwrap();

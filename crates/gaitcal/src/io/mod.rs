@@ -5,6 +5,7 @@
 
 pub mod csv;
 mod line_ends;
+mod plain_rows;
 pub mod time;
 
 mod atomic;
@@ -64,7 +65,13 @@ pub fn read_input_at_most(path: &Path, max_bytes: u64) -> Result<Vec<u8>> {
     }
     // Text has no NUL byte: a device, a disk image or a binary file is refused from its first
     // 64 KiB instead of being read to the limit.
-    let mut bytes = Vec::new();
+    // A regular file's bytes go into one allocation of its size (no doubling and copying
+    // while it is read); a pipe's grow as they come.
+    let mut bytes = Vec::with_capacity(if meta.is_file() {
+        meta.len() as usize + 1
+    } else {
+        0
+    });
     let mut reader = file.take(max_bytes + 1);
     (&mut reader)
         .take(BINARY_PROBE_BYTES)

@@ -362,7 +362,9 @@ fn parse_columns(
     for (((quantity, src), values), (index, name)) in
         plan.into_iter().zip(columns.values).zip(picked)
     {
-        let scaled: Vec<f64> = values.iter().map(|v| v * src.scale).collect();
+        // Scaled in place: the column's own vector becomes the recording's.
+        let mut scaled = values;
+        scaled.iter_mut().for_each(|v| *v *= src.scale);
         // Plausible for a body-worn IMU, after conversion: a cell of 1e300 (or a wrong unit)
         // is a fault named where it is, never a NaN in every total.
         let (limit, unit) = match (quantity, src.unit) {
@@ -396,7 +398,10 @@ fn parse_columns(
                 } else {
                     1.0
                 };
-                gyro[i] = scaled.iter().map(|v| v * k).collect();
+                if k != 1.0 {
+                    scaled.iter_mut().for_each(|v| *v *= k);
+                }
+                gyro[i] = scaled;
             }
             Quantity::Acc(i) => {
                 let k = if src.unit == Some(Unit::G) {
@@ -404,7 +409,10 @@ fn parse_columns(
                 } else {
                     1.0
                 };
-                acc[i] = scaled.iter().map(|v| v * k).collect();
+                if k != 1.0 {
+                    scaled.iter_mut().for_each(|v| *v *= k);
+                }
+                acc[i] = scaled;
             }
         }
     }

@@ -30,6 +30,7 @@
 
 use std::ops::Range;
 
+use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::error::{Result, ensure_positive};
@@ -384,10 +385,11 @@ impl Gait {
         }
     }
 
-    /// Every stride between consecutive anchors, prepared.
+    /// Every stride between consecutive anchors, prepared: in parallel (rayon's pool;
+    /// `RAYON_NUM_THREADS` sets its size), each stride from its own samples, in order.
     pub fn strides(&self) -> Result<Vec<StrideModel>> {
         self.anchors
-            .windows(2)
+            .par_windows(2)
             .map(|a| self.window(a[0], a[1]))
             .collect()
     }
@@ -428,11 +430,13 @@ impl Gait {
     /// Reconstructs every stride at sensitivity S.
     pub fn reconstruct(&self, sensitivity: f64) -> Result<GaitReconstruction> {
         ensure_positive("sensitivity", sensitivity)?;
-        let models = self.strides()?;
-        let strides: Vec<StrideRow> = models
-            .iter()
-            .map(|m| self.stride_row(m, sensitivity))
-            .collect();
+        // Each stride prepared and evaluated on its own (in parallel, as in `strides`), so
+        // that no more than a stride's models a thread are held.
+        let strides: Vec<StrideRow> = self
+            .anchors
+            .par_windows(2)
+            .map(|a| Ok(self.stride_row(&self.window(a[0], a[1])?, sensitivity)))
+            .collect::<Result<_>>()?;
         let total = |f: &dyn Fn(&StrideRow) -> (f64, f64)| {
             let (h, v) = strides
                 .iter()

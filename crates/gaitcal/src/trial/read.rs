@@ -341,9 +341,16 @@ mod tests {
             "23.238",
             "0.0048828125",
             "9007199254740991",
+            "9007199254740993",
+            "18446744073709551617",
+            "0.12345678901234567890123",
+            "-7.492718317537606",
             "123456789012.3456",
             "-0.0",
             "5.",
+            "1e3",
+            "-3.17166292e-08",
+            "2.2250738585072011e-308",
         ] {
             assert_eq!(
                 parse_simple_decimal(text.as_bytes()).map(f64::to_bits),
@@ -352,17 +359,7 @@ mod tests {
             );
         }
         for text in [
-            "1e3",
-            "nan",
-            "inf",
-            "",
-            "-",
-            ".",
-            "1.2.3",
-            "9007199254740993",
-            "0.12345678901234567890123",
-            "1,5",
-            " 1",
+            "nan", "inf", "-inf", "1e400", "", "-", ".", "e5", "1.2.3", "1e", "1,5", " 1", "1 ",
         ] {
             assert_eq!(parse_simple_decimal(text.as_bytes()), None, "{text}");
         }
@@ -378,6 +375,42 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// Whatever the fast parser reads, `str::parse` reads as the same double: strings of the
+    /// characters numbers are made of, and doubles written every way Rust writes them.
+    #[test]
+    fn the_fast_parser_never_reads_what_str_parse_would_not() {
+        use proptest::prelude::*;
+        let text = prop_oneof![
+            "[0-9.eE+-]{1,30}",
+            "[-+]?[0-9]{0,20}[.]?[0-9]{0,25}([eE][-+]?[0-9]{1,4})?",
+            "(?i)[-+]?(inf|infinity|nan)",
+            any::<f64>().prop_map(|v| format!("{v}")),
+            any::<f64>().prop_map(|v| format!("{v:e}")),
+            any::<f64>().prop_map(|v| format!("{v:.17e}")),
+        ];
+        let mut runner = proptest::test_runner::TestRunner::new(proptest::test_runner::Config {
+            cases: 20_000,
+            failure_persistence: None,
+            ..Default::default()
+        });
+        runner
+            .run(&text, |t| {
+                let general = t.parse::<f64>().ok().filter(|v| v.is_finite());
+                match parse_simple_decimal(t.as_bytes()) {
+                    Some(fast) => {
+                        prop_assert_eq!(Some(fast.to_bits()), general.map(f64::to_bits), "{}", t)
+                    }
+                    None => prop_assert!(
+                        general.is_none() || !t.bytes().all(|b| b.is_ascii_digit() || b == b'.'),
+                        "{}",
+                        t
+                    ),
+                }
+                Ok(())
+            })
+            .unwrap();
     }
 
     #[test]

@@ -5,6 +5,8 @@
 
 pub mod csv;
 mod line_ends;
+pub(crate) mod npy;
+pub(crate) mod parquet;
 mod plain_rows;
 pub mod time;
 
@@ -43,21 +45,7 @@ pub fn read_input_at_most(path: &Path, max_bytes: u64) -> Result<Vec<u8>> {
         path: path.to_path_buf(),
         source,
     };
-    let too_large = |size: Option<u64>| {
-        let size = size.map_or(format!("over {} MiB", max_bytes >> 20), |s| {
-            format!("{:.1} MiB", s as f64 / f64::from(1u32 << 20))
-        });
-        let advice = if max_bytes < MAX_INPUT_BYTES {
-            "is this the file you meant?"
-        } else {
-            "split it (a long six-axis recording is read in chunks by `gaitcal strides` and \
-             `gaitcal fit --stream`; Python: stream_strides, stream_fit)"
-        };
-        io(std::io::Error::other(format!(
-            "the file is {size}, over the {} MiB gaitcal reads whole for it: {advice}",
-            max_bytes >> 20
-        )))
-    };
+    let too_large = |size| too_large(path, size, max_bytes);
     let file = std::fs::File::open(path).map_err(io)?;
     let meta = file.metadata().map_err(io)?;
     if meta.is_file() && meta.len() > max_bytes {
@@ -87,6 +75,38 @@ pub fn read_input_at_most(path: &Path, max_bytes: u64) -> Result<Vec<u8>> {
         return Err(too_large(None));
     }
     Ok(bytes)
+}
+
+/// The error for a file over `max_bytes` (its size, when known).
+fn too_large(path: &Path, size: Option<u64>, max_bytes: u64) -> Error {
+    let size = size.map_or(format!("over {} MiB", max_bytes >> 20), |s| {
+        format!("{:.1} MiB", s as f64 / f64::from(1u32 << 20))
+    });
+    let advice = if max_bytes < MAX_INPUT_BYTES {
+        "is this the file you meant?"
+    } else {
+        "split it (a long six-axis recording is read in chunks by `gaitcal strides` and \
+         `gaitcal fit --stream`; Python: stream_strides, stream_fit)"
+    };
+    Error::Io {
+        path: path.to_path_buf(),
+        source: std::io::Error::other(format!(
+            "the file is {size}, over the {} MiB gaitcal reads whole for it: {advice}",
+            max_bytes >> 20
+        )),
+    }
+}
+
+/// An error when the file at `path` is over `max_bytes` (a columnar recording read whole).
+pub(crate) fn check_size(path: &Path, max_bytes: u64) -> Result<()> {
+    let meta = std::fs::metadata(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    if meta.is_file() && meta.len() > max_bytes {
+        return Err(too_large(path, Some(meta.len()), max_bytes));
+    }
+    Ok(())
 }
 
 /// A whole side input (a sensor, calibration or study file) as text: at most

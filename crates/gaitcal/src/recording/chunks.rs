@@ -7,6 +7,7 @@ use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
+use super::columnar::{Columnar, ColumnarCursor};
 use super::{ColumnMap, Recording, check_rate_agrees, parse_columns};
 use crate::error::{Error, Location, Result};
 use crate::io::csv::{MAX_LINE_BYTES, cut_off_warning, line_too_long};
@@ -73,6 +74,8 @@ pub struct RecordingChunks {
     line: u64,
     line_buf: Vec<u8>,
     eof: bool,
+    /// A Parquet or NumPy file's rows, read by block (not by line).
+    columnar: Option<ColumnarCursor>,
 }
 
 impl RecordingChunks {
@@ -108,7 +111,14 @@ impl RecordingChunks {
             line: 0,
             line_buf: Vec::new(),
             eof: false,
+            columnar: match Columnar::of_file(path) {
+                Some(kind) => Some(ColumnarCursor::open(path, kind, map, rate_hz)?),
+                None => None,
+            },
         };
+        if chunks.columnar.is_some() {
+            return Ok(chunks);
+        }
         let mut rows = 0;
         while rows < map.header_rows.max(1) {
             if !chunks.read_line()? {
@@ -254,12 +264,18 @@ impl RecordingChunks {
         Ok(true)
     }
 
-    /// Parses a chunk's text as [`super::parse_recording`] would, once: the first chunk sets
-    /// the rate (when not given), its start time and whether the time column reads.
-    fn parse(&mut self, text: &[u8]) -> Result<Recording> {
-        let (path, map) = (&self.path, &self.map);
+    /// Reads a chunk with `parse` (by its time column with None, or at a rate) as
+    /// [`super::read_recording`] would, once: the first chunk sets the rate (when not given),
+    /// its start time and whether the time column reads. `first_line` is the chunk's first
+    /// line, where a change of rate is named.
+    fn parse_with(
+        &mut self,
+        first_line: u64,
+        parse: &dyn Fn(Option<f64>) -> Result<Recording>,
+    ) -> Result<Recording> {
+        let path = &self.path;
         let Some(rate) = self.rate_hz else {
-            let r = parse_columns(text, path, map, None)?;
+            let r = parse(None)?;
             self.rate_hz = Some(r.rate_hz());
             self.start_s = r.start_s();
             self.jitter_warning = r.time_base().and_then(|t| t.jitter_warning());
@@ -267,9 +283,9 @@ impl RecordingChunks {
             return Ok(r);
         };
         if self.time_column == Some(false) {
-            return parse_columns(text, path, map, Some(rate));
+            return parse(Some(rate));
         }
-        match parse_columns(text, path, map, None) {
+        match parse(None) {
             Ok(r) if self.rate_given => {
                 self.time_column = Some(true);
                 check_rate_agrees(path, r.rate_hz(), rate)?;
@@ -280,7 +296,7 @@ impl RecordingChunks {
                 // whose rate changes, named at the chunk's first line.
                 if (r.rate_hz() / rate - 1.0).abs() > 0.01 {
                     return Err(Error::parse(
-                        Location::file(path).at_line(self.header_lines + 1),
+                        Location::file(path).at_line(first_line),
                         format!(
                             "the time column reads {:.4} Hz in the chunk from this line but \
                              {rate:.4} Hz in the first: the sampling rate changes (dropped or \
@@ -298,7 +314,7 @@ impl RecordingChunks {
             // With a rate given, one that cannot be read is replaced by it, as asked.
             Err(_) => {
                 self.time_column.get_or_insert(false);
-                parse_columns(text, path, map, Some(rate))
+                parse(Some(rate))
             }
         }
     }
@@ -309,6 +325,11 @@ impl RecordingChunks {
     pub fn next_chunk(&mut self, rows: usize) -> Result<Option<Recording>> {
         if self.eof {
             return Ok(None);
+        }
+        if let Some(mut cursor) = self.columnar.take() {
+            let chunk = self.next_columnar_chunk(&mut cursor, rows);
+            self.columnar = Some(cursor);
+            return chunk;
         }
         let mut text = self.header.clone();
         let carried = self.last_row.take();
@@ -335,10 +356,43 @@ impl RecordingChunks {
         };
         self.last_row = Some((text[from..to].to_vec(), line));
         let shift = first_line - self.header_lines - 1;
-        let recording = self.parse(&text).map_err(|e| e.with_lines_shifted(shift))?;
+        let (path, map) = (self.path.clone(), self.map.clone());
+        let recording = self
+            .parse_with(self.header_lines + 1, &|rate| {
+                parse_columns(&text, &path, &map, rate)
+            })
+            .map_err(|e| e.with_lines_shifted(shift))?;
         Ok(Some(match carried {
             Some(_) => recording.without_first_sample(),
             None => recording,
+        }))
+    }
+}
+
+impl RecordingChunks {
+    /// [`RecordingChunks::next_chunk`] of a columnar file.
+    fn next_columnar_chunk(
+        &mut self,
+        cursor: &mut ColumnarCursor,
+        rows: usize,
+    ) -> Result<Option<Recording>> {
+        let Some((chunk, carried)) = cursor.next_rows(rows)? else {
+            self.eof = true;
+            // The end of the file: it must be the file that was opened.
+            let io = |source| Error::Io {
+                path: self.path.clone(),
+                source,
+            };
+            if FileStamp::of(self.reader.get_ref()).map_err(io)? != self.stamp {
+                return Err(changed_while_reading(&self.path));
+            }
+            return Ok(None);
+        };
+        let recording = self.parse_with(chunk.first_line(), &|rate| cursor.parse(&chunk, rate))?;
+        Ok(Some(if carried {
+            recording.without_first_sample()
+        } else {
+            recording
         }))
     }
 }

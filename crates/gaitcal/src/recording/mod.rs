@@ -9,17 +9,20 @@
 //! `right_sensor`), and imucal's session files; `--map gyro_y=gyr_y:dps:-1` style entries
 //! describe any other CSV.
 
-use std::path::Path;
-
-use crate::error::{Error, Location, Num, Result, ensure_positive, ensure_six_axis};
-use crate::io::csv::{read_columns_with_header, with_line_ends_checked, without_cut_off_line};
-use crate::io::read_input;
-use crate::io::time::{TimeBase, time_base};
+use crate::error::{Error, Num, Result, ensure_positive, ensure_six_axis};
+use crate::io::time::TimeBase;
 use crate::trial::{Channel, Trial};
-use crate::units::{STANDARD_GRAVITY, Unit};
+use crate::units::Unit;
 
 mod chunks;
+mod columnar;
 mod columns;
+mod parse;
+
+pub use parse::parse_recording;
+pub(crate) use parse::{
+    ColumnPlan, assemble, at_rate, check_rate_agrees, parse_columns, plan_columns,
+};
 
 pub use crate::io::csv::suggest_format;
 pub(crate) use chunks::changed_while_reading;
@@ -32,6 +35,20 @@ pub use crate::units::{MAX_ACC_MPS2, MAX_GYRO_RADPS};
 pub const MIN_RATE_HZ: f64 = 10.0;
 /// See [`MIN_RATE_HZ`].
 pub const MAX_RATE_HZ: f64 = 20_000.0;
+
+/// Reads a six-axis recording. `rate_hz` replaces (or supplies) the time column. A Parquet,
+/// NumPy `.npy` or `.npz` file (known by its first bytes, whatever its name) is read by its
+/// columns ([`columnar`]) with the same map; any other is CSV text.
+pub fn read_recording(
+    path: &std::path::Path,
+    map: &ColumnMap,
+    rate_hz: Option<f64>,
+) -> Result<Recording> {
+    if let Some(kind) = columnar::Columnar::of_file(path) {
+        return columnar::read_columnar(path, kind, map, rate_hz);
+    }
+    parse_recording(&crate::io::read_input(path)?, path, map, rate_hz)
+}
 
 /// A six-axis recording in SI units: gyroscope in rad/s, accelerometer in m/s².
 #[derive(Debug, Clone, PartialEq)]
@@ -241,238 +258,12 @@ impl Recording {
     }
 }
 
-/// Reads a six-axis recording. `rate_hz` replaces (or supplies) the time column.
-pub fn read_recording(path: &Path, map: &ColumnMap, rate_hz: Option<f64>) -> Result<Recording> {
-    parse_recording(&read_input(path)?, path, map, rate_hz)
-}
-
-/// Parses a six-axis recording from CSV text; `path` names it in messages.
-pub fn parse_recording(
-    bytes: &[u8],
-    path: &Path,
-    map: &ColumnMap,
-    rate_hz: Option<f64>,
-) -> Result<Recording> {
-    let bytes = with_line_ends_checked(bytes, path)?;
-    let (bytes, cut_off) = without_cut_off_line(&bytes, path);
-    let mut recording = parse_complete(bytes, path, map, rate_hz)?;
-    recording.read_warning = cut_off;
-    Ok(recording)
-}
-
-fn parse_complete(
-    bytes: &[u8],
-    path: &Path,
-    map: &ColumnMap,
-    rate_hz: Option<f64>,
-) -> Result<Recording> {
-    if let Some(r) = rate_hz {
-        ensure_positive("sampling rate (Hz)", r)?;
-        // A time column in seconds must agree with the rate given, and the samples read with
-        // it are the recording's at that rate (the file is parsed once); one that cannot be
-        // read (or counts samples) is replaced by the rate, as asked.
-        if let Ok(by_time) = parse_columns(bytes, path, map, None) {
-            check_rate_agrees(path, by_time.rate_hz, r)?;
-            return Ok(Recording {
-                rate_hz: r,
-                start_s: 0.0,
-                time_base: None,
-                ..by_time
-            });
-        }
-    }
-    parse_columns(bytes, path, map, rate_hz)
-}
-
-/// An error unless the rate of a time column agrees with the rate given within 1 %.
-fn check_rate_agrees(path: &Path, by_time_hz: f64, given_hz: f64) -> Result<()> {
-    if (by_time_hz / given_hz - 1.0).abs() > 0.01 {
-        return Err(Error::invalid(format!(
-            "{}: the time column says {by_time_hz:.4} Hz but --rate (rate_hz) says {given_hz} Hz: \
-             drop --rate to read the time column as it comes, or check which is right",
-            path.display(),
-            given_hz = Num(given_hz)
-        )));
-    }
-    Ok(())
-}
-
-fn parse_columns(
-    bytes: &[u8],
-    path: &Path,
-    map: &ColumnMap,
-    rate_hz: Option<f64>,
-) -> Result<Recording> {
-    let (columns, (plan, picked)) =
-        read_columns_with_header(bytes, path, map.header_rows, |names, loc| {
-            let entries = if map.entries.is_empty() {
-                ColumnMap::gaitcal_from_header(names, loc)?
-            } else {
-                map.entries.clone()
-            };
-            let mut picked = Vec::new();
-            let mut plan = Vec::new();
-            for (quantity, src) in &entries {
-                if *quantity == Quantity::Time && rate_hz.is_some() {
-                    continue;
-                }
-                let index = match src
-                    .column
-                    .strip_prefix('#')
-                    .and_then(|n| n.parse::<usize>().ok())
-                {
-                    Some(i) if i < names.len() => i,
-                    Some(i) => {
-                        return Err(Error::parse(
-                            loc.clone(),
-                            format!("there is no column #{i}: the file has {}", names.len()),
-                        ));
-                    }
-                    None => names.iter().position(|n| *n == src.column).ok_or_else(|| {
-                        Error::parse(
-                            loc.clone(),
-                            format!("missing column '{}' (the {quantity})", src.column),
-                        )
-                    })?,
-                };
-                picked.push((index, src.column.clone()));
-                plan.push((*quantity, src.clone()));
-            }
-            for required in (0..3).map(Quantity::Gyro).chain((0..3).map(Quantity::Acc)) {
-                if !plan.iter().any(|(q, _)| *q == required) {
-                    return Err(Error::parse(
-                        loc.clone(),
-                        format!(
-                            "no column holds the {required}: name it with --map / map= (e.g. \
-                         --map {}=COLUMN:UNIT)",
-                            match required {
-                                Quantity::Gyro(i) => ["gyro_x", "gyro_y", "gyro_z"][i.min(2)],
-                                Quantity::Acc(i) => ["acc_x", "acc_y", "acc_z"][i.min(2)],
-                                Quantity::Time => "time",
-                            }
-                        ),
-                    ));
-                }
-            }
-            Ok((picked.clone(), (plan, picked)))
-        })?;
-    let file = Location::file(path);
-    let (mut gyro, mut acc): ([Vec<f64>; 3], [Vec<f64>; 3]) = Default::default();
-    let mut time: Option<(Vec<f64>, TimeUnit)> = None;
-    for (((quantity, src), values), (index, name)) in
-        plan.into_iter().zip(columns.values).zip(picked)
-    {
-        // Scaled in place: the column's own vector becomes the recording's.
-        let mut scaled = values;
-        scaled.iter_mut().for_each(|v| *v *= src.scale);
-        // Plausible for a body-worn IMU, after conversion: a cell of 1e300 (or a wrong unit)
-        // is a fault named where it is, never a NaN in every total.
-        let (limit, unit) = match (quantity, src.unit) {
-            (Quantity::Time, _) => (f64::INFINITY, "s"),
-            (Quantity::Gyro(_), Some(Unit::DegPerSec)) => (MAX_GYRO_RADPS.to_degrees(), "deg/s"),
-            (Quantity::Gyro(_), _) => (MAX_GYRO_RADPS, "rad/s"),
-            (Quantity::Acc(_), Some(Unit::G)) => (MAX_ACC_MPS2 / STANDARD_GRAVITY, "g"),
-            (Quantity::Acc(_), _) => (MAX_ACC_MPS2, "m/s²"),
-        };
-        if let Some(k) = scaled
-            .iter()
-            .position(|v| !v.is_finite() || v.abs() > limit)
-        {
-            return Err(Error::parse(
-                file.clone()
-                    .at_line(columns.lines[k])
-                    .at_named_column(index + 1, name),
-                format!(
-                    "the {quantity} reads {:.4e} {unit}, beyond any body-worn IMU's range \
-                     (±{limit:.0} {unit}): a corrupt cell, or the wrong unit or scale for this \
-                     column (--format, --map)",
-                    scaled[k]
-                ),
-            ));
-        }
-        match quantity {
-            Quantity::Time => time = Some((scaled, src.time_unit)),
-            Quantity::Gyro(i) => {
-                let k = if src.unit == Some(Unit::DegPerSec) {
-                    std::f64::consts::PI / 180.0
-                } else {
-                    1.0
-                };
-                if k != 1.0 {
-                    scaled.iter_mut().for_each(|v| *v *= k);
-                }
-                gyro[i] = scaled;
-            }
-            Quantity::Acc(i) => {
-                let k = if src.unit == Some(Unit::G) {
-                    STANDARD_GRAVITY
-                } else {
-                    1.0
-                };
-                if k != 1.0 {
-                    scaled.iter_mut().for_each(|v| *v *= k);
-                }
-                acc[i] = scaled;
-            }
-        }
-    }
-    if columns.lines.len() < 2 {
-        return Err(Error::parse(
-            columns.header,
-            "the file has fewer than two data rows",
-        ));
-    }
-    let (rate, start, time_base) = match (rate_hz, time) {
-        (Some(r), _) => (r, 0.0, None),
-        (None, Some((t, unit))) => {
-            let counts = t.windows(2).all(|w| w[1] - w[0] == 1.0);
-            match unit {
-                TimeUnit::Samples => {
-                    return Err(Error::invalid(format!(
-                        "{}: the time column counts samples: give the sampling rate with --rate HZ (Python: rate_hz=)",
-                        path.display()
-                    )));
-                }
-                TimeUnit::Auto if counts => {
-                    return Err(Error::invalid(format!(
-                        "{}: the index counts samples (0, 1, 2, ...): give the sampling rate with --rate HZ (Python: rate_hz=; gaitmap's NilsPods record at 204.8 Hz)",
-                        path.display()
-                    )));
-                }
-                _ => {
-                    let tb = time_base(&t, &columns.lines, &file)?;
-                    (tb.rate_hz, tb.start_s, Some(tb))
-                }
-            }
-        }
-        (None, None) => {
-            return Err(Error::invalid(format!(
-                "{}: no time column: give the sampling rate with --rate HZ (Python: rate_hz=)",
-                path.display()
-            )));
-        }
-    };
-    if !(MIN_RATE_HZ..=MAX_RATE_HZ).contains(&rate) {
-        return Err(Error::invalid(format!(
-            "{}: a sampling rate of {rate:.4} Hz is implausible for a foot IMU ({MIN_RATE_HZ}–\
-             {MAX_RATE_HZ} Hz): {}",
-            path.display(),
-            if rate_hz.is_some() {
-                "check --rate (rate_hz)"
-            } else {
-                "is the time column in ms? (--map time=COLUMN:s:0.001), or give --rate HZ"
-            }
-        )));
-    }
-    let mut r = Recording::new(path.display().to_string(), rate, gyro, acc)?;
-    r.start_s = start;
-    r.time_base = time_base;
-    Ok(r)
-}
-
 #[cfg(test)]
 mod tests {
+    use std::path::Path;
+
     use super::*;
+    use crate::units::STANDARD_GRAVITY;
 
     #[test]
     fn specs_parse_and_reject() {

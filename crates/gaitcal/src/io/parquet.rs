@@ -1,0 +1,179 @@
+//! Parquet tables (Apache Parquet, read with the arrow-rs `parquet` crate, no Arrow arrays):
+//! a column's name is its leaf's path (`gyro_x`, or `imu.gyro_x` inside a group), and its
+//! values are read as doubles, row group by row group, so that a long recording is streamed
+//! with memory bounded by a row group.
+//!
+//! Numbers of any width read exactly as doubles (FLOAT, DOUBLE, INT32; INT64 up to 2⁵³ and
+//! beyond to the nearest double); a TIMESTAMP or TIME column reads in seconds, so that a
+//! pandas `datetime64` column is a time column. A null cell, a text column or a nested list
+//! is refused with the row and column it is at: a recording has a value in every cell.
+
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+use parquet::basic::{LogicalType, TimeUnit, Type as PhysicalType};
+use parquet::column::reader::ColumnReader;
+use parquet::file::reader::{FileReader, SerializedFileReader};
+
+use crate::error::{Error, Location, Result};
+
+/// How many values a column reader is asked for at a time.
+const BATCH_ROWS: usize = 64 * 1024;
+
+/// A Parquet file open for reading its columns.
+pub(crate) struct ParquetTable {
+    path: PathBuf,
+    reader: SerializedFileReader<File>,
+    names: Vec<String>,
+}
+
+impl ParquetTable {
+    /// Opens `path` and reads its footer (schema, row groups).
+    pub(crate) fn open(path: &Path) -> Result<Self> {
+        let file = File::open(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let reader = SerializedFileReader::new(file).map_err(|e| failed(path, None, &e))?;
+        let schema = reader.metadata().file_metadata().schema_descr();
+        let names = schema.columns().iter().map(|c| c.path().string()).collect();
+        Ok(Self {
+            path: path.to_path_buf(),
+            reader,
+            names,
+        })
+    }
+
+    /// Every leaf column's name, in the file's order.
+    pub(crate) fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// The number of rows.
+    pub(crate) fn rows(&self) -> usize {
+        usize::try_from(self.reader.metadata().file_metadata().num_rows()).unwrap_or(0)
+    }
+
+    /// The number of row groups.
+    pub(crate) fn row_groups(&self) -> usize {
+        self.reader.num_row_groups()
+    }
+
+    /// Row group `group`'s values of each column in `picked` (indices into [`Self::names`]),
+    /// one vector each; `first_row` (0-based, the row group's first row in the file) names a
+    /// null cell's row.
+    pub(crate) fn read_group(
+        &self,
+        group: usize,
+        picked: &[usize],
+        first_row: usize,
+    ) -> Result<Vec<Vec<f64>>> {
+        let rg = self
+            .reader
+            .get_row_group(group)
+            .map_err(|e| failed(&self.path, None, &e))?;
+        let rows = usize::try_from(rg.metadata().num_rows()).unwrap_or(0);
+        picked
+            .iter()
+            .map(|&index| {
+                let at = |e: &dyn std::fmt::Display| {
+                    failed(&self.path, Some((index, &self.names[index])), e)
+                };
+                let descr = rg.metadata().schema_descr().column(index);
+                if descr.max_rep_level() > 0 {
+                    return Err(at(&"a repeated (list) column, not one number a row"));
+                }
+                let to_seconds = match descr.logical_type_ref() {
+                    Some(LogicalType::Timestamp(t) | LogicalType::Time(t)) => match t.unit {
+                        TimeUnit::MILLIS => 1e-3,
+                        TimeUnit::MICROS => 1e-6,
+                        TimeUnit::NANOS => 1e-9,
+                    },
+                    _ => 1.0,
+                };
+                let reader = rg.get_column_reader(index).map_err(|e| at(&e))?;
+                // The footer's count, trusted only so far (a corrupt one may say 10¹²).
+                let mut out = Vec::with_capacity(rows.min(BATCH_ROWS * 16));
+                let nullable = descr.max_def_level() > 0;
+                let mut levels = Vec::new();
+                macro_rules! read_all {
+                    ($r:expr, $convert:expr) => {{
+                        let mut r = $r;
+                        let mut values = Vec::new();
+                        loop {
+                            values.clear();
+                            levels.clear();
+                            let (records, _, _) = r
+                                .read_records(
+                                    BATCH_ROWS,
+                                    nullable.then_some(&mut levels),
+                                    None,
+                                    &mut values,
+                                )
+                                .map_err(|e| at(&e))?;
+                            if records == 0 {
+                                break;
+                            }
+                            if values.len() < records {
+                                let k = levels.iter().position(|&l| l < descr.max_def_level());
+                                let row = first_row + out.len() + k.unwrap_or(0) + 1;
+                                return Err(at(&format!(
+                                    "row {row} is null (empty): a recording has a number in \
+                                     every cell"
+                                )));
+                            }
+                            out.extend(values.iter().map($convert));
+                        }
+                    }};
+                }
+                match reader {
+                    ColumnReader::DoubleColumnReader(r) => read_all!(r, |v: &f64| *v * to_seconds),
+                    ColumnReader::FloatColumnReader(r) => {
+                        read_all!(r, |v: &f32| f64::from(*v) * to_seconds)
+                    }
+                    ColumnReader::Int32ColumnReader(r) => {
+                        read_all!(r, |v: &i32| f64::from(*v) * to_seconds)
+                    }
+                    ColumnReader::Int64ColumnReader(r) => {
+                        read_all!(r, |v: &i64| *v as f64 * to_seconds)
+                    }
+                    _ => {
+                        let kind = match descr.physical_type() {
+                            PhysicalType::BYTE_ARRAY | PhysicalType::FIXED_LEN_BYTE_ARRAY => {
+                                "text or bytes"
+                            }
+                            PhysicalType::BOOLEAN => "true/false",
+                            _ => "not numbers",
+                        };
+                        return Err(at(&format!("the column holds {kind}, not numbers")));
+                    }
+                }
+                if out.len() != rows {
+                    return Err(at(&format!(
+                        "the row group holds {} values of this column for {rows} rows",
+                        out.len()
+                    )));
+                }
+                Ok(out)
+            })
+            .collect()
+    }
+}
+
+/// An error reading a Parquet file, at a column when known.
+fn failed(path: &Path, column: Option<(usize, &str)>, e: &dyn std::fmt::Display) -> Error {
+    let mut at = Location::file(path);
+    if let Some((index, name)) = column {
+        at = at.at_named_column(index + 1, name.to_string());
+    }
+    let text = e.to_string();
+    let hint = if text.contains("Disabled feature") || text.contains("not supported") {
+        ": this build reads Parquet compressed with Snappy, gzip, LZ4 or Zstandard, or not at \
+         all"
+    } else if text.contains("magic") || text.contains("footer") || text.contains("EOF") {
+        ": not a complete Parquet file (is it still being written, or another format?)"
+    } else {
+        ""
+    };
+    Error::parse(at, format!("cannot read it as Parquet: {text}{hint}"))
+}

@@ -167,6 +167,20 @@ fn cr_at_buffer_end(bad_row: Option<usize>) -> String {
     padded
 }
 
+/// A `.npy` file's bytes: its header (padded to 64 bytes) and `data` zero bytes.
+fn npy(descr: &str, shape: &str, data: usize) -> Vec<u8> {
+    let mut header = format!("{{'descr': {descr}, 'fortran_order': False, 'shape': {shape}, }}");
+    while (10 + header.len() + 1) % 64 != 0 {
+        header.push(' ');
+    }
+    header.push('\n');
+    let mut out = b"\x93NUMPY\x01\x00".to_vec();
+    out.extend_from_slice(&(header.len() as u16).to_le_bytes());
+    out.extend_from_slice(header.as_bytes());
+    out.resize(out.len() + data, 0);
+    out
+}
+
 fn cases() -> Vec<Case> {
     use Input::*;
     let lines = trial_lines();
@@ -736,6 +750,27 @@ fn cases() -> Vec<Case> {
             ],
             0,
             &["100000 jobs asked", "used: the machine's cores"],
+        ),
+        case(
+            "parquet-not-complete",
+            vec![Bytes("rec.parquet", b"PAR1 a file cut off after its magic".to_vec())],
+            &["strides", "@rec.parquet", "--format", "pyshoe"],
+            2,
+            &["rec.parquet: cannot read it as Parquet", "not a complete Parquet file"],
+        ),
+        case(
+            "npy-cut-off",
+            vec![Bytes("rec.npy", npy("'<f8'", "(1000, 7)", 800))],
+            &["stairs", "@rec.npy", "--format", "pyshoe"],
+            2,
+            &["rec.npy: the array needs 56128 bytes but the file has 928: it is cut off"],
+        ),
+        case(
+            "npy-text",
+            vec![Bytes("rec.npy", npy("'<U8'", "(10, 7)", 2240))],
+            &["stairs", "@rec.npy", "--format", "pyshoe"],
+            2,
+            &["rec.npy: the array holds the type '<U8': gaitcal reads numbers"],
         ),
         case(
             "recording-device",
@@ -1701,7 +1736,7 @@ fn clean_exits_where_output_memory_or_the_file_fail() {
     clean("help-to-full-stdout", run, 2, &full);
 
     let dir = tempfile::tempdir().unwrap();
-    // A 40 MB recording read whole under a 100 MB address space.
+    // A 40 MB recording read whole under a 60 MB address space (it takes some 90 MB).
     let big = dir.path().join("big.csv");
     let text = std::fs::read_to_string(&rec).unwrap();
     let (header, rows) = text.split_once('\n').unwrap();
@@ -1719,7 +1754,7 @@ fn clean_exits_where_output_memory_or_the_file_fail() {
     std::fs::write(&big, &long).unwrap();
     let mut args = stairs(false);
     args[1] = big.display().to_string();
-    let run = run_in_shell("ulimit -v 100000;", &args, ">/dev/null", &[]);
+    let run = run_in_shell("ulimit -v 60000;", &args, ">/dev/null", &[]);
     clean(
         "out-of-memory",
         run,

@@ -9,6 +9,7 @@ skipped, and said to be.
 
     cargo build --release -p gaitcal-cli
     python benches/six_axis_pipeline.py [--cli target/release/gaitcal] [--repeats 5] [--copies 155]
+        [--baseline OTHER_BUILD]
 """
 
 import argparse
@@ -54,16 +55,18 @@ def make_files(folder, copies):
     return files, len(data)
 
 
-def run(cli, args, threads):
-    """Wall time (s) and peak RSS (MB) of one run."""
+def run(cli, args, threads, folder):
+    """Wall time (s) and peak RSS (MB) of one run, by GNU time (a child's own peak: the
+    rusage of a child forked from this process counts this process's pages too)."""
     env = {**os.environ, "RAYON_NUM_THREADS": str(threads)}
+    out = folder / "time.txt"
     t0 = time.perf_counter()
-    p = subprocess.Popen([cli, *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
-    _, status, usage = os.wait4(p.pid, 0)
+    p = subprocess.run(["/usr/bin/time", "-o", str(out), "-f", "%M", cli, *args],
+                       stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
     wall = time.perf_counter() - t0
-    if status != 0:
-        raise SystemExit(f"{' '.join(args)} failed: {p.stderr.read().decode()}")
-    return wall, usage.ru_maxrss / 1024
+    if p.returncode != 0:
+        raise SystemExit(f"{' '.join(args)} failed: {p.stderr.decode()}")
+    return wall, int(out.read_text().split()[-1]) / 1024
 
 
 def main():
@@ -71,21 +74,29 @@ def main():
     ap.add_argument("--cli", default=str(ROOT / "target" / "release" / "gaitcal"))
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--copies", type=int, default=155)
+    ap.add_argument("--baseline", help="another gaitcal build, timed on the CSV in the same runs, alternately")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as d:
-        files, n = make_files(pathlib.Path(d), a.copies)
+        folder = pathlib.Path(d)
+        files, n = make_files(folder, a.copies)
         sizes = {k: v.stat().st_size / 1e6 for k, v in files.items()}
         print(f"{n:,} samples; " + ", ".join(f"{k} {s:.0f} MB" for k, s in sizes.items()))
-        print("| command | file | threads | best wall | per sample | peak RSS |")
-        print("|---|---|---|---|---|---|")
+        builds = [("this build", a.cli)] + ([("baseline", a.baseline)] if a.baseline else [])
+        print("| command | file | build | threads | best wall | per sample | peak RSS |")
+        print("|---|---|---|---|---|---|---|")
         for command in ["stairs", "strides"]:
             for kind, path in files.items():
                 for threads in [1, 2]:
-                    runs = [run(a.cli, [command, str(path), "--format", "pyshoe"], threads) for _ in range(a.repeats)]
-                    wall = min(w for w, _ in runs)
-                    rss = max(m for _, m in runs)
-                    print(f"| `{command}` | {kind} | {threads} | {wall:.3f} s | {wall / n * 1e9:.0f} ns | {rss:.0f} MB |")
-
+                    which = builds if kind == "CSV" else builds[:1]
+                    runs = {name: [] for name, _ in which}
+                    for _ in range(a.repeats):
+                        for name, cli in which:
+                            runs[name].append(run(cli, [command, str(path), "--format", "pyshoe"], threads, folder))
+                    for name, _ in which:
+                        wall = min(w for w, _ in runs[name])
+                        rss = max(m for _, m in runs[name])
+                        print(f"| `{command}` | {kind} | {name} | {threads} | {wall:.3f} s | "
+                              f"{wall / n * 1e9:.0f} ns | {rss:.0f} MB |", flush=True)
 
 if __name__ == "__main__":
     main()

@@ -753,10 +753,16 @@ fn cases() -> Vec<Case> {
         ),
         case(
             "parquet-not-complete",
-            vec![Bytes("rec.parquet", b"PAR1 a file cut off after its magic".to_vec())],
+            vec![Bytes(
+                "rec.parquet",
+                b"PAR1 a file cut off after its magic".to_vec(),
+            )],
             &["strides", "@rec.parquet", "--format", "pyshoe"],
             2,
-            &["rec.parquet: cannot read it as Parquet", "not a complete Parquet file"],
+            &[
+                "rec.parquet: cannot read it as Parquet",
+                "not a complete Parquet file",
+            ],
         ),
         case(
             "npy-cut-off",

@@ -38,14 +38,15 @@ use crate::filter::{Padding, butter_lowpass, filtfilt_many};
 use crate::recording::Recording;
 use crate::segment::StillPeriod;
 use crate::stats::{mean, norm3};
-use crate::strapdown::{Drift, Strapdown, StrapdownOptions};
-use crate::strapdown3d::{Strapdown3d, Strapdown3dOptions};
-use crate::zupt::{ZuptOptions, ZuptSmoother};
+use crate::strapdown::{Drift, Strapdown};
+use crate::strapdown3d::Strapdown3d;
+use crate::zupt::ZuptSmoother;
 
 mod accel;
 mod chunked;
 mod events;
 mod fit;
+mod models;
 mod offset;
 mod options;
 mod rates;
@@ -305,78 +306,6 @@ impl Gait {
         self.rests.iter().find(|p| p.range().contains(&i))
     }
 
-    /// The two models of the window `i0..=i1`.
-    fn window(&self, i0: usize, i1: usize) -> Result<StrideModel> {
-        let w = i0..i1 + 1;
-        let f0 = self.gravity_at(i0);
-        let theta0 = f0[0].atan2(f0[2]);
-        let pitch_rate: Vec<f64> = self.gyro[1][w.clone()].iter().map(|v| -v).collect();
-        let sagittal = Strapdown::new(
-            &pitch_rate,
-            &self.acc[0][w.clone()],
-            &self.acc[2][w.clone()],
-            self.rate_hz,
-            theta0,
-            StrapdownOptions {
-                g0: self.options.g0,
-                drift: self.options.drift,
-            },
-        )?;
-        let rest = [self.rest_after(i0, i1), self.rest_before(i1, i0)];
-        let gyro = [
-            &self.gyro[0][w.clone()],
-            &self.gyro[1][w.clone()],
-            &self.gyro[2][w.clone()],
-        ];
-        let acc = [
-            &self.acc[0][w.clone()],
-            &self.acc[1][w.clone()],
-            &self.acc[2][w.clone()],
-        ];
-        let smoothed = ZuptSmoother::new(
-            gyro,
-            acc,
-            self.rate_hz,
-            f0,
-            rest,
-            ZuptOptions {
-                g0: self.rest_gravity,
-                ..self.options.zupt
-            },
-        )?;
-        let spatial = Strapdown3d::new(
-            [
-                &self.gyro[0][w.clone()],
-                &self.gyro[1][w.clone()],
-                &self.gyro[2][w.clone()],
-            ],
-            [
-                &self.acc[0][w.clone()],
-                &self.acc[1][w.clone()],
-                &self.acc[2][w],
-            ],
-            self.rate_hz,
-            f0,
-            rest,
-            Strapdown3dOptions {
-                // Gravity as the stances read it: the impact step has no vertical ramp to take
-                // up an accelerometer error along gravity (crate::strapdown3d).
-                g0: self.rest_gravity,
-                drift: self.options.drift,
-                tilt_correction: self.options.tilt_correction,
-                impact_step: self.options.impact_step,
-                impact_power: self.options.impact_power,
-            },
-        )?;
-        Ok(StrideModel {
-            start: i0,
-            end: i1,
-            sagittal,
-            spatial,
-            smoothed,
-        })
-    }
-
     /// The per-axis scale of a 3-D pass at sensitivity S.
     fn scale(&self, s: f64) -> [f64; 3] {
         match self.options.scaled_axes {
@@ -408,25 +337,6 @@ impl Gait {
             .unwrap_or(i)
     }
 
-    /// A stride's row at sensitivity S: its times, sagittal and 3-D displacement.
-    fn stride_row(&self, m: &StrideModel, sensitivity: f64) -> StrideRow {
-        let d2 = m.sagittal.displacement(sensitivity);
-        let d3 = m.spatial.displacement(self.scale(sensitivity));
-        StrideRow {
-            start_s: self.time_s(m.start),
-            end_s: self.time_s(m.end),
-            sagittal: Planar {
-                dx_m: d2.dx_m,
-                dz_m: d2.dz_m,
-            },
-            spatial: Spatial {
-                horizontal_m: d3.horizontal_m(),
-                dz_m: d3.d_m[2],
-                tilt_deg: d3.tilt_rad.map(f64::to_degrees),
-            },
-        }
-    }
-
     /// Reconstructs every stride at sensitivity S.
     pub fn reconstruct(&self, sensitivity: f64) -> Result<GaitReconstruction> {
         ensure_positive("sensitivity", sensitivity)?;
@@ -435,7 +345,7 @@ impl Gait {
         let strides: Vec<StrideRow> = self
             .anchors
             .par_windows(2)
-            .map(|a| Ok(self.stride_row(&self.window(a[0], a[1])?, sensitivity)))
+            .map(|a| self.stride_row_between(a[0], a[1], sensitivity))
             .collect::<Result<_>>()?;
         let total = |f: &dyn Fn(&StrideRow) -> (f64, f64)| {
             let (h, v) = strides

@@ -40,9 +40,9 @@ use super::windows::{
     TargetWindows, prepare_chains, refuse_missed_stances, refuse_outside, target_chains,
 };
 use super::{
-    ANCHOR_SEARCH_S, Gait, GaitOptions, RecordingFit, RecordingFitOptions, StrideModel,
-    WindowTarget, anchors_of, check_rest_gravity, implausible_warning, missed_stance_warning,
-    missed_stances, rest_gravity_of, stride_is_plausible,
+    ANCHOR_SEARCH_S, Gait, GaitOptions, RecordingFit, RecordingFitOptions, WindowTarget,
+    anchors_of, check_rest_gravity, implausible_warning, missed_stance_warning, missed_stances,
+    rest_gravity_of, stride_is_plausible,
 };
 use crate::error::{Error, Result, ensure_positive};
 use crate::recording::{ColumnMap, FileStamp, RecordingChunks};
@@ -372,16 +372,17 @@ fn prepare(
     })
 }
 
-/// Pass 2: the strides `pairs` (global anchors, sorted), each made as in memory
-/// ([`Gait::window`]) once its samples and the gravity window around its start are in the
-/// buffer, and handed to `take` with its pair.
+/// Pass 2: the strides `pairs` (global anchors, sorted), each handed to `take` with its pair,
+/// the buffer's [`Gait`] and its anchors in that buffer once its samples and the gravity window
+/// around its start are in it, to be made as in memory ([`Gait::window`],
+/// [`Gait::stride_row_between`]).
 fn prepare_strides(
     prepared: &Prepared,
     path: &Path,
     map: &ColumnMap,
     rows: usize,
     pairs: &[[usize; 2]],
-    mut take: impl FnMut([usize; 2], &Gait, StrideModel) -> Result<()>,
+    mut take: impl FnMut([usize; 2], &Gait, [usize; 2]) -> Result<()>,
 ) -> Result<()> {
     let whole = &prepared.gait;
     #[cfg(debug_assertions)]
@@ -427,8 +428,7 @@ fn prepare_strides(
                 // Fewer samples than pass 1 read (a file that changed without its stamp).
                 return Err(crate::recording::changed_while_reading(path));
             }
-            let model = gait.window(a - base, b - base)?;
-            take(pairs[k], &gait, model)?;
+            take(pairs[k], &gait, [a - base, b - base])?;
             k += 1;
         }
         buffer.gyro = std::mem::take(&mut gait.gyro);
@@ -475,12 +475,19 @@ pub fn stream_strides_at(
     let g = &prepared.gait;
     let pairs: Vec<[usize; 2]> = g.anchors.windows(2).map(|w| [w[0], w[1]]).collect();
     let mut strides = Vec::with_capacity(pairs.len());
-    prepare_strides(&prepared, path, map, rows, &pairs, |[a, b], gait, model| {
-        let mut row = gait.stride_row(&model, sensitivity);
-        (row.start_s, row.end_s) = (g.time_s(a), g.time_s(b));
-        strides.push(row);
-        Ok(())
-    })?;
+    prepare_strides(
+        &prepared,
+        path,
+        map,
+        rows,
+        &pairs,
+        |[a, b], gait, [i0, i1]| {
+            let mut row = gait.stride_row_between(i0, i1, sensitivity)?;
+            (row.start_s, row.end_s) = (g.time_s(a), g.time_s(b));
+            strides.push(row);
+            Ok(())
+        },
+    )?;
     let rows: Vec<[f64; 4]> = strides
         .iter()
         .map(|r| [r.start_s, r.end_s, r.spatial.horizontal_m, r.spatial.dz_m])
@@ -555,10 +562,17 @@ pub fn stream_fit(
     pairs.sort_unstable();
     pairs.dedup();
     let mut models = std::collections::HashMap::new();
-    prepare_strides(&prepared, path, map, rows, &pairs, |pair, _, model| {
-        models.insert(pair, model);
-        Ok(())
-    })?;
+    prepare_strides(
+        &prepared,
+        path,
+        map,
+        rows,
+        &pairs,
+        |pair, gait, [i0, i1]| {
+            models.insert(pair, gait.window(i0, i1)?);
+            Ok(())
+        },
+    )?;
     let (strides, chains) = prepare_chains(&chains, |a, b| {
         models
             .remove(&[a, b])

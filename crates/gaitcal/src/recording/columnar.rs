@@ -19,7 +19,7 @@ use crate::io::parquet::ParquetTable;
 /// A columnar file's kind.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Columnar {
-    /// Apache Parquet (`PAR1` at both ends).
+    /// Apache Parquet (`PAR1` first).
     Parquet,
     /// A NumPy array (`\x93NUMPY`), or a zip of them (`.npz`).
     Npy,
@@ -47,8 +47,8 @@ pub(crate) enum Table {
 }
 
 impl Table {
+    /// Opens `path` as a table of `kind` (its schema or header; no values yet).
     pub(crate) fn open(path: &Path, kind: Columnar) -> Result<Self> {
-        crate::io::check_size(path, crate::io::MAX_INPUT_BYTES)?;
         Ok(match kind {
             Columnar::Parquet => Self::Parquet(ParquetTable::open(path)?),
             Columnar::Npy => Self::Npy(NpyTable::open(path)?),
@@ -93,6 +93,8 @@ pub(crate) fn read_columnar(
     map: &ColumnMap,
     rate_hz: Option<f64>,
 ) -> Result<Recording> {
+    // Read whole, a columnar file is held to the CSV's bound (a larger one is read in chunks).
+    crate::io::check_size(path, crate::io::MAX_INPUT_BYTES)?;
     let table = Table::open(path, kind)?;
     let header = Location::file(path);
     let rows = table.rows();

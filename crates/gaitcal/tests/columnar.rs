@@ -288,3 +288,30 @@ fn a_columnar_files_faults_are_named() {
     let e = err(&text);
     assert!(e.contains("the type '<U8'"), "{e}");
 }
+
+/// Headers the fuzzer (`fuzz/fuzz_targets/columnar_files.rs`) and a review found: a shape that
+/// is not a tuple (`'shape': ),` made the reader slice a string backwards and panic), a shape
+/// whose product overflows, and a column count no recording has. Each is an error.
+#[test]
+fn corrupt_npy_headers_are_errors_not_panics() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = ColumnMap::of(Format::Pyshoe);
+    for (header, says) in [
+        ("'<f8'", "'shape': ).(40,)"),
+        ("[('timestamp_s', '<f8'), ('acc_x', '<f8')]", "'shape': ).(40,)"),
+        ("'<f8'", "'shape': (18446744073709551615, 7)"),
+        ("'<f8'", "'shape': (10, 10000000000)"),
+        ("[('a', '<f8'", "'shape': (3,)"),
+    ] {
+        let text = format!("{{'descr': {header}, 'fortran_order': False, {says}, }}");
+        let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+        bytes.extend_from_slice(&(text.len() as u16).to_le_bytes());
+        bytes.extend_from_slice(text.as_bytes());
+        bytes.extend_from_slice(&[0u8; 640]);
+        let path = dir.path().join("bad.npy");
+        std::fs::write(&path, &bytes).unwrap();
+        let e = read_recording(&path, &map, None).unwrap_err().to_string();
+        assert!(e.starts_with(&path.display().to_string()), "{e}");
+        assert!(RecordingChunks::open(&path, &map, None).is_err(), "{text}");
+    }
+}

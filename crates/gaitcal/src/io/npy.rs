@@ -15,6 +15,10 @@ use crate::error::{Error, Location, Result};
 /// The rows read at a time from a `.npy` file.
 const BLOCK_ROWS: usize = 1 << 16;
 
+/// The most columns a 2-D array may have: a recording has tens (a larger count is a corrupt
+/// header, refused before a name is made for each).
+const MAX_COLUMNS: usize = 1 << 16;
+
 /// One number type.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Dtype {
@@ -160,11 +164,12 @@ fn parse_header(text: &str, path: &Path) -> Result<Header> {
         Ok(text[at + k.len()..].trim_start())
     };
     let fortran = value_of("fortran_order")?.starts_with("True");
-    let shape_text = value_of("shape")?;
-    let shape_end = shape_text
-        .find(')')
+    let shape_text = value_of("shape")?
+        .strip_prefix('(')
+        .and_then(|t| t.split_once(')'))
+        .map(|(inside, _)| inside)
         .ok_or_else(|| bad(path, "the .npy shape is not a tuple"))?;
-    let shape: Vec<usize> = shape_text[1..shape_end]
+    let shape: Vec<usize> = shape_text
         .split(',')
         .map(str::trim)
         .filter(|s| !s.is_empty())
@@ -192,6 +197,24 @@ fn parse_header(text: &str, path: &Path) -> Result<Header> {
             [n, k] => (*n, *k),
             _ => return Err(unsupported(&format!("{} dimensions", shape.len()))),
         };
+        if cols > MAX_COLUMNS {
+            return Err(bad(
+                path,
+                format!(
+                    "the array has {cols} columns, over {MAX_COLUMNS}: not a recording (or a corrupt header)"
+                ),
+            ));
+        }
+        if rows
+            .checked_mul(cols)
+            .and_then(|v| v.checked_mul(dtype.size))
+            .is_none()
+        {
+            return Err(bad(
+                path,
+                "the .npy shape is beyond any file's size: a corrupt header",
+            ));
+        }
         let names = (0..cols).map(|j| j.to_string()).collect();
         let fields = (0..cols)
             .map(|j| Field {
@@ -215,8 +238,10 @@ fn parse_header(text: &str, path: &Path) -> Result<Header> {
         ));
     }
     // A structured array: [('name', '<f8'), ...], one dimension.
-    let list_end = descr
-        .find(']')
+    let list = descr
+        .strip_prefix('[')
+        .and_then(|t| t.split_once(']'))
+        .map(|(inside, _)| inside)
         .ok_or_else(|| unsupported("a type gaitcal cannot parse"))?;
     let [rows] = shape.as_slice() else {
         return Err(unsupported(&format!(
@@ -225,7 +250,7 @@ fn parse_header(text: &str, path: &Path) -> Result<Header> {
         )));
     };
     let (mut names, mut fields, mut offset) = (Vec::new(), Vec::new(), 0);
-    for item in descr[1..list_end]
+    for item in list
         .split(')')
         .map(|s| s.trim_start_matches([',', ' ', '(']))
     {

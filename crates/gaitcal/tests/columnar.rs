@@ -298,7 +298,10 @@ fn corrupt_npy_headers_are_errors_not_panics() {
     let map = ColumnMap::of(Format::Pyshoe);
     for (header, says) in [
         ("'<f8'", "'shape': ).(40,)"),
-        ("[('timestamp_s', '<f8'), ('acc_x', '<f8')]", "'shape': ).(40,)"),
+        (
+            "[('timestamp_s', '<f8'), ('acc_x', '<f8')]",
+            "'shape': ).(40,)",
+        ),
         ("'<f8'", "'shape': (18446744073709551615, 7)"),
         ("'<f8'", "'shape': (10, 10000000000)"),
         ("[('a', '<f8'", "'shape': (3,)"),
@@ -313,5 +316,27 @@ fn corrupt_npy_headers_are_errors_not_panics() {
         let e = read_recording(&path, &map, None).unwrap_err().to_string();
         assert!(e.starts_with(&path.display().to_string()), "{e}");
         assert!(RecordingChunks::open(&path, &map, None).is_err(), "{text}");
+    }
+}
+
+/// A Parquet footer whose column chunk starts at a negative offset (found by the fuzzer,
+/// `fixtures/fuzz/parquet_negative_column_offset.parquet`): the parquet crate asserts on it, so
+/// gaitcal checks every chunk against the file first and names the file.
+#[test]
+fn a_parquet_chunk_outside_the_file_is_an_error_not_a_panic() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/fuzz/parquet_negative_column_offset.parquet");
+    // By position, so that the columns are found and read (by name, none is).
+    let mut map = ColumnMap::of(Format::Pyshoe);
+    for (k, (_, source)) in map.entries.iter_mut().enumerate() {
+        source.column = format!("#{k}");
+    }
+    for rate in [None, Some(200.0)] {
+        let e = read_recording(&path, &map, rate).unwrap_err().to_string();
+        assert!(
+            e.contains("cannot read it as Parquet") && e.contains("outside the file"),
+            "{e}"
+        );
+        assert!(RecordingChunks::open(&path, &map, rate).is_err());
     }
 }

@@ -34,7 +34,34 @@ impl ParquetTable {
             path: path.to_path_buf(),
             source,
         })?;
+        let file_len = file.metadata().map(|m| m.len()).unwrap_or(0);
         let reader = SerializedFileReader::new(file).map_err(|e| failed(path, None, &e))?;
+        // Each column chunk must lie inside the file: the parquet crate asserts (panics) on a
+        // negative offset or size, which only a corrupt footer holds (found by fuzzing).
+        for (g, rg) in reader.metadata().row_groups().iter().enumerate() {
+            for (c, col) in rg.columns().iter().enumerate() {
+                let start = col
+                    .dictionary_page_offset()
+                    .unwrap_or(col.data_page_offset());
+                let inside = u64::try_from(start)
+                    .ok()
+                    .zip(u64::try_from(col.compressed_size()).ok())
+                    .and_then(|(s, n)| s.checked_add(n))
+                    .is_some_and(|end| end <= file_len);
+                if !inside {
+                    return Err(failed(
+                        path,
+                        None,
+                        &format!(
+                            "column chunk {} of row group {} lies outside the file (a corrupt \
+                             footer)",
+                            c + 1,
+                            g + 1
+                        ),
+                    ));
+                }
+            }
+        }
         let schema = reader.metadata().file_metadata().schema_descr();
         let names = schema.columns().iter().map(|c| c.path().string()).collect();
         Ok(Self {

@@ -11,9 +11,10 @@ use crate::zupt::{ZuptOptions, ZuptSmoother};
 impl Gait {
     /// The three models of the window `i0..=i1`: sagittal, ZUPT-smoothed and 3-D.
     pub(super) fn window(&self, i0: usize, i1: usize) -> Result<StrideModel> {
-        let sagittal = self.sagittal_model(i0, i1)?;
-        let smoothed = self.smoothed_model(i0, i1)?;
-        let spatial = self.spatial_model(i0, i1)?;
+        let w = self.stride_window(i0, i1);
+        let sagittal = self.sagittal_model(&w)?;
+        let smoothed = self.smoothed_model(&w)?;
+        let spatial = self.spatial_model(&w)?;
         Ok(StrideModel {
             start: i0,
             end: i1,
@@ -31,7 +32,8 @@ impl Gait {
         i1: usize,
         sensitivity: f64,
     ) -> Result<StrideRow> {
-        let (sagittal, spatial) = (self.sagittal_model(i0, i1)?, self.spatial_model(i0, i1)?);
+        let w = self.stride_window(i0, i1);
+        let (sagittal, spatial) = (self.sagittal_model(&w)?, self.spatial_model(&w)?);
         let d2 = sagittal.displacement(sensitivity);
         let d3 = spatial.displacement(self.scale(sensitivity));
         Ok(StrideRow {
@@ -49,26 +51,26 @@ impl Gait {
         })
     }
 
-    /// The window's gyroscope and accelerometer samples.
-    fn samples(&self, i0: usize, i1: usize) -> ([&[f64]; 3], [&[f64]; 3]) {
+    /// What every model of the window `i0..=i1` is built from, found once.
+    fn stride_window(&self, i0: usize, i1: usize) -> StrideWindow<'_> {
         let w = i0..i1 + 1;
-        (
-            [0, 1, 2].map(|k| &self.gyro[k][w.clone()]),
-            [0, 1, 2].map(|k| &self.acc[k][w.clone()]),
-        )
+        StrideWindow {
+            gyro: [0, 1, 2].map(|k| &self.gyro[k][w.clone()]),
+            acc: [0, 1, 2].map(|k| &self.acc[k][w.clone()]),
+            gravity: self.gravity_at(i0),
+            rest: [self.rest_after(i0, i1), self.rest_before(i1, i0)],
+        }
     }
 
     /// The sagittal strapdown of the window, from θ₀ of the gravity around its start.
-    fn sagittal_model(&self, i0: usize, i1: usize) -> Result<Strapdown> {
-        let f0 = self.gravity_at(i0);
-        let (gyro, acc) = self.samples(i0, i1);
-        let pitch_rate: Vec<f64> = gyro[1].iter().map(|v| -v).collect();
+    fn sagittal_model(&self, w: &StrideWindow<'_>) -> Result<Strapdown> {
+        let pitch_rate: Vec<f64> = w.gyro[1].iter().map(|v| -v).collect();
         Strapdown::new(
             &pitch_rate,
-            acc[0],
-            acc[2],
+            w.acc[0],
+            w.acc[2],
             self.rate_hz,
-            f0[0].atan2(f0[2]),
+            w.gravity[0].atan2(w.gravity[2]),
             StrapdownOptions {
                 g0: self.options.g0,
                 drift: self.options.drift,
@@ -76,20 +78,14 @@ impl Gait {
         )
     }
 
-    /// The window's rest at each end (samples).
-    fn rest_at_ends(&self, i0: usize, i1: usize) -> [usize; 2] {
-        [self.rest_after(i0, i1), self.rest_before(i1, i0)]
-    }
-
     /// The ZUPT-aided smoother of the window.
-    fn smoothed_model(&self, i0: usize, i1: usize) -> Result<ZuptSmoother> {
-        let (gyro, acc) = self.samples(i0, i1);
+    fn smoothed_model(&self, w: &StrideWindow<'_>) -> Result<ZuptSmoother> {
         ZuptSmoother::new(
-            gyro,
-            acc,
+            w.gyro,
+            w.acc,
             self.rate_hz,
-            self.gravity_at(i0),
-            self.rest_at_ends(i0, i1),
+            w.gravity,
+            w.rest,
             ZuptOptions {
                 g0: self.rest_gravity,
                 ..self.options.zupt
@@ -98,14 +94,13 @@ impl Gait {
     }
 
     /// The 3-D strapdown of the window.
-    fn spatial_model(&self, i0: usize, i1: usize) -> Result<Strapdown3d> {
-        let (gyro, acc) = self.samples(i0, i1);
+    fn spatial_model(&self, w: &StrideWindow<'_>) -> Result<Strapdown3d> {
         Strapdown3d::new(
-            gyro,
-            acc,
+            w.gyro,
+            w.acc,
             self.rate_hz,
-            self.gravity_at(i0),
-            self.rest_at_ends(i0, i1),
+            w.gravity,
+            w.rest,
             Strapdown3dOptions {
                 // Gravity as the stances read it: the impact step has no vertical ramp to take
                 // up an accelerometer error along gravity (crate::strapdown3d).
@@ -117,4 +112,13 @@ impl Gait {
             },
         )
     }
+}
+
+/// A stride's samples, the specific force around its start, and its rest at each end
+/// (samples), as its models take them.
+struct StrideWindow<'a> {
+    gyro: [&'a [f64]; 3],
+    acc: [&'a [f64]; 3],
+    gravity: [f64; 3],
+    rest: [usize; 2],
 }

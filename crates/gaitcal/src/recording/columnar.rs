@@ -175,9 +175,9 @@ impl ColumnarCursor {
         })
     }
 
-    /// The next at most `rows` new rows (at least one) and the recording `parse` makes of
-    /// them, the carried row first (the caller drops it: the bool is whether there is one);
-    /// None at the end.
+    /// The next at most `rows` new rows (at least one), the carried row first (the caller
+    /// drops it from the recording made of them: the bool is whether there is one); None at
+    /// the end.
     pub(crate) fn next_rows(&mut self, rows: usize) -> Result<Option<(ChunkRows, bool)>> {
         let picked: Vec<usize> = self.wide.picked.iter().map(|p| p.0).collect();
         let mut columns: Vec<Vec<f64>> = vec![Vec::new(); picked.len()];

@@ -101,15 +101,24 @@ pub(crate) fn read_columnar(
     super::at_rate(rate_hz, path, |rate| {
         let plan = plan_columns(table.names(), &header, map, rate)?;
         let picked: Vec<usize> = plan.picked.iter().map(|p| p.0).collect();
-        let mut values: Vec<Vec<f64>> = vec![Vec::new(); picked.len()];
+        let mut values: Vec<Vec<f64>> = Vec::new();
         let mut first_row = 0;
         for block in 0..table.blocks() {
             let got = table.read_block(block, &picked, first_row)?;
             first_row += got.first().map_or(0, Vec::len);
+            if values.is_empty() {
+                // The first block's vectors become the columns, grown once to the file's rows.
+                values = got;
+                values
+                    .iter_mut()
+                    .for_each(|v| v.reserve_exact(rows.saturating_sub(v.len())));
+                continue;
+            }
             for (all, more) in values.iter_mut().zip(got) {
                 all.extend(more);
             }
         }
+        values.resize(picked.len(), Vec::new());
         check_rows(path, &values, rows)?;
         let lines: Vec<u64> = (1..=rows as u64).collect();
         assemble(path, rate, plan, values, &lines, header.clone())

@@ -58,11 +58,12 @@ pub(crate) struct PeriodEstimator {
     recent: Vec<f64>,
     head: usize,
     max_lag: usize,
-    /// Σ x_i·x_{i+l}, Σ x_i, Σ x_{i+l} and the count of pairs, per lag l.
+    /// Σ x_i·x_{i+l} and Σ x_{i+l} per lag l. The pairs' count is `n − l`, and Σ x_i over them
+    /// is the running total after `n − l` samples, whose bits `totals` keeps as `recent` keeps
+    /// the samples: the newest first, each written twice.
     sxy: Vec<f64>,
-    sx: Vec<f64>,
     sy: Vec<f64>,
-    pairs: Vec<f64>,
+    totals: Vec<f64>,
     sum: f64,
     sum2: f64,
     n: f64,
@@ -84,9 +85,8 @@ impl PeriodEstimator {
             head: 0,
             max_lag,
             sxy: vec![0.0; max_lag + 1],
-            sx: vec![0.0; max_lag + 1],
             sy: vec![0.0; max_lag + 1],
-            pairs: vec![0.0; max_lag + 1],
+            totals: vec![0.0; 2 * (max_lag + 1)],
             sum: 0.0,
             sum2: 0.0,
             n: 0.0,
@@ -114,19 +114,12 @@ impl PeriodEstimator {
         let seen = (self.n as usize + 1).min(m);
         let window = &self.recent[self.head..self.head + seen];
         // Each lag's sums are added to in the same order as one sample at a time would.
-        for ((((x, sxy), sx), sy), pairs) in window
-            .iter()
-            .zip(&mut self.sxy)
-            .zip(&mut self.sx)
-            .zip(&mut self.sy)
-            .zip(&mut self.pairs)
-        {
+        for ((x, sxy), sy) in window.iter().zip(&mut self.sxy).zip(&mut self.sy) {
             *sxy += x * y;
-            *sx += x;
             *sy += y;
-            *pairs += 1.0;
         }
         self.sum += y;
+        (self.totals[self.head], self.totals[self.head + m]) = (self.sum, self.sum);
         self.sum2 += y * y;
         self.n += 1.0;
     }
@@ -141,11 +134,12 @@ impl PeriodEstimator {
         }
         let r: Vec<f64> = (0..=self.max_lag)
             .map(|l| {
-                let c = self.pairs[l];
+                let c = (self.n - l as f64).max(0.0);
                 if c < 2.0 {
                     return f64::NAN;
                 }
-                (self.sxy[l] / c - (self.sx[l] / c) * (self.sy[l] / c)) / var
+                let sx = self.totals[self.head + l];
+                (self.sxy[l] / c - (sx / c) * (self.sy[l] / c)) / var
             })
             .collect();
         let lo = ((FASTEST_STRIDE_S * self.rate_hz).floor() as usize).max(1);

@@ -124,24 +124,27 @@ pub(crate) fn shoe_statistic(
     let w = ((config.window_s * rate_hz).round() as usize).clamp(1, n.max(1));
     let half = w / 2;
     let (va, vw) = (acc_sd_mps2.powi(2), gyro_sd_dps.to_radians().powi(2));
+    let [ax, ay, az] = [&acc[0][..n], &acc[1][..n], &acc[2][..n]];
+    // The gyroscope's term of each sample does not depend on the window: once a sample.
+    let turn: Vec<f64> = (0..n)
+        .map(|i| (gyro[0][i] * gyro[0][i] + gyro[1][i] * gyro[1][i] + gyro[2][i] * gyro[2][i]) / vw)
+        .collect();
     (0..n)
         .map(|k| {
             let (lo, hi) = (k.saturating_sub(half), (k + w - half).min(n));
-            let m = lo..hi;
-            let len = m.len() as f64;
-            let mean = [0, 1, 2].map(|a| acc[a][m.clone()].iter().sum::<f64>() / len);
+            let len = (hi - lo) as f64;
+            let mean = [ax, ay, az].map(|a| a[lo..hi].iter().sum::<f64>() / len);
             let norm = (mean[0] * mean[0] + mean[1] * mean[1] + mean[2] * mean[2]).sqrt();
             if norm == 0.0 {
                 return f64::INFINITY;
             }
             let up = mean.map(|v| g0 * v / norm);
-            m.map(|i| {
-                let da: f64 = (0..3).map(|a| (acc[a][i] - up[a]).powi(2)).sum();
-                let dw: f64 = (0..3).map(|a| gyro[a][i].powi(2)).sum();
-                da / va + dw / vw
-            })
-            .sum::<f64>()
-                / len
+            let mut total = -0.0;
+            for i in lo..hi {
+                let (dx, dy, dz) = (ax[i] - up[0], ay[i] - up[1], az[i] - up[2]);
+                total += (dx * dx + dy * dy + dz * dz) / va + turn[i];
+            }
+            total / len
         })
         .collect()
 }

@@ -25,20 +25,22 @@ pub(crate) fn butter_lowpass<'py>(
 }
 
 /// Zero-phase Butterworth low-pass: equals
-/// scipy.signal.filtfilt(*scipy.signal.butter(order, cutoff_hz, fs=fs), x) for padding="scipy";
+/// scipy.signal.filtfilt(*scipy.signal.butter(order, cutoff_hz, fs=fs), x) for padding="scipy"
+/// (cutoff_hz None: the paper's cut-off, gaitcal's default);
 /// padding="matlab" pads 6 samples as Matlab's filtfilt.
 #[pyfunction]
-#[pyo3(signature = (x, fs, cutoff_hz = 15.0, order = 2, padding = "scipy"))]
+#[pyo3(signature = (x, fs, cutoff_hz = None, order = 2, padding = "scipy"))]
 pub(crate) fn filtfilt<'py>(
     py: Python<'py>,
     x: &Bound<'_, PyAny>,
     fs: f64,
-    cutoff_hz: f64,
+    cutoff_hz: Option<f64>,
     #[pyo3(from_py_with = crate::arrays::count)] order: usize,
     padding: &str,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let padding: Padding = parse(py, padding)?;
-    let c = filter::butter_lowpass_order(order, cutoff_hz, fs).py(py)?;
+    let c = filter::butter_lowpass_order(order, cutoff_hz.unwrap_or(filter::PAPER_CUTOFF_HZ), fs)
+        .py(py)?;
     let x = floats(x, "x")?;
     let x = x.as_slice();
     let y = py.detach(|| filter::filtfilt(x, &c, padding)).py(py)?;

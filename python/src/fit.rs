@@ -143,7 +143,7 @@ impl gaitcal::trial::TrialSource for Items {
 /// find what was asked (`FitReport.converged` is False) it raises `FitError`, the report
 /// attached as `report`; `strict=False` returns the report instead.
 #[pyfunction]
-#[pyo3(signature = (trials, height = None, distance = None, zero_velocity = false, rates = None, bracket = None, sensor = None, *, stop_at_error = None, min_converged = None, cutoff_hz = 15.0, padding = "scipy", drift = "linear", rate_hz = None, jobs = 1, strict = true))]
+#[pyo3(signature = (trials, height = None, distance = None, zero_velocity = false, rates = None, bracket = None, sensor = None, *, stop_at_error = None, min_converged = None, cutoff_hz = None, padding = "scipy", drift = "linear", rate_hz = None, jobs = 1, strict = true))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn fit(
     py: Python<'_>,
@@ -156,7 +156,7 @@ pub(crate) fn fit(
     sensor: Option<&Bound<'_, PyAny>>,
     stop_at_error: Option<f64>,
     #[pyo3(from_py_with = crate::arrays::optional_count)] min_converged: Option<usize>,
-    cutoff_hz: f64,
+    cutoff_hz: Option<f64>,
     padding: &str,
     drift: &str,
     rate_hz: Option<f64>,
@@ -210,7 +210,7 @@ pub(crate) fn fit(
         min_converged,
         drift: parse(py, drift)?,
         prepare: PrepareOptions {
-            cutoff_hz,
+            cutoff_hz: cutoff_hz.unwrap_or(PrepareOptions::default().cutoff_hz),
             padding: parse(py, padding)?,
             ..PrepareOptions::default()
         },

@@ -190,8 +190,8 @@ pub(crate) fn update_sensor_temperature<'py>(
 /// and 3×3 matrices, as `Recording.calibrated` takes it) and the checks on the session.
 #[pyfunction]
 #[pyo3(
-    signature = (path, sections, *, format = "imucal", rate_hz = None, angle_deg = -360.0, g0 = 9.80665),
-    text_signature = "(path, sections, *, format='imucal', rate_hz=None, angle_deg=-360.0, g0=9.80665)"
+    signature = (path, sections, *, format = "imucal", rate_hz = None, angle_deg = -360.0, g0 = None),
+    text_signature = "(path, sections, *, format='imucal', rate_hz=None, angle_deg=-360.0, g0=None)"
 )]
 pub(crate) fn calibrate_ferraris<'py>(
     py: Python<'py>,
@@ -200,12 +200,19 @@ pub(crate) fn calibrate_ferraris<'py>(
     format: &str,
     rate_hz: Option<f64>,
     angle_deg: f64,
-    g0: f64,
+    g0: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let format = parse(py, format)?;
     let r = py
         .detach(|| {
-            update::calibrate_session_ferraris(&path, format, rate_hz, &sections, angle_deg, g0)
+            update::calibrate_session_ferraris(
+                &path,
+                format,
+                rate_hz,
+                &sections,
+                angle_deg,
+                g0.unwrap_or(gaitcal::units::STANDARD_GRAVITY),
+            )
         })
         .py(py)?;
     crate::errors::warn_all(py, &r.warnings)?;

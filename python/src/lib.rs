@@ -15,6 +15,7 @@
 //! | `lab`, `simulate` | the lab calibrations and the simulators |
 
 use pyo3::prelude::*;
+use pyo3::types::PyCFunction;
 
 mod arrays;
 mod errors;
@@ -22,6 +23,7 @@ mod filter;
 mod fit;
 mod frames;
 mod lab;
+mod options;
 mod recording;
 mod sensor;
 mod simulate;
@@ -29,6 +31,13 @@ mod strapdown;
 mod strides;
 mod study;
 mod trial;
+
+/// Registers one of the study's internal steps (which `gaitcal.dask` calls) as an attribute,
+/// out of the module's `__all__`: `add_function` puts a name in `__all__`, which is the one
+/// list of the public names (the package's `__all__` is built from it).
+fn internal(m: &Bound<'_, PyModule>, f: Bound<'_, PyCFunction>) -> PyResult<()> {
+    m.setattr(f.getattr("__name__")?.extract::<String>()?, f)
+}
 
 #[pymodule]
 fn _gaitcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -67,11 +76,11 @@ fn _gaitcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<strides::PyStairsReport>()?;
     m.add_class::<study::PyStudyReport>()?;
     m.add_function(wrap_pyfunction!(study::fit_study, m)?)?;
-    m.add_function(wrap_pyfunction!(study::_study_rows, m)?)?;
-    m.add_function(wrap_pyfunction!(study::_study_fit_row, m)?)?;
-    m.add_function(wrap_pyfunction!(study::_study_plan, m)?)?;
-    m.add_function(wrap_pyfunction!(study::_study_evaluate_row, m)?)?;
-    m.add_function(wrap_pyfunction!(study::_study_assemble, m)?)?;
+    internal(m, wrap_pyfunction!(study::_study_rows, m)?)?;
+    internal(m, wrap_pyfunction!(study::_study_fit_row, m)?)?;
+    internal(m, wrap_pyfunction!(study::_study_plan, m)?)?;
+    internal(m, wrap_pyfunction!(study::_study_evaluate_row, m)?)?;
+    internal(m, wrap_pyfunction!(study::_study_assemble, m)?)?;
     m.add_function(wrap_pyfunction!(trial::read_trial, m)?)?;
     m.add_function(wrap_pyfunction!(trial::track, m)?)?;
     m.add_function(wrap_pyfunction!(strapdown::strapdown, m)?)?;

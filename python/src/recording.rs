@@ -243,7 +243,7 @@ pub(crate) fn column_map(
 /// the rate is the first chunk's time column's). A dict (the CLI's `gaitcal strides --json`);
 /// every warning is also issued as a `GaitcalWarning`.
 #[pyfunction]
-#[pyo3(signature = (path, format = "six-axis", map = None, rate_hz = None, header_rows = None, *, chunk_samples = None, stance_dps = None, detector = "shoe", tilt_correction = true, impact_step = true, drift = "linear", rhythm = true, g0 = 9.80665))]
+#[pyo3(signature = (path, format = "six-axis", map = None, rate_hz = None, header_rows = None, *, chunk_samples = None, stance_dps = None, detector = "shoe", tilt_correction = true, impact_step = true, drift = "linear", rhythm = true, g0 = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn stream_strides<'py>(
     py: Python<'py>,
@@ -259,10 +259,10 @@ pub(crate) fn stream_strides<'py>(
     impact_step: bool,
     drift: &str,
     rhythm: bool,
-    g0: f64,
+    g0: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let m = column_map(py, format, map, header_rows)?;
-    let options = crate::strides::gait_options(
+    let options = crate::options::gait_options(
         py,
         None,
         stance_dps,

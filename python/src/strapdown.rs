@@ -128,9 +128,9 @@ impl PyTrajectory {
 /// at both ends; or "none"), p = ∫v, every integral the cumulative trapezoid.
 ///
 /// omega_radps: pitch rate (rad/s); fx_mps2, fz_mps2: specific force (m/s²); fs: rate (Hz);
-/// theta0: initial pitch (rad); g0: gravity (m/s²).
+/// theta0: initial pitch (rad); g0: gravity (m/s²), None for standard gravity.
 #[pyfunction]
-#[pyo3(signature = (omega_radps, fx_mps2, fz_mps2, fs, theta0 = 0.0, drift = "linear", g0 = 9.80665))]
+#[pyo3(signature = (omega_radps, fx_mps2, fz_mps2, fs, theta0 = 0.0, drift = "linear", g0 = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn strapdown(
     py: Python<'_>,
@@ -140,7 +140,7 @@ pub(crate) fn strapdown(
     fs: f64,
     theta0: f64,
     drift: &str,
-    g0: f64,
+    g0: Option<f64>,
 ) -> PyResult<PyTrajectory> {
     let drift: Drift = parse(py, drift)?;
     let (w, fx, fz) = (
@@ -149,7 +149,10 @@ pub(crate) fn strapdown(
         floats(fz_mps2, "fz_mps2")?,
     );
     let (w, fx, fz) = (w.as_slice(), fx.as_slice(), fz.as_slice());
-    let options = StrapdownOptions { g0, drift };
+    let options = StrapdownOptions {
+        g0: g0.unwrap_or(StrapdownOptions::default().g0),
+        drift,
+    };
     PyTrajectory::fill(py, w.len(), |out| {
         gaitcal::strapdown::strapdown_into(w, fx, fz, fs, theta0, options, out)
     })
@@ -167,7 +170,7 @@ pub(crate) struct PyStrapdown {
 #[pymethods]
 impl PyStrapdown {
     #[new]
-    #[pyo3(signature = (rate, fx_mps2, fz_mps2, fs, theta0 = 0.0, drift = "linear", g0 = 9.80665))]
+    #[pyo3(signature = (rate, fx_mps2, fz_mps2, fs, theta0 = 0.0, drift = "linear", g0 = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -177,7 +180,7 @@ impl PyStrapdown {
         fs: f64,
         theta0: f64,
         drift: &str,
-        g0: f64,
+        g0: Option<f64>,
     ) -> PyResult<Self> {
         let drift: Drift = parse(py, drift)?;
         let (w, fx, fz) = (
@@ -194,7 +197,10 @@ impl PyStrapdown {
                     fz,
                     fs,
                     theta0,
-                    StrapdownOptions { g0, drift },
+                    StrapdownOptions {
+                        g0: g0.unwrap_or(StrapdownOptions::default().g0),
+                        drift,
+                    },
                 )
             })
             .py(py)?;

@@ -6,8 +6,8 @@ use std::path::PathBuf;
 
 use gaitcal::stairs::{RecordingStairsReport, StairGeometry, climb_recording};
 use gaitcal::strides::{
-    DEFAULT_RECORDING_BRACKET, GaitOptions, RecordingFit, RecordingFitOptions, StanceConfig,
-    WindowTarget, calibrate_recording, read_targets, window_target,
+    DEFAULT_RECORDING_BRACKET, RecordingFit, RecordingFitOptions, WindowTarget,
+    calibrate_recording, read_targets, window_target,
 };
 use gaitcal::study::ImuFile;
 use pyo3::exceptions::PyTypeError;
@@ -15,6 +15,7 @@ use pyo3::prelude::*;
 
 use crate::arrays::{parse, to_dict};
 use crate::errors::{IntoPy, ParameterError, fit_failed, warn_all};
+use crate::options::gait_options;
 use crate::recording::PyRecording;
 
 /// What a `sensor=` file (gaitcal.imu6.v1 or v2) makes of a recording: the recording through
@@ -55,39 +56,6 @@ impl InUse {
     }
 }
 
-/// The stride pipeline's options, from the keyword arguments both functions share.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn gait_options(
-    py: Python<'_>,
-    cutoff_hz: Option<f64>,
-    stance_dps: Option<f64>,
-    detector: &str,
-    axes: &str,
-    tilt_correction: bool,
-    impact_step: bool,
-    drift: &str,
-    rhythm: bool,
-    allow_missed_stances: bool,
-    g0: f64,
-) -> PyResult<GaitOptions> {
-    let base: StanceConfig = parse(py, detector)?;
-    Ok(GaitOptions {
-        cutoff_hz,
-        stance: StanceConfig {
-            gyro_dps: stance_dps.unwrap_or(base.gyro_dps),
-            rhythm,
-            ..base
-        },
-        allow_missed_stances,
-        scaled_axes: parse(py, axes)?,
-        tilt_correction,
-        impact_step,
-        drift: parse(py, drift)?,
-        g0,
-        ..GaitOptions::default()
-    })
-}
-
 /// Reconstructs a recording stride by stride at `sensitivity` (recorded/true rate, default 1;
 /// or the in-use S of a `sensor=` file, gaitcal.imu6.v2, on its axes), in 3-D and in the
 /// sagittal plane: a dict with the strides and both totals, the accelerometer check in
@@ -100,7 +68,7 @@ pub(crate) fn gait_options(
 /// only). The dict holds every stance's interval, each stride's temporal parameters and the
 /// `gait` summary. Every warning is also issued through `warnings.warn` as a `GaitcalWarning`.
 #[pyfunction]
-#[pyo3(signature = (recording, sensitivity = None, *, sensor = None, rise_m = None, risers = None, correct_accel = false, cutoff_hz = None, stance_dps = None, detector = "shoe", axes = None, tilt_correction = true, impact_step = true, drift = "linear", rhythm = true, g0 = 9.80665))]
+#[pyo3(signature = (recording, sensitivity = None, *, sensor = None, rise_m = None, risers = None, correct_accel = false, cutoff_hz = None, stance_dps = None, detector = "shoe", axes = None, tilt_correction = true, impact_step = true, drift = "linear", rhythm = true, g0 = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn reconstruct_strides(
     py: Python<'_>,
@@ -118,7 +86,7 @@ pub fn reconstruct_strides(
     impact_step: bool,
     drift: &str,
     rhythm: bool,
-    g0: f64,
+    g0: Option<f64>,
 ) -> PyResult<PyStairsReport> {
     let mut options = gait_options(
         py,
@@ -219,7 +187,7 @@ pub(crate) fn targets_arg(
 /// `report`; `strict=False` returns the dict instead. Every warning is also issued through
 /// `warnings.warn` as a `GaitcalWarning`.
 #[pyfunction]
-#[pyo3(signature = (recording, targets = None, *, total_height = None, total_distance = None, sensor = None, method = "3d", axes = None, bracket = None, cutoff_hz = None, stance_dps = None, detector = "shoe", tilt_correction = true, impact_step = true, drift = "linear", rhythm = true, allow_missed_stances = false, g0 = 9.80665, strict = true))]
+#[pyo3(signature = (recording, targets = None, *, total_height = None, total_distance = None, sensor = None, method = "3d", axes = None, bracket = None, cutoff_hz = None, stance_dps = None, detector = "shoe", tilt_correction = true, impact_step = true, drift = "linear", rhythm = true, allow_missed_stances = false, g0 = None, strict = true))]
 #[allow(clippy::too_many_arguments)]
 pub fn fit_recording<'py>(
     py: Python<'py>,
@@ -239,7 +207,7 @@ pub fn fit_recording<'py>(
     drift: &str,
     rhythm: bool,
     allow_missed_stances: bool,
-    g0: f64,
+    g0: Option<f64>,
     strict: bool,
 ) -> PyResult<PyRecordingFitReport> {
     let in_use = InUse::of(py, recording, sensor, None, axes)?;
@@ -291,7 +259,7 @@ fn fit_report(py: Python<'_>, fit: RecordingFit, strict: bool) -> PyResult<PyRec
 /// of `fit_recording(read_recording(path, ...), targets)`, keeping only the strides the targets
 /// cover (the CLI's `gaitcal fit REC --targets T --stream`). Whole-recording totals are refused.
 #[pyfunction]
-#[pyo3(signature = (path, targets, format = "six-axis", map = None, rate_hz = None, header_rows = None, *, chunk_samples = None, method = "3d", axes = "pitch", bracket = None, stance_dps = None, detector = "shoe", tilt_correction = true, impact_step = true, drift = "linear", rhythm = true, allow_missed_stances = false, g0 = 9.80665, strict = true))]
+#[pyo3(signature = (path, targets, format = "six-axis", map = None, rate_hz = None, header_rows = None, *, chunk_samples = None, method = "3d", axes = "pitch", bracket = None, stance_dps = None, detector = "shoe", tilt_correction = true, impact_step = true, drift = "linear", rhythm = true, allow_missed_stances = false, g0 = None, strict = true))]
 #[allow(clippy::too_many_arguments)]
 pub fn stream_fit<'py>(
     py: Python<'py>,
@@ -312,7 +280,7 @@ pub fn stream_fit<'py>(
     drift: &str,
     rhythm: bool,
     allow_missed_stances: bool,
-    g0: f64,
+    g0: Option<f64>,
     strict: bool,
 ) -> PyResult<PyRecordingFitReport> {
     let m = crate::recording::column_map(py, format, map, header_rows)?;

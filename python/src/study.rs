@@ -84,7 +84,7 @@ fn study_options(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult
     let flag = |key: &str, default: bool| -> PyResult<bool> {
         Ok(get::<bool>(kw, key)?.unwrap_or(default))
     };
-    let gait = crate::strides::gait_options(
+    let gait = crate::options::gait_options(
         py,
         get(kw, "cutoff_hz")?,
         get(kw, "stance_dps")?,
@@ -95,7 +95,7 @@ fn study_options(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult
         &text("drift", "linear")?,
         flag("rhythm", true)?,
         flag("allow_missed_stances", false)?,
-        get(kw, "g0")?.unwrap_or(gaitcal::units::STANDARD_GRAVITY),
+        get(kw, "g0")?,
     )?;
     let sensor: Option<PathBuf> = get(kw, "sensor")?;
     Ok(StudyOptions {

@@ -168,7 +168,7 @@ pub(crate) fn read_trial(
 /// dict or Sensor) overrides the trial's own; with `csv=PATH` the trajectory
 /// (`time_s,theta_deg,vx_mps,vz_mps,x_m,z_m`) is written there too, atomically.
 #[pyfunction]
-#[pyo3(signature = (trial, sensitivity, sensor = None, *, decimate_to = None, cutoff_hz = 15.0, padding = "scipy", drift = "linear", g0 = 9.80665, rate_hz = None, csv = None))]
+#[pyo3(signature = (trial, sensitivity, sensor = None, *, decimate_to = None, cutoff_hz = None, padding = "scipy", drift = "linear", g0 = None, rate_hz = None, csv = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn track<'py>(
     py: Python<'py>,
@@ -176,10 +176,10 @@ pub(crate) fn track<'py>(
     sensitivity: f64,
     sensor: Option<&Bound<'py, PyAny>>,
     decimate_to: Option<f64>,
-    cutoff_hz: f64,
+    cutoff_hz: Option<f64>,
     padding: &str,
     drift: &str,
-    g0: f64,
+    g0: Option<f64>,
     rate_hz: Option<f64>,
     csv: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyAny>> {
@@ -207,11 +207,12 @@ pub(crate) fn track<'py>(
         gaitcal::io::check_output_apart(out, &inputs).py(py)?;
     }
     let sensor = sensor_arg(py, sensor)?.or(attached).unwrap_or_default();
+    let defaults = PrepareOptions::default();
     let options = PrepareOptions {
-        cutoff_hz,
+        cutoff_hz: cutoff_hz.unwrap_or(defaults.cutoff_hz),
         padding: parse(py, padding)?,
-        g0,
-        ..PrepareOptions::default()
+        g0: g0.unwrap_or(defaults.g0),
+        ..defaults
     };
     let drift = parse(py, drift)?;
     let t = py

@@ -161,14 +161,10 @@ impl PipelineArgs {
     pub fn gait_options(&self) -> Result<GaitOptions, Failure> {
         Ok(GaitOptions {
             cutoff_hz: self.cutoff,
-            stance: {
-                let detector = self.detector.unwrap_or_default();
-                StanceConfig {
-                    gyro_dps: self.stance_dps.unwrap_or(detector.gyro_dps),
-                    rhythm: detector.rhythm && !self.no_rhythm,
-                    ..detector
-                }
-            },
+            stance: self
+                .detector
+                .unwrap_or_default()
+                .with(self.stance_dps, !self.no_rhythm),
             g0: self.g0,
             drift: self.drift,
             scaled_axes: self.axes.unwrap_or_default(),

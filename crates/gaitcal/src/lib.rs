@@ -56,7 +56,10 @@
 //! let s = report.rates[0].sensitivity.unwrap();
 //! assert!((s / 0.62 - 1.0).abs() < 0.01);
 //! ```
-#![doc = include_str!("../../../docs/accuracy.md")]
+//!
+//! This page is the contract: what each module holds and how it is called. What gaitcal
+//! measures on real recordings (per recording and pooled) is in the repository's
+//! `docs/accuracy.md`, and its speed in `docs/performance.md`.
 
 pub mod error;
 pub mod fit;

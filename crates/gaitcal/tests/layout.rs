@@ -61,14 +61,14 @@ fn imports(text: &str) -> BTreeSet<String> {
     out
 }
 
-#[test]
-fn imports_follow_the_data_flow_without_a_circle() {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+/// Each module's imports of the other modules of the crate whose sources are in `src`.
+fn import_graph(src: &Path) -> BTreeMap<String, BTreeSet<String>> {
     let mut files = Vec::new();
-    sources(&src, &mut files);
+    sources(src, &mut files);
+    assert!(!files.is_empty(), "{}", src.display());
     let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
     for f in &files {
-        let Some(m) = module_of(&src, f) else {
+        let Some(m) = module_of(src, f) else {
             continue;
         };
         if f.file_name().is_some_and(|n| n == "tests.rs") {
@@ -85,7 +85,11 @@ fn imports_follow_the_data_flow_without_a_circle() {
     for deps in graph.values_mut() {
         deps.retain(|d| modules.contains(d));
     }
-    // Depth-first search for a back edge; the path to it is the circle.
+    graph
+}
+
+/// A circle of imports in `graph`, if there is one (the path to a back edge).
+fn circle_in(graph: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>> {
     fn visit(
         m: &str,
         graph: &BTreeMap<String, BTreeSet<String>>,
@@ -114,10 +118,71 @@ fn imports_follow_the_data_flow_without_a_circle() {
         None
     }
     let mut state = BTreeMap::new();
-    for m in graph.keys() {
-        if let Some(circle) = visit(m, &graph, &mut state, &mut Vec::new()) {
-            panic!("import circle: {}", circle.join(" → "));
+    graph
+        .keys()
+        .find_map(|m| visit(m, graph, &mut state, &mut Vec::new()))
+}
+
+#[test]
+fn the_cli_and_the_binding_import_without_a_circle() {
+    for dir in ["../gaitcal-cli/src", "../../python/src"] {
+        let graph = import_graph(&Path::new(env!("CARGO_MANIFEST_DIR")).join(dir));
+        if let Some(circle) = circle_in(&graph) {
+            panic!("{dir}: import circle: {}", circle.join(" → "));
         }
+    }
+}
+
+#[test]
+fn the_circle_finder_finds_one() {
+    let graph: BTreeMap<String, BTreeSet<String>> = [
+        ("a", vec!["b"]),
+        ("b", vec!["c"]),
+        ("c", vec!["a"]),
+        ("d", vec![]),
+    ]
+    .into_iter()
+    .map(|(m, d)| (m.to_string(), d.into_iter().map(String::from).collect()))
+    .collect();
+    assert_eq!(circle_in(&graph).unwrap(), ["a", "b", "c", "a"]);
+}
+
+/// The shared numerics reach each other as siblings (`super::stats`), never back up through
+/// the crate root's re-exports.
+#[test]
+fn the_numerics_reach_their_siblings_directly() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    sources(&src.join("numerics"), &mut files);
+    let siblings = [
+        "filter",
+        "impact",
+        "optimize",
+        "segment",
+        "sensitivity",
+        "stats",
+        "strapdown",
+        "strapdown3d",
+        "zupt",
+    ];
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        for d in imports(&text) {
+            assert!(
+                !siblings.contains(&d.as_str()),
+                "{}: reaches the sibling {d} through the crate root",
+                f.display()
+            );
+        }
+    }
+}
+
+#[test]
+fn imports_follow_the_data_flow_without_a_circle() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let graph = import_graph(&src);
+    if let Some(circle) = circle_in(&graph) {
+        panic!("import circle: {}", circle.join(" → "));
     }
     // The shared numerics sit beneath both wings: they import neither.
     for shared in [
@@ -165,4 +230,43 @@ fn the_import_reader_sees_groups_and_paths() {
     let deps =
         imports("use crate::{fit, io::read_input};\nlet x = crate::stats::mean(&v); // crate::lab");
     assert_eq!(deps, ["fit", "io", "stats"].map(String::from).into());
+}
+
+/// The front ends write no default of their own: gravity, the paper's cut-off and the
+/// detector's figures are the core's (`GaitOptions::default()`, `PrepareOptions::default()`,
+/// `StanceConfig::SHOE`), and a keyword left out (None) takes them.
+#[test]
+fn no_default_figure_outside_the_core() {
+    let figures = ["9.80665", "9.81", "15.0", "30.0", "0.025", "1e5"];
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    for dir in ["../gaitcal-cli/src", "../../python/src"] {
+        sources(&root.join(dir), &mut files);
+    }
+    for f in std::fs::read_dir(root.join("../../python/py_src/gaitcal")).unwrap() {
+        let p = f.unwrap().path();
+        if p.extension().is_some_and(|e| e == "py" || e == "pyi") {
+            files.push(p);
+        }
+    }
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        let comment = if f.extension().is_some_and(|e| e == "rs") {
+            "//"
+        } else {
+            "#"
+        };
+        for (k, line) in text.lines().enumerate() {
+            let code = line.split(comment).next().unwrap_or("");
+            for figure in figures {
+                let hit = code.match_indices(figure).any(|(i, _)| {
+                    let before = code[..i].chars().next_back();
+                    let after = code[i + figure.len()..].chars().next();
+                    !before.is_some_and(|c| c.is_ascii_digit() || c == '.')
+                        && !after.is_some_and(|c| c.is_ascii_digit())
+                });
+                assert!(!hit, "{}:{}: the default {figure}", f.display(), k + 1);
+            }
+        }
+    }
 }

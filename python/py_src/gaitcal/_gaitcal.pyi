@@ -50,11 +50,6 @@ __all__ = [
     "update_sensor_accel",
     "update_sensor_gyro",
     "update_sensor_temperature",
-    "_study_assemble",
-    "_study_evaluate_row",
-    "_study_fit_row",
-    "_study_plan",
-    "_study_rows",
 ]
 
 _ArrayLike: TypeAlias = npt.ArrayLike
@@ -169,7 +164,7 @@ class Strapdown:
         fs: float,
         theta0: float = 0.0,
         drift: str = "linear",
-        g0: float = 9.80665,
+        g0: Optional[float] = None,
     ) -> Strapdown: ...
     def displacement(self, sensitivity: float = 1.0) -> Tuple[float, float]: ...
     def trajectory(self, sensitivity: float = 1.0) -> Trajectory: ...
@@ -307,7 +302,7 @@ def stream_fit(
     drift: str = "linear",
     rhythm: bool = True,
     allow_missed_stances: bool = False,
-    g0: float = 9.80665,
+    g0: Optional[float] = None,
     strict: bool = True,
 ) -> RecordingFitReport: ...
 def stream_strides(
@@ -324,7 +319,7 @@ def stream_strides(
     impact_step: bool = True,
     drift: str = "linear",
     rhythm: bool = True,
-    g0: float = 9.80665,
+    g0: Optional[float] = None,
 ) -> dict[str, Any]: ...
 def reconstruct_strides(
     recording: Recording,
@@ -342,7 +337,7 @@ def reconstruct_strides(
     impact_step: bool = True,
     drift: str = "linear",
     rhythm: bool = True,
-    g0: float = 9.80665,
+    g0: Optional[float] = None,
 ) -> StairsReport: ...
 def fit_recording(
     recording: Recording,
@@ -362,7 +357,7 @@ def fit_recording(
     drift: str = "linear",
     rhythm: bool = True,
     allow_missed_stances: bool = False,
-    g0: float = 9.80665,
+    g0: Optional[float] = None,
     strict: bool = True,
 ) -> RecordingFitReport: ...
 def fit_study(
@@ -387,7 +382,7 @@ def fit_study(
     drift: str = "linear",
     rhythm: bool = True,
     allow_missed_stances: bool = False,
-    g0: float = 9.80665,
+    g0: Optional[float] = None,
 ) -> StudyReport: ...
 def read_trial(path: _PathLike, sensor: _SensorLike = None, rate_hz: Optional[float] = None) -> Trial: ...
 def track(
@@ -396,10 +391,10 @@ def track(
     sensor: _SensorLike = None,
     *,
     decimate_to: Optional[float] = None,
-    cutoff_hz: float = 15.0,
+    cutoff_hz: Optional[float] = None,
     padding: str = "scipy",
     drift: str = "linear",
-    g0: float = 9.80665,
+    g0: Optional[float] = None,
     rate_hz: Optional[float] = None,
     csv: Optional[_PathLike] = None,
 ) -> dict[str, Any]: ...
@@ -410,10 +405,10 @@ def strapdown(
     fs: float,
     theta0: float = 0.0,
     drift: str = "linear",
-    g0: float = 9.80665,
+    g0: Optional[float] = None,
 ) -> Trajectory: ...
 def butter_lowpass(cutoff_hz: float, fs: float, order: int = 2) -> Tuple[_FloatArray, _FloatArray]: ...
-def filtfilt(x: _ArrayLike, fs: float, cutoff_hz: float = 15.0, order: int = 2, padding: str = "scipy") -> _FloatArray: ...
+def filtfilt(x: _ArrayLike, fs: float, cutoff_hz: Optional[float] = None, order: int = 2, padding: str = "scipy") -> _FloatArray: ...
 def decimate(x: _ArrayLike, q: int) -> _FloatArray: ...
 def fit(
     trials: Union[Trial, _PathLike, Sequence[Union[Trial, _PathLike]]],
@@ -426,7 +421,7 @@ def fit(
     *,
     stop_at_error: Optional[float] = None,
     min_converged: Optional[int] = None,
-    cutoff_hz: float = 15.0,
+    cutoff_hz: Optional[float] = None,
     padding: str = "scipy",
     drift: str = "linear",
     rate_hz: Optional[float] = None,
@@ -484,7 +479,7 @@ def calibrate_ferraris(
     format: str = "imucal",
     rate_hz: Optional[float] = None,
     angle_deg: float = -360.0,
-    g0: float = 9.80665,
+    g0: Optional[float] = None,
 ) -> dict[str, Any]: ...
 
 # The two passes of a study apart, for gaitcal.dask.fit_study (private).

@@ -20,8 +20,8 @@
 
 use std::ops::Range;
 
+use super::stats::mean;
 use crate::error::{Error, Result, ensure_finite, ensure_positive};
-use crate::stats::mean;
 
 /// Thresholds of the still-period detector. The defaults suit a foot at rest on the floor with
 /// a consumer or analog IMU; they are not tuned to any one data set.

@@ -57,8 +57,8 @@ use nalgebra::{UnitQuaternion, Vector3};
 pub use super::impact::IMPACT_POWER;
 use super::impact::step_integral;
 
+use super::strapdown::Drift;
 use crate::error::{Error, Result, ensure_finite, ensure_positive, ensure_six_axis};
-use crate::strapdown::Drift;
 use crate::units::STANDARD_GRAVITY;
 
 /// Options of the 3-D strapdown.

@@ -27,8 +27,8 @@
 
 use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector3};
 
+use super::strapdown3d::{Displacement3, attitude_from_gravity, vectors};
 use crate::error::{Result, ensure_positive, ensure_six_axis};
-use crate::strapdown3d::{Displacement3, attitude_from_gravity, vectors};
 
 type M9 = SMatrix<f64, 9, 9>;
 type V9 = SVector<f64, 9>;

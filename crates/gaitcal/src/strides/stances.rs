@@ -61,6 +61,20 @@ impl StanceConfig {
     };
 }
 
+impl StanceConfig {
+    /// This detector with the gyroscope threshold given, if any (a rest's within SHOE's
+    /// stances, a stance's for the angular-rate test), and with the rhythm's brief stances
+    /// only when both it and the caller take them: the one rule by which every front end's
+    /// stance options become a detector.
+    pub fn with(self, gyro_dps: Option<f64>, rhythm: bool) -> Self {
+        Self {
+            gyro_dps: gyro_dps.unwrap_or(self.gyro_dps),
+            rhythm: self.rhythm && rhythm,
+            ..self
+        }
+    }
+}
+
 impl std::str::FromStr for StanceConfig {
     type Err = crate::Error;
     /// `shoe` (the default, [`StanceConfig::SHOE`]) or `gyro` ([`StanceConfig::GYRO`]).

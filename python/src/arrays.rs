@@ -154,7 +154,8 @@ pub(crate) fn to_dict<'py, T: serde::Serialize>(
     value: &T,
 ) -> PyResult<Bound<'py, PyAny>> {
     let text = serde_json::to_string(value).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    py.import("json")?.call_method1("loads", (text,))
+    py.import("json")?
+        .call_method1("loads", (crate::errors::render_json(&text),))
 }
 
 /// A dict (or list) as JSON text for the core: numpy arrays and scalars as lists and numbers;

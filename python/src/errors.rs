@@ -69,12 +69,53 @@ create_exception!(
      jittered time stamps, …): issued through `warnings.warn`, and listed in the report."
 );
 
+/// `text` with the options the core's messages point to ([`gaitcal::Hint`]) named as this
+/// package's keyword arguments and functions.
+pub(crate) fn render(text: &str) -> String {
+    render_as(text, false)
+}
+
+/// [`render`] inside JSON text, each name escaped as a JSON string's contents.
+pub(crate) fn render_json(text: &str) -> String {
+    render_as(text, true)
+}
+
+fn render_as(text: &str, json: bool) -> String {
+    use gaitcal::Hint;
+    gaitcal::hint::render(text, |hint, value| {
+        let quoted = |key: &str, v: &str| {
+            v.split(" or ")
+                .map(|v| format!("{key}=\"{v}\""))
+                .collect::<Vec<_>>()
+                .join(" or ")
+        };
+        let name = match (hint, value) {
+            (Hint::Rate, v) => format!("rate_hz={}", v.unwrap_or("")),
+            (Hint::Map, Some(v)) => format!("map=[\"{v}\"]"),
+            (Hint::Format, Some(v)) => quoted("format", v),
+            (Hint::Axes, Some(v)) => quoted("axes", v),
+            (Hint::Cutoff, _) => "cutoff_hz=".into(),
+            (Hint::Json, _) => "or take the returned report".into(),
+            (Hint::Stream, _) => "stream_strides and stream_fit".into(),
+            (h, Some(v)) => format!("{}={v}", h.key()),
+            (h, None) => format!("{}=", h.key()),
+        };
+        if json {
+            let quoted = serde_json::Value::String(name).to_string();
+            quoted[1..quoted.len() - 1].to_string()
+        } else {
+            name
+        }
+    })
+    .into_owned()
+}
+
 /// Issues every line through `warnings.warn` as a `GaitcalWarning`, pointing at the caller
 /// (stack level 1: the Python line that called the native function).
 pub(crate) fn warn_all(py: Python<'_>, lines: &[String]) -> PyResult<()> {
     let category = py.get_type::<GaitcalWarning>();
     for line in lines {
-        let text = std::ffi::CString::new(line.replace('\0', " "))?;
+        let text = std::ffi::CString::new(render(line).replace('\0', " "))?;
         PyErr::warn(py, &category, &text, 1)?;
     }
     Ok(())
@@ -84,7 +125,7 @@ pub(crate) fn warn_all(py: Python<'_>, lines: &[String]) -> PyResult<()> {
 /// attributes (`path`, `line`, `column`, `column_name`; None where unknown).
 pub(crate) fn py_err(py: Python<'_>, e: gaitcal::Error) -> PyErr {
     use gaitcal::Error as E;
-    let message = e.to_string();
+    let message = render(&e.to_string());
     let err = match &e {
         E::Io { .. } => FileError::new_err(message),
         E::Parse { .. } => ParseError::new_err(message),

@@ -62,7 +62,8 @@ impl PyFitReport {
     /// fit` prints them); each was also issued through `warnings.warn` as a `GaitcalWarning`.
     #[getter]
     fn warnings(&self) -> Vec<String> {
-        self.inner.warning_lines()
+        let lines = self.inner.warning_lines();
+        lines.iter().map(|w| crate::errors::render(w)).collect()
     }
 
     /// One row per trial and rate (`rate_hz` first, then the trial's JSON fields, nested keys

@@ -357,7 +357,8 @@ impl PyRecordingFitReport {
     /// Every warning (each also issued through `warnings.warn` as a `GaitcalWarning`).
     #[getter]
     fn warnings(&self) -> Vec<String> {
-        self.inner.warnings.clone()
+        let lines = &self.inner.warnings;
+        lines.iter().map(|w| crate::errors::render(w)).collect()
     }
     /// One row per target (its window, strides, known and estimated displacements, errors) as
     /// a pandas DataFrame.
@@ -415,7 +416,8 @@ impl PyStairsReport {
     /// Every warning (each also issued through `warnings.warn` as a `GaitcalWarning`).
     #[getter]
     fn warnings(&self) -> Vec<String> {
-        self.inner.warnings.clone()
+        let lines = &self.inner.warnings;
+        lines.iter().map(|w| crate::errors::render(w)).collect()
     }
     /// One row per stride (3-D, with the sagittal figures as `sagittal_dx_m`, `sagittal_dz_m`)
     /// as a pandas DataFrame.

@@ -378,7 +378,7 @@ impl PyStudyReport {
         self.inner
             .rates
             .iter()
-            .flat_map(|r| r.study.warnings.clone())
+            .flat_map(|r| r.study.warnings.iter().map(|w| crate::errors::render(w)))
             .collect()
     }
     /// One row per recording and rate (its fit and its errors at S = 1, at the mean S, left

@@ -408,3 +408,17 @@ def test_numbers_in_messages_have_a_sensible_precision():
         gaitcal.fit_recording(rec, [{"start_s": 3.15, "end_s": 1e300, "dx_m": 1.0}])
     with pytest.raises(gaitcal.ParameterError, match=r"got -1e-300"):
         gaitcal.Strapdown(np.zeros(10), np.zeros(10), np.full(10, 9.81), FS).displacement(-1e-300)
+
+
+def test_messages_name_python_keywords_not_cli_flags(tmp_path):
+    """The core points to options by marker; Python renders them as its own keywords."""
+    p = tmp_path / "no_time.csv"
+    p.write_text("gyro_x_dps,gyro_y_dps,gyro_z_dps,acc_x_mps2,acc_y_mps2,acc_z_mps2\n" + "0,0,0,0,0,9.8\n" * 50)
+    with pytest.raises(gaitcal.GaitcalError) as e:
+        gaitcal.read_recording(p)
+    message = str(e.value)
+    assert "give the sampling rate (rate_hz=)" in message, message
+    assert "--" not in message and "⟨" not in message, message
+    with pytest.raises(gaitcal.GaitcalError) as e:
+        gaitcal.stream_strides(p, rate_hz=200, chunk_samples=10)
+    assert "(chunk_samples=)" in str(e.value) and "--" not in str(e.value), str(e.value)

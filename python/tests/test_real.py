@@ -86,7 +86,7 @@ def test_an_imu_turned_on_the_foot_says_its_pitch_axis_is_not_y():
     turned = gaitcal.Recording.from_arrays(rec.gyro @ quarter.T, rec.acc @ quarter.T, rec.rate_hz)
     with pytest.warns(gaitcal.GaitcalWarning, match="turns most about its x axis"):
         fit = gaitcal.fit_recording(turned, total_height=4.205, strict=False)
-    assert any("--axes all" in w for w in fit.warnings)
+    assert any('axes="all"' in w for w in fit.warnings)
     # The 3-D climb does not depend on the mounting: scaling all three axes finds the same S.
     whole = gaitcal.fit_recording(rec, total_height=4.205, axes="all")
     assert gaitcal.fit_recording(turned, total_height=4.205, axes="all").sensitivity == pytest.approx(
@@ -137,7 +137,7 @@ def test_a_descent_takes_a_negative_height_and_a_positive_one_says_so():
     down = gaitcal.Recording.from_arrays(-up.gyro[::-1], up.acc[::-1], up.rate_hz, name="descent")
     fit = gaitcal.fit_recording(down, total_height=-4.205)
     assert fit.converged and abs(fit.sensitivity - 1.0) < 0.02
-    with pytest.raises(gaitcal.FitError, match="the recording descends by .* give --total-height -4.205"):
+    with pytest.raises(gaitcal.FitError, match="the recording descends by .* give total_height=-4.205"):
         gaitcal.fit_recording(down, total_height=4.205)
 
 
@@ -161,7 +161,7 @@ def test_a_stamp_the_host_delivered_late_is_jitter_and_lost_samples_are_refused(
     # Five samples lost there: the stamps stay behind the grid, and the line is named.
     gap = tmp_path / "gap.csv"
     gap.write_text("\n".join([header] + rows[:3000] + rows[3005:]) + "\n")
-    with pytest.raises(gaitcal.ParseError, match=r"gap\.csv:3002: .* 5 periods behind .*--rate"):
+    with pytest.raises(gaitcal.ParseError, match=r"gap\.csv:3002: .* 5 periods behind .*rate_hz="):
         gaitcal.read_recording(gap, format="pyshoe")
 
 

@@ -4,6 +4,16 @@
 //! Exit codes: 0 success, 1 a fit that failed (no trial converged at some rate), 2 bad input or
 //! usage, 3 an internal error (a bug: please report it).
 
+/// Every line the command line prints, with the core's option markers in its own words
+/// ([`render`]): `println!` and `print!` shadowed for the whole crate.
+macro_rules! println {
+    () => { ::std::println!() };
+    ($($t:tt)*) => { ::std::println!("{}", $crate::render(&::std::format!($($t)*))) };
+}
+macro_rules! print {
+    ($($t:tt)*) => { ::std::print!("{}", $crate::render(&::std::format!($($t)*))) };
+}
+
 mod calibrate;
 mod fit;
 mod memory;
@@ -130,7 +140,36 @@ fn main() -> ExitCode {
 /// Writes a line to stderr; one that cannot be written is lost (there is nowhere else to say
 /// it), without the panic `eprintln!` would raise.
 pub fn say(line: &str) {
-    let _ = writeln!(std::io::stderr(), "{line}");
+    let _ = writeln!(std::io::stderr(), "{}", render(line));
+}
+
+/// `text` with the options the core's messages point to ([`gaitcal::Hint`]) named as this
+/// command line's flags.
+pub fn render(text: &str) -> std::borrow::Cow<'_, str> {
+    gaitcal::hint::render(text, |hint, value| {
+        use gaitcal::Hint;
+        let flag = match hint {
+            Hint::Rate => "--rate",
+            Hint::Map => "--map",
+            Hint::Format => "--format",
+            Hint::Bracket => "--bracket",
+            Hint::MinConverged => "--min-converged",
+            Hint::Axes => "--axes",
+            Hint::TotalHeight => "--total-height",
+            Hint::TotalDistance => "--total-distance",
+            Hint::Targets => "--targets",
+            Hint::ChunkSamples => "--chunk-samples",
+            Hint::Cutoff => "--cutoff",
+            Hint::Json => return "or print JSON with --json".into(),
+            Hint::Stream => return "`gaitcal strides` and `gaitcal fit --stream`".into(),
+            _ => return hint.key().into(),
+        };
+        match (hint, value) {
+            (_, Some(v)) => format!("{flag} {v}"),
+            (Hint::Rate, None) => "--rate HZ".into(),
+            (_, None) => flag.into(),
+        }
+    })
 }
 
 /// Says that the output could not be written to standard output, and gives the exit code (2:
@@ -145,4 +184,41 @@ fn stdout_failed(why: &str) -> i32 {
 
 fn one_line(s: &str) -> String {
     s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    /// Every option the core's messages can point to is rendered as a flag that some
+    /// subcommand takes, and no marker is left.
+    #[test]
+    fn every_hint_renders_as_a_flag_of_this_command_line() {
+        let cli = super::Cli::command();
+        let mut longs = Vec::new();
+        fn collect(c: &clap::Command, out: &mut Vec<String>) {
+            out.extend(
+                c.get_arguments()
+                    .filter_map(|a| a.get_long().map(String::from)),
+            );
+            for s in c.get_subcommands() {
+                collect(s, out);
+            }
+        }
+        collect(&cli, &mut longs);
+        for hint in gaitcal::Hint::ALL {
+            for text in [hint.to_string(), hint.with("x")] {
+                let rendered = super::render(&text);
+                assert!(!gaitcal::hint::has_marker(&rendered), "{rendered}");
+                let flags: Vec<&str> = rendered
+                    .split([' ', '`'])
+                    .filter_map(|w| w.strip_prefix("--"))
+                    .collect();
+                assert!(!flags.is_empty(), "{hint:?}: {rendered}");
+                for f in flags {
+                    assert!(longs.iter().any(|l| l == f), "{hint:?}: no --{f}");
+                }
+            }
+        }
+    }
 }

@@ -290,6 +290,7 @@ pub fn check_output(output: &Path, inputs: &[&Path]) -> Result<(), Failure> {
 
 /// Writes an output file atomically.
 pub fn write(path: &Path, contents: &str) -> Result<(), Failure> {
+    let contents = crate::render(contents);
     Ok(gaitcal::io::write_atomic(path, contents.as_bytes())?)
 }
 

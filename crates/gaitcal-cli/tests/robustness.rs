@@ -624,7 +624,7 @@ fn cases() -> Vec<Case> {
             vec![],
             &["stairs", pyshoe, "--format", "pyshoe", "--rate", "100"],
             2,
-            &["the time column says 200.0014 Hz but --rate (rate_hz) says 100 Hz"],
+            &["the time column says 200.0014 Hz but the rate given (--rate HZ) says 100 Hz"],
         ),
         case(
             "recording-rate-absurd",
@@ -638,7 +638,10 @@ fn cases() -> Vec<Case> {
                 "0.001",
             ],
             2,
-            &["0.0010 Hz is implausible", "check --rate"],
+            &[
+                "0.0010 Hz is implausible",
+                "check the rate given (--rate HZ)",
+            ],
         ),
         case(
             "map-twice",
@@ -1009,7 +1012,7 @@ fn cases() -> Vec<Case> {
                 "1e-300",
             ],
             2,
-            &["the time column says 200.0014 Hz but --rate (rate_hz) says 1e-300 Hz"],
+            &["the time column says 200.0014 Hz but the rate given (--rate HZ) says 1e-300 Hz"],
         ),
         case(
             "fitted-rate-in-message",

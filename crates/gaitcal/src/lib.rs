@@ -39,7 +39,7 @@
 //! | [`sensor`] | the sensor file `gaitcal.sensor.v1` |
 //! | [`simulate`] | simulators with known truth (step-ups, stairs, lab recordings, walks) |
 //! | [`filter`], [`segment`], [`strapdown`], [`strapdown3d`], [`zupt`], [`optimize`], [`stats`], [`sensitivity`] | the shared numerics (`zupt`: the ZUPT-aided Kalman smoother; `sensitivity`: S as a parameter, its bracket, slope and information) |
-//! | [`units`], [`io`], [`schema`], [`error`] | units and gravity; guarded reads and atomic writes; schema tags; the one error enum |
+//! | [`units`], [`io`], [`schema`], [`error`], [`hint`] | units and gravity; guarded reads and atomic writes; schema tags; the one error enum; the options a message points to, rendered by each front end |
 //!
 //! ```
 //! use gaitcal::{fit, simulate};
@@ -63,6 +63,7 @@
 
 pub mod error;
 pub mod fit;
+pub mod hint;
 pub mod io;
 pub mod lab;
 mod numerics;
@@ -77,4 +78,5 @@ pub mod trial;
 pub mod units;
 
 pub use error::{Error, Location, Result};
+pub use hint::Hint;
 pub use numerics::{filter, optimize, segment, sensitivity, stats, strapdown, strapdown3d, zupt};

@@ -270,3 +270,45 @@ fn no_default_figure_outside_the_core() {
         }
     }
 }
+
+/// The core's messages name no front end's option: a flag (`--rate`) or a keyword written for
+/// one ("Python: rate_hz=") is a `Hint` marker that each front end renders (`gaitcal::hint`).
+#[test]
+fn no_core_string_names_a_front_end_option() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    sources(&src, &mut files);
+    for f in files {
+        if f.file_name()
+            .is_some_and(|n| n == "tests.rs" || n == "stairs_tests.rs")
+        {
+            continue;
+        }
+        let text = std::fs::read_to_string(&f).unwrap();
+        let code = text.split("#[cfg(test)]").next().unwrap_or("");
+        for (k, line) in code.lines().enumerate() {
+            let trimmed = line.trim_start();
+            if trimmed.starts_with("//") {
+                continue;
+            }
+            // The string literals of the line (a literal continued from the line before counts
+            // from the line's start).
+            let strings: Vec<&str> = line.split('"').skip(1).step_by(2).collect();
+            let continued = trimmed.split('"').next().unwrap_or("");
+            for s in strings.iter().copied().chain([continued]) {
+                let flag = s.match_indices("--").any(|(i, _)| {
+                    s[i + 2..]
+                        .chars()
+                        .next()
+                        .is_some_and(|c| c.is_ascii_lowercase())
+                });
+                assert!(
+                    !flag && !s.contains("Python:"),
+                    "{}:{}: {s:?} names a front end's option: write a Hint",
+                    f.display(),
+                    k + 1
+                );
+            }
+        }
+    }
+}

@@ -200,7 +200,8 @@ fn a_fit_in_chunks_is_the_fit_read_whole() {
     };
     let e = stream_fit(&path, &map, None, &[], &options, 1024).unwrap_err();
     assert!(
-        e.to_string().contains("over targets (--targets) only"),
+        e.to_string()
+            .contains(&format!("over targets ({}) only", gaitcal::Hint::Targets)),
         "{e}"
     );
 }

@@ -1,5 +1,6 @@
 //! The fit report `gaitcal.fit.v1`: per trial, per rate (the paper's Table 2) and the whole.
 
+use crate::hint::Hint;
 use serde::Serialize;
 
 use super::objective::{Objective, Target};
@@ -199,13 +200,13 @@ impl FitReport {
                 match r.sensitivity {
                     None => Some(format!("at {} Hz no trial converged", Num(r.rate_hz))),
                     Some(_) if r.n_converged < need => Some(format!(
-                        "at {} Hz {} of {} {} converged ({} needed; --min-converged / \
-                         min_converged sets how many)",
+                        "at {} Hz {} of {} {} converged ({} needed; {} sets how many)",
                         Num(r.rate_hz),
                         r.n_converged,
                         r.n_trials,
                         plural(r.n_trials, "trial", "trials"),
-                        need
+                        need,
+                        Hint::MinConverged
                     )),
                     Some(s) if s - lo < edge || hi - s < edge => Some(format!(
                         "at {} Hz the mean S {s:.4} is on the edge of the bracket",
@@ -219,8 +220,9 @@ impl FitReport {
             Ok(())
         } else {
             Err(Error::FitFailed(format!(
-                "{}; the optimum may lie outside the bracket [{lo}, {hi}]: widen it (--bracket)",
+                "{}; the optimum may lie outside the bracket [{lo}, {hi}]: widen it ({})",
                 failed.join("; "),
+                Hint::Bracket,
                 lo = Num(lo),
                 hi = Num(hi),
             )))

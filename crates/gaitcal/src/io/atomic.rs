@@ -1,5 +1,6 @@
 //! Writing files so that a failed run leaves nothing half-written.
 
+use crate::hint::Hint;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -45,8 +46,9 @@ pub fn check_writable(path: &Path) -> Result<()> {
     {
         return Err(Error::invalid(format!(
             "{}: not a regular file (a device, FIFO, socket or folder): gaitcal writes its \
-             outputs to new paths or regular files only; print JSON with --json instead",
-            path.display()
+             outputs to new paths or regular files only ({})",
+            path.display(),
+            Hint::Json
         )));
     }
     // The temporary file write_atomic would make, made and removed at once: the folder's

@@ -12,6 +12,7 @@ pub mod time;
 
 mod atomic;
 
+use crate::hint::Hint;
 use std::io::Read;
 use std::path::Path;
 
@@ -83,10 +84,12 @@ fn too_large(path: &Path, size: Option<u64>, max_bytes: u64) -> Error {
         format!("{:.1} MiB", s as f64 / f64::from(1u32 << 20))
     });
     let advice = if max_bytes < MAX_INPUT_BYTES {
-        "is this the file you meant?"
+        "is this the file you meant?".to_string()
     } else {
-        "split it (a long six-axis recording is read in chunks by `gaitcal strides` and \
-         `gaitcal fit --stream`; Python: stream_strides, stream_fit)"
+        format!(
+            "split it (a long six-axis recording is read in chunks: {})",
+            Hint::Stream
+        )
     };
     Error::Io {
         path: path.to_path_buf(),

@@ -13,6 +13,7 @@
 //! after which the stamps catch up is a stamp the host delivered late, not a gap: the samples
 //! came in a burst behind it.
 
+use crate::hint::Hint;
 use serde::Serialize;
 
 use crate::error::{Error, Fixed, Location, Num, Result};
@@ -85,9 +86,10 @@ pub fn time_base(time: &[f64], lines: &[u64], file: &Location) -> Result<TimeBas
                 file.clone().at_line(lines[i]),
                 format!(
                     "time_s does not increase: {} s follows {} s {before}; give the sampling \
-                     rate with --rate HZ to ignore the time column",
+                     rate ({}) to ignore the time column",
                     Num(time[i]),
                     Num(time[i - 1]),
+                    Hint::Rate,
                 ),
             ));
         }
@@ -117,13 +119,14 @@ pub fn time_base(time: &[f64], lines: &[u64], file: &Location) -> Result<TimeBas
                         "non-uniform sampling: a time step of {} s after line {} is {}× \
                          the sampling period {:.6} s, and the stamps after it stay {} \
                          periods behind (dropped samples?); gaitcal integrates on a regular \
-                         grid: split the recording at the gap, or give --rate HZ to ignore the \
-                         time column",
+                         grid: split the recording at the gap, or give the rate ({}) to ignore \
+                         the time column",
                         Fixed(dt, 3),
                         lines[i - 1],
                         Fixed(dt / median, 0),
                         median,
-                        Fixed(lost, 0)
+                        Fixed(lost, 0),
+                        Hint::Rate
                     ),
                 ));
             }
@@ -138,9 +141,10 @@ pub fn time_base(time: &[f64], lines: &[u64], file: &Location) -> Result<TimeBas
                 file.clone().at_line(lines[mid]),
                 format!(
                     "the sampling rate drifts: {:.3} Hz over the first half, {:.3} Hz over the \
-                     second; gaitcal needs one rate (give --rate HZ to override the time column)",
+                     second; gaitcal needs one rate (give it, {}, to override the time column)",
                     1.0 / first,
-                    1.0 / second
+                    1.0 / second,
+                    Hint::Rate
                 ),
             ));
         }
@@ -264,7 +268,9 @@ mod tests {
         }
         let e = at(&t).unwrap_err().to_string();
         assert!(
-            e.contains("t.csv:1002") && e.contains("dropped samples") && e.contains("--rate"),
+            e.contains("t.csv:1002")
+                && e.contains("dropped samples")
+                && e.contains(&Hint::Rate.to_string()),
             "{e}"
         );
         let mut t = jittered(100, 200.0, 0.0);

@@ -1,5 +1,6 @@
 //! One channel of a lab recording (a ±1 g pose, a turn), with its sampling rate.
 
+use crate::hint::Hint;
 use std::path::Path;
 
 use crate::error::{Error, Location, Result, ensure_positive};
@@ -44,7 +45,10 @@ pub fn read_channel(path: &Path, prefix: &str, rate_hz: Option<f64>) -> Result<(
             let t = names.iter().position(|n| n == "time_s").ok_or_else(|| {
                 Error::parse(
                     loc.clone(),
-                    "missing column 'time_s': give the sampling rate with --rate HZ (Python: rate_hz=)",
+                    format!(
+                        "missing column 'time_s': give the sampling rate ({})",
+                        Hint::Rate
+                    ),
                 )
             })?;
             picked.push((t, "time_s".to_string()));

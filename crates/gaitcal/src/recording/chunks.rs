@@ -3,6 +3,7 @@
 //! (units, plausible cells, a time column that agrees with the rate) holds chunk by chunk, with
 //! errors naming the file's own line.
 
+use crate::hint::Hint;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
@@ -300,8 +301,9 @@ impl RecordingChunks {
                         format!(
                             "the time column reads {:.4} Hz in the chunk from this line but \
                              {rate:.4} Hz in the first: the sampling rate changes (dropped or \
-                             doubled samples?); give --rate HZ to override the time column",
-                            r.rate_hz()
+                             doubled samples?); give the rate ({}) to override the time column",
+                            r.rate_hz(),
+                            Hint::Rate
                         ),
                     ));
                 }

@@ -1,5 +1,6 @@
 //! Which column of a recording holds which quantity, in which unit, with which sign or scale.
 
+use crate::hint::Hint;
 use std::str::FromStr;
 
 use crate::error::{Error, Location, Result};
@@ -250,7 +251,8 @@ impl ColumnMap {
             let quantity: Quantity = quantity.trim().parse()?;
             if seen.contains(&quantity) {
                 return Err(Error::invalid(format!(
-                    "the {quantity} is mapped twice (--map / map=): give each quantity once"
+                    "the {quantity} is mapped twice ({}): give each quantity once",
+                    Hint::Map
                 )));
             }
             seen.push(quantity);

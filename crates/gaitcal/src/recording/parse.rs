@@ -2,6 +2,7 @@
 //! ([`plan_columns`]), and what their values become ([`assemble`]), for CSV text and for the
 //! columnar files alike.
 
+use crate::hint::Hint;
 use std::path::Path;
 
 use super::{
@@ -64,9 +65,11 @@ pub(crate) fn at_rate(
 pub(crate) fn check_rate_agrees(path: &Path, by_time_hz: f64, given_hz: f64) -> Result<()> {
     if (by_time_hz / given_hz - 1.0).abs() > 0.01 {
         return Err(Error::invalid(format!(
-            "{}: the time column says {by_time_hz:.4} Hz but --rate (rate_hz) says {given_hz} Hz: \
-             drop --rate to read the time column as it comes, or check which is right",
+            "{}: the time column says {by_time_hz:.4} Hz but the rate given ({rate}) says \
+             {given_hz} Hz: drop the rate to read the time column as it comes, or check which is \
+             right",
             path.display(),
+            rate = Hint::Rate,
             given_hz = Num(given_hz)
         )));
     }
@@ -149,13 +152,15 @@ pub(crate) fn plan_columns(
             return Err(Error::parse(
                 loc.clone(),
                 format!(
-                    "no column holds the {required}: name it with --map / map= (e.g. \
-                 --map {}=COLUMN:UNIT)",
-                    match required {
-                        Quantity::Gyro(i) => ["gyro_x", "gyro_y", "gyro_z"][i.min(2)],
-                        Quantity::Acc(i) => ["acc_x", "acc_y", "acc_z"][i.min(2)],
-                        Quantity::Time => "time",
-                    }
+                    "no column holds the {required}: name it with a column map ({})",
+                    Hint::Map.with(format!(
+                        "{}=COLUMN:UNIT",
+                        match required {
+                            Quantity::Gyro(i) => ["gyro_x", "gyro_y", "gyro_z"][i.min(2)],
+                            Quantity::Acc(i) => ["acc_x", "acc_y", "acc_z"][i.min(2)],
+                            Quantity::Time => "time",
+                        }
+                    ))
                 ),
             ));
         }
@@ -206,8 +211,10 @@ pub(crate) fn assemble(
                 format!(
                     "the {quantity} reads {:.4e} {unit}, beyond any body-worn IMU's range \
                      (±{limit:.0} {unit}): a corrupt cell, or the wrong unit or scale for this \
-                     column (--format, --map)",
-                    scaled[k]
+                     column ({}, {})",
+                    scaled[k],
+                    Hint::Format,
+                    Hint::Map
                 ),
             ));
         }
@@ -250,14 +257,16 @@ pub(crate) fn assemble(
             match unit {
                 TimeUnit::Samples => {
                     return Err(Error::invalid(format!(
-                        "{}: the time column counts samples: give the sampling rate with --rate HZ (Python: rate_hz=)",
-                        path.display()
+                        "{}: the time column counts samples: give the sampling rate ({})",
+                        path.display(),
+                        Hint::Rate
                     )));
                 }
                 TimeUnit::Auto if counts => {
                     return Err(Error::invalid(format!(
-                        "{}: the index counts samples (0, 1, 2, ...): give the sampling rate with --rate HZ (Python: rate_hz=; gaitmap's NilsPods record at 204.8 Hz)",
-                        path.display()
+                        "{}: the index counts samples (0, 1, 2, ...): give the sampling rate ({}; gaitmap's NilsPods record at 204.8 Hz)",
+                        path.display(),
+                        Hint::Rate
                     )));
                 }
                 _ => {
@@ -268,8 +277,9 @@ pub(crate) fn assemble(
         }
         (None, None) => {
             return Err(Error::invalid(format!(
-                "{}: no time column: give the sampling rate with --rate HZ (Python: rate_hz=)",
-                path.display()
+                "{}: no time column: give the sampling rate ({})",
+                path.display(),
+                Hint::Rate
             )));
         }
     };
@@ -279,9 +289,13 @@ pub(crate) fn assemble(
              {MAX_RATE_HZ} Hz): {}",
             path.display(),
             if rate_hz.is_some() {
-                "check --rate (rate_hz)"
+                format!("check the rate given ({})", Hint::Rate)
             } else {
-                "is the time column in ms? (--map time=COLUMN:s:0.001), or give --rate HZ"
+                format!(
+                    "is the time column in ms? ({}), or give the rate ({})",
+                    Hint::Map.with("time=COLUMN:s:0.001"),
+                    Hint::Rate
+                )
             }
         )));
     }

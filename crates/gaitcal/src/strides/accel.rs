@@ -1,5 +1,6 @@
 //! The accelerometer in stance: the check against g₀ and the in-use correction.
 
+use crate::hint::Hint;
 use serde::Serialize;
 
 use super::{Gait, GaitOptions};
@@ -27,7 +28,9 @@ pub(super) fn check_rest_gravity(
     if rest_gravity.is_nan() || rest_gravity <= 0.1 * options.g0 {
         return Err(Error::invalid(format!(
             "{name}: the accelerometer reads {rest_gravity:.3} m/s² at rest, not gravity: is it \
-             recorded, and mapped to the right columns and unit (--format, --map)?"
+             recorded, and mapped to the right columns and unit ({}, {})?",
+            Hint::Format,
+            Hint::Map
         )));
     }
     Ok(())

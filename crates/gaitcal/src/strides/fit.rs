@@ -1,5 +1,6 @@
 //! The in-use fit of a recording over its targets.
 
+use crate::hint::Hint;
 use serde::Serialize;
 
 use super::targets::whole_recording_target;
@@ -345,7 +346,8 @@ pub(super) fn check_fit(targets: &[WindowTarget], bracket: (f64, f64)) -> Result
     if lo < MIN_RECORDING_S || hi > MAX_RECORDING_S {
         return Err(Error::invalid(format!(
             "the bracket [{lo}, {hi}] must lie within [{MIN_RECORDING_S}, {MAX_RECORDING_S}]: S \
-             is recorded/true rate, near 1 for a gyroscope in its stated unit (--bracket)",
+             is recorded/true rate, near 1 for a gyroscope in its stated unit ({})",
+            Hint::Bracket,
             lo = Num(lo),
             hi = Num(hi)
         )));
@@ -468,8 +470,8 @@ pub(super) fn fit_windows(
             warnings.push(format!(
                 "the recording {goes} by {est:.3} m over {t0:.3}–{t1:.3} s where the target \
                  {wants} by {want:.3} m: a climb's known height is positive, a descent's \
-                 negative: if it {goes} by {want:.3} m, give --total-height {flipped:.3} \
-                 (total_height={flipped:.3} in Python, or dz_m in a targets file)"
+                 negative: if it {goes} by {want:.3} m, give {} (or dz_m in a targets file)",
+                Hint::TotalHeight.with(format!("{flipped:.3}"))
             ));
         }
     } else if !converged {

@@ -3,6 +3,7 @@
 //! that fixes it, for a recording read wrong still gives stances and strides, all of them wrong.
 
 use crate::error::Num;
+use crate::hint::Hint;
 use std::ops::Range;
 
 use super::options::ScaledAxes;
@@ -20,7 +21,8 @@ pub(crate) fn slow_gyroscope_warning(peak_radps: f64) -> Option<String> {
         format!(
             "the gyroscope never turns faster than {peak:.1} deg/s, where a walking foot turns at \
              hundreds of deg/s in every swing: check its unit and scale (rad/s read as deg/s is \
-             57 times too slow: --map gyro_x=COLUMN:radps, and y and z the same)"
+             57 times too slow: {}, and y and z the same)",
+            Hint::Map.with("gyro_x=COLUMN:radps")
         )
     })
 }
@@ -152,8 +154,9 @@ impl SignalSums {
         (!(0.5 * g0..=3.0 * g0).contains(&mean)).then(|| {
             format!(
                 "the accelerometer averages {mean:.3} m/s², where a foot's averages 1–2 g (g = \
-                 {g0} m/s²): is it in g, or in another unit than m/s² (--map acc_x=COLUMN:g, and \
-                 y and z the same)?",
+                 {g0} m/s²): is it in g, or in another unit than m/s² ({}, and y and z the \
+                 same)?",
+                Hint::Map.with("acc_x=COLUMN:g"),
                 g0 = Num(g0)
             )
         })
@@ -184,10 +187,13 @@ impl SignalSums {
             format!(
                 "the gyroscope turns most about its {name} axis ({fastest:.0} deg/s RMS, y \
                  {:.0}): gaitcal takes y as the foot's pitch axis (x forward, y left, z up), the \
-                 axis the sagittal strides integrate and --axes pitch scales; map the columns so \
-                 that y is the pitch axis (--format, --map gyro_y=COLUMN), or fit with --axes all \
-                 (Python: axes=\"all\")",
-                rms[1]
+                 axis the sagittal strides integrate and {} scales; map the columns so that y is \
+                 the pitch axis ({}, {}), or fit with {}",
+                rms[1],
+                Hint::Axes.with("pitch"),
+                Hint::Format,
+                Hint::Map.with("gyro_y=COLUMN"),
+                Hint::Axes.with("all"),
             )
         })
     }

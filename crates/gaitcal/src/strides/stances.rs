@@ -1,5 +1,6 @@
 //! Stances (zero velocity) of a foot IMU.
 
+use crate::hint::Hint;
 use std::ops::Range;
 
 use crate::segment::{StillPeriod, runs_of_at_least};
@@ -364,9 +365,10 @@ pub(crate) fn too_few_stances(
         what: name.to_string(),
         message: format!(
             "found {found} stance{}; strides need at least two (stance: {test} for {} s; is the \
-             file a foot IMU's, and --format right?){hint}",
+             file a foot IMU's, and {} right?){hint}",
             if found == 1 { "" } else { "s" },
-            config.min_duration_s
+            config.min_duration_s,
+            Hint::Format
         ),
     }
 }

@@ -24,6 +24,7 @@
 //! stretch between two stances, longer than a chunk grows the buffer until it ends: the memory
 //! is bounded by the chunk and by the longest such stretch, not by the recording.
 
+use crate::hint::Hint;
 use std::path::Path;
 
 use std::ops::Range;
@@ -176,7 +177,8 @@ fn check_options(options: &GaitOptions, chunk_samples: usize) -> Result<()> {
     if chunk_samples < MIN_CHUNK_SAMPLES {
         return Err(Error::invalid(format!(
             "a chunk of {chunk_samples} samples is too small: give at least {MIN_CHUNK_SAMPLES} \
-             (--chunk-samples, chunk_samples=)"
+             ({})",
+            Hint::ChunkSamples
         )));
     }
     ensure_positive("gravity window (s)", options.gravity_s)?;
@@ -185,10 +187,11 @@ fn check_options(options: &GaitOptions, chunk_samples: usize) -> Result<()> {
     ensure_positive("stance threshold (deg/s)", options.stance.gyro_dps)?;
     ensure_positive("stance duration (s)", options.stance.min_duration_s)?;
     if options.cutoff_hz.is_some() {
-        return Err(Error::invalid(
-            "a recording read in chunks takes no low-pass (--cutoff): the zero-phase filter runs \
-             over the whole recording; drop --cutoff, or read the recording whole",
-        ));
+        return Err(Error::invalid(format!(
+            "a recording read in chunks takes no low-pass ({}): the zero-phase filter runs over \
+             the whole recording; drop it, or read the recording whole",
+            Hint::Cutoff
+        )));
     }
     Ok(())
 }
@@ -537,11 +540,14 @@ pub fn stream_fit(
     chunk_samples: usize,
 ) -> Result<RecordingFit> {
     if options.total_distance_m.is_some() || options.total_height_m.is_some() {
-        return Err(Error::invalid(
-            "a recording read in chunks is fitted over targets (--targets) only: a whole-recording \
+        return Err(Error::invalid(format!(
+            "a recording read in chunks is fitted over targets ({}) only: a whole-recording \
              total covers every stride, whose samples would all be kept; read the recording whole \
-             for --total-distance or --total-height",
-        ));
+             for {} or {}",
+            Hint::Targets,
+            Hint::TotalDistance,
+            Hint::TotalHeight
+        )));
     }
     check_fit(targets, options.bracket)?;
     let rows = chunk_samples;

@@ -1,5 +1,6 @@
 //! Reading a trial CSV.
 
+use crate::hint::Hint;
 use std::path::Path;
 
 use super::{Channel, Trial};
@@ -25,9 +26,8 @@ pub fn read_trial(path: &Path, options: &ReadOptions) -> Result<Trial> {
             let head = String::from_utf8_lossy(&text[..text.len().min(4096)]);
             let message = match crate::io::csv::suggest_format(&head) {
                 Some(f) => format!(
-                    "{message}; this looks like a six-axis recording: give --format {f} \
-                     (Python: format=\"{}\")",
-                    f.split(' ').next().unwrap_or(f)
+                    "{message}; this looks like a six-axis recording: give {}",
+                    Hint::Format.with(f)
                 ),
                 None => message,
             };
@@ -142,15 +142,16 @@ pub fn parse_trial(bytes: &[u8], path: &Path, options: &ReadOptions) -> Result<T
     if let Some(rate) = options.rate_hz {
         ensure_positive("sampling rate (Hz)", rate)?;
     }
-    let (mut columns, (signs, units, has_time, has_temp, names)) = read_columns(
-        bytes,
-        path,
-        |names, loc| {
+    let (mut columns, (signs, units, has_time, has_temp, names)) =
+        read_columns(bytes, path, |names, loc| {
             let h = parse_header(names, loc)?;
             if h.time.is_none() && options.rate_hz.is_none() {
                 return Err(Error::parse(
                     loc.clone(),
-                    "missing column 'time_s': give the sampling rate with --rate HZ (Python: rate_hz=)",
+                    format!(
+                        "missing column 'time_s': give the sampling rate ({})",
+                        Hint::Rate
+                    ),
                 ));
             }
             let mut picked = vec![
@@ -174,8 +175,7 @@ pub fn parse_trial(bytes: &[u8], path: &Path, options: &ReadOptions) -> Result<T
                     [h.gyro.name, h.acc_x.name, h.acc_z.name],
                 ),
             ))
-        },
-    )?;
+        })?;
     if columns.lines.len() < 2 {
         return Err(Error::parse(
             columns.header,

@@ -48,6 +48,8 @@ def test_the_readme_has_console_blocks_and_a_python_snippet():
     readme = ROOT / "README.md"
     assert len(blocks(readme, "console")) >= 6
     assert blocks(readme, "python")
+    # A user's guide that links into docs/ for the rest.
+    assert len(readme.read_text().splitlines()) <= 300
 
 
 @pytest.mark.parametrize("path", WITH_CONSOLE, ids=str)

@@ -1,11 +1,11 @@
 //! The sampling time base of a recording, from its time column.
 //!
 //! Host time stamps jitter: a logger stamps each sample when the host receives it, so the steps
-//! scatter (PyShoe's trials: 1.2–8.6 ms around 5 ms) while the samples themselves are regular.
-//! The rate is therefore the slope of the least-squares line of time against sample index,
+//! scatter (by milliseconds at 200 Hz: `docs/method.md`, "Time stamps") while the samples are
+//! regular. The rate is therefore the slope of the least-squares line of time against sample index,
 //! `t_i ≈ t₀ + i/f`, over the whole column, and the samples are integrated on that regular
 //! grid; the jitter (the residuals' RMS and largest value) is reported. Refused, with the
-//! line and the option that overrides the column (`--rate`), is only what a regular grid
+//! line and the option that overrides the column (the rate given), is only what a regular grid
 //! cannot explain: time that does not increase, samples lost (a step of more than
 //! [`MAX_GAP_PERIODS`] sampling periods after which the stamps stay behind the grid by
 //! [`MAX_GRID_SHIFT_PERIODS`] or more), and a rate that drifts by more than

@@ -92,7 +92,7 @@ fn condition(m: &Matrix3<f64>) -> f64 {
 
 impl ImuCalibration {
     /// An error unless this is a calibration of a real IMU: finite offsets within a body-worn
-    /// IMU's range, gain matrices no worse conditioned than [`MAX_MATRIX_CONDITION`], and
+    /// IMU's range, gain matrices no worse conditioned than `MAX_MATRIX_CONDITION` (3), and
     /// Earth's gravity.
     pub fn check(&self) -> Result<()> {
         use crate::units::{MAX_ACC_MPS2, MAX_GYRO_RADPS};

@@ -38,7 +38,7 @@ pub const MAX_RATE_HZ: f64 = 20_000.0;
 
 /// Reads a six-axis recording. `rate_hz` replaces (or supplies) the time column. A Parquet,
 /// NumPy `.npy` or `.npz` file (known by its first bytes, whatever its name) is read by its
-/// columns ([`columnar`]) with the same map; any other is CSV text.
+/// columns (`recording::columnar`) with the same map; any other is CSV text.
 pub fn read_recording(
     path: &std::path::Path,
     map: &ColumnMap,

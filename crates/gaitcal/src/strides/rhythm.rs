@@ -19,9 +19,9 @@
 //!    Each half left is searched again, so a run of missed stances is found whole.
 //!
 //! A brief stance is that one sample, and its own rest: a foot still for a few tens of
-//! milliseconds is at zero velocity only about its stillest instant. Taking the samples around
-//! it whose statistic is within 1.5–10 times the minimum as the stance made the strides of the
-//! brisk walk and the run 9–17 % short, against 3 % with the one sample (`docs/accuracy.md`).
+//! milliseconds is at zero velocity only about its stillest instant; taking the samples around
+//! it whose statistic is near the minimum as the stance shortens the strides (the figures on
+//! the shared recordings are in `docs/accuracy.md`).
 
 use crate::segment::StillPeriod;
 

@@ -92,7 +92,7 @@ impl Track {
 pub const MAX_MOVEMENT_M: f64 = 10.0;
 
 /// Tracks a trial at `sensitivity` (in the sensor's unit), processed at `decimate_to` Hz (the
-/// trial's own rate when None). A movement beyond [`MAX_MOVEMENT_M`] is refused.
+/// trial's own rate when None). A movement beyond `MAX_MOVEMENT_M` (10 m) is refused.
 pub fn track(
     trial: &Trial,
     sensor: &SensorFile,

@@ -3,7 +3,8 @@
 use crate::hint::Hint;
 use serde::Serialize;
 
-use super::{Gait, GaitOptions};
+use super::offset::RestMeans;
+use super::{GaitOptions, GaitPlan};
 use crate::error::{Error, Result};
 use crate::stats::{median, median_midpoint, norm3};
 
@@ -100,10 +101,10 @@ pub struct AccCorrection {
     pub residual_rms_mps2: f64,
 }
 
-impl Gait {
+impl GaitPlan {
     /// The accelerometer in stance against g₀.
     pub fn gravity_check(&self) -> GravityCheck {
-        let (means, standing) = &self.rest_means;
+        let RestMeans { means, standing } = &self.rest_means;
         let stance_norms: Vec<f64> = means.iter().map(|m| norm3(*m)).collect();
         let median = median_midpoint(stance_norms.clone());
         let error_pct = (median / self.options.g0 - 1.0) * 100.0;

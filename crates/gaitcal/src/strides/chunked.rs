@@ -22,6 +22,14 @@ impl Samples {
             acc: Default::default(),
         }
     }
+    /// The samples held, from the recording's sample `base`.
+    pub(super) fn span(&self) -> super::SampleSpan<'_> {
+        super::SampleSpan {
+            base: self.base,
+            gyro: [0, 1, 2].map(|k| self.gyro[k].as_slice()),
+            acc: [0, 1, 2].map(|k| self.acc[k].as_slice()),
+        }
+    }
     pub(super) fn len(&self) -> usize {
         self.gyro[0].len()
     }

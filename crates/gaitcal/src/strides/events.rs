@@ -15,7 +15,7 @@ use serde::Serialize;
 
 use crate::stats::median;
 
-use super::Gait;
+use super::GaitPlan;
 
 /// One stance: where the foot is still.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -95,7 +95,7 @@ pub(crate) fn brief_stance_warning(brief: &[bool]) -> Option<String> {
     })
 }
 
-impl Gait {
+impl GaitPlan {
     /// Every stance's start and end (s), and whether it is brief.
     pub fn stance_intervals(&self) -> Vec<StanceInterval> {
         self.stances
@@ -163,7 +163,8 @@ mod tests {
             ..Default::default()
         };
         let walk = crate::simulate::simulate_walk(&config, 1).unwrap();
-        let gait = Gait::new(&walk.recording, &super::super::GaitOptions::default()).unwrap();
+        let gait = super::super::Gait::new(&walk.recording, &super::super::GaitOptions::default())
+            .unwrap();
         let t = gait.temporal();
         assert_eq!(t.len(), 3);
         assert_eq!(t[0].stride_time_s, None);

@@ -7,7 +7,7 @@ use super::targets::whole_recording_target;
 use super::windows::{
     TargetWindows, independent_evidence, numbered, redundant_targets, target_windows,
 };
-use super::{Gait, GaitOptions, Method, ScaledAxes, VelocityError, WindowTarget};
+use super::{Gait, GaitOptions, GaitPlan, Method, ScaledAxes, VelocityError, WindowTarget};
 use crate::error::{Error, Num, Result};
 use crate::optimize::{FminboundOptions, Status, fminbound};
 use crate::recording::Recording;
@@ -217,7 +217,7 @@ impl RecordingFit {
 
 /// Every target's displacement and error at sensitivity `s`, in target order.
 fn target_results(
-    gait: &Gait,
+    gait: &GaitPlan,
     tw: &TargetWindows,
     targets: &[WindowTarget],
     method: Method,
@@ -358,7 +358,7 @@ pub(super) fn check_fit(targets: &[WindowTarget], bracket: (f64, f64)) -> Result
 /// [`fit_recording`] over target windows already prepared; `gait` gives the times, the axes
 /// S scales and the recording's warnings.
 pub(super) fn fit_windows(
-    gait: &Gait,
+    gait: &GaitPlan,
     tw: &TargetWindows,
     targets: &[WindowTarget],
     method: Method,

@@ -68,7 +68,7 @@ pub use fit::{
     recording_targets,
 };
 pub use offset::GyroOffset;
-use offset::{gyro_offset, rest_means, stance_still};
+use offset::{RestMeans, gyro_offset, rest_means, stance_still};
 pub use options::{GaitOptions, Method, ScaledAxes, VelocityError};
 pub use rates::{RateResult, RecordingRates, fit_at_rates};
 use rhythm::{PeriodEstimator, with_brief_stances};
@@ -88,14 +88,16 @@ pub(crate) use targets::{
     stride_is_plausible,
 };
 
-/// A recording prepared for stride-by-stride reconstruction.
+/// What the preparation of a recording found, apart from its samples: the stances and their
+/// rests, an anchor per stance, the gyroscope offset, the rests' gravity and means, the
+/// rhythm, the options and the warnings. The in-memory path ([`Gait::new`]) and the streamed
+/// one (`stream.rs`, its first pass) make it alike, and every stride is made from it and the
+/// samples around the stride ([`SampleSpan`]).
 #[derive(Debug, Clone)]
-pub struct Gait {
+pub struct GaitPlan {
     name: String,
     rate_hz: f64,
     start_s: f64,
-    gyro: [Vec<f64>; 3],
-    acc: [Vec<f64>; 3],
     stances: Vec<StillPeriod>,
     /// Whether each stance is a brief one, found from the gait's rhythm ([`rhythm`]).
     brief: Vec<bool>,
@@ -104,20 +106,43 @@ pub struct Gait {
     /// The part of each stance the strides take as at rest (zero velocity).
     rests: Vec<StillPeriod>,
     anchors: Vec<usize>,
-    /// The gyroscope norm (rad/s), for anchors near a given time.
-    norm: Vec<f64>,
     gyro_offset: [f64; 3],
     /// f̄ over the middle half of each stance (m/s²): the foot-flat posture.
     stance_means: Vec<[f64; 3]>,
-    /// f̄ over the stillest samples ([`offset::stance_still`]), and whether they are standing
-    /// periods': what the accelerometer check reads.
-    rest_means: (Vec<[f64; 3]>, bool),
+    /// f̄ over the stillest samples of each stance, what the accelerometer check reads.
+    rest_means: RestMeans,
     /// The median |f̄| over the rests (m/s²), the samples the 3-D impact step takes as still:
     /// the gravity it subtracts ([`Gait::window`]).
     rest_gravity: f64,
     options: GaitOptions,
     /// What the preparation found worth knowing (jittered time stamps, …).
     warnings: Vec<String>,
+}
+
+/// A recording prepared for stride-by-stride reconstruction: its [`GaitPlan`] (to which it
+/// dereferences) with its samples, the gyroscope offset removed.
+#[derive(Debug, Clone)]
+pub struct Gait {
+    plan: GaitPlan,
+    gyro: [Vec<f64>; 3],
+    acc: [Vec<f64>; 3],
+    /// The gyroscope norm (rad/s), for anchors near a given time.
+    norm: Vec<f64>,
+}
+
+impl std::ops::Deref for Gait {
+    type Target = GaitPlan;
+    fn deref(&self) -> &GaitPlan {
+        &self.plan
+    }
+}
+
+/// Samples of a recording from sample `base` on (the whole recording, or a streamed
+/// recording's buffer), the gyroscope offset removed: what a stride's models are built from.
+pub(crate) struct SampleSpan<'a> {
+    pub(crate) base: usize,
+    pub(crate) gyro: [&'a [f64]; 3],
+    pub(crate) acc: [&'a [f64]; 3],
 }
 
 /// How far inside the first and the last stance their anchors are (s): the rest the first and
@@ -147,14 +172,31 @@ fn anchors_of(rests: &[StillPeriod], rate: f64) -> Vec<usize> {
         .collect()
 }
 
+/// What the preparation of a recording found worth knowing, in the order every report gives
+/// it: what reading the file found (`read`: a last line cut off, jittered time stamps), then
+/// what the signals say of the IMU, the offset's and the brief stances' warnings.
+fn preparation_warnings(
+    read: impl IntoIterator<Item = String>,
+    peak_radps: f64,
+    sums: &SignalSums,
+    options: &GaitOptions,
+    rate_hz: f64,
+    offset_warning: Option<String>,
+    brief: &[bool],
+) -> Vec<String> {
+    read.into_iter()
+        .chain(slow_gyroscope_warning(peak_radps))
+        .chain(sums.pitch_axis_warning(options.scaled_axes))
+        .chain(sums.clipping_warnings(rate_hz))
+        .chain(offset_warning)
+        .chain(brief_stance_warning(brief))
+        .collect()
+}
+
 impl Gait {
     /// Prepares a recording: optional low-pass, stance detection, offset, anchors.
     pub fn new(recording: &Recording, options: &GaitOptions) -> Result<Self> {
-        ensure_positive("gravity window (s)", options.gravity_s)?;
-        options::check_g0(options.g0)?;
-        ensure_positive("stance window (s)", options.stance.window_s)?;
-        ensure_positive("stance threshold (deg/s)", options.stance.gyro_dps)?;
-        ensure_positive("stance duration (s)", options.stance.min_duration_s)?;
+        options.validate()?;
         let rate = recording.rate_hz();
         let (mut gyro, mut acc) = (recording.gyro().clone(), recording.acc().clone());
         if let Some(fc) = options.cutoff_hz {
@@ -208,110 +250,54 @@ impl Gait {
         let rest_means = rest_means(&stills);
         let rest_gravity = rest_gravity_of(rests.iter().map(|p| norm3(mean_of(p.range()))), &brief);
         check_rest_gravity(recording.name(), rest_gravity, options)?;
-        let brief_warning = brief_stance_warning(&brief);
-        Ok(Self {
-            name: recording.name().to_string(),
-            rate_hz: rate,
-            start_s: recording.start_s(),
-            gyro,
-            acc,
-            stances,
-            brief,
-            period_s,
-            rests,
-            anchors,
-            norm,
-            gyro_offset,
-            stance_means,
-            rest_means,
-            rest_gravity,
-            options: *options,
-            warnings: recording
+        let warnings = preparation_warnings(
+            recording
                 .read_warning()
                 .map(String::from)
                 .into_iter()
-                .chain(recording.time_base().and_then(|t| t.jitter_warning()))
-                .chain(slow_gyroscope_warning(peak_radps))
-                .chain(sums.pitch_axis_warning(options.scaled_axes))
-                .chain(sums.clipping_warnings(rate))
-                .chain(offset_warning)
-                .chain(brief_warning)
-                .collect(),
+                .chain(recording.time_base().and_then(|t| t.jitter_warning())),
+            peak_radps,
+            &sums,
+            options,
+            rate,
+            offset_warning,
+            &brief,
+        );
+        Ok(Self {
+            plan: GaitPlan {
+                name: recording.name().to_string(),
+                rate_hz: rate,
+                start_s: recording.start_s(),
+                stances,
+                brief,
+                period_s,
+                rests,
+                anchors,
+                gyro_offset,
+                stance_means,
+                rest_means,
+                rest_gravity,
+                options: *options,
+                warnings,
+            },
+            gyro,
+            acc,
+            norm,
         })
     }
 
-    /// The recording's name.
-    pub fn name(&self) -> &str {
-        &self.name
-    }
-    /// The stances found.
-    pub fn stances(&self) -> &[StillPeriod] {
-        &self.stances
-    }
-    /// How many stances are brief ones, found from the gait's rhythm (`strides::rhythm`).
-    pub fn brief_stances(&self) -> usize {
-        self.brief.iter().filter(|&&b| b).count()
-    }
-    /// The stride period (s) of the gait's rhythm, when it has one.
-    pub fn period_s(&self) -> Option<f64> {
-        self.period_s
-    }
-    /// One anchor sample per stance.
-    pub fn anchors(&self) -> &[usize] {
-        &self.anchors
-    }
-    /// What the preparation found worth knowing: every report of the recording carries it.
-    pub fn warnings(&self) -> &[String] {
-        &self.warnings
-    }
-    /// The gyroscope offset removed (rad/s).
-    pub fn gyro_offset_radps(&self) -> [f64; 3] {
-        self.gyro_offset
-    }
-    /// The 3-D velocity error removed per stride: `ramp+impact` (a step at the impacts, with a
-    /// ramp in the horizontal axes, where the stride has rests at both ends; the ramp
-    /// elsewhere), `ramp`, or `none`.
-    pub fn velocity_error(&self) -> VelocityError {
-        match (self.options.drift, self.options.impact_step) {
-            (Drift::None, _) => VelocityError::None,
-            (Drift::Linear, true) => VelocityError::RampImpact,
-            (Drift::Linear, false) => VelocityError::Ramp,
+    /// The recording's samples as a span from its first.
+    pub(crate) fn span(&self) -> SampleSpan<'_> {
+        SampleSpan {
+            base: 0,
+            gyro: [0, 1, 2].map(|k| self.gyro[k].as_slice()),
+            acc: [0, 1, 2].map(|k| self.acc[k].as_slice()),
         }
     }
 
-    /// The time (s) of sample `i`.
-    pub fn time_s(&self, i: usize) -> f64 {
-        self.start_s + i as f64 / self.rate_hz
-    }
-
-    /// The mean specific force over ±`gravity_s` around sample `i`.
-    fn gravity_at(&self, i: usize) -> [f64; 3] {
-        let h = (self.options.gravity_s * self.rate_hz).round() as usize;
-        let n = self.acc[0].len();
-        let (lo, hi) = (i.saturating_sub(h), (i + h + 1).min(n));
-        [0, 1, 2].map(|k| mean(&self.acc[k][lo..hi]))
-    }
-
-    /// The samples at rest from `i` on, `i` included (1 outside a stance), at most to `limit`.
-    fn rest_after(&self, i: usize, limit: usize) -> usize {
-        self.stance_at(i).map_or(1, |p| p.end.min(limit + 1) - i)
-    }
-
-    /// The samples at rest up to `i`, `i` included (1 outside a stance), at least from `limit`.
-    fn rest_before(&self, i: usize, limit: usize) -> usize {
-        self.stance_at(i).map_or(1, |p| i + 1 - p.start.max(limit))
-    }
-
-    fn stance_at(&self, i: usize) -> Option<&StillPeriod> {
-        self.rests.iter().find(|p| p.range().contains(&i))
-    }
-
-    /// The per-axis scale of a 3-D pass at sensitivity S.
-    fn scale(&self, s: f64) -> [f64; 3] {
-        match self.options.scaled_axes {
-            ScaledAxes::Pitch => [1.0, s, 1.0],
-            ScaledAxes::All => [s; 3],
-        }
+    /// The plan, apart from the samples.
+    pub fn plan(&self) -> &GaitPlan {
+        &self.plan
     }
 
     /// Every stride between consecutive anchors, prepared: in parallel (rayon's pool;
@@ -424,6 +410,83 @@ pub struct Totals {
     pub vertical_m: f64,
     /// atan2(vertical, horizontal) (deg).
     pub inclination_deg: f64,
+}
+
+impl GaitPlan {
+    /// The recording's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// The stances found.
+    pub fn stances(&self) -> &[StillPeriod] {
+        &self.stances
+    }
+    /// How many stances are brief ones, found from the gait's rhythm (`strides::rhythm`).
+    pub fn brief_stances(&self) -> usize {
+        self.brief.iter().filter(|&&b| b).count()
+    }
+    /// The stride period (s) of the gait's rhythm, when it has one.
+    pub fn period_s(&self) -> Option<f64> {
+        self.period_s
+    }
+    /// One anchor sample per stance.
+    pub fn anchors(&self) -> &[usize] {
+        &self.anchors
+    }
+    /// What the preparation found worth knowing: every report of the recording carries it.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+    /// The gyroscope offset removed (rad/s).
+    pub fn gyro_offset_radps(&self) -> [f64; 3] {
+        self.gyro_offset
+    }
+    /// The 3-D velocity error removed per stride: `ramp+impact` (a step at the impacts, with a
+    /// ramp in the horizontal axes, where the stride has rests at both ends; the ramp
+    /// elsewhere), `ramp`, or `none`.
+    pub fn velocity_error(&self) -> VelocityError {
+        match (self.options.drift, self.options.impact_step) {
+            (Drift::None, _) => VelocityError::None,
+            (Drift::Linear, true) => VelocityError::RampImpact,
+            (Drift::Linear, false) => VelocityError::Ramp,
+        }
+    }
+
+    /// The time (s) of sample `i`.
+    pub fn time_s(&self, i: usize) -> f64 {
+        self.start_s + i as f64 / self.rate_hz
+    }
+
+    /// The mean specific force over ±`gravity_s` around sample `i` of `span` (which holds
+    /// them, but at the recording's ends).
+    fn gravity_at(&self, span: &SampleSpan<'_>, i: usize) -> [f64; 3] {
+        let h = (self.options.gravity_s * self.rate_hz).round() as usize;
+        let (i, n) = (i - span.base, span.acc[0].len());
+        let (lo, hi) = (i.saturating_sub(h), (i + h + 1).min(n));
+        [0, 1, 2].map(|k| mean(&span.acc[k][lo..hi]))
+    }
+
+    /// The samples at rest from `i` on, `i` included (1 outside a stance), at most to `limit`.
+    fn rest_after(&self, i: usize, limit: usize) -> usize {
+        self.stance_at(i).map_or(1, |p| p.end.min(limit + 1) - i)
+    }
+
+    /// The samples at rest up to `i`, `i` included (1 outside a stance), at least from `limit`.
+    fn rest_before(&self, i: usize, limit: usize) -> usize {
+        self.stance_at(i).map_or(1, |p| i + 1 - p.start.max(limit))
+    }
+
+    fn stance_at(&self, i: usize) -> Option<&StillPeriod> {
+        self.rests.iter().find(|p| p.range().contains(&i))
+    }
+
+    /// The per-axis scale of a 3-D pass at sensitivity S.
+    fn scale(&self, s: f64) -> [f64; 3] {
+        match self.options.scaled_axes {
+            ScaledAxes::Pitch => [1.0, s, 1.0],
+            ScaledAxes::All => [s; 3],
+        }
+    }
 }
 
 /// A whole recording reconstructed at one sensitivity.

@@ -2,7 +2,7 @@
 //! paper's method), the 3-D strapdown and the ZUPT-aided smoother. A stride's row needs only
 //! the first two, so only those are built for it.
 
-use super::{Gait, Planar, Spatial, StrideModel, StrideRow};
+use super::{Gait, GaitPlan, Planar, SampleSpan, Spatial, StrideModel, StrideRow};
 use crate::error::Result;
 use crate::strapdown::{Strapdown, StrapdownOptions};
 use crate::strapdown3d::{Strapdown3d, Strapdown3dOptions};
@@ -11,7 +11,31 @@ use crate::zupt::{ZuptOptions, ZuptSmoother};
 impl Gait {
     /// The three models of the window `i0..=i1`: sagittal, ZUPT-smoothed and 3-D.
     pub(super) fn window(&self, i0: usize, i1: usize) -> Result<StrideModel> {
-        let w = self.stride_window(i0, i1);
+        self.plan.window(&self.span(), i0, i1)
+    }
+
+    /// The row of the window `i0..=i1` at sensitivity S ([`GaitPlan::stride_row_between`]).
+    pub(super) fn stride_row_between(
+        &self,
+        i0: usize,
+        i1: usize,
+        sensitivity: f64,
+    ) -> Result<StrideRow> {
+        self.plan
+            .stride_row_between(&self.span(), i0, i1, sensitivity)
+    }
+}
+
+impl GaitPlan {
+    /// The three models of the window `i0..=i1` of the recording, whose samples `span` holds:
+    /// sagittal, ZUPT-smoothed and 3-D.
+    pub(super) fn window(
+        &self,
+        span: &SampleSpan<'_>,
+        i0: usize,
+        i1: usize,
+    ) -> Result<StrideModel> {
+        let w = self.stride_window(span, i0, i1);
         let sagittal = self.sagittal_model(&w)?;
         let smoothed = self.smoothed_model(&w)?;
         let spatial = self.spatial_model(&w)?;
@@ -28,11 +52,12 @@ impl Gait {
     /// (the smoother is not built).
     pub(super) fn stride_row_between(
         &self,
+        span: &SampleSpan<'_>,
         i0: usize,
         i1: usize,
         sensitivity: f64,
     ) -> Result<StrideRow> {
-        let w = self.stride_window(i0, i1);
+        let w = self.stride_window(span, i0, i1);
         let (sagittal, spatial) = (self.sagittal_model(&w)?, self.spatial_model(&w)?);
         let d2 = sagittal.displacement(sensitivity);
         let d3 = spatial.displacement(self.scale(sensitivity));
@@ -52,12 +77,12 @@ impl Gait {
     }
 
     /// What every model of the window `i0..=i1` is built from, found once.
-    fn stride_window(&self, i0: usize, i1: usize) -> StrideWindow<'_> {
-        let w = i0..i1 + 1;
+    fn stride_window<'a>(&self, span: &SampleSpan<'a>, i0: usize, i1: usize) -> StrideWindow<'a> {
+        let w = i0 - span.base..i1 + 1 - span.base;
         StrideWindow {
-            gyro: [0, 1, 2].map(|k| &self.gyro[k][w.clone()]),
-            acc: [0, 1, 2].map(|k| &self.acc[k][w.clone()]),
-            gravity: self.gravity_at(i0),
+            gyro: [0, 1, 2].map(|k| &span.gyro[k][w.clone()]),
+            acc: [0, 1, 2].map(|k| &span.acc[k][w.clone()]),
+            gravity: self.gravity_at(span, i0),
             rest: [self.rest_after(i0, i1), self.rest_before(i1, i0)],
         }
     }

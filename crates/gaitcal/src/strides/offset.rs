@@ -226,15 +226,30 @@ pub(crate) fn stance_still(
     }
 }
 
+/// What the accelerometer check reads at rest: f̄ over the stillest samples of the stances.
+#[derive(Debug, Clone)]
+pub(crate) struct RestMeans {
+    /// One f̄ (m/s²) a standing period, or else a stance.
+    pub(crate) means: Vec<[f64; 3]>,
+    /// Whether they are standing periods' (the stillest 0.3 s of each), not stances' (0.1 s).
+    pub(crate) standing: bool,
+}
+
 /// What is read at rest (the accelerometer check), from every stance's [`StanceStill`]: f̄ over
-/// the stillest 0.3 s of every standing period when there are any (true), else over the
-/// stillest 0.1 s of every stance (false).
-pub(crate) fn rest_means(stances: &[StanceStill]) -> (Vec<[f64; 3]>, bool) {
+/// the stillest 0.3 s of every standing period when there are any, else over the stillest
+/// 0.1 s of every stance.
+pub(crate) fn rest_means(stances: &[StanceStill]) -> RestMeans {
     let standing: Vec<[f64; 3]> = stances.iter().filter_map(|s| s.standing).collect();
     if standing.is_empty() {
-        (stances.iter().map(|s| s.short).collect(), false)
+        RestMeans {
+            means: stances.iter().map(|s| s.short).collect(),
+            standing: false,
+        }
     } else {
-        (standing, true)
+        RestMeans {
+            means: standing,
+            standing: true,
+        }
     }
 }
 

@@ -159,6 +159,18 @@ pub struct GaitOptions {
     pub allow_missed_stances: bool,
 }
 
+impl GaitOptions {
+    /// Refuses options no recording can be prepared with: the one check that the in-memory
+    /// and the streamed paths make.
+    pub(crate) fn validate(&self) -> Result<()> {
+        crate::error::ensure_positive("gravity window (s)", self.gravity_s)?;
+        check_g0(self.g0)?;
+        crate::error::ensure_positive("stance window (s)", self.stance.window_s)?;
+        crate::error::ensure_positive("stance threshold (deg/s)", self.stance.gyro_dps)?;
+        crate::error::ensure_positive("stance duration (s)", self.stance.min_duration_s)
+    }
+}
+
 impl Default for GaitOptions {
     fn default() -> Self {
         Self {

@@ -35,15 +35,15 @@ use super::offset::{
     RestOffset, StanceStill, combine_offsets, rest_means, rest_offset, stance_still,
 };
 use super::rhythm::{PeriodEstimator, Rhythm, completes, gaps};
-use super::signals::{SignalSums, slow_gyroscope_warning};
+use super::signals::SignalSums;
 use super::stances::{Detection, detect, foot_flat, rhythm_of, stillness, too_few_stances};
 use super::windows::{
     TargetWindows, prepare_chains, refuse_missed_stances, refuse_outside, target_chains,
 };
 use super::{
-    ANCHOR_SEARCH_S, Gait, GaitOptions, RecordingFit, RecordingFitOptions, WindowTarget,
-    anchors_of, check_rest_gravity, implausible_warning, missed_stance_warning, missed_stances,
-    rest_gravity_of, stride_is_plausible,
+    ANCHOR_SEARCH_S, GaitOptions, GaitPlan, RecordingFit, RecordingFitOptions, SampleSpan,
+    WindowTarget, anchors_of, check_rest_gravity, implausible_warning, missed_stance_warning,
+    missed_stances, rest_gravity_of, stride_is_plausible,
 };
 use crate::error::{Error, Result, ensure_positive};
 use crate::recording::{ColumnMap, FileStamp, RecordingChunks};
@@ -157,9 +157,9 @@ fn add_brief_stances(
 
 /// What pass 1 finds: everything the preparation of a recording gives but its samples.
 struct Prepared {
-    /// The recording prepared, without its samples: stances, rests, anchors (global sample
-    /// indices), offset, gravity and the accelerometer check's figures.
-    gait: Gait,
+    /// The recording's plan: stances, rests, anchors (global sample indices), offset,
+    /// gravity and the accelerometer check's figures.
+    plan: GaitPlan,
     samples: usize,
     chunks: usize,
     /// The file as pass 1 opened it.
@@ -181,11 +181,7 @@ fn check_options(options: &GaitOptions, chunk_samples: usize) -> Result<()> {
             Hint::ChunkSamples
         )));
     }
-    ensure_positive("gravity window (s)", options.gravity_s)?;
-    super::options::check_g0(options.g0)?;
-    ensure_positive("stance window (s)", options.stance.window_s)?;
-    ensure_positive("stance threshold (deg/s)", options.stance.gyro_dps)?;
-    ensure_positive("stance duration (s)", options.stance.min_duration_s)?;
+    options.validate()?;
     if options.cutoff_hz.is_some() {
         return Err(Error::invalid(format!(
             "a recording read in chunks takes no low-pass ({}): the zero-phase filter runs over \
@@ -336,38 +332,37 @@ fn prepare(
         })
         .collect();
     let stills: Vec<StanceStill> = kept.iter().map(|k| k.still).collect();
-    let brief_warning = super::events::brief_stance_warning(&brief);
-    let gait = Gait {
+    let warnings = super::preparation_warnings(
+        chunks
+            .cut_off_warning()
+            .into_iter()
+            .chain(chunks.jitter_warning())
+            .map(String::from),
+        peak_radps,
+        &sums,
+        options,
+        rate_hz,
+        offset_warning,
+        &brief,
+    );
+    let plan = GaitPlan {
         name,
         rate_hz,
         start_s,
-        gyro: Default::default(),
-        acc: Default::default(),
         stances: kept.iter().map(|k| k.stance).collect(),
         brief,
         period_s,
         rests,
         anchors,
-        norm: Vec::new(),
         gyro_offset,
         stance_means: kept.iter().map(|k| k.foot_flat).collect(),
         rest_means: rest_means(&stills),
         rest_gravity,
         options: *options,
-        warnings: chunks
-            .cut_off_warning()
-            .into_iter()
-            .chain(chunks.jitter_warning())
-            .map(String::from)
-            .chain(slow_gyroscope_warning(peak_radps))
-            .chain(sums.pitch_axis_warning(options.scaled_axes))
-            .chain(sums.clipping_warnings(rate_hz))
-            .chain(offset_warning)
-            .chain(brief_warning)
-            .collect(),
+        warnings,
     };
     Ok(Prepared {
-        gait,
+        plan,
         samples: buffer.end(),
         chunks: reads,
         stamp: chunks.stamp(),
@@ -375,19 +370,19 @@ fn prepare(
     })
 }
 
-/// Pass 2: the strides `pairs` (global anchors, sorted), each handed to `take` with its pair,
-/// the buffer's [`Gait`] and its anchors in that buffer once its samples and the gravity window
-/// around its start are in it, to be made as in memory ([`Gait::window`],
-/// [`Gait::stride_row_between`]).
+/// Pass 2: the strides `pairs` (global anchors, sorted), each handed to `take` with the plan
+/// and the samples read around it, once the stride and the gravity window around its start
+/// are in them, to be made as in memory ([`GaitPlan::window`],
+/// [`GaitPlan::stride_row_between`]).
 fn prepare_strides(
     prepared: &Prepared,
     path: &Path,
     map: &ColumnMap,
     rows: usize,
     pairs: &[[usize; 2]],
-    mut take: impl FnMut([usize; 2], &Gait, [usize; 2]) -> Result<()>,
+    mut take: impl FnMut([usize; 2], &SampleSpan<'_>) -> Result<()>,
 ) -> Result<()> {
-    let whole = &prepared.gait;
+    let plan = &prepared.plan;
     #[cfg(debug_assertions)]
     super::chunked::test_hook::after_pass_one(path);
     let again = ReadAgain {
@@ -395,47 +390,23 @@ fn prepare_strides(
         map,
         stamp: prepared.stamp,
     };
-    let mut chunks = again.open(Some(whole.rate_hz))?;
-    let h = (whole.options.gravity_s * whole.rate_hz).round() as usize;
+    let mut chunks = again.open(Some(plan.rate_hz))?;
+    let h = (plan.options.gravity_s * plan.rate_hz).round() as usize;
     let mut buffer = Samples::new();
     let mut k = 0;
     while k < pairs.len() {
-        let more = buffer.append(&mut chunks, rows, whole.gyro_offset)?;
-        let (base, end) = (buffer.base, buffer.end());
+        let more = buffer.append(&mut chunks, rows, plan.gyro_offset)?;
+        let end = buffer.end();
         let ready = |i: usize| !more || i + h < end;
-        let mut gait = Gait {
-            gyro: std::mem::take(&mut buffer.gyro),
-            acc: std::mem::take(&mut buffer.acc),
-            stances: Vec::new(),
-            brief: Vec::new(),
-            rests: whole
-                .rests
-                .iter()
-                .filter(|p| p.end > base && p.start < end)
-                .map(|p| StillPeriod {
-                    start: p.start.saturating_sub(base),
-                    end: p.end - base,
-                })
-                .collect(),
-            anchors: Vec::new(),
-            norm: Vec::new(),
-            stance_means: Vec::new(),
-            rest_means: (Vec::new(), false),
-            warnings: Vec::new(),
-            name: whole.name.clone(),
-            ..*whole
-        };
+        let span = buffer.span();
         while k < pairs.len() && ready(pairs[k][1]) {
-            let [a, b] = pairs[k];
-            if b >= end {
+            if pairs[k][1] >= end {
                 // Fewer samples than pass 1 read (a file that changed without its stamp).
                 return Err(crate::recording::changed_while_reading(path));
             }
-            take(pairs[k], &gait, [a - base, b - base])?;
+            take(pairs[k], &span)?;
             k += 1;
         }
-        buffer.gyro = std::mem::take(&mut gait.gyro);
-        buffer.acc = std::mem::take(&mut gait.acc);
         if let Some(&[a, _]) = pairs.get(k) {
             buffer.drop_before(a.saturating_sub(h));
         }
@@ -475,22 +446,13 @@ pub fn stream_strides_at(
     crate::error::ensure_positive("sensitivity", sensitivity)?;
     let rows = chunk_samples;
     let prepared = prepare(path, map, rate_hz, options, rows, &[])?;
-    let g = &prepared.gait;
+    let g = &prepared.plan;
     let pairs: Vec<[usize; 2]> = g.anchors.windows(2).map(|w| [w[0], w[1]]).collect();
     let mut strides = Vec::with_capacity(pairs.len());
-    prepare_strides(
-        &prepared,
-        path,
-        map,
-        rows,
-        &pairs,
-        |[a, b], gait, [i0, i1]| {
-            let mut row = gait.stride_row_between(i0, i1, sensitivity)?;
-            (row.start_s, row.end_s) = (g.time_s(a), g.time_s(b));
-            strides.push(row);
-            Ok(())
-        },
-    )?;
+    prepare_strides(&prepared, path, map, rows, &pairs, |[a, b], span| {
+        strides.push(g.stride_row_between(span, a, b, sensitivity)?);
+        Ok(())
+    })?;
     let rows: Vec<[f64; 4]> = strides
         .iter()
         .map(|r| [r.start_s, r.end_s, r.spatial.horizontal_m, r.spatial.dz_m])
@@ -553,7 +515,7 @@ pub fn stream_fit(
     let rows = chunk_samples;
     let times: Vec<f64> = targets.iter().flat_map(|t| [t.start_s, t.end_s]).collect();
     let prepared = prepare(path, map, rate_hz, &options.gait, rows, &times)?;
-    let g = &prepared.gait;
+    let g = &prepared.plan;
     let windows: Vec<[usize; 2]> = prepared.near.chunks(2).map(|w| [w[0], w[1]]).collect();
     refuse_outside(
         targets,
@@ -568,17 +530,10 @@ pub fn stream_fit(
     pairs.sort_unstable();
     pairs.dedup();
     let mut models = std::collections::HashMap::new();
-    prepare_strides(
-        &prepared,
-        path,
-        map,
-        rows,
-        &pairs,
-        |pair, gait, [i0, i1]| {
-            models.insert(pair, gait.window(i0, i1)?);
-            Ok(())
-        },
-    )?;
+    prepare_strides(&prepared, path, map, rows, &pairs, |[a, b], span| {
+        models.insert([a, b], g.window(span, a, b)?);
+        Ok(())
+    })?;
     let (strides, chains) = prepare_chains(&chains, |a, b| {
         models
             .remove(&[a, b])

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::Gait;
+use super::GaitPlan;
 use crate::error::{Error, Fixed, Location, Num, Result};
 use crate::io::csv::read_columns_allowing_empty;
 use crate::io::{MAX_SIDE_INPUT_BYTES, read_input_at_most};
@@ -303,7 +303,11 @@ pub(crate) fn check_target(t: &WindowTarget, strides: usize) -> Result<()> {
 /// A single target spanning the whole recording, from the first stance to the last, through
 /// every stance between: a staircase's total rise, the distance walked (summed over strides,
 /// [`Horizontal::Path`]).
-pub fn whole_recording_target(gait: &Gait, dx_m: Option<f64>, dz_m: Option<f64>) -> WindowTarget {
+pub fn whole_recording_target(
+    gait: &GaitPlan,
+    dx_m: Option<f64>,
+    dz_m: Option<f64>,
+) -> WindowTarget {
     let (a, b) = (gait.anchors[0], gait.anchors[gait.anchors.len() - 1]);
     WindowTarget {
         start_s: gait.time_s(a),

@@ -6,7 +6,7 @@
 use nalgebra::UnitQuaternion;
 
 use super::targets::check_target;
-use super::{ANCHOR_SEARCH_S, Gait, Horizontal, Method, StrideModel, WindowTarget};
+use super::{ANCHOR_SEARCH_S, Gait, GaitPlan, Horizontal, Method, StrideModel, WindowTarget};
 use crate::error::{Error, Fixed, Result};
 use crate::segment::StillPeriod;
 use crate::strapdown3d::Displacement3;
@@ -150,7 +150,7 @@ pub(super) fn numbered(indices: &[usize]) -> String {
         .join(", ")
 }
 
-impl Gait {
+impl GaitPlan {
     /// Windows with each end in a stance moved to the stance's first sample: the foot does not
     /// move between two samples of one stance, so windows that end anywhere in it end at one
     /// place (a whole-recording target ends at the last stance's anchor, a last stride's target
@@ -219,7 +219,7 @@ pub(super) fn target_windows(gait: &Gait, targets: &[WindowTarget]) -> Result<Ta
 /// ([`super::missed_stances`]): its strides would integrate across the stance, and the fit
 /// would take two strides' error as one's. `allow_missed_stances` lets them through.
 pub(super) fn refuse_missed_stances(
-    gait: &Gait,
+    gait: &GaitPlan,
     targets: &[WindowTarget],
     windows: &[[usize; 2]],
 ) -> Result<()> {

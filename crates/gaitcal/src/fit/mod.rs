@@ -52,7 +52,7 @@ pub use report::{
     DisplacementReport, FitReport, RateFit, ReportOptions, SensitivityCurve, TrialFit, plural,
     sensitivity_curve,
 };
-use report::{mean_sensitivity, summarize, trial_fit};
+use report::{Ending, mean_sensitivity, summarize, trial_fit};
 pub use search::fit_prepared;
 use search::search_alone;
 
@@ -143,7 +143,12 @@ pub fn fit_with_progress<S: TrialSource + ?Sized>(
     } else {
         options.rates_hz.iter().map(|r| Some(*r)).collect()
     };
-    let (unit, nominal, bracket, fits) = if options.stop_at_error_m.is_some() {
+    let FitParts {
+        unit,
+        nominal,
+        bracket,
+        fits,
+    } = if options.stop_at_error_m.is_some() {
         fit_lockstep(source, sensor, options, &rates, progress)?
     } else {
         fit_parallel(source, sensor, options, objective, &rates, progress)?
@@ -172,7 +177,14 @@ pub fn fit_with_progress<S: TrialSource + ?Sized>(
     })
 }
 
-type FitParts = (Unit, f64, (f64, f64), Vec<RateFit>);
+/// What the searches of every rate give, before the report: the sensor's unit and nominal
+/// sensitivity, the bracket searched and each rate's fit.
+struct FitParts {
+    unit: Unit,
+    nominal: f64,
+    bracket: (f64, f64),
+    fits: Vec<RateFit>,
+}
 
 /// The searches of one trial at one rate, before the statistics over trials.
 struct RatePass {
@@ -362,10 +374,21 @@ fn fit_parallel<S: TrialSource + ?Sized>(
         }
         let at_mean = means[r].map(|_| displacements);
         fits.push(summarize(
-            rate_hz, decimation, objective, trials, at_mean, false, curves,
+            rate_hz,
+            decimation,
+            objective,
+            trials,
+            at_mean,
+            Ending::Searched,
+            curves,
         ));
     }
-    Ok((unit, nominal, bracket, fits))
+    Ok(FitParts {
+        unit,
+        nominal,
+        bracket,
+        fits,
+    })
 }
 
 /// The paper's early stop needs every trial's search alive at once: load and prepare them all,
@@ -411,7 +434,12 @@ fn fit_lockstep<S: TrialSource + ?Sized>(
         fits.push(fit_prepared(&prepared, bracket, options)?);
     }
     progress(2 * n, 2 * n);
-    Ok((unit, nominal, bracket, fits))
+    Ok(FitParts {
+        unit,
+        nominal,
+        bracket,
+        fits,
+    })
 }
 
 #[cfg(test)]

@@ -6,6 +6,7 @@ use serde::Serialize;
 use super::objective::{Objective, Target};
 use crate::error::{Error, Num, Result};
 use crate::optimize::{Solution, Status};
+use crate::sensitivity::FitStatus;
 use crate::sensitivity::{
     MIN_INFORMATION_M, MIN_INFORMATION_MPS, central_slope, information_warning,
 };
@@ -30,7 +31,7 @@ pub struct TrialFit {
     /// The sensitivity found for this trial.
     pub sensitivity: f64,
     /// How the search ended (`converged`, `on_boundary`, `stopped_early`, ...).
-    pub status: Status,
+    pub status: FitStatus,
     /// True when the search converged inside the bracket (or stopped early by request).
     pub converged: bool,
     /// Strapdown passes the search used.
@@ -367,6 +368,15 @@ pub(crate) fn mean_sensitivity<'a>(trials: impl Iterator<Item = &'a TrialFit>) -
     mean_sd(&used).0
 }
 
+/// How the searches of a rate ended together.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Ending {
+    /// Each search to its own end.
+    Searched,
+    /// All stopped together at the paper's averaged-error criterion.
+    StoppedEarly,
+}
+
 /// The statistics over trials of one rate (Table 2), given each trial's displacement at the
 /// mean sensitivity (None when no trial converged).
 pub(crate) fn summarize(
@@ -375,7 +385,7 @@ pub(crate) fn summarize(
     objective: Objective,
     mut trials: Vec<TrialFit>,
     at_mean: Option<Vec<(f64, f64)>>,
-    stopped_early: bool,
+    ending: Ending,
     curves: Vec<SensitivityCurve>,
 ) -> RateFit {
     let used: Vec<f64> = trials
@@ -449,7 +459,7 @@ pub(crate) fn summarize(
         error_sd_m: error_sd,
         error_dx_mean_m: error_dx_mean,
         error_dx_sd_m: error_dx_sd,
-        stopped_early,
+        stopped_early: ending == Ending::StoppedEarly,
         curves,
         trials,
         warnings,
@@ -480,7 +490,7 @@ pub(crate) fn trial_fit(
         Objective::ZeroVelocity => (None, Some(magnitude)),
     };
     let mut warnings = p.warnings.clone();
-    let mut status = solution.status;
+    let mut status = FitStatus::from(solution.status);
     match solution.status {
         Status::Converged | Status::StoppedEarly => {}
         Status::OnBoundary => warnings.push(format!(
@@ -507,7 +517,7 @@ pub(crate) fn trial_fit(
     // A search that ended on an extremum of the displacement with the target not reached:
     // no S in the bracket is the answer (an early stop ends away from the target by design).
     if objective.is_scalar() && status == Status::Converged && residual > 1e-4 {
-        status = Status::Unreachable;
+        status = FitStatus::Unreachable;
         warnings.push(format!(
             "the target is unreachable in the bracket: the closest is {:.1} mm off, at an \
              extremum of the displacement, so no S is identified",

@@ -2,10 +2,10 @@
 
 use super::FitOptions;
 use super::objective::{Objective, check_stop};
-use super::report::{RateFit, mean_sensitivity, sensitivity_curve, summarize, trial_fit};
+use super::report::{Ending, RateFit, mean_sensitivity, sensitivity_curve, summarize, trial_fit};
 use crate::error::{Error, Result};
 use crate::optimize::{
-    Ask, BoundedMinimizer, BrentqOptions, FminboundOptions, RootFinder, Solution,
+    Ask, BoundedMinimizer, BrentqOptions, FminboundOptions, RootFinder, Solution, Solver1d,
 };
 use crate::sensitivity::check_bracket;
 use crate::strapdown::{Displacement, Strapdown};
@@ -33,14 +33,13 @@ pub(crate) fn search_alone(
     nominal: f64,
     options: &FitOptions,
 ) -> Result<Solution> {
-    let (fmin, root) = tolerances(nominal, options);
-    let mut search = Search::new(objective, bracket, fmin)?;
+    let mut search = Search::new(objective, bracket, tolerances(nominal, options))?;
     loop {
         if let Some(s) = search.done() {
             return Ok(s);
         }
         let d = sd.end_point(search.next, options.kernel);
-        search.tell(objective, &d, bracket, fmin, root)?;
+        search.tell(&d)?;
     }
 }
 
@@ -55,7 +54,12 @@ enum Phase {
     Done(Solution),
 }
 
+/// One trial's search for S: what it searches (constant for the search) and where it stands.
 struct Search {
+    objective: Objective,
+    bracket: (f64, f64),
+    fmin: FminboundOptions,
+    root: BrentqOptions,
     phase: Phase,
     next: f64,
     /// Evaluations spent on the bracket ends before the minimiser took over.
@@ -65,23 +69,34 @@ struct Search {
 }
 
 impl Search {
-    fn new(objective: Objective, bracket: (f64, f64), fmin: FminboundOptions) -> Result<Self> {
-        if objective.is_scalar() {
-            Ok(Self {
-                phase: Phase::Lower,
-                next: bracket.0,
-                extra: 0,
-                best_abs_residual: f64::INFINITY,
-            })
-        } else {
-            let m = BoundedMinimizer::new(bracket.0, bracket.1, fmin)?;
-            Ok(Self {
-                next: m.first(),
-                phase: Phase::Minimum(m),
-                extra: 0,
-                best_abs_residual: f64::INFINITY,
-            })
+    fn new(
+        objective: Objective,
+        bracket: (f64, f64),
+        (fmin, root): (FminboundOptions, BrentqOptions),
+    ) -> Result<Self> {
+        let mut search = Self {
+            objective,
+            bracket,
+            fmin,
+            root,
+            phase: Phase::Lower,
+            next: bracket.0,
+            extra: 0,
+            best_abs_residual: f64::INFINITY,
+        };
+        if !objective.is_scalar() {
+            search.minimise()?;
         }
+        Ok(search)
+    }
+
+    /// The paper's minimum-error search, from its first point.
+    fn minimise(&mut self) -> Result<()> {
+        let m = BoundedMinimizer::new(self.bracket.0, self.bracket.1, self.fmin)?;
+        let ask = m.start();
+        self.phase = Phase::Minimum(m);
+        self.follow(ask);
+        Ok(())
     }
 
     fn done(&self) -> Option<Solution> {
@@ -103,32 +118,26 @@ impl Search {
         }
     }
 
-    fn tell(
-        &mut self,
-        objective: Objective,
-        d: &Displacement,
-        bracket: (f64, f64),
-        fmin: FminboundOptions,
-        root: BrentqOptions,
-    ) -> Result<()> {
-        let r = objective.residual(d)[0];
-        let cost = objective.cost(d);
+    /// Gives the displacement at the point last asked.
+    fn tell(&mut self, d: &Displacement) -> Result<()> {
+        let r = self.objective.residual(d)[0];
+        let cost = self.objective.cost(d);
         match std::mem::replace(&mut self.phase, Phase::Lower) {
             Phase::Lower => {
                 self.phase = Phase::Upper(r);
-                self.next = bracket.1;
+                self.next = self.bracket.1;
             }
             Phase::Upper(r_lo) => {
                 if r_lo.is_finite() && r.is_finite() && r_lo * r <= 0.0 {
-                    let (finder, ask) = RootFinder::new(bracket.0, bracket.1, r_lo, r, root)?;
+                    let (lo, hi) = self.bracket;
+                    let finder = RootFinder::new(lo, hi, r_lo, r, self.root)?;
+                    let ask = finder.start();
                     self.phase = Phase::Root(finder);
                     self.follow(ask);
                 } else {
                     // No sign change: the paper's minimum-error search.
                     self.extra = 2;
-                    let m = BoundedMinimizer::new(bracket.0, bracket.1, fmin)?;
-                    self.next = m.first();
-                    self.phase = Phase::Minimum(m);
+                    self.minimise()?;
                 }
             }
             Phase::Root(mut finder) => {
@@ -177,7 +186,7 @@ pub fn fit_prepared(
     check_bracket(bracket)?;
     let objective = options.target.objective()?;
     check_stop(options, objective)?;
-    let (fmin, root) = tolerances(prepared[0].nominal_sensitivity, options);
+    let tolerances = tolerances(prepared[0].nominal_sensitivity, options);
     let g0 = options.prepare.g0;
     let strapdowns = prepared
         .iter()
@@ -185,16 +194,16 @@ pub fn fit_prepared(
         .collect::<Result<Vec<_>>>()?;
     let mut searches = strapdowns
         .iter()
-        .map(|_| Search::new(objective, bracket, fmin))
+        .map(|_| Search::new(objective, bracket, tolerances))
         .collect::<Result<Vec<_>>>()?;
-    let mut stopped_early = false;
+    let mut ending = Ending::Searched;
     loop {
         let mut active = false;
         for (search, sd) in searches.iter_mut().zip(&strapdowns) {
             if search.done().is_none() {
                 active = true;
                 let d = sd.end_point(search.next, options.kernel);
-                search.tell(objective, &d, bracket, fmin, root)?;
+                search.tell(&d)?;
             }
         }
         if !active {
@@ -206,7 +215,7 @@ pub fn fit_prepared(
                 searches.iter().map(|s| s.best_abs_residual).sum::<f64>() / searches.len() as f64;
             if all_have_best && mean_abs < tol && searches.iter().any(|s| s.done().is_none()) {
                 searches.iter_mut().for_each(Search::stop);
-                stopped_early = true;
+                ending = Ending::StoppedEarly;
             }
         }
     }
@@ -248,7 +257,7 @@ pub fn fit_prepared(
         objective,
         trials,
         at_mean,
-        stopped_early,
+        ending,
         curves,
     ))
 }

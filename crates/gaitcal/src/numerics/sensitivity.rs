@@ -7,7 +7,62 @@
 //! change of S moves a target by less than [`MIN_INFORMATION_M`], the precision of a
 //! measured height or distance.
 
+use super::optimize::Status;
 use crate::error::{Error, Num, Result};
+
+/// How a fit of S ended: its search's [`Status`], or the fit's own verdict that no S in the
+/// bracket reaches the target (the signed error keeps one sign over the whole bracket; the
+/// closest S is reported). A solver cannot say this: only the fit knows what it was asked.
+/// Serialised as [`FitStatus::as_str`] (`converged`, `unreachable`, …).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FitStatus {
+    /// How the search ended.
+    Searched(Status),
+    /// No S in the bracket reaches the target.
+    Unreachable,
+}
+
+impl FitStatus {
+    /// A short machine-friendly name: the search's, or `unreachable`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Searched(s) => s.as_str(),
+            Self::Unreachable => "unreachable",
+        }
+    }
+
+    /// True only for a search that converged or was stopped early on purpose.
+    pub fn is_success(self) -> bool {
+        matches!(self, Self::Searched(s) if s.is_success())
+    }
+}
+
+impl From<Status> for FitStatus {
+    fn from(s: Status) -> Self {
+        Self::Searched(s)
+    }
+}
+
+impl PartialEq<Status> for FitStatus {
+    fn eq(&self, other: &Status) -> bool {
+        *self == Self::Searched(*other)
+    }
+}
+
+impl std::fmt::Display for FitStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(self.as_str())
+    }
+}
+
+impl serde::Serialize for FitStatus {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.as_str())
+    }
+}
 
 /// A 1 % change of S must move a displacement target by at least this much (m), or the fit
 /// carries too little information and says so.

@@ -12,6 +12,7 @@ use crate::error::{Error, Num, Result};
 use crate::optimize::{FminboundOptions, Status, fminbound};
 use crate::recording::Recording;
 use crate::schema;
+use crate::sensitivity::FitStatus;
 use crate::sensitivity::{MIN_INFORMATION_M, central_slope, check_bracket, information_warning};
 use crate::stats::{mean_abs, mean_sd, t975};
 
@@ -52,7 +53,7 @@ pub struct RecordingFit {
     /// The sensitivity (recorded/true rate) that minimises the summed squared error.
     pub sensitivity: f64,
     /// The search status.
-    pub status: Status,
+    pub status: FitStatus,
     /// True when converged inside the bracket.
     pub converged: bool,
     /// The standard error of S from the scatter of the targets (linearised least squares);
@@ -436,13 +437,13 @@ pub(super) fn fit_windows(
     let (mz, sz) = mean_sd(&ez);
     // The bracket's edge is the fit's only when the scan's lowest point is the bracket's end.
     let status = match solution.status {
-        _ if !scan.reachable => Status::Unreachable,
-        Status::OnBoundary if scan.basin != (lo, hi) && scan.interior => Status::Converged,
-        other => other,
+        _ if !scan.reachable => FitStatus::Unreachable,
+        Status::OnBoundary if scan.basin != (lo, hi) && scan.interior => Status::Converged.into(),
+        other => other.into(),
     };
     let converged = status == Status::Converged;
     let mut warnings = Vec::new();
-    if status == Status::Unreachable {
+    if status == FitStatus::Unreachable {
         warnings.push(format!(
             "the targets are unreachable: no S in [{lo}, {hi}] brings any of their errors to \
              zero (each keeps one sign over the bracket); the closest, S = {s:.4}, leaves {:.2} \
@@ -590,7 +591,7 @@ mod tests {
         // Half as far again as walked: no sensitivity within ±20 % gets there.
         let target = whole_recording_target(&gait, Some(1.5 * true_path), None);
         let fit = fit_recording(&gait, &[target], Method::Spatial, (0.8, 1.2)).unwrap();
-        assert_eq!(fit.status, Status::Unreachable);
+        assert_eq!(fit.status, FitStatus::Unreachable);
         assert!(!fit.converged && fit.ensure_converged().is_err());
         assert!(
             fit.warnings[0].contains("unreachable"),

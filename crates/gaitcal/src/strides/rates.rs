@@ -9,9 +9,9 @@ use serde::Serialize;
 use super::fit::{RecordingFitOptions, calibrate_recording};
 use super::{Method, WindowTarget};
 use crate::error::{Error, Result};
-use crate::optimize::Status;
 use crate::recording::Recording;
 use crate::schema;
+use crate::sensitivity::FitStatus;
 
 /// The fit at one rate.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -25,7 +25,7 @@ pub struct RateResult {
     /// Its 95 % interval from the targets' scatter, when there is one.
     pub sensitivity_ci95: Option<[f64; 2]>,
     /// The search status.
-    pub status: Status,
+    pub status: FitStatus,
     /// True when converged inside the bracket.
     pub converged: bool,
     /// The RMS error over all known components at the fitted S (m).

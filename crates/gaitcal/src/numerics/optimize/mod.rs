@@ -37,9 +37,6 @@ pub enum Status {
     NoSignChange,
     /// The caller stopped the search early (the paper's averaged-error criterion).
     StoppedEarly,
-    /// A fit's verdict, not a solver's: no value in the bracket reaches the target (the
-    /// signed error keeps one sign over the whole bracket); the closest one is reported.
-    Unreachable,
 }
 
 impl Status {
@@ -57,7 +54,6 @@ impl Status {
             Self::NotANumber => "nan",
             Self::NoSignChange => "no_sign_change",
             Self::StoppedEarly => "stopped_early",
-            Self::Unreachable => "unreachable",
         }
     }
 }
@@ -88,6 +84,32 @@ pub enum Ask {
     Evaluate(f64),
     /// The search is over.
     Done(Solution),
+}
+
+/// A one-dimensional search driven from outside, as argmin's `Solver` is: the solver keeps its
+/// state, asks for the function at a point ([`Ask::Evaluate`]), is told the value, and asks
+/// again until it is [`Ask::Done`]. Brent's bounded minimiser and his root finder are both one,
+/// so a caller (a fit advancing many searches in lockstep) drives either the same way.
+pub trait Solver1d {
+    /// What to do first.
+    fn start(&self) -> Ask;
+    /// Gives the function's value at the last point asked; returns what to do next.
+    fn tell(&mut self, value: f64) -> Ask;
+    /// The best point so far and the function there.
+    fn best(&self) -> (f64, f64);
+    /// Ends the search now with the best point so far, as [`Status::StoppedEarly`].
+    fn stop(&mut self) -> Solution;
+}
+
+/// Drives `solver` on `f` to the end.
+pub fn solve(solver: &mut impl Solver1d, mut f: impl FnMut(f64) -> f64) -> Solution {
+    let mut ask = solver.start();
+    loop {
+        match ask {
+            Ask::Evaluate(x) => ask = solver.tell(f(x)),
+            Ask::Done(s) => return s,
+        }
+    }
 }
 
 /// Options of [`fminbound`], with scipy's defaults.
@@ -214,28 +236,6 @@ impl BoundedMinimizer {
         })
     }
 
-    /// The first point to evaluate.
-    pub fn first(&self) -> f64 {
-        self.x
-    }
-
-    /// The best point so far and its value (NaN before the first evaluation).
-    pub fn best(&self) -> (f64, f64) {
-        (self.xf, self.fx)
-    }
-
-    /// Ends the search now with the best point so far, as [`Status::StoppedEarly`].
-    pub fn stop(&mut self) -> Solution {
-        let s = Solution {
-            x: self.xf,
-            fx: self.fx,
-            evaluations: self.evaluations,
-            status: Status::StoppedEarly,
-        };
-        self.done = Some(s);
-        s
-    }
-
     fn loop_continues(&self) -> bool {
         let xm = 0.5 * (self.a + self.b);
         let tol2 = 2.0 * self.tol1;
@@ -316,9 +316,32 @@ impl BoundedMinimizer {
     fn update_tolerance(&mut self) {
         self.tol1 = self.sqrt_eps * self.xf.abs() + self.xatol / 3.0;
     }
+}
 
-    /// Gives the function's value at the last asked point; returns what to do next.
-    pub fn tell(&mut self, value: f64) -> Ask {
+impl Solver1d for BoundedMinimizer {
+    /// Evaluate at the first point.
+    fn start(&self) -> Ask {
+        Ask::Evaluate(self.x)
+    }
+
+    /// The best point so far and f there (NaN before the first evaluation).
+    fn best(&self) -> (f64, f64) {
+        (self.xf, self.fx)
+    }
+
+    /// Ends the search now with the best point so far, as [`Status::StoppedEarly`].
+    fn stop(&mut self) -> Solution {
+        let s = Solution {
+            x: self.xf,
+            fx: self.fx,
+            evaluations: self.evaluations,
+            status: Status::StoppedEarly,
+        };
+        self.done = Some(s);
+        s
+    }
+
+    fn tell(&mut self, value: f64) -> Ask {
         if let Some(s) = self.done {
             return Ask::Done(s);
         }
@@ -371,19 +394,12 @@ impl BoundedMinimizer {
 /// Bounded scalar minimisation of `f` on `[lo, hi]`, as `scipy.optimize.fminbound` /
 /// `minimize_scalar(f, bounds=(lo, hi), method="bounded")`.
 pub fn fminbound(
-    mut f: impl FnMut(f64) -> f64,
+    f: impl FnMut(f64) -> f64,
     lo: f64,
     hi: f64,
     options: FminboundOptions,
 ) -> Result<Solution> {
-    let mut m = BoundedMinimizer::new(lo, hi, options)?;
-    let mut x = m.first();
-    loop {
-        match m.tell(f(x)) {
-            Ask::Evaluate(next) => x = next,
-            Ask::Done(s) => return Ok(s),
-        }
-    }
+    Ok(solve(&mut BoundedMinimizer::new(lo, hi, options)?, f))
 }
 
 /// Brent's root finder as an ask/tell state machine (see the module docs for credits).
@@ -403,18 +419,14 @@ pub struct RootFinder {
     evaluations: usize,
     iterations: usize,
     done: Option<Solution>,
+    /// What the values at the bracket's ends ask for first ([`Solver1d::start`]).
+    first: Ask,
 }
 
 impl RootFinder {
     /// Starts from the function's values at both ends of the bracket (the two evaluations
     /// scipy's `brentq` makes first).
-    pub fn new(
-        lo: f64,
-        hi: f64,
-        f_lo: f64,
-        f_hi: f64,
-        options: BrentqOptions,
-    ) -> Result<(Self, Ask)> {
+    pub fn new(lo: f64, hi: f64, f_lo: f64, f_hi: f64, options: BrentqOptions) -> Result<Self> {
         check_bracket(lo, hi)?;
         let mut r = Self {
             lo,
@@ -431,8 +443,9 @@ impl RootFinder {
             evaluations: 2,
             iterations: 0,
             done: None,
+            first: Ask::Evaluate(f64::NAN),
         };
-        let ask = if f_lo.is_nan() || f_hi.is_nan() {
+        r.first = if f_lo.is_nan() || f_hi.is_nan() {
             r.finish(r.xcur, r.fcur, Status::NotANumber)
         } else if f_lo * f_hi > 0.0 {
             r.finish(r.xcur, r.fcur, Status::NoSignChange)
@@ -443,24 +456,7 @@ impl RootFinder {
         } else {
             r.iterate()
         };
-        Ok((r, ask))
-    }
-
-    /// The current best estimate of the root and f there.
-    pub fn best(&self) -> (f64, f64) {
-        (self.xcur, self.fcur)
-    }
-
-    /// Ends the search now with the current estimate, as [`Status::StoppedEarly`].
-    pub fn stop(&mut self) -> Solution {
-        let s = Solution {
-            x: self.xcur,
-            fx: self.fcur,
-            evaluations: self.evaluations,
-            status: Status::StoppedEarly,
-        };
-        self.done = Some(s);
-        s
+        Ok(r)
     }
 
     fn finish(&mut self, x: f64, fx: f64, mut status: Status) -> Ask {
@@ -533,9 +529,32 @@ impl RootFinder {
         }
         Ask::Evaluate(self.xcur)
     }
+}
 
-    /// Gives f at the last asked point; returns what to do next.
-    pub fn tell(&mut self, value: f64) -> Ask {
+impl Solver1d for RootFinder {
+    /// The ask that the values at the bracket's ends led to.
+    fn start(&self) -> Ask {
+        self.first
+    }
+
+    /// The current best estimate of the root and f there.
+    fn best(&self) -> (f64, f64) {
+        (self.xcur, self.fcur)
+    }
+
+    /// Ends the search now with the current estimate, as [`Status::StoppedEarly`].
+    fn stop(&mut self) -> Solution {
+        let s = Solution {
+            x: self.xcur,
+            fx: self.fcur,
+            evaluations: self.evaluations,
+            status: Status::StoppedEarly,
+        };
+        self.done = Some(s);
+        s
+    }
+
+    fn tell(&mut self, value: f64) -> Ask {
         if let Some(s) = self.done {
             return Ask::Done(s);
         }
@@ -558,13 +577,7 @@ pub fn brentq(
 ) -> Result<Solution> {
     check_bracket(lo, hi)?;
     let (f_lo, f_hi) = (f(lo), f(hi));
-    let (mut r, mut ask) = RootFinder::new(lo, hi, f_lo, f_hi, options)?;
-    loop {
-        match ask {
-            Ask::Evaluate(x) => ask = r.tell(f(x)),
-            Ask::Done(s) => return Ok(s),
-        }
-    }
+    Ok(solve(&mut RootFinder::new(lo, hi, f_lo, f_hi, options)?, f))
 }
 
 #[cfg(test)]

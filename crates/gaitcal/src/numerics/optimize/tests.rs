@@ -71,9 +71,33 @@ fn bad_brackets_are_errors() {
 #[test]
 fn stopping_keeps_the_best_point() {
     let mut m = BoundedMinimizer::new(0.0, 1.0, FminboundOptions::default()).unwrap();
-    let x0 = m.first();
+    let Ask::Evaluate(x0) = m.start() else {
+        panic!("a minimiser starts by asking")
+    };
     let _ = m.tell((x0 - 0.2).powi(2));
     let s = m.stop();
     assert_eq!((s.x, s.status), (x0, Status::StoppedEarly));
     assert_eq!(m.tell(0.0), Ask::Done(s));
+}
+
+/// Both of Brent's methods are driven through the one trait, and give what their functions
+/// give (`solve` is what `fminbound` and `brentq` call).
+#[test]
+fn one_driver_for_both_solvers() {
+    let f = |x: f64| (x - 0.3).powi(2);
+    let mut m = BoundedMinimizer::new(0.0, 1.0, FminboundOptions::default()).unwrap();
+    let by_trait = solve(&mut m, f);
+    assert_eq!(
+        by_trait,
+        fminbound(f, 0.0, 1.0, FminboundOptions::default()).unwrap()
+    );
+    assert!((by_trait.x - 0.3).abs() < 1e-5);
+    let g = |x: f64| x * x - 0.25;
+    let mut r = RootFinder::new(0.0, 1.0, g(0.0), g(1.0), BrentqOptions::default()).unwrap();
+    let root = solve(&mut r, g);
+    assert_eq!(root, brentq(g, 0.0, 1.0, BrentqOptions::default()).unwrap());
+    assert!((root.x - 0.5).abs() < 1e-12 && root.status == Status::Converged);
+    // No sign change: decided before any evaluation.
+    let r = RootFinder::new(0.0, 1.0, 1.0, 2.0, BrentqOptions::default()).unwrap();
+    assert!(matches!(r.start(), Ask::Done(s) if s.status == Status::NoSignChange));
 }

@@ -19,6 +19,8 @@ py="$venv/bin/python"
 step "cargo fmt --check and clippy -D warnings"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --locked --quiet -- -D warnings
+# The core without its simulators (the default feature `simulate`) still builds.
+cargo check -p gaitcal --no-default-features --tests --examples --locked --quiet
 
 step "Rust tests (core, CLI)"
 cargo test --workspace --exclude gaitcal-python --locked

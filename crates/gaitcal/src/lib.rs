@@ -37,7 +37,7 @@
 //! | [`study`] | a study of recordings: one S, cross-validated, saved with the IMU's calibration |
 //! | [`lab`] | the lab calibrations: ±1 g poses, a known turn, offset against temperature |
 //! | [`sensor`] | the sensor file `gaitcal.sensor.v1` |
-//! | [`simulate`] | simulators with known truth (step-ups, stairs, lab recordings, walks) |
+//! | [`simulate`] | simulators with known truth (step-ups, stairs, lab recordings, walks; the default feature `simulate`) |
 //! | [`filter`], [`segment`], [`strapdown`], [`strapdown3d`], [`zupt`], [`optimize`], [`stats`], [`sensitivity`] | the shared numerics (`zupt`: the ZUPT-aided Kalman smoother; `sensitivity`: S as a parameter, its bracket, slope and information) |
 //! | [`units`], [`io`], [`schema`], [`error`], [`hint`] | units and gravity; guarded reads and atomic writes; schema tags; the one error enum; the options a message points to, rendered by each front end |
 //!
@@ -70,6 +70,7 @@ mod numerics;
 pub mod recording;
 pub mod schema;
 pub mod sensor;
+#[cfg(feature = "simulate")]
 pub mod simulate;
 pub mod stairs;
 pub mod strides;

@@ -520,6 +520,6 @@ pub fn reconstruct_stairs(
     })
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "simulate"))]
 #[path = "stairs_tests.rs"]
 mod tests;

@@ -61,6 +61,16 @@ fn imports(text: &str) -> BTreeSet<String> {
     out
 }
 
+/// A source file's code, its unit tests (`#[cfg(test)]`, or with a feature) left out.
+fn code_of(text: &str) -> &str {
+    let end = ["#[cfg(test)]", "#[cfg(all(test"]
+        .iter()
+        .filter_map(|m| text.find(m))
+        .min()
+        .unwrap_or(text.len());
+    &text[..end]
+}
+
 /// Each module's imports of the other modules of the crate whose sources are in `src`.
 fn import_graph(src: &Path) -> BTreeMap<String, BTreeSet<String>> {
     let mut files = Vec::new();
@@ -76,7 +86,7 @@ fn import_graph(src: &Path) -> BTreeMap<String, BTreeSet<String>> {
         }
         // Unit tests may use anything (the simulator, say): only the code counts.
         let text = std::fs::read_to_string(f).unwrap();
-        let code = text.split("#[cfg(test)]").next().unwrap_or("");
+        let code = code_of(&text);
         let deps = imports(code);
         let entry = graph.entry(m.clone()).or_default();
         entry.extend(deps.into_iter().filter(|d| *d != m && d != "numerics"));
@@ -285,7 +295,7 @@ fn no_core_string_names_a_front_end_option() {
             continue;
         }
         let text = std::fs::read_to_string(&f).unwrap();
-        let code = text.split("#[cfg(test)]").next().unwrap_or("");
+        let code = code_of(&text);
         for (k, line) in code.lines().enumerate() {
             let trimmed = line.trim_start();
             if trimmed.starts_with("//") {

@@ -150,7 +150,7 @@ impl GaitPlan {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "simulate"))]
 mod tests {
     use super::*;
 

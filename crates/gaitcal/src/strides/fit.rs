@@ -556,7 +556,7 @@ pub(super) fn fit_windows(
     })
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "simulate"))]
 mod tests {
     use super::*;
     use crate::simulate::{WalkConfig, simulate_walk};

@@ -502,7 +502,7 @@ pub struct GaitReconstruction {
     pub spatial: Totals,
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "simulate"))]
 mod tests {
     use super::accel::offset_along_gravity;
     use super::*;

@@ -110,7 +110,7 @@ pub fn fit_at_rates(
     })
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "simulate"))]
 mod tests {
     use super::*;
     use crate::simulate::{WalkConfig, simulate_walk};

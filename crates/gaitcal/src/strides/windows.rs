@@ -416,7 +416,7 @@ impl TargetWindows {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "simulate"))]
 mod tests {
     use super::*;
     use crate::simulate::{WalkConfig, simulate_walk};

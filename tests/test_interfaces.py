@@ -101,3 +101,43 @@ def test_lab_calibrations_update_the_same_sensor_file(gaitcal_cli, tmp_path):
     sensor, found = gaitcal.update_sensor_temperature(lab / "temperature.csv", sensor)
     assert found["fit"]["n"] == 2341
     assert sensor.to_json() + "\n" == cli_file.read_text()
+
+
+def test_strides_read_in_chunks(gaitcal_cli):
+    rec = str(ROOT / "fixtures" / "real" / "pyshoe" / "2017-11-22-11-22-03.csv")
+    cli = cli_json(gaitcal_cli, "strides", rec, "--format", "pyshoe", "--chunk-samples", "2048")
+    ours = gaitcal.stream_strides(rec, format="pyshoe", chunk_samples=2048)
+    ours = ours if isinstance(ours, dict) else ours.to_dict()
+    assert ours == cli and cli["chunks"] == 4
+
+
+def test_a_fit_read_in_chunks(gaitcal_cli):
+    pyshoe = ROOT / "fixtures" / "real" / "pyshoe"
+    rec, targets = str(pyshoe / "2017-11-27-11-13-10.csv"), str(pyshoe / "2017-11-27-11-13-10_targets.csv")
+    cli = cli_json(gaitcal_cli, "fit", rec, "--format", "pyshoe", "--targets", targets, "--stream", "--chunk-samples", "4096")
+    assert gaitcal.stream_fit(rec, targets, format="pyshoe", chunk_samples=4096).to_dict() == cli
+
+
+def test_a_warning_names_the_option_in_each_front_ends_words(gaitcal_cli, tmp_path):
+    """The one place the two faces differ: an option a warning points to is a flag in the CLI's
+    report and a keyword in Python's, and the rest of the report is the same."""
+    stairs = GAITMAP / "stair_up_instep.csv"
+    lines = stairs.read_text().splitlines()
+    # The left foot's gyroscope x and y swapped: the IMU turned on the foot.
+    header = lines[1].split(",")
+    gx, gy = header.index("gyr_x"), header.index("gyr_y")
+    rows = []
+    for line in lines[2:]:
+        c = line.split(",")
+        c[gx], c[gy] = c[gy], c[gx]
+        rows.append(",".join(c))
+    turned = tmp_path / "turned.csv"
+    turned.write_text("\n".join(lines[:2] + rows) + "\n")
+    cli = cli_json(gaitcal_cli, "stairs", str(turned), "--format", "gaitmap-left")
+    ours = gaitcal.reconstruct_strides(gaitcal.read_recording(turned, format="gaitmap-left")).to_dict()
+    pitch = [w for w in cli["warnings"] if "pitch axis" in w]
+    assert pitch and "--axes all" in pitch[0] and "⟨" not in pitch[0]
+    assert [w.replace('axes="all"', "--axes all").replace('axes="pitch"', "--axes pitch")
+            .replace('map=["gyro_y=COLUMN"]', "--map gyro_y=COLUMN").replace("format=", "--format")
+            for w in ours["warnings"]] == cli["warnings"]
+    assert {k: v for k, v in ours.items() if k != "warnings"} == {k: v for k, v in cli.items() if k != "warnings"}

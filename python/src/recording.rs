@@ -229,12 +229,12 @@ pub(crate) fn column_map(
     map: Option<Vec<String>>,
     header_rows: Option<usize>,
 ) -> PyResult<gaitcal::recording::ColumnMap> {
-    let mut m = gaitcal::recording::ColumnMap::of(parse(py, format)?);
-    if let Some(h) = header_rows {
-        m.header_rows = h;
-    }
-    m.set_all(&map.unwrap_or_default()).py(py)?;
-    Ok(m)
+    let source = gaitcal::recording::RecordingSource {
+        format: Some(parse(py, format)?),
+        maps: map.unwrap_or_default(),
+        header_rows,
+    };
+    source.column_map().py(py)
 }
 
 /// The strides of a six-axis recording too long to read whole, read `chunk_samples` at a time

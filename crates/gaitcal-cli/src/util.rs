@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use gaitcal::filter::{PAPER_CUTOFF_HZ, Padding};
-use gaitcal::recording::{ColumnMap, Format, Recording, read_recording};
+use gaitcal::recording::{ColumnMap, Format, Recording, RecordingSource, read_recording};
 use gaitcal::sensor::SensorFile;
 use gaitcal::strapdown::Drift;
 use gaitcal::strides::{GaitOptions, ScaledAxes, StanceConfig};
@@ -63,9 +63,10 @@ pub struct PipelineArgs {
     /// (quantities: time, gyro_x/y/z, acc_x/y/z; `#N` names the N-th column). Repeatable.
     #[arg(long = "map", value_name = "SPEC")]
     pub maps: Vec<String>,
-    /// Header rows of a mapped file (names joined by '/').
-    #[arg(long, value_name = "N", default_value_t = 1)]
-    pub header_rows: usize,
+    /// Header rows of the file (names joined by '/'; default: the format's own, 1 for a file
+    /// read by its --map alone).
+    #[arg(long, value_name = "N")]
+    pub header_rows: Option<usize>,
     /// Six-axis: the gyroscope norm (deg/s; default 30) that the samples at rest stay below
     /// over the detector's window: the gyro detector's stances, or the rests within SHOE's.
     #[arg(long, value_name = "DPS")]
@@ -108,16 +109,17 @@ impl PipelineArgs {
 
     /// The column map of a six-axis input, or None for a sagittal trial.
     pub fn recording_map(&self) -> Result<Option<ColumnMap>, Failure> {
-        let mut map = match self.format.as_str() {
+        let format = match self.format.as_str() {
             "trial" if self.maps.is_empty() => return Ok(None),
-            "trial" => ColumnMap {
-                header_rows: self.header_rows,
-                entries: Vec::new(),
-            },
-            f => ColumnMap::of(f.parse::<Format>()?),
+            "trial" => None,
+            f => Some(f.parse::<Format>()?),
         };
-        map.set_all(&self.maps)?;
-        Ok(Some(map))
+        let source = RecordingSource {
+            format,
+            maps: self.maps.clone(),
+            header_rows: self.header_rows,
+        };
+        Ok(Some(source.column_map()?))
     }
 
     /// What `--sensor` says of a six-axis recording: its lab calibration, and the sensitivity

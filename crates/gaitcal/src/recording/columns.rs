@@ -418,3 +418,76 @@ impl ColumnMap {
         Ok(entries)
     }
 }
+
+/// Where a six-axis recording's columns come from, as a user names them: a named format (None:
+/// only the columns mapped), the map's entries over it, and the header rows (the format's own
+/// unless given; one for a file read by its map alone). The one rule by which every front end's
+/// `format`, `map` and `header_rows` become a [`ColumnMap`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RecordingSource {
+    /// The named format, or None for a file read by its map alone.
+    pub format: Option<Format>,
+    /// `QUANTITY=COLUMN[:UNIT[:SCALE]]` entries, each over the format's for its quantity.
+    pub maps: Vec<String>,
+    /// Header rows, when not the format's own.
+    pub header_rows: Option<usize>,
+}
+
+impl RecordingSource {
+    /// The column map this source names; an error for a malformed entry or a quantity mapped
+    /// twice.
+    pub fn column_map(&self) -> Result<ColumnMap> {
+        let mut map = match self.format {
+            Some(f) => ColumnMap::of(f),
+            None => ColumnMap {
+                header_rows: 1,
+                entries: Vec::new(),
+            },
+        };
+        if let Some(h) = self.header_rows {
+            map.header_rows = h;
+        }
+        map.set_all(&self.maps)?;
+        Ok(map)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_source_names_its_map_by_one_rule() {
+        let gaitmap = RecordingSource {
+            format: Some(Format::Gaitmap(Foot::Left)),
+            ..Default::default()
+        };
+        let m = gaitmap.column_map().unwrap();
+        assert_eq!(m, ColumnMap::of(Format::Gaitmap(Foot::Left)));
+        assert_eq!(m.header_rows, 2);
+        let given = RecordingSource {
+            header_rows: Some(3),
+            maps: vec!["gyro_y=g:dps:-1".into()],
+            ..gaitmap.clone()
+        };
+        let m = given.column_map().unwrap();
+        assert_eq!(m.header_rows, 3);
+        let (_, y) = m
+            .entries
+            .iter()
+            .find(|(q, _)| *q == Quantity::Gyro(1))
+            .unwrap();
+        assert_eq!((y.column.as_str(), y.scale), ("g", -1.0));
+        let alone = RecordingSource {
+            maps: vec!["gyro_x=a:dps".into()],
+            ..Default::default()
+        };
+        let m = alone.column_map().unwrap();
+        assert_eq!((m.header_rows, m.entries.len()), (1, 1));
+        let twice = RecordingSource {
+            maps: vec!["gyro_x=a:dps".into(), "gyro_x=b:dps".into()],
+            ..Default::default()
+        };
+        assert!(twice.column_map().is_err());
+    }
+}

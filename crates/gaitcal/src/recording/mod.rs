@@ -27,7 +27,7 @@ pub(crate) use parse::{
 pub use crate::io::csv::suggest_format;
 pub(crate) use chunks::changed_while_reading;
 pub use chunks::{FileStamp, RecordingChunks};
-pub use columns::{ColumnMap, ColumnSource, Foot, Format, Quantity, TimeUnit};
+pub use columns::{ColumnMap, ColumnSource, Foot, Format, Quantity, RecordingSource, TimeUnit};
 
 pub use crate::units::{MAX_ACC_MPS2, MAX_GYRO_RADPS};
 /// The sampling rates a foot IMU records at, at most and at least (Hz): below 10 Hz no stride

@@ -21,6 +21,8 @@ cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --locked --quiet -- -D warnings
 # The core without its simulators (the default feature `simulate`) still builds.
 cargo check -p gaitcal --no-default-features --tests --examples --locked --quiet
+# The crate's documentation has no broken or private link.
+RUSTDOCFLAGS="-D warnings" cargo doc -p gaitcal --no-deps --locked --quiet
 
 step "Rust tests (core, CLI)"
 cargo test --workspace --exclude gaitcal-python --locked

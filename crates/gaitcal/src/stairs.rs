@@ -302,7 +302,7 @@ pub fn climb_at_rates(
 
 /// The stair climb of a six-axis recording at `sensitivity` (recorded/true rate), stride by
 /// stride in 3-D and in the sagittal plane. With `correct_accel`, the in-use accelerometer
-/// correction ([`Gait::accel_correction`]) is estimated from the stances, applied to the
+/// correction ([`crate::strides::GaitPlan::accel_correction`]) is estimated from the stances, applied to the
 /// recording, and the stances found again on the corrected data; the report carries the
 /// correction and the check before it.
 pub fn climb_recording(

@@ -46,7 +46,7 @@ pub struct RecordingFit {
     pub method: Method,
     /// The axes a 3-D sensitivity scales.
     pub scaled_axes: ScaledAxes,
-    /// The 3-D velocity error removed ([`Gait::velocity_error`]).
+    /// The 3-D velocity error removed ([`GaitPlan::velocity_error`]).
     pub velocity_error: VelocityError,
     /// The bracket searched.
     pub bracket: [f64; 2],

@@ -92,7 +92,7 @@ pub(crate) use targets::{
 /// rests, an anchor per stance, the gyroscope offset, the rests' gravity and means, the
 /// rhythm, the options and the warnings. The in-memory path ([`Gait::new`]) and the streamed
 /// one (`stream.rs`, its first pass) make it alike, and every stride is made from it and the
-/// samples around the stride ([`SampleSpan`]).
+/// samples around the stride (a `SampleSpan`).
 #[derive(Debug, Clone)]
 pub struct GaitPlan {
     name: String,

@@ -1,7 +1,7 @@
 //! Recordings longer than memory (a week of a foot IMU at 200 Hz is 120 M samples): the strides
 //! of a six-axis file read chunk by chunk, in memory bounded by the chunk, not the recording.
 //!
-//! The preparation of a recording ([`Gait::new`]) needs two things of the whole recording: the
+//! The preparation of a recording ([`super::Gait::new`]) needs two things of the whole recording: the
 //! gyroscope offset (the median over every standing period, [`super::offset`]) and the gravity of
 //! the rests (the median over every rest). Both are medians of one small figure a rest, and every
 //! stance's verdict depends only on samples within the detector's window of it. So the file is
@@ -171,7 +171,7 @@ struct Prepared {
 /// The fewest samples a chunk may hold: a few strides.
 pub const MIN_CHUNK_SAMPLES: usize = 1024;
 
-/// The checks [`Gait::new`] makes of its options, the refusal of a low-pass and of a chunk
+/// The checks [`super::Gait::new`] makes of its options, the refusal of a low-pass and of a chunk
 /// too small to hold a stride.
 fn check_options(options: &GaitOptions, chunk_samples: usize) -> Result<()> {
     if chunk_samples < MIN_CHUNK_SAMPLES {
@@ -418,8 +418,8 @@ fn prepare_strides(
 }
 
 /// The strides of a six-axis recording read chunk by chunk, `chunk_samples` at a time: the
-/// strides, the stances and the offset of the in-memory path ([`Gait::new`],
-/// [`Gait::reconstruct`] at S = 1) in memory bounded by the chunk. The rate is `rate_hz`, or
+/// strides, the stances and the offset of the in-memory path ([`super::Gait::new`],
+/// [`super::Gait::reconstruct`] at S = 1) in memory bounded by the chunk. The rate is `rate_hz`, or
 /// else the first chunk's time column's (each later chunk's must agree within 1 %); with a
 /// rate given the strides are the in-memory path's bit for bit. Reads the file twice (see the
 /// module's documentation).

@@ -31,7 +31,7 @@ pub struct StreamedStrides {
     /// The gyroscope offset removed (rad/s).
     pub gyro_offset_radps: [f64; 3],
     /// What the accelerometer reads at rest, against g₀: the same check, from the same
-    /// samples, as the in-memory report's ([`super::Gait::gravity_check`]).
+    /// samples, as the in-memory report's ([`super::GaitPlan::gravity_check`]).
     pub gravity: GravityCheck,
     /// The sensitivity the strides are reconstructed at (recorded/true rate; 1: as recorded).
     pub sensitivity: f64,

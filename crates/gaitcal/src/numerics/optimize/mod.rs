@@ -204,7 +204,7 @@ pub struct BoundedMinimizer {
 }
 
 impl BoundedMinimizer {
-    /// Starts a search on `[lo, hi]`; the first [`Ask`] is [`BoundedMinimizer::first`].
+    /// Starts a search on `[lo, hi]`; the first [`Ask`] is [`Solver1d::start`]'s.
     pub fn new(lo: f64, hi: f64, options: FminboundOptions) -> Result<Self> {
         check_bracket(lo, hi)?;
         if !(options.xatol.is_finite() && options.xatol > 0.0) {

@@ -356,16 +356,12 @@ impl Gait {
 /// The models of one stride.
 #[derive(Debug, Clone)]
 pub struct StrideModel {
-    /// Start anchor (sample).
-    pub start: usize,
-    /// End anchor (sample).
-    pub end: usize,
     /// The sagittal strapdown.
-    pub sagittal: Strapdown,
+    pub(crate) sagittal: Strapdown,
     /// The 3-D strapdown.
-    pub spatial: Strapdown3d,
+    pub(crate) spatial: Strapdown3d,
     /// The 3-D strapdown with the ZUPT-aided smoother.
-    pub smoothed: ZuptSmoother,
+    pub(crate) smoothed: ZuptSmoother,
 }
 
 /// A stride's sagittal displacement.

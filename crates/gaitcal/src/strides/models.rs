@@ -40,8 +40,6 @@ impl GaitPlan {
         let smoothed = self.smoothed_model(&w)?;
         let spatial = self.spatial_model(&w)?;
         Ok(StrideModel {
-            start: i0,
-            end: i1,
             sagittal,
             spatial,
             smoothed,

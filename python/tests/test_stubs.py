@@ -20,8 +20,6 @@ def test_one_list_of_names():
     from gaitcal import _gaitcal
 
     stub = pathlib.Path(_gaitcal.__file__).with_name("_gaitcal.pyi")
-    if not stub.exists():  # an installed wheel keeps the stub beside the package's sources
-        stub = pathlib.Path(gaitcal.__file__).with_name("_gaitcal.pyi")
     tree = ast.parse(stub.read_text())
     stub_all = next(
         ast.literal_eval(node.value)

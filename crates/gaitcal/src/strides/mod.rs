@@ -295,11 +295,6 @@ impl Gait {
         }
     }
 
-    /// The plan, apart from the samples.
-    pub fn plan(&self) -> &GaitPlan {
-        &self.plan
-    }
-
     /// Every stride between consecutive anchors, prepared: in parallel (rayon's pool;
     /// `RAYON_NUM_THREADS` sets its size), each stride from its own samples, in order.
     pub fn strides(&self) -> Result<Vec<StrideModel>> {

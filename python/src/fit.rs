@@ -4,13 +4,13 @@ use std::path::PathBuf;
 
 use gaitcal::fit::{FitOptions, FitReport, Target};
 use gaitcal::sensor::SensorFile;
-use gaitcal::trial::{PrepareOptions, ReadOptions, Trial};
+use gaitcal::trial::{ReadOptions, Trial};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::PyList;
+use pyo3::types::{PyDict, PyList};
 
-use crate::arrays::parse;
 use crate::errors::{IntoPy, SensorFileError, fit_failed, warn_all};
+use crate::options::Keywords;
 use crate::sensor::sensor_arg;
 use crate::trial::PyTrial;
 
@@ -144,26 +144,29 @@ impl gaitcal::trial::TrialSource for Items {
 /// find what was asked (`FitReport.converged` is False) it raises `FitError`, the report
 /// attached as `report`; `strict=False` returns the report instead.
 #[pyfunction]
-#[pyo3(signature = (trials, height = None, distance = None, zero_velocity = false, rates = None, bracket = None, sensor = None, *, stop_at_error = None, min_converged = None, cutoff_hz = None, padding = "scipy", drift = "linear", rate_hz = None, jobs = 1, strict = true))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (trials, height = None, distance = None, **kwargs))]
 pub(crate) fn fit(
     py: Python<'_>,
     trials: &Bound<'_, PyAny>,
     height: Option<f64>,
     distance: Option<f64>,
-    zero_velocity: bool,
-    rates: Option<Vec<f64>>,
-    bracket: Option<(f64, f64)>,
-    sensor: Option<&Bound<'_, PyAny>>,
-    stop_at_error: Option<f64>,
-    #[pyo3(from_py_with = crate::arrays::optional_count)] min_converged: Option<usize>,
-    cutoff_hz: Option<f64>,
-    padding: &str,
-    drift: &str,
-    rate_hz: Option<f64>,
-    #[pyo3(from_py_with = crate::arrays::optional_count)] jobs: Option<usize>,
-    strict: bool,
+    kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyFitReport> {
+    const KEYWORDS: &[&str] = &[
+        "zero_velocity",
+        "rates",
+        "bracket",
+        "sensor",
+        "stop_at_error",
+        "min_converged",
+        "cutoff_hz",
+        "padding",
+        "drift",
+        "rate_hz",
+        "jobs",
+        "strict",
+    ];
+    let kw = Keywords::new("fit", kwargs, &[KEYWORDS])?;
     let mut items = Vec::new();
     let mut attached: Option<SensorFile> = None;
     let single = trials.cast::<PyTrial>().is_ok() || trials.extract::<PathBuf>().is_ok();
@@ -198,30 +201,37 @@ pub(crate) fn fit(
             )));
         }
     }
-    let sensor = sensor_arg(py, sensor)?.or(attached).unwrap_or_default();
+    let sensor = sensor_arg(py, kw.value("sensor")?.as_ref())?
+        .or(attached)
+        .unwrap_or_default();
+    let defaults = FitOptions::default();
     let options = FitOptions {
         target: Target {
             height_m: height,
             distance_m: distance,
-            zero_velocity,
+            zero_velocity: kw.get("zero_velocity")?.unwrap_or(false),
         },
-        rates_hz: rates.unwrap_or_default(),
-        bracket,
-        stop_at_error_m: stop_at_error,
-        min_converged,
-        drift: parse(py, drift)?,
-        prepare: PrepareOptions {
-            cutoff_hz: cutoff_hz.unwrap_or(PrepareOptions::default().cutoff_hz),
-            padding: parse(py, padding)?,
-            ..PrepareOptions::default()
+        rates_hz: kw.get("rates")?.unwrap_or_default(),
+        bracket: kw.get("bracket")?,
+        stop_at_error_m: kw.get("stop_at_error")?,
+        min_converged: kw.count("min_converged")?,
+        drift: kw.named(py, "drift")?.unwrap_or(defaults.drift),
+        prepare: crate::trial::prepare_options(py, &kw)?,
+        // Python callers parallelise across calls, and the fit releases the GIL.
+        jobs: match kw.value("jobs")? {
+            Some(_) => kw.count("jobs")?,
+            None if kw.has("jobs")? => None,
+            None => Some(1),
         },
-        jobs,
-        ..FitOptions::default()
+        ..defaults
     };
     let source = Items {
         items,
-        read: ReadOptions { rate_hz },
+        read: ReadOptions {
+            rate_hz: kw.get("rate_hz")?,
+        },
     };
+    let strict = kw.get("strict")?.unwrap_or(true);
     let report = py
         .detach(|| gaitcal::fit::fit(&source, &sensor, &options))
         .py(py)?;

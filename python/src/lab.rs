@@ -46,9 +46,7 @@ pub(crate) fn calibrate_accel<'py>(
 /// and the offset the mean over the `still` ranges (a Ferraris session's static poses).
 #[pyfunction]
 #[pyo3(signature = (gyro, rate_hz, angle_deg = 90.0, *, unit = "mV", nominal_per_dps = None, window = None, still = None))]
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn calibrate_gyro<'py>(
-    py: Python<'py>,
     gyro: &Bound<'py, PyAny>,
     rate_hz: f64,
     angle_deg: f64,
@@ -57,6 +55,7 @@ pub(crate) fn calibrate_gyro<'py>(
     window: Option<(usize, usize)>,
     still: Option<Vec<(usize, usize)>>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let py = gyro.py();
     let unit: Unit = parse(py, unit)?;
     let g = floats(gyro, "gyro")?;
     let g = g.as_slice();

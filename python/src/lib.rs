@@ -66,6 +66,7 @@ fn _gaitcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<strapdown::PyTrajectory>()?;
     m.add_class::<strapdown::PyStrapdown>()?;
     m.add_class::<recording::PyRecording>()?;
+    m.add_class::<options::PyGaitOptions>()?;
     m.add_function(wrap_pyfunction!(recording::read_recording, m)?)?;
     m.add_function(wrap_pyfunction!(recording::stream_strides, m)?)?;
     m.add_function(wrap_pyfunction!(strides::reconstruct_strides, m)?)?;

@@ -5,9 +5,11 @@ use std::path::PathBuf;
 
 use numpy::PyArray2;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use crate::arrays::{array3, columns3, owned_floats, parse};
 use crate::errors::{IntoPy, ParameterError};
+use crate::options::{Keywords, PyGaitOptions};
 use crate::trial::PyTrial;
 
 /// A six-axis recording in SI units (gyroscope rad/s, accelerometer m/s²), sensor frame x
@@ -223,6 +225,26 @@ pub(crate) fn read_recording(
     })
 }
 
+/// The keyword arguments that say how a file's columns are read.
+pub(crate) const SOURCE_KEYWORDS: &[&str] = &["format", "map", "rate_hz", "header_rows"];
+
+/// A file's column map and rate from a call's `format` (the project's schema unless given),
+/// `map`, `header_rows` and `rate_hz`, as `read_recording` takes them.
+pub(crate) fn recording_source(
+    py: Python<'_>,
+    kw: &Keywords<'_>,
+) -> PyResult<(gaitcal::recording::ColumnMap, Option<f64>)> {
+    let format: Option<String> = kw.get("format")?;
+    let map = kw.get("map")?;
+    let m = column_map(
+        py,
+        format.as_deref().unwrap_or("six-axis"),
+        map,
+        kw.count("header_rows")?,
+    )?;
+    Ok((m, kw.get("rate_hz")?))
+}
+
 pub(crate) fn column_map(
     py: Python<'_>,
     format: &str,
@@ -243,43 +265,25 @@ pub(crate) fn column_map(
 /// the rate is the first chunk's time column's). A dict (the CLI's `gaitcal strides --json`);
 /// every warning is also issued as a `GaitcalWarning`.
 #[pyfunction]
-#[pyo3(signature = (path, format = "six-axis", map = None, rate_hz = None, header_rows = None, *, chunk_samples = None, stance_dps = None, detector = "shoe", tilt_correction = true, impact_step = true, drift = "linear", rhythm = true, g0 = None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (path, **kwargs))]
 pub(crate) fn stream_strides<'py>(
     py: Python<'py>,
     path: PathBuf,
-    format: &str,
-    map: Option<Vec<String>>,
-    rate_hz: Option<f64>,
-    #[pyo3(from_py_with = crate::arrays::optional_count)] header_rows: Option<usize>,
-    #[pyo3(from_py_with = crate::arrays::optional_count)] chunk_samples: Option<usize>,
-    stance_dps: Option<f64>,
-    detector: &str,
-    tilt_correction: bool,
-    impact_step: bool,
-    drift: &str,
-    rhythm: bool,
-    g0: Option<f64>,
+    kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let m = column_map(py, format, map, header_rows)?;
-    let options = crate::options::gait_options(
-        py,
-        None,
-        stance_dps,
-        detector,
-        "pitch",
-        tilt_correction,
-        impact_step,
-        drift,
-        rhythm,
-        false,
-        g0,
+    let gait = PyGaitOptions::keywords_except(&["axes", "allow_missed_stances"]);
+    let kw = Keywords::new(
+        "stream_strides",
+        kwargs,
+        &[&["chunk_samples"], SOURCE_KEYWORDS, &gait],
     )?;
+    let (m, rate_hz) = recording_source(py, &kw)?;
+    let options = PyGaitOptions::of_call(py, &kw)?.core();
+    let chunk = kw
+        .count("chunk_samples")?
+        .unwrap_or(gaitcal::strides::DEFAULT_CHUNK_SAMPLES);
     let report = py
-        .detach(|| {
-            let chunk = chunk_samples.unwrap_or(gaitcal::strides::DEFAULT_CHUNK_SAMPLES);
-            gaitcal::strides::stream_strides(&path, &m, rate_hz, &options, chunk)
-        })
+        .detach(|| gaitcal::strides::stream_strides(&path, &m, rate_hz, &options, chunk))
         .py(py)?;
     crate::errors::warn_all(py, &report.warnings)?;
     crate::arrays::to_dict(py, &report)

@@ -5,9 +5,11 @@ use gaitcal::simulate::{
     simulate_walk as simulate_walk_core,
 };
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use crate::arrays::{array, to_dict};
 use crate::errors::IntoPy;
+use crate::options::Keywords;
 use crate::recording::PyRecording;
 use crate::trial::PyTrial;
 
@@ -16,33 +18,48 @@ use crate::trial::PyTrial;
 /// give (gyroscope sensitivity `lab_sensitivity`; its small calibration errors drawn from
 /// `lab_seed`, so trials of one session share one file). `truth` has dx_m, dz_m, tilt_deg and
 /// the true sensitivity, and the true path as arrays x_m, z_m, theta_rad.
+/// Keywords (each the core's default when not given): `sensitivity` (mV per deg/s),
+/// `lab_sensitivity`, `height_m`, `distance_m`, `rate_hz`, `ideal`, `lab_seed`.
 #[pyfunction]
-#[pyo3(signature = (seed = 1, *, sensitivity = 0.68, lab_sensitivity = 0.68, height_m = 0.202, distance_m = 0.30, rate_hz = 1000.0, ideal = false, lab_seed = 0))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (seed = 1, **kwargs))]
 pub(crate) fn simulate_stepup<'py>(
     py: Python<'py>,
     seed: u64,
-    sensitivity: f64,
-    lab_sensitivity: f64,
-    height_m: f64,
-    distance_m: f64,
-    rate_hz: f64,
-    ideal: bool,
-    lab_seed: u64,
+    kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<(PyTrial, Bound<'py, PyAny>)> {
-    let sensor = if ideal {
+    const KEYWORDS: &[&str] = &[
+        "sensitivity",
+        "lab_sensitivity",
+        "height_m",
+        "distance_m",
+        "rate_hz",
+        "ideal",
+        "lab_seed",
+    ];
+    let kw = Keywords::new("simulate_stepup", kwargs, &[KEYWORDS])?;
+    let default_sensor = SimSensor::default();
+    let sensitivity = kw
+        .get("sensitivity")?
+        .unwrap_or(default_sensor.gyro_sensitivity_mv_per_dps);
+    // The lab calibrated the default sensor: a `sensitivity` apart from it is a drift since.
+    let lab_sensitivity = kw
+        .get("lab_sensitivity")?
+        .unwrap_or(default_sensor.gyro_sensitivity_mv_per_dps);
+    let lab_seed: u64 = kw.get("lab_seed")?.unwrap_or_default();
+    let sensor = if kw.get("ideal")?.unwrap_or(false) {
         SimSensor::ideal(sensitivity)
     } else {
         SimSensor {
             gyro_sensitivity_mv_per_dps: sensitivity,
-            ..SimSensor::default()
+            ..default_sensor
         }
     };
+    let defaults = StepUpConfig::default();
     let config = StepUpConfig {
-        rate_hz,
-        height_m,
-        distance_m,
-        ..StepUpConfig::default()
+        rate_hz: kw.get("rate_hz")?.unwrap_or(defaults.rate_hz),
+        height_m: kw.get("height_m")?.unwrap_or(defaults.height_m),
+        distance_m: kw.get("distance_m")?.unwrap_or(defaults.distance_m),
+        ..defaults
     };
     let (sim, file) = py
         .detach(|| -> gaitcal::Result<_> {
@@ -70,35 +87,42 @@ pub(crate) fn simulate_stepup<'py>(
 /// accelerometer spike that misses `lost_impact_mps` (forward, up). Returns (recording,
 /// strides): one dict per stride with start_s, end_s, dx_m, dz_m, which `fit_recording` takes
 /// as targets.
+/// Keywords (each the core's default when not given): `strides`, `stride_m`, `rise_m`,
+/// `turn_deg`, `sensitivity`, `lost_impact_mps` (forward, up), `acc_bias_mps2` (x, y, z),
+/// `gyro_noise_dps`, `acc_noise_mps2`, `rate_hz`.
 #[pyfunction]
-#[pyo3(signature = (seed = 1, *, strides = 6, stride_m = 1.3, rise_m = 0.0, turn_deg = 0.0, sensitivity = 1.0, lost_impact_mps = (0.0, 0.0), acc_bias_mps2 = (0.0, 0.0, 0.0), gyro_noise_dps = 0.0, acc_noise_mps2 = 0.0, rate_hz = 200.0))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (seed = 1, **kwargs))]
 pub(crate) fn simulate_walk<'py>(
     py: Python<'py>,
     seed: u64,
-    #[pyo3(from_py_with = crate::arrays::count)] strides: usize,
-    stride_m: f64,
-    rise_m: f64,
-    turn_deg: f64,
-    sensitivity: f64,
-    lost_impact_mps: (f64, f64),
-    acc_bias_mps2: (f64, f64, f64),
-    gyro_noise_dps: f64,
-    acc_noise_mps2: f64,
-    rate_hz: f64,
+    kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<(PyRecording, Bound<'py, PyAny>)> {
+    const KEYWORDS: &[&str] = &[
+        "strides",
+        "stride_m",
+        "rise_m",
+        "turn_deg",
+        "sensitivity",
+        "lost_impact_mps",
+        "acc_bias_mps2",
+        "gyro_noise_dps",
+        "acc_noise_mps2",
+        "rate_hz",
+    ];
+    let kw = Keywords::new("simulate_walk", kwargs, &[KEYWORDS])?;
+    let d = WalkConfig::default();
     let config = WalkConfig {
-        rate_hz,
-        strides,
-        stride_m,
-        rise_m,
-        turn_deg,
-        sensitivity,
-        lost_impact_mps: [lost_impact_mps.0, lost_impact_mps.1],
-        acc_bias_mps2: [acc_bias_mps2.0, acc_bias_mps2.1, acc_bias_mps2.2],
-        gyro_noise_dps,
-        acc_noise_mps2,
-        ..WalkConfig::default()
+        rate_hz: kw.get("rate_hz")?.unwrap_or(d.rate_hz),
+        strides: kw.count("strides")?.unwrap_or(d.strides),
+        stride_m: kw.get("stride_m")?.unwrap_or(d.stride_m),
+        rise_m: kw.get("rise_m")?.unwrap_or(d.rise_m),
+        turn_deg: kw.get("turn_deg")?.unwrap_or(d.turn_deg),
+        sensitivity: kw.get("sensitivity")?.unwrap_or(d.sensitivity),
+        lost_impact_mps: kw.get("lost_impact_mps")?.unwrap_or(d.lost_impact_mps),
+        acc_bias_mps2: kw.get("acc_bias_mps2")?.unwrap_or(d.acc_bias_mps2),
+        gyro_noise_dps: kw.get("gyro_noise_dps")?.unwrap_or(d.gyro_noise_dps),
+        acc_noise_mps2: kw.get("acc_noise_mps2")?.unwrap_or(d.acc_noise_mps2),
+        ..d
     };
     let walk = py.detach(|| simulate_walk_core(&config, seed)).py(py)?;
     Ok((

@@ -131,10 +131,8 @@ impl PyTrajectory {
 /// theta0: initial pitch (rad); g0: gravity (m/s²), None for standard gravity.
 #[pyfunction]
 #[pyo3(signature = (omega_radps, fx_mps2, fz_mps2, fs, theta0 = 0.0, drift = "linear", g0 = None))]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn strapdown(
-    py: Python<'_>,
-    omega_radps: &Bound<'_, PyAny>,
+pub(crate) fn strapdown<'py>(
+    omega_radps: &Bound<'py, PyAny>,
     fx_mps2: &Bound<'_, PyAny>,
     fz_mps2: &Bound<'_, PyAny>,
     fs: f64,
@@ -142,6 +140,7 @@ pub(crate) fn strapdown(
     drift: &str,
     g0: Option<f64>,
 ) -> PyResult<PyTrajectory> {
+    let py = omega_radps.py();
     let drift: Drift = parse(py, drift)?;
     let (w, fx, fz) = (
         floats(omega_radps, "omega_radps")?,
@@ -171,9 +170,7 @@ pub(crate) struct PyStrapdown {
 impl PyStrapdown {
     #[new]
     #[pyo3(signature = (rate, fx_mps2, fz_mps2, fs, theta0 = 0.0, drift = "linear", g0 = None))]
-    #[allow(clippy::too_many_arguments)]
     fn new(
-        py: Python<'_>,
         rate: &Bound<'_, PyAny>,
         fx_mps2: &Bound<'_, PyAny>,
         fz_mps2: &Bound<'_, PyAny>,
@@ -182,6 +179,7 @@ impl PyStrapdown {
         drift: &str,
         g0: Option<f64>,
     ) -> PyResult<Self> {
+        let py = rate.py();
         let drift: Drift = parse(py, drift)?;
         let (w, fx, fz) = (
             floats(rate, "rate")?,

@@ -6,17 +6,18 @@ use std::path::PathBuf;
 
 use gaitcal::stairs::{RecordingStairsReport, StairGeometry, climb_recording};
 use gaitcal::strides::{
-    DEFAULT_RECORDING_BRACKET, RecordingFit, RecordingFitOptions, WindowTarget,
-    calibrate_recording, read_targets, window_target,
+    DEFAULT_CHUNK_SAMPLES, RecordingFit, RecordingFitOptions, WindowTarget, calibrate_recording,
+    read_targets, window_target,
 };
 use gaitcal::study::ImuFile;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
-use crate::arrays::{parse, to_dict};
+use crate::arrays::to_dict;
 use crate::errors::{IntoPy, ParameterError, fit_failed, warn_all};
-use crate::options::gait_options;
-use crate::recording::PyRecording;
+use crate::options::{Keywords, PyGaitOptions};
+use crate::recording::{PyRecording, SOURCE_KEYWORDS, recording_source};
 
 /// What a `sensor=` file (gaitcal.imu6.v1 or v2) makes of a recording: the recording through
 /// its Ferraris part, and the sensitivity and axes to reconstruct at (its in-use S, else the
@@ -34,9 +35,8 @@ impl InUse {
         recording: &PyRecording,
         sensor: Option<PathBuf>,
         sensitivity: Option<f64>,
-        axes: Option<&str>,
+        axes: Option<gaitcal::strides::ScaledAxes>,
     ) -> PyResult<Self> {
-        let axes = axes.map(|a| parse(py, a)).transpose()?;
         let rec = &recording.inner;
         py.detach(|| -> gaitcal::Result<Self> {
             let file = sensor.map(|p| ImuFile::read(&p)).transpose()?;
@@ -68,47 +68,27 @@ impl InUse {
 /// only). The dict holds every stance's interval, each stride's temporal parameters and the
 /// `gait` summary. Every warning is also issued through `warnings.warn` as a `GaitcalWarning`.
 #[pyfunction]
-#[pyo3(signature = (recording, sensitivity = None, *, sensor = None, rise_m = None, risers = None, correct_accel = false, cutoff_hz = None, stance_dps = None, detector = "shoe", axes = None, tilt_correction = true, impact_step = true, drift = "linear", rhythm = true, g0 = None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (recording, sensitivity = None, **kwargs))]
 pub fn reconstruct_strides(
     py: Python<'_>,
     recording: &PyRecording,
     sensitivity: Option<f64>,
-    sensor: Option<PathBuf>,
-    rise_m: Option<f64>,
-    #[pyo3(from_py_with = crate::arrays::optional_count)] risers: Option<usize>,
-    correct_accel: bool,
-    cutoff_hz: Option<f64>,
-    stance_dps: Option<f64>,
-    detector: &str,
-    axes: Option<&str>,
-    tilt_correction: bool,
-    impact_step: bool,
-    drift: &str,
-    rhythm: bool,
-    g0: Option<f64>,
+    kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyStairsReport> {
-    let mut options = gait_options(
-        py,
-        cutoff_hz,
-        stance_dps,
-        detector,
-        axes.unwrap_or("pitch"),
-        tilt_correction,
-        impact_step,
-        drift,
-        rhythm,
-        false,
-        g0,
-    )?;
-    let in_use = InUse::of(py, recording, sensor, sensitivity, axes)?;
+    let gait = PyGaitOptions::keywords_except(&["allow_missed_stances"]);
+    let own = ["sensor", "rise_m", "risers", "correct_accel"];
+    let kw = Keywords::new("reconstruct_strides", kwargs, &[&own, &gait])?;
+    let gait = PyGaitOptions::of_call(py, &kw)?;
+    let in_use = InUse::of(py, recording, kw.get("sensor")?, sensitivity, gait.axes())?;
+    let mut options = gait.core();
     options.scaled_axes = in_use.axes;
     let sensitivity = in_use.sensitivity;
-    let geometry = match (rise_m, risers) {
+    let geometry = match (kw.get("rise_m")?, kw.count("risers")?) {
         (Some(rise_m), Some(risers)) => Some(StairGeometry::Risers { rise_m, risers }),
         (None, None) => None,
         _ => return Err(ParameterError::new_err("give rise_m and risers together")),
     };
+    let correct_accel = kw.get("correct_accel")?.unwrap_or(false);
     let rec = &in_use.recording;
     let mut report = py
         .detach(|| climb_recording(rec, &options, sensitivity, geometry.as_ref(), correct_accel))
@@ -187,49 +167,31 @@ pub(crate) fn targets_arg(
 /// `report`; `strict=False` returns the dict instead. Every warning is also issued through
 /// `warnings.warn` as a `GaitcalWarning`.
 #[pyfunction]
-#[pyo3(signature = (recording, targets = None, *, total_height = None, total_distance = None, sensor = None, method = "3d", axes = None, bracket = None, cutoff_hz = None, stance_dps = None, detector = "shoe", tilt_correction = true, impact_step = true, drift = "linear", rhythm = true, allow_missed_stances = false, g0 = None, strict = true))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (recording, targets = None, **kwargs))]
 pub fn fit_recording<'py>(
     py: Python<'py>,
     recording: &PyRecording,
     targets: Option<&Bound<'py, PyAny>>,
-    total_height: Option<f64>,
-    total_distance: Option<f64>,
-    sensor: Option<PathBuf>,
-    method: &str,
-    axes: Option<&str>,
-    bracket: Option<(f64, f64)>,
-    cutoff_hz: Option<f64>,
-    stance_dps: Option<f64>,
-    detector: &str,
-    tilt_correction: bool,
-    impact_step: bool,
-    drift: &str,
-    rhythm: bool,
-    allow_missed_stances: bool,
-    g0: Option<f64>,
-    strict: bool,
+    kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<PyRecordingFitReport> {
-    let in_use = InUse::of(py, recording, sensor, None, axes)?;
+    let own = [
+        "total_height",
+        "total_distance",
+        "sensor",
+        "method",
+        "bracket",
+        "strict",
+    ];
+    let gait = PyGaitOptions::keywords_except(&[]);
+    let kw = Keywords::new("fit_recording", kwargs, &[&own, &gait])?;
+    let gait = PyGaitOptions::of_call(py, &kw)?;
+    let in_use = InUse::of(py, recording, kw.get("sensor")?, None, gait.axes())?;
     let mut options = RecordingFitOptions {
-        gait: gait_options(
-            py,
-            cutoff_hz,
-            stance_dps,
-            detector,
-            axes.unwrap_or("pitch"),
-            tilt_correction,
-            impact_step,
-            drift,
-            rhythm,
-            allow_missed_stances,
-            g0,
-        )?,
-        method: parse(py, method)?,
-        bracket: bracket.unwrap_or(DEFAULT_RECORDING_BRACKET),
-        total_height_m: total_height,
-        total_distance_m: total_distance,
+        gait: gait.core(),
+        total_height_m: kw.get("total_height")?,
+        total_distance_m: kw.get("total_distance")?,
         in_use_sensitivity: in_use.source.is_some().then_some(in_use.sensitivity),
+        ..fit_options(py, &kw)?
     };
     options.gait.scaled_axes = in_use.axes;
     let list = targets_arg(py, targets)?;
@@ -240,7 +202,18 @@ pub fn fit_recording<'py>(
     if let Some(c) = &mut fit.in_use {
         c.source = in_use.source;
     }
-    fit_report(py, fit, strict)
+    fit_report(py, fit, kw.get("strict")?.unwrap_or(true))
+}
+
+/// A recording fit's own options from the call's `method` and `bracket`, the rest the core's
+/// defaults.
+fn fit_options(py: Python<'_>, kw: &Keywords<'_>) -> PyResult<RecordingFitOptions> {
+    let defaults = RecordingFitOptions::default();
+    Ok(RecordingFitOptions {
+        method: kw.named(py, "method")?.unwrap_or(defaults.method),
+        bracket: kw.get("bracket")?.unwrap_or(defaults.bracket),
+        ..defaults
+    })
 }
 
 /// A recording's fit as its report, its warnings issued; with `strict`, a fit that did not
@@ -259,57 +232,27 @@ fn fit_report(py: Python<'_>, fit: RecordingFit, strict: bool) -> PyResult<PyRec
 /// of `fit_recording(read_recording(path, ...), targets)`, keeping only the strides the targets
 /// cover (the CLI's `gaitcal fit REC --targets T --stream`). Whole-recording totals are refused.
 #[pyfunction]
-#[pyo3(signature = (path, targets, format = "six-axis", map = None, rate_hz = None, header_rows = None, *, chunk_samples = None, method = "3d", axes = "pitch", bracket = None, stance_dps = None, detector = "shoe", tilt_correction = true, impact_step = true, drift = "linear", rhythm = true, allow_missed_stances = false, g0 = None, strict = true))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (path, targets, **kwargs))]
 pub fn stream_fit<'py>(
     py: Python<'py>,
     path: PathBuf,
     targets: &Bound<'py, PyAny>,
-    format: &str,
-    map: Option<Vec<String>>,
-    rate_hz: Option<f64>,
-    #[pyo3(from_py_with = crate::arrays::optional_count)] header_rows: Option<usize>,
-    #[pyo3(from_py_with = crate::arrays::optional_count)] chunk_samples: Option<usize>,
-    method: &str,
-    axes: &str,
-    bracket: Option<(f64, f64)>,
-    stance_dps: Option<f64>,
-    detector: &str,
-    tilt_correction: bool,
-    impact_step: bool,
-    drift: &str,
-    rhythm: bool,
-    allow_missed_stances: bool,
-    g0: Option<f64>,
-    strict: bool,
+    kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<PyRecordingFitReport> {
-    let m = crate::recording::column_map(py, format, map, header_rows)?;
+    let own = ["chunk_samples", "method", "bracket", "strict"];
+    let gait = PyGaitOptions::keywords_except(&[]);
+    let kw = Keywords::new("stream_fit", kwargs, &[&own, SOURCE_KEYWORDS, &gait])?;
+    let (m, rate_hz) = recording_source(py, &kw)?;
     let options = RecordingFitOptions {
-        gait: gait_options(
-            py,
-            None,
-            stance_dps,
-            detector,
-            axes,
-            tilt_correction,
-            impact_step,
-            drift,
-            rhythm,
-            allow_missed_stances,
-            g0,
-        )?,
-        method: parse(py, method)?,
-        bracket: bracket.unwrap_or(DEFAULT_RECORDING_BRACKET),
-        total_height_m: None,
-        total_distance_m: None,
-        in_use_sensitivity: None,
+        gait: PyGaitOptions::of_call(py, &kw)?.core(),
+        ..fit_options(py, &kw)?
     };
     let list = targets_arg(py, Some(targets))?;
-    let chunk = chunk_samples.unwrap_or(gaitcal::strides::DEFAULT_CHUNK_SAMPLES);
+    let chunk = kw.count("chunk_samples")?.unwrap_or(DEFAULT_CHUNK_SAMPLES);
     let fit = py
         .detach(|| gaitcal::strides::stream_fit(&path, &m, rate_hz, &list, &options, chunk))
         .py(py)?;
-    fit_report(py, fit, strict)
+    fit_report(py, fit, kw.get("strict")?.unwrap_or(true))
 }
 
 /// The in-use fit of one recording, gaitcal.recording_fit.v1.

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use gaitcal::strides::{DEFAULT_RECORDING_BRACKET, RecordingFitOptions};
+use gaitcal::strides::RecordingFitOptions;
 use gaitcal::study::{
     ImuFile, RecordingRow, RowErrors, RowPlan, STUDY_COLUMNS, StudyFit, StudyOptions, StudyRow,
     assemble, evaluate_row, fit_row, fit_study as core_fit_study, plan, prepare, read_study,
@@ -11,31 +11,14 @@ use gaitcal::study::{
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::arrays::{parse, to_dict};
+use crate::arrays::to_dict;
 use crate::errors::{IntoPy, ParameterError, fit_failed, warn_all};
+use crate::options::{Keywords, PyGaitOptions};
+use crate::recording::{SOURCE_KEYWORDS, recording_source};
 
-/// The keyword arguments of `fit_study` (and of the Dask study).
-const OPTIONS: [&str; 19] = [
-    "format",
-    "map",
-    "header_rows",
-    "rate_hz",
-    "method",
-    "axes",
-    "bracket",
-    "rates",
-    "min_converged",
-    "sensor",
-    "cutoff_hz",
-    "stance_dps",
-    "detector",
-    "tilt_correction",
-    "impact_step",
-    "drift",
-    "rhythm",
-    "allow_missed_stances",
-    "g0",
-];
+/// `fit_study`'s own keyword arguments (and the Dask study's), besides the recordings' source
+/// and the gait options.
+const OPTIONS: [&str; 5] = ["method", "bracket", "rates", "min_converged", "sensor"];
 
 fn refuse(message: String) -> PyErr {
     ParameterError::new_err(message)
@@ -43,76 +26,30 @@ fn refuse(message: String) -> PyErr {
 
 /// The study's options from the keyword arguments, each named when wrong.
 fn study_options(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<StudyOptions> {
-    let empty = PyDict::new(py);
-    let kw = kwargs.unwrap_or(&empty);
-    for key in kw.keys() {
-        let key: String = key.extract()?;
-        if !OPTIONS.contains(&key.as_str()) {
-            return Err(refuse(format!(
-                "fit_study() got an unexpected keyword argument '{key}': it takes {}",
-                OPTIONS.join(", ")
-            )));
-        }
-    }
-    fn get<'py, T: FromPyObjectOwned<'py>>(
-        kw: &Bound<'py, PyDict>,
-        key: &str,
-    ) -> PyResult<Option<T>> {
-        match kw.get_item(key)? {
-            Some(v) if !v.is_none() => v.extract::<T>().map(Some).map_err(|e| {
-                let e: PyErr = e.into();
-                refuse(format!("{key}=: {e}"))
-            }),
-            _ => Ok(None),
-        }
-    }
-    let format: Option<String> = get(kw, "format")?;
-    let map: Option<Vec<String>> = get(kw, "map")?;
-    let header_rows: Option<usize> = get(kw, "header_rows")?;
-    let column_map = match (&format, &map) {
-        (None, None) => None,
-        _ => Some(crate::recording::column_map(
-            py,
-            format.as_deref().unwrap_or("six-axis"),
-            map,
-            header_rows,
-        )?),
+    let gait = PyGaitOptions::keywords_except(&[]);
+    let kw = Keywords::new("fit_study", kwargs, &[&OPTIONS, SOURCE_KEYWORDS, &gait])?;
+    let given = |k: &str| kw.value(k).map(|v| v.is_some());
+    let column_map = match given("format")? || given("map")? {
+        true => Some(recording_source(py, &kw)?.0),
+        false => None,
     };
-    let text = |key: &str, default: &str| -> PyResult<String> {
-        Ok(get::<String>(kw, key)?.unwrap_or_else(|| default.to_string()))
-    };
-    let flag = |key: &str, default: bool| -> PyResult<bool> {
-        Ok(get::<bool>(kw, key)?.unwrap_or(default))
-    };
-    let gait = crate::options::gait_options(
-        py,
-        get(kw, "cutoff_hz")?,
-        get(kw, "stance_dps")?,
-        &text("detector", "shoe")?,
-        &text("axes", "pitch")?,
-        flag("tilt_correction", true)?,
-        flag("impact_step", true)?,
-        &text("drift", "linear")?,
-        flag("rhythm", true)?,
-        flag("allow_missed_stances", false)?,
-        get(kw, "g0")?,
-    )?;
-    let sensor: Option<PathBuf> = get(kw, "sensor")?;
+    let sensor: Option<PathBuf> = kw.get("sensor")?;
+    let defaults = RecordingFitOptions::default();
     Ok(StudyOptions {
         fit: RecordingFitOptions {
-            gait,
-            method: parse(py, &text("method", "3d")?)?,
-            bracket: get(kw, "bracket")?.unwrap_or(DEFAULT_RECORDING_BRACKET),
-            ..RecordingFitOptions::default()
+            gait: PyGaitOptions::of_call(py, &kw)?.core(),
+            method: kw.named(py, "method")?.unwrap_or(defaults.method),
+            bracket: kw.get("bracket")?.unwrap_or(defaults.bracket),
+            ..defaults
         },
         map: column_map,
-        rate_hz: get(kw, "rate_hz")?,
+        rate_hz: kw.get("rate_hz")?,
         calibration: sensor
             .map(|p| py.detach(|| ImuFile::read(&p)))
             .transpose()
             .py(py)?,
-        rates_hz: get(kw, "rates")?.unwrap_or_default(),
-        min_converged: get(kw, "min_converged")?,
+        rates_hz: kw.get("rates")?.unwrap_or_default(),
+        min_converged: kw.count("min_converged")?,
     })
 }
 

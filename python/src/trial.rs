@@ -7,9 +7,11 @@ use gaitcal::trial::{Channel, PrepareOptions, ReadOptions, Trial, read_trial as 
 use gaitcal::units::Unit;
 use numpy::PyArray1;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
-use crate::arrays::{array, owned_floats, parse, to_dict};
+use crate::arrays::{array, owned_floats, to_dict};
 use crate::errors::IntoPy;
+use crate::options::Keywords;
 use crate::sensor::{PySensor, sensor_arg};
 
 /// One recording: the sagittal gyroscope, two accelerometer axes, optionally the temperature.
@@ -28,33 +30,36 @@ impl PyTrial {
     /// acc_x, acc_z: the accelerometer in `acc_unit` (mV, V, counts, g, mps2); rate_hz: the
     /// sampling rate (Hz); temp_c: optional temperature (°C); sensor: a sensor file for raw units.
     #[staticmethod]
-    #[pyo3(signature = (gyro, acc_x, acc_z, rate_hz, *, gyro_unit = "mV", acc_unit = "mV", temp_c = None, name = "array", sensor = None))]
-    #[allow(clippy::too_many_arguments)]
+    /// Keywords: `gyro_unit` and `acc_unit` (default mV), `temp_c`, `name`, `sensor`.
+    #[pyo3(signature = (gyro, acc_x, acc_z, rate_hz, **kwargs))]
     fn from_arrays(
         py: Python<'_>,
         gyro: &Bound<'_, PyAny>,
         acc_x: &Bound<'_, PyAny>,
         acc_z: &Bound<'_, PyAny>,
         rate_hz: f64,
-        gyro_unit: &str,
-        acc_unit: &str,
-        temp_c: Option<&Bound<'_, PyAny>>,
-        name: &str,
-        sensor: Option<&Bound<'_, PyAny>>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let (gu, au): (Unit, Unit) = (parse(py, gyro_unit)?, parse(py, acc_unit)?);
+        const KEYWORDS: &[&str] = &["gyro_unit", "acc_unit", "temp_c", "name", "sensor"];
+        let kw = Keywords::new("from_arrays", kwargs, &[KEYWORDS])?;
+        let unit =
+            |key: &str| -> PyResult<Unit> { Ok(kw.named(py, key)?.unwrap_or(Unit::MilliVolt)) };
+        let (gu, au) = (unit("gyro_unit")?, unit("acc_unit")?);
+        let temp_c = kw.value("temp_c")?;
+        let name: Option<String> = kw.get("name")?;
+        let name = name.as_deref().unwrap_or("array");
         let trial = Trial::new(
             name,
             rate_hz,
             Channel::new(gu, owned_floats(gyro, "gyro")?),
             Channel::new(au, owned_floats(acc_x, "acc_x")?),
             Channel::new(au, owned_floats(acc_z, "acc_z")?),
-            temp_c.map(|t| owned_floats(t, "temp_c")).transpose()?,
+            temp_c.map(|t| owned_floats(&t, "temp_c")).transpose()?,
         )
         .py(py)?;
         Ok(Self {
             inner: trial,
-            sensor: sensor_arg(py, sensor)?,
+            sensor: sensor_arg(py, kw.value("sensor")?.as_ref())?,
         })
     }
 
@@ -168,21 +173,26 @@ pub(crate) fn read_trial(
 /// dict or Sensor) overrides the trial's own; with `csv=PATH` the trajectory
 /// (`time_s,theta_deg,vx_mps,vz_mps,x_m,z_m`) is written there too, atomically.
 #[pyfunction]
-#[pyo3(signature = (trial, sensitivity, sensor = None, *, decimate_to = None, cutoff_hz = None, padding = "scipy", drift = "linear", g0 = None, rate_hz = None, csv = None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (trial, sensitivity, sensor = None, **kwargs))]
 pub(crate) fn track<'py>(
     py: Python<'py>,
     trial: &Bound<'py, PyAny>,
     sensitivity: f64,
     sensor: Option<&Bound<'py, PyAny>>,
-    decimate_to: Option<f64>,
-    cutoff_hz: Option<f64>,
-    padding: &str,
-    drift: &str,
-    g0: Option<f64>,
-    rate_hz: Option<f64>,
-    csv: Option<PathBuf>,
+    kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    const KEYWORDS: &[&str] = &[
+        "decimate_to",
+        "cutoff_hz",
+        "padding",
+        "drift",
+        "g0",
+        "rate_hz",
+        "csv",
+    ];
+    let kw = Keywords::new("track", kwargs, &[KEYWORDS])?;
+    let rate_hz: Option<f64> = kw.get("rate_hz")?;
+    let csv: Option<PathBuf> = kw.get("csv")?;
     let (inner, attached) = if let Ok(t) = trial.cast::<PyTrial>() {
         let t = t.get();
         (t.inner.clone(), t.sensor.clone())
@@ -207,14 +217,9 @@ pub(crate) fn track<'py>(
         gaitcal::io::check_output_apart(out, &inputs).py(py)?;
     }
     let sensor = sensor_arg(py, sensor)?.or(attached).unwrap_or_default();
-    let defaults = PrepareOptions::default();
-    let options = PrepareOptions {
-        cutoff_hz: cutoff_hz.unwrap_or(defaults.cutoff_hz),
-        padding: parse(py, padding)?,
-        g0: g0.unwrap_or(defaults.g0),
-        ..defaults
-    };
-    let drift = parse(py, drift)?;
+    let options = prepare_options(py, &kw)?;
+    let drift = kw.named(py, "drift")?.unwrap_or_default();
+    let decimate_to: Option<f64> = kw.get("decimate_to")?;
     let t = py
         .detach(|| -> gaitcal::Result<_> {
             let t =
@@ -226,4 +231,16 @@ pub(crate) fn track<'py>(
         })
         .py(py)?;
     to_dict(py, &t.report)
+}
+
+/// A trial's preparation from a call's `cutoff_hz`, `padding` and `g0`, each the core's default
+/// when not given.
+pub(crate) fn prepare_options(py: Python<'_>, kw: &Keywords<'_>) -> PyResult<PrepareOptions> {
+    let defaults = PrepareOptions::default();
+    Ok(PrepareOptions {
+        cutoff_hz: kw.get("cutoff_hz")?.unwrap_or(defaults.cutoff_hz),
+        padding: kw.named(py, "padding")?.unwrap_or(defaults.padding),
+        g0: kw.get("g0")?.unwrap_or(defaults.g0),
+        ..defaults
+    })
 }

@@ -63,6 +63,10 @@ def test_a_study_of_recordings_equals_serial_calls_and_a_broken_file_is_a_row(cl
     np.testing.assert_array_equal(first["dx_m"].to_numpy(), serial["dx_m"].to_numpy())
     assert (first["sensitivity"] == good.iloc[0]["sensitivity"]).all()
     assert not list(out.rglob("*.tmp"))
+    # The same options as one object, sent to every task, give the same rows.
+    again = gaitcal.dask.fit_recordings(files[:2], read={"format": "pyshoe"},
+                                        options=gaitcal.GaitOptions(axes="all"), client=client)
+    assert list(again["sensitivity"]) == list(table["sensitivity"][:2])
 
 
 def test_a_study_of_trials_equals_serial_fits(client, tmp_path):
@@ -80,6 +84,9 @@ def test_a_study_of_trials_equals_serial_fits(client, tmp_path):
 def test_options_that_do_not_apply_are_refused(client):
     with pytest.raises(gaitcal.ParameterError, match="strict"):
         gaitcal.dask.fit_recordings([PYSHOE / "x.csv"], fit={"strict": True}, client=client)
+    # The gait options become one GaitOptions, checked here before any task is sent.
+    with pytest.raises(gaitcal.ParameterError, match="the stance detector must be gyro or shoe"):
+        gaitcal.dask.fit_recordings([PYSHOE / "x.csv"], fit={"detector": "sho"}, client=client)
     with pytest.raises(gaitcal.ParameterError, match="n_workers"):
         gaitcal.dask.fit_trials([STEPUP / "trial_01.csv"], client=client, n_workers=3)
 

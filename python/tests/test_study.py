@@ -96,7 +96,7 @@ def test_rows_as_dicts_give_the_same_study(report):
     assert_same_report(a, b)
     with pytest.raises(gaitcal.ParameterError, match="unknown key 'target'"):
         gaitcal.fit_study([{"recording": "a.csv", "target": "b.csv"}])
-    with pytest.raises(gaitcal.ParameterError, match="unexpected keyword argument 'axis'"):
+    with pytest.raises(TypeError, match="unexpected keyword argument 'axis'"):
         gaitcal.fit_study(STUDY, axis="all")
 
 

@@ -247,7 +247,7 @@ fn the_import_reader_sees_groups_and_paths() {
 /// `StanceConfig::SHOE`), and a keyword left out (None) takes them.
 #[test]
 fn no_default_figure_outside_the_core() {
-    let figures = ["9.80665", "9.81", "15.0", "30.0", "0.025", "1e5"];
+    let figures = ["9.80665", "9.81", "15.0", "30.0", "0.025", "1e5", "0.03"];
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut files = Vec::new();
     for dir in ["../gaitcal-cli/src", "../../python/src"] {
@@ -277,6 +277,26 @@ fn no_default_figure_outside_the_core() {
                 });
                 assert!(!hit, "{}:{}: the default {figure}", f.display(), k + 1);
             }
+        }
+    }
+}
+
+/// The binding takes each operation's options as one object or as keyword arguments over it,
+/// never as a long list of parameters: no function of it needs clippy's leave.
+#[test]
+fn no_binding_function_takes_too_many_arguments() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    sources(&root.join("../../python/src"), &mut files);
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        for (k, line) in text.lines().enumerate() {
+            assert!(
+                !line.contains("too_many_arguments"),
+                "{}:{}: a function with too many arguments: take an options object",
+                f.display(),
+                k + 1
+            );
         }
     }
 }

@@ -38,6 +38,7 @@ __all__ = [
     "Trajectory",
     "Strapdown",
     "Recording",
+    "GaitOptions",
     "read_recording",
     "stream_strides",
     "reconstruct_strides",

@@ -1,7 +1,7 @@
 """Type stubs of the compiled extension (hand-written; checked by `python -m mypy.stubtest gaitcal`)."""
 
 import os
-from typing import Any, Optional, Sequence, Tuple, Union, final
+from typing import Any, ClassVar, Literal, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -12,6 +12,7 @@ __all__ = [
     "FileError",
     "FitError",
     "FitReport",
+    "GaitOptions",
     "GaitcalError",
     "GaitcalWarning",
     "ParameterError",
@@ -56,6 +57,13 @@ _ArrayLike: TypeAlias = npt.ArrayLike
 _FloatArray: TypeAlias = npt.NDArray[np.float64]
 _PathLike: TypeAlias = Union[str, os.PathLike[str]]
 _SensorLike: TypeAlias = Union[None, "Sensor", _PathLike, dict[str, Any]]
+_Targets: TypeAlias = Union[_PathLike, Sequence[dict[str, Any]]]
+_Detector: TypeAlias = Literal["shoe", "gyro"]
+_Axes: TypeAlias = Literal["pitch", "all"]
+_Drift: TypeAlias = Literal["linear", "none"]
+_Method: TypeAlias = Literal["3d", "2d", "ekf"]
+_Padding: TypeAlias = Literal["scipy", "matlab"]
+_Format: TypeAlias = Literal["six-axis", "gaitmap-left", "gaitmap-right", "imucal", "pyshoe"]
 
 class GaitcalError(ValueError):
     """Base class of every error gaitcal raises (a ValueError)."""
@@ -99,8 +107,8 @@ class Trial:
         acc_z: _ArrayLike,
         rate_hz: float,
         *,
-        gyro_unit: str = "mV",
-        acc_unit: str = "mV",
+        gyro_unit: str = ...,
+        acc_unit: str = ...,
         temp_c: Optional[_ArrayLike] = None,
         name: str = "array",
         sensor: _SensorLike = None,
@@ -223,6 +231,63 @@ class Recording:
     def __len__(self) -> int: ...
 
 @final
+class GaitOptions:
+    """The stride pipeline's options as one frozen object (each field the core's default
+    unless given); the recording functions take it as ``options=`` and its fields as keywords."""
+
+    keywords: ClassVar[list[str]]
+    def __new__(
+        cls,
+        *,
+        cutoff_hz: Optional[float] = ...,
+        stance_dps: Optional[float] = ...,
+        detector: _Detector = ...,
+        axes: Optional[_Axes] = ...,
+        tilt_correction: bool = ...,
+        impact_step: bool = ...,
+        drift: _Drift = ...,
+        rhythm: bool = ...,
+        allow_missed_stances: bool = ...,
+        g0: float = ...,
+    ) -> GaitOptions: ...
+    def replace(
+        self,
+        *,
+        cutoff_hz: Optional[float] = ...,
+        stance_dps: Optional[float] = ...,
+        detector: _Detector = ...,
+        axes: Optional[_Axes] = ...,
+        tilt_correction: bool = ...,
+        impact_step: bool = ...,
+        drift: _Drift = ...,
+        rhythm: bool = ...,
+        allow_missed_stances: bool = ...,
+        g0: float = ...,
+    ) -> GaitOptions: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    @property
+    def cutoff_hz(self) -> Optional[float]: ...
+    @property
+    def stance_dps(self) -> Optional[float]: ...
+    @property
+    def detector(self) -> str: ...
+    @property
+    def axes(self) -> Optional[str]: ...
+    @property
+    def tilt_correction(self) -> bool: ...
+    @property
+    def impact_step(self) -> bool: ...
+    @property
+    def drift(self) -> str: ...
+    @property
+    def rhythm(self) -> bool: ...
+    @property
+    def allow_missed_stances(self) -> bool: ...
+    @property
+    def g0(self) -> float: ...
+    def __eq__(self, value: object, /) -> bool: ...
+
+@final
 class StudyReport:
     """The in-use fit of a study of recordings, gaitcal.study-fit.v1."""
 
@@ -285,41 +350,45 @@ def read_recording(
 ) -> Recording: ...
 def stream_fit(
     path: _PathLike,
-    targets: Union[_PathLike, Sequence[dict[str, Any]]],
-    format: str = "six-axis",
+    targets: _Targets,
+    *,
+    format: _Format = "six-axis",
     map: Optional[Sequence[str]] = None,
     rate_hz: Optional[float] = None,
     header_rows: Optional[int] = None,
-    *,
     chunk_samples: Optional[int] = None,
-    method: str = "3d",
-    axes: str = "pitch",
+    method: _Method = ...,
     bracket: Optional[Tuple[float, float]] = None,
-    stance_dps: Optional[float] = None,
-    detector: str = "shoe",
-    tilt_correction: bool = True,
-    impact_step: bool = True,
-    drift: str = "linear",
-    rhythm: bool = True,
-    allow_missed_stances: bool = False,
-    g0: Optional[float] = None,
+    options: Optional[GaitOptions] = None,
+    cutoff_hz: Optional[float] = ...,
+    stance_dps: Optional[float] = ...,
+    detector: _Detector = ...,
+    axes: Optional[_Axes] = ...,
+    tilt_correction: bool = ...,
+    impact_step: bool = ...,
+    drift: _Drift = ...,
+    rhythm: bool = ...,
+    allow_missed_stances: bool = ...,
+    g0: Optional[float] = ...,
     strict: bool = True,
 ) -> RecordingFitReport: ...
 def stream_strides(
     path: _PathLike,
-    format: str = "six-axis",
+    *,
+    format: _Format = "six-axis",
     map: Optional[Sequence[str]] = None,
     rate_hz: Optional[float] = None,
     header_rows: Optional[int] = None,
-    *,
     chunk_samples: Optional[int] = None,
-    stance_dps: Optional[float] = None,
-    detector: str = "shoe",
-    tilt_correction: bool = True,
-    impact_step: bool = True,
-    drift: str = "linear",
-    rhythm: bool = True,
-    g0: Optional[float] = None,
+    options: Optional[GaitOptions] = None,
+    cutoff_hz: Optional[float] = ...,
+    stance_dps: Optional[float] = ...,
+    detector: _Detector = ...,
+    tilt_correction: bool = ...,
+    impact_step: bool = ...,
+    drift: _Drift = ...,
+    rhythm: bool = ...,
+    g0: Optional[float] = ...,
 ) -> dict[str, Any]: ...
 def reconstruct_strides(
     recording: Recording,
@@ -329,60 +398,63 @@ def reconstruct_strides(
     rise_m: Optional[float] = None,
     risers: Optional[int] = None,
     correct_accel: bool = False,
-    cutoff_hz: Optional[float] = None,
-    stance_dps: Optional[float] = None,
-    detector: str = "shoe",
-    axes: Optional[str] = None,
-    tilt_correction: bool = True,
-    impact_step: bool = True,
-    drift: str = "linear",
-    rhythm: bool = True,
-    g0: Optional[float] = None,
+    options: Optional[GaitOptions] = None,
+    cutoff_hz: Optional[float] = ...,
+    stance_dps: Optional[float] = ...,
+    detector: _Detector = ...,
+    axes: Optional[_Axes] = ...,
+    tilt_correction: bool = ...,
+    impact_step: bool = ...,
+    drift: _Drift = ...,
+    rhythm: bool = ...,
+    g0: Optional[float] = ...,
 ) -> StairsReport: ...
 def fit_recording(
     recording: Recording,
-    targets: Union[None, _PathLike, Sequence[dict[str, Any]]] = None,
+    targets: Optional[_Targets] = None,
     *,
     total_height: Optional[float] = None,
     total_distance: Optional[float] = None,
     sensor: Optional[_PathLike] = None,
-    method: str = "3d",
-    axes: Optional[str] = None,
+    method: _Method = ...,
     bracket: Optional[Tuple[float, float]] = None,
-    cutoff_hz: Optional[float] = None,
-    stance_dps: Optional[float] = None,
-    detector: str = "shoe",
-    tilt_correction: bool = True,
-    impact_step: bool = True,
-    drift: str = "linear",
-    rhythm: bool = True,
-    allow_missed_stances: bool = False,
-    g0: Optional[float] = None,
+    options: Optional[GaitOptions] = None,
+    cutoff_hz: Optional[float] = ...,
+    stance_dps: Optional[float] = ...,
+    detector: _Detector = ...,
+    axes: Optional[_Axes] = ...,
+    tilt_correction: bool = ...,
+    impact_step: bool = ...,
+    drift: _Drift = ...,
+    rhythm: bool = ...,
+    allow_missed_stances: bool = ...,
+    g0: Optional[float] = ...,
     strict: bool = True,
 ) -> RecordingFitReport: ...
 def fit_study(
     study: Union[_PathLike, Sequence[dict[str, Any]]],
     *,
     strict: bool = True,
-    format: Optional[str] = None,
+    format: Optional[_Format] = None,
     map: Optional[Sequence[str]] = None,
     header_rows: Optional[int] = None,
     rate_hz: Optional[float] = None,
-    method: str = "3d",
-    axes: str = "pitch",
+    method: _Method = ...,
     bracket: Optional[Tuple[float, float]] = None,
     rates: Optional[Sequence[float]] = None,
     min_converged: Optional[int] = None,
     sensor: Optional[_PathLike] = None,
-    cutoff_hz: Optional[float] = None,
-    stance_dps: Optional[float] = None,
-    detector: str = "shoe",
-    tilt_correction: bool = True,
-    impact_step: bool = True,
-    drift: str = "linear",
-    rhythm: bool = True,
-    allow_missed_stances: bool = False,
-    g0: Optional[float] = None,
+    options: Optional[GaitOptions] = None,
+    cutoff_hz: Optional[float] = ...,
+    stance_dps: Optional[float] = ...,
+    detector: _Detector = ...,
+    axes: Optional[_Axes] = ...,
+    tilt_correction: bool = ...,
+    impact_step: bool = ...,
+    drift: _Drift = ...,
+    rhythm: bool = ...,
+    allow_missed_stances: bool = ...,
+    g0: Optional[float] = ...,
 ) -> StudyReport: ...
 def read_trial(path: _PathLike, sensor: _SensorLike = None, rate_hz: Optional[float] = None) -> Trial: ...
 def track(
@@ -391,10 +463,10 @@ def track(
     sensor: _SensorLike = None,
     *,
     decimate_to: Optional[float] = None,
-    cutoff_hz: Optional[float] = None,
-    padding: str = "scipy",
-    drift: str = "linear",
-    g0: Optional[float] = None,
+    cutoff_hz: float = ...,
+    padding: _Padding = ...,
+    drift: _Drift = ...,
+    g0: float = ...,
     rate_hz: Optional[float] = None,
     csv: Optional[_PathLike] = None,
 ) -> dict[str, Any]: ...
@@ -414,16 +486,16 @@ def fit(
     trials: Union[Trial, _PathLike, Sequence[Union[Trial, _PathLike]]],
     height: Optional[float] = None,
     distance: Optional[float] = None,
+    *,
     zero_velocity: bool = False,
     rates: Optional[Sequence[float]] = None,
     bracket: Optional[Tuple[float, float]] = None,
     sensor: _SensorLike = None,
-    *,
     stop_at_error: Optional[float] = None,
     min_converged: Optional[int] = None,
-    cutoff_hz: Optional[float] = None,
-    padding: str = "scipy",
-    drift: str = "linear",
+    cutoff_hz: float = ...,
+    padding: _Padding = ...,
+    drift: _Drift = ...,
     rate_hz: Optional[float] = None,
     jobs: Optional[int] = 1,
     strict: bool = True,
@@ -431,27 +503,27 @@ def fit(
 def simulate_stepup(
     seed: int = 1,
     *,
-    sensitivity: float = 0.68,
-    lab_sensitivity: float = 0.68,
-    height_m: float = 0.202,
-    distance_m: float = 0.30,
-    rate_hz: float = 1000.0,
+    sensitivity: float = ...,
+    lab_sensitivity: float = ...,
+    height_m: float = ...,
+    distance_m: float = ...,
+    rate_hz: float = ...,
     ideal: bool = False,
     lab_seed: int = 0,
 ) -> Tuple[Trial, dict[str, Any]]: ...
 def simulate_walk(
     seed: int = 1,
     *,
-    strides: int = 6,
-    stride_m: float = 1.3,
-    rise_m: float = 0.0,
-    turn_deg: float = 0.0,
-    sensitivity: float = 1.0,
+    strides: int = ...,
+    stride_m: float = ...,
+    rise_m: float = ...,
+    turn_deg: float = ...,
+    sensitivity: float = ...,
     lost_impact_mps: Tuple[float, float] = ...,
     acc_bias_mps2: Tuple[float, float, float] = ...,
-    gyro_noise_dps: float = 0.0,
-    acc_noise_mps2: float = 0.0,
-    rate_hz: float = 200.0,
+    gyro_noise_dps: float = ...,
+    acc_noise_mps2: float = ...,
+    rate_hz: float = ...,
 ) -> Tuple[Recording, list[dict[str, Any]]]: ...
 def calibrate_accel(up: _ArrayLike, down: _ArrayLike, unit: str = "mV") -> dict[str, Any]: ...
 def calibrate_gyro(

@@ -60,6 +60,7 @@ def fit_recordings(
     *,
     read: Optional[Mapping[str, Any]] = None,
     fit: Optional[Mapping[str, Any]] = None,
+    options: Optional["gaitcal.GaitOptions"] = None,
     client: Any = None,
     n_workers: Optional[int] = None,
     parquet: Optional[_PathLike] = None,
@@ -73,7 +74,10 @@ def fit_recordings(
     to its folder), a mapping from path to targets (a path or a list of dicts), a function of
     the path, or None when ``fit`` gives ``total_distance`` or ``total_height``. ``read`` are
     :func:`gaitcal.read_recording`'s options (``format``, ``map``, ``rate_hz``), ``fit`` those
-    of :func:`gaitcal.fit_recording` (``axes``, ``method``, ``total_distance``, ...).
+    of :func:`gaitcal.fit_recording` (``method``, ``total_distance``, ...), and ``options`` a
+    :class:`gaitcal.GaitOptions` (the fields in ``fit``, such as ``axes``, go over it). The one
+    options object is checked here and sent to every task, which fits the recording and
+    reconstructs its strides with it.
 
     Returns a pandas DataFrame, one row per file: ``file``, ``status``, ``sensitivity``,
     ``sensitivity_se``, ``ci95_low``, ``ci95_high``, ``slope_m_per_unit``, ``rms_error_m``,
@@ -87,13 +91,15 @@ address, which names its machine). A file whose targets cannot be found (a
     fit_options = dict(fit or {})
     if "strict" in fit_options:
         raise gaitcal.ParameterError("gaitcal.dask sets strict itself: a failed fit is a row, not an exception")
+    gait = {k: fit_options.pop(k) for k in list(fit_options) if k in gaitcal.GaitOptions.keywords}
+    gait_options = (options or gaitcal.GaitOptions()).replace(**gait)
     if isinstance(targets, Mapping):
         targets = {os.fsdecode(k): v for k, v in targets.items()}
     folder = _parquet_folder(parquet, overwrite)
     jobs = []
     for i, f in enumerate(files):
         job = {"kind": "recording", "path": f, "file_id": i, "read": dict(read or {}), "fit": fit_options,
-               "parquet": folder, "targets": None, "targets_error": None}
+               "options": gait_options, "parquet": folder, "targets": None, "targets_error": None}
         try:
             job["targets"] = _targets_for(targets, f)
         except Exception as e:  # noqa: BLE001 - one file's targets failing is that file's row
@@ -314,12 +320,11 @@ def _one_file(job: dict) -> dict:
 
 def _recording(job: dict):
     rec = gaitcal.read_recording(job["path"], **job["read"])
-    report = gaitcal.fit_recording(rec, job["targets"], strict=False, **job["fit"])
+    report = gaitcal.fit_recording(rec, job["targets"], options=job["options"], strict=False, **job["fit"])
     d = report.to_dict()
     ci = d["sensitivity_ci95"] or (None, None)
     converged = report.converged
-    stride_options = {k: v for k, v in job["fit"].items() if k in _STRIDE_OPTIONS}
-    strides = gaitcal.reconstruct_strides(rec, report.sensitivity if converged else 1.0, **stride_options)
+    strides = gaitcal.reconstruct_strides(rec, report.sensitivity if converged else 1.0, options=job["options"])
     table = strides.strides_frame()
     table.insert(0, "sensitivity", report.sensitivity if converged else 1.0)
     row = {
@@ -329,10 +334,6 @@ def _recording(job: dict):
         "strides": len(table),
     }
     return row, table
-
-
-# fit_recording's options that also shape the strides (reconstruct_strides takes them).
-_STRIDE_OPTIONS = {"axes", "cutoff_hz", "stance_dps", "detector", "tilt_correction", "impact_step", "drift", "rhythm", "g0"}
 
 
 def _trial(job: dict):

@@ -162,7 +162,7 @@ pub struct GaitOptions {
 impl GaitOptions {
     /// Refuses options no recording can be prepared with: the one check that the in-memory
     /// and the streamed paths make.
-    pub(crate) fn validate(&self) -> Result<()> {
+    pub fn validate(&self) -> Result<()> {
         crate::error::ensure_positive("gravity window (s)", self.gravity_s)?;
         check_g0(self.g0)?;
         crate::error::ensure_positive("stance window (s)", self.stance.window_s)?;

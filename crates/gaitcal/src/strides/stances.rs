@@ -28,6 +28,16 @@ pub enum Detector {
     },
 }
 
+impl std::fmt::Display for Detector {
+    /// The name [`StanceConfig`]'s `FromStr` takes: `shoe` or `gyro`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(match self {
+            Self::GyroNorm => "gyro",
+            Self::Shoe { .. } => "shoe",
+        })
+    }
+}
+
 impl StanceConfig {
     /// The default: SHOE with OpenShoe's noise figures (σ_a = 0.01 m/s², σ_ω = 0.1 deg/s),
     /// PyShoe's window (5 samples at 200 Hz: 0.025 s) and γ = 10⁵, stances of at least 0.05 s,

@@ -1,0 +1,135 @@
+"""gaitcal.GaitOptions, the stride pipeline's options as one object, and the keyword arguments
+that stand in for it: the same strides either way, the core's defaults, refusals that name the
+argument, and the one list of names that each function, its stub and its refusal share."""
+
+import ast
+import pathlib
+import pickle
+import re
+
+import pytest
+
+import gaitcal
+from gaitcal import _gaitcal
+
+FIXTURES = pathlib.Path(__file__).resolve().parents[2] / "fixtures"
+PYSHOE = FIXTURES / "real" / "pyshoe" / "2017-11-22-11-22-03.csv"
+
+
+@pytest.fixture(scope="module")
+def walk():
+    rec, strides = gaitcal.simulate_walk(3, strides=4)
+    return rec, strides
+
+
+def test_the_defaults_are_the_cores():
+    """The defaults written nowhere but in the core: what a call with no option reconstructs,
+    and what docs/method.md states (SHOE, the rhythm on, the paper's ramp, standard gravity)."""
+    o = gaitcal.GaitOptions()
+    assert (o.detector, o.drift, o.rhythm, o.tilt_correction, o.impact_step) == ("shoe", "linear", True, True, True)
+    assert o.cutoff_hz is None and o.stance_dps is None and o.axes is None
+    assert o.g0 == 9.80665 and o.allow_missed_stances is False
+    assert gaitcal.GaitOptions.keywords == list(o.to_dict())
+
+
+def test_options_and_keywords_give_the_same_strides(walk):
+    rec, _ = walk
+    by_keywords = gaitcal.reconstruct_strides(rec, 1.02, detector="gyro", stance_dps=40.0, impact_step=False)
+    options = gaitcal.GaitOptions(detector="gyro", stance_dps=40.0, impact_step=False)
+    by_object = gaitcal.reconstruct_strides(rec, 1.02, options=options)
+    assert by_object.to_dict() == by_keywords.to_dict()
+    # A keyword goes over the object's field; the object is not changed.
+    over = gaitcal.reconstruct_strides(rec, 1.02, options=options, detector="shoe")
+    assert over.to_dict() == gaitcal.reconstruct_strides(rec, 1.02, stance_dps=40.0, impact_step=False).to_dict()
+    assert options.detector == "gyro"
+    # And the options change the strides: a test that would pass with the options ignored fails here.
+    assert by_object.to_dict()["strides"] != gaitcal.reconstruct_strides(rec, 1.02).to_dict()["strides"]
+
+
+def test_a_fit_takes_the_same_object(walk):
+    rec, strides = walk
+    options = gaitcal.GaitOptions(axes="all", stance_dps=35.0)
+    a = gaitcal.fit_recording(rec, strides, options=options).to_dict()
+    b = gaitcal.fit_recording(rec, strides, axes="all", stance_dps=35.0).to_dict()
+    a.pop("time_ms", None), b.pop("time_ms", None)
+    assert a == b
+
+
+def test_frozen_compared_by_value_replaced_and_pickled():
+    o = gaitcal.GaitOptions(detector="gyro", cutoff_hz=12.0)
+    assert o == gaitcal.GaitOptions(cutoff_hz=12.0, detector="gyro")
+    assert o != gaitcal.GaitOptions()
+    r = o.replace(cutoff_hz=None, rhythm=False)
+    assert (r.cutoff_hz, r.rhythm, r.detector) == (None, False, "gyro")
+    assert (o.cutoff_hz, o.rhythm) == (12.0, True)
+    assert pickle.loads(pickle.dumps(o)) == o
+    assert gaitcal.GaitOptions(**o.to_dict()) == o
+    with pytest.raises(AttributeError):
+        o.detector = "shoe"  # type: ignore[misc]
+    assert "detector='gyro'" in repr(o)
+
+
+def test_bad_options_are_refused_where_they_are_made():
+    with pytest.raises(TypeError, match="unexpected keyword argument 'detecter'"):
+        gaitcal.GaitOptions(detecter="gyro")
+    with pytest.raises(gaitcal.ParameterError, match="the stance detector must be gyro or shoe"):
+        gaitcal.GaitOptions(detector="sho")
+    with pytest.raises(gaitcal.ParameterError, match="gravity g0"):
+        gaitcal.GaitOptions(g0=1.0)
+    with pytest.raises(TypeError, match="GaitOptions\\(\\) argument 'rhythm'"):
+        gaitcal.GaitOptions(rhythm="yes")
+    with pytest.raises(TypeError, match="argument 'options': a gaitcal.GaitOptions, not dict"):
+        gaitcal.reconstruct_strides(gaitcal.simulate_walk(1, strides=2)[0], options={"detector": "gyro"})
+
+
+def test_an_option_that_does_not_apply_is_refused(walk):
+    """stream_strides reconstructs at S = 1, so the scaled axes do not apply; reconstruct_strides
+    fits nothing, so allow_missed_stances does not either."""
+    rec, _ = walk
+    with pytest.raises(TypeError, match="unexpected keyword argument 'axes'"):
+        gaitcal.stream_strides(PYSHOE, format="pyshoe", axes="all")
+    with pytest.raises(TypeError, match="unexpected keyword argument 'allow_missed_stances'"):
+        gaitcal.reconstruct_strides(rec, allow_missed_stances=True)
+
+
+def _stub_keywords() -> dict:
+    """Each stub function's (and staticmethod's) keyword-only names."""
+    stub = pathlib.Path(_gaitcal.__file__).with_name("_gaitcal.pyi")
+    out = {}
+    for node in ast.parse(stub.read_text()).body:
+        functions = [("", node)] if isinstance(node, ast.FunctionDef) else []
+        if isinstance(node, ast.ClassDef):
+            functions = [(node.name + ".", f) for f in node.body if isinstance(f, ast.FunctionDef)]
+        for prefix, f in functions:
+            out[prefix + f.name] = {a.arg for a in f.args.kwonlyargs}
+    return out
+
+
+def test_each_function_takes_the_keywords_its_stub_lists(walk, tmp_path):
+    """A function taking **kwargs refuses an unknown one by listing the names it takes: the
+    list must be the stub's, or the stub lies to type checkers (stubtest cannot see past
+    **kwargs)."""
+    rec, strides = walk
+    trial, _ = gaitcal.simulate_stepup(1)
+    targets = [{"start_s": 3.2, "end_s": 4.4, "dx_m": 1.2}]
+    calls = {
+        "reconstruct_strides": lambda **k: gaitcal.reconstruct_strides(rec, **k),
+        "fit_recording": lambda **k: gaitcal.fit_recording(rec, strides, **k),
+        "stream_strides": lambda **k: gaitcal.stream_strides(PYSHOE, **k),
+        "stream_fit": lambda **k: gaitcal.stream_fit(PYSHOE, targets, **k),
+        "fit_study": lambda **k: gaitcal.fit_study([], **k),
+        "fit": lambda **k: gaitcal.fit([trial], **k),
+        "track": lambda **k: gaitcal.track(trial, 0.68, **k),
+        "simulate_stepup": lambda **k: gaitcal.simulate_stepup(1, **k),
+        "simulate_walk": lambda **k: gaitcal.simulate_walk(1, **k),
+        "Trial.from_arrays": lambda **k: gaitcal.Trial.from_arrays([1.0] * 9, [1.0] * 9, [1.0] * 9, 100.0, **k),
+        "GaitOptions.__new__": lambda **k: gaitcal.GaitOptions(**k),
+        "GaitOptions.replace": lambda **k: gaitcal.GaitOptions().replace(**k),
+    }
+    stub = _stub_keywords()
+    always = {"strict"}  # fit_study's, an explicit keyword at runtime
+    for name, call in calls.items():
+        with pytest.raises(TypeError, match="unexpected keyword argument 'zz'") as e:
+            call(zz=1)
+        taken = set(re.search(r"it takes (.*)$", str(e.value)).group(1).split(", "))
+        assert taken == stub[name] - (always if name == "fit_study" else set()), name

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use gaitcal::stairs::{RecordingStairsReport, StairGeometry, climb_recording};
 use gaitcal::strides::{
     DEFAULT_CHUNK_SAMPLES, RecordingFit, RecordingFitOptions, WindowTarget, calibrate_recording,
-    read_targets, window_target,
+    read_targets, target_of_fields,
 };
 use gaitcal::study::ImuFile;
 use pyo3::exceptions::PyTypeError;
@@ -98,8 +98,8 @@ pub fn reconstruct_strides(
     Ok(PyStairsReport { inner: report })
 }
 
-/// Targets from a path (a targets file) or from a list of dicts with start_s, end_s and dx_m
-/// and/or dz_m.
+/// Targets from a path (a targets file), a list of dicts with start_s, end_s and dx_m and/or
+/// dz_m (and, optionally, horizontal), or a pandas DataFrame with those columns.
 pub(crate) fn targets_arg(
     py: Python<'_>,
     targets: Option<&Bound<'_, PyAny>>,
@@ -110,44 +110,48 @@ pub(crate) fn targets_arg(
     if let Ok(p) = t.extract::<PathBuf>() {
         return py.detach(|| read_targets(&p)).py(py);
     }
+    // A DataFrame's rows, as dicts.
+    let frame = t.hasattr("columns")? && t.hasattr("to_dict")?;
+    let rows = match frame {
+        true => t.call_method1("to_dict", ("records",))?,
+        false => t.clone(),
+    };
     let mut list = Vec::new();
-    for (k, row) in t.try_iter()?.enumerate() {
+    for (k, row) in rows.try_iter()?.enumerate() {
         let row = row?;
-        if let Ok(d) = row.cast::<pyo3::types::PyDict>() {
-            for key in d.keys() {
-                let key: String = key.extract()?;
-                if !["start_s", "end_s", "dx_m", "dz_m", "horizontal"].contains(&key.as_str()) {
-                    return Err(ParameterError::new_err(format!(
-                        "target {k}: unknown key '{key}' (a target has start_s, end_s, dx_m, \
-                         dz_m and, optionally, horizontal: \"net\" or \"path\")"
-                    )));
+        let d = row.cast::<PyDict>().map_err(|_| {
+            PyTypeError::new_err(format!(
+                "target {k}: a dict with start_s, end_s and dx_m and/or dz_m, not {}",
+                row.get_type()
+                    .name()
+                    .map(|n| n.to_string())
+                    .unwrap_or_default()
+            ))
+        })?;
+        let fields: Vec<String> = d.keys().extract()?;
+        let mut numbers = std::collections::HashMap::new();
+        for key in ["start_s", "end_s", "dx_m", "dz_m"] {
+            if let Some(v) = d.get_item(key)?.filter(|v| !v.is_none()) {
+                let x: f64 = v.extract().map_err(|e: PyErr| {
+                    PyTypeError::new_err(format!("target {k}, {key}: {}", e.value(py)))
+                })?;
+                // A DataFrame's empty cell is NaN: not known, as None in a dict.
+                if !(frame && x.is_nan() && matches!(key, "dx_m" | "dz_m")) {
+                    numbers.insert(key, x);
                 }
             }
         }
-        let get = |key: &str| -> PyResult<Option<f64>> {
-            match row.get_item(key) {
-                Ok(v) if !v.is_none() => Ok(Some(v.extract::<f64>()?)),
-                _ => Ok(None),
-            }
+        let horizontal: Option<String> = match d.get_item("horizontal")? {
+            Some(h) if !h.is_none() => Some(h.extract()?),
+            _ => None,
         };
-        let (Some(start_s), Some(end_s)) = (get("start_s")?, get("end_s")?) else {
-            return Err(PyTypeError::new_err("each target needs start_s and end_s"));
-        };
-        let mut t = window_target(start_s, end_s, get("dx_m")?, get("dz_m")?).py(py)?;
-        if let Ok(h) = row.get_item("horizontal")
-            && !h.is_none()
-        {
-            t.horizontal = match h.extract::<String>()?.as_str() {
-                "net" => gaitcal::strides::Horizontal::Net,
-                "path" => gaitcal::strides::Horizontal::Path,
-                other => {
-                    return Err(ParameterError::new_err(format!(
-                        "target {k}: horizontal is \"net\" or \"path\", not '{other}'"
-                    )));
-                }
-            };
-        }
-        list.push(t);
+        let t = target_of_fields(
+            k,
+            &fields,
+            |key| numbers.get(key).copied(),
+            horizontal.as_deref(),
+        );
+        list.push(t.py(py)?);
     }
     Ok(list)
 }

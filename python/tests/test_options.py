@@ -133,3 +133,24 @@ def test_each_function_takes_the_keywords_its_stub_lists(walk, tmp_path):
             call(zz=1)
         taken = set(re.search(r"it takes (.*)$", str(e.value)).group(1).split(", "))
         assert taken == stub[name] - (always if name == "fit_study" else set()), name
+
+
+def test_targets_as_a_dataframe_are_the_targets_as_dicts(walk):
+    """A DataFrame with the targets file's columns is a list of targets (an empty cell, NaN, is a
+    component not known), and a list's mistakes are named by the core's one rule."""
+    pd = pytest.importorskip("pandas")
+    rec, strides = walk
+    frame = pd.DataFrame(strides)[["start_s", "end_s", "dx_m"]]
+    a = gaitcal.fit_recording(rec, frame).to_dict()
+    b = gaitcal.fit_recording(rec, [{k: s[k] for k in ("start_s", "end_s", "dx_m")} for s in strides]).to_dict()
+    a.pop("time_ms", None), b.pop("time_ms", None)
+    assert a == b
+    with_gap = frame.assign(dz_m=[0.0] + [float("nan")] * (len(frame) - 1))
+    targets = gaitcal.fit_recording(rec, with_gap).to_dict()["targets"]
+    assert targets[0]["target"]["dz_m"] == 0.0 and targets[1]["target"]["dz_m"] is None
+    with pytest.raises(gaitcal.ParameterError, match="target 0 needs start_s and end_s"):
+        gaitcal.fit_recording(rec, [{"end_s": 2.0, "dx_m": 1.0}])
+    with pytest.raises(gaitcal.ParameterError, match="target 1: unknown key 'dy_m'"):
+        gaitcal.fit_recording(rec, [strides[0], {"start_s": 1.0, "end_s": 2.0, "dy_m": 1.0}])
+    with pytest.raises(gaitcal.ParameterError, match="target 0: horizontal is \"net\" or \"path\", not 'walked'"):
+        gaitcal.fit_recording(rec, [{"start_s": 1.0, "end_s": 2.0, "dx_m": 1.0, "horizontal": "walked"}])

@@ -197,6 +197,7 @@ pub fn run(a: FitArgs) -> Result<(), Failure> {
             rate_hz: a.pipeline.rate,
         },
     };
+    let defaults = FitOptions::default();
     let options = FitOptions {
         target: Target {
             height_m: a.height,
@@ -211,8 +212,10 @@ pub fn run(a: FitArgs) -> Result<(), Failure> {
         prepare: a.pipeline.prepare_options(),
         curve_points: if a.plot.is_some() { 41 } else { 0 },
         jobs: a.jobs,
-        memory_budget_bytes: a.memory_mib.unwrap_or(32).saturating_mul(1 << 20),
-        ..FitOptions::default()
+        memory_budget_bytes: a.memory_mib.map_or(defaults.memory_budget_bytes, |mib| {
+            mib.saturating_mul(1 << 20)
+        }),
+        ..defaults
     };
     // A progress bar for long batches, on stderr, only when it is a terminal, never with --json.
     let bar = (!a.json && a.files.len() >= 50 && std::io::stderr().is_terminal()).then(|| {

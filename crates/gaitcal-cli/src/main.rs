@@ -221,4 +221,18 @@ mod tests {
             }
         }
     }
+
+    /// The default `fit --help` states is the core's budget.
+    #[test]
+    fn the_memory_budget_the_help_states_is_the_cores() {
+        let cli = super::Cli::command();
+        let fit = cli.find_subcommand("fit").unwrap();
+        let arg = fit
+            .get_arguments()
+            .find(|a| a.get_long() == Some("memory-mib"))
+            .unwrap();
+        let mib = gaitcal::fit::FitOptions::default().memory_budget_bytes >> 20;
+        let help = arg.get_help().unwrap().to_string();
+        assert!(help.contains(&format!("default {mib})")), "{help}");
+    }
 }

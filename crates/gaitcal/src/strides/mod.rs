@@ -80,8 +80,8 @@ pub use stream::{
 };
 pub use targets::MISSED_STANCE_DURATION_RATIO;
 pub use targets::{
-    Horizontal, MAX_STRIDE_DX_M, MAX_STRIDE_DZ_M, WindowTarget, parse_targets, read_targets,
-    whole_recording_target, window_target,
+    Horizontal, MAX_STRIDE_DX_M, MAX_STRIDE_DZ_M, TARGET_FIELDS, WindowTarget, parse_targets,
+    read_targets, target_of_fields, whole_recording_target, window_target,
 };
 pub(crate) use targets::{
     duration_ratios, implausible_warning, missed_stance_warning, missed_stances,

@@ -155,6 +155,55 @@ pub fn window_target(
     })
 }
 
+impl std::str::FromStr for Horizontal {
+    type Err = Error;
+    /// `net` (the straight line between the window's ends) or `path` (the distance walked).
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "net" => Ok(Self::Net),
+            "path" => Ok(Self::Path),
+            other => Err(Error::invalid(format!(
+                "horizontal is \"net\" or \"path\", not '{other}'"
+            ))),
+        }
+    }
+}
+
+/// The fields a target has, as a list of targets names them (Python's dicts, a table's
+/// columns): a targets file's columns and, optionally, what `dx_m` measures.
+pub const TARGET_FIELDS: [&str; 5] = ["start_s", "end_s", "dx_m", "dz_m", "horizontal"];
+
+/// One target of a list, from its named fields: `fields` the names it gave (each one of
+/// [`TARGET_FIELDS`]), `value` each number's (None when not given), and `horizontal` the
+/// measure of `dx_m` (`net` unless given). The one rule by which a front end's list of targets
+/// becomes [`WindowTarget`]s; `k` numbers the target in messages.
+pub fn target_of_fields(
+    k: usize,
+    fields: &[String],
+    value: impl Fn(&str) -> Option<f64>,
+    horizontal: Option<&str>,
+) -> Result<WindowTarget> {
+    if let Some(f) = fields.iter().find(|f| !TARGET_FIELDS.contains(&f.as_str())) {
+        return Err(Error::invalid(format!(
+            "target {k}: unknown key '{f}' (a target has start_s, end_s, dx_m, dz_m and, \
+             optionally, horizontal: \"net\" or \"path\")"
+        )));
+    }
+    let (Some(start_s), Some(end_s)) = (value("start_s"), value("end_s")) else {
+        return Err(Error::invalid(format!(
+            "target {k} needs start_s and end_s (it has {})",
+            fields.join(", ")
+        )));
+    };
+    let mut t = window_target(start_s, end_s, value("dx_m"), value("dz_m"))?;
+    if let Some(h) = horizontal {
+        t.horizontal = h
+            .parse()
+            .map_err(|e: Error| Error::invalid(format!("target {k}: {e}")))?;
+    }
+    Ok(t)
+}
+
 /// The largest horizontal displacement of one stride taken as possible (m): a sprinter's
 /// stride (two steps) is 4–5 m; running strides of 2.6–3.1 m are in the shared run.
 pub const MAX_STRIDE_DX_M: f64 = 5.0;

@@ -214,7 +214,7 @@ pub(crate) fn track<'py>(
             .chain(&sensor_path)
             .map(PathBuf::as_path)
             .collect();
-        gaitcal::io::check_output_apart(out, &inputs).py(py)?;
+        gaitcal::check_output_apart(out, &inputs).py(py)?;
     }
     let sensor = sensor_arg(py, sensor)?.or(attached).unwrap_or_default();
     let options = prepare_options(py, &kw)?;
@@ -225,7 +225,7 @@ pub(crate) fn track<'py>(
             let t =
                 gaitcal::trial::track(&inner, &sensor, sensitivity, decimate_to, &options, drift)?;
             if let Some(path) = &csv {
-                gaitcal::io::write_atomic(path, t.to_csv().as_bytes())?;
+                gaitcal::write_atomic(path, t.to_csv().as_bytes())?;
             }
             Ok(t)
         })

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 use std::io::IsTerminal;
 
-use gaitcal::fit::{FitOptions, FitReport, Target, fit_with_progress, plural};
+use gaitcal::fit::{FitOptions, FitReport, Target, fit_with_progress};
 use gaitcal::recording::ColumnMap;
 use gaitcal::strides::{
     DEFAULT_RECORDING_BRACKET, Method, RecordingFit, RecordingFitOptions, RecordingRates,
@@ -15,8 +15,8 @@ use gaitcal::trial::{CsvFiles, ReadOptions};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::util::{
-    PipelineArgs, Rates, check_plot, inputs, parse, parse_pair, parse_rates, print_json, refuse,
-    write_plot,
+    PipelineArgs, Rates, check_plot, inputs, parse, parse_pair, parse_rates, plural, print_json,
+    refuse, write_plot,
 };
 use crate::{Failure, plot};
 

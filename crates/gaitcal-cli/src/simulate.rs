@@ -96,7 +96,7 @@ pub fn run(a: SimulateArgs) -> Result<(), Failure> {
     })?;
     // Each file is written as it is made: memory holds one trial.
     let recordings = simulate_session(kind, &sensor, a.lab_sensitivity, a.seed, |name, text| {
-        gaitcal::io::write_atomic(&a.out.join(name), text.as_bytes())
+        gaitcal::write_atomic(&a.out.join(name), text.as_bytes())
     })?;
     println!(
         "wrote {} recordings, sensor.json and truth.json to {} (true S = {} mV/(deg/s))",

@@ -3,14 +3,13 @@
 
 use std::path::Path;
 
-use gaitcal::fit::plural;
 use gaitcal::strides::{DEFAULT_RECORDING_BRACKET, Method, RecordingFitOptions};
 use gaitcal::study::{
     CrossValidation, ImuFile, PooledError, StudyFit, StudyOptions, fit_study, read_study,
 };
 
 use crate::Failure;
-use crate::util::{PipelineArgs, check_output, print_json};
+use crate::util::{PipelineArgs, check_output, plural, print_json};
 
 /// What `fit --study` takes from the command line.
 pub struct StudyArgs<'a> {

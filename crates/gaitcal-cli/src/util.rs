@@ -287,13 +287,13 @@ pub fn inputs<'a>(
 /// Refuses an output path that is one of the inputs (gaitcal never overwrites its input) or
 /// an existing special file, before any work.
 pub fn check_output(output: &Path, inputs: &[&Path]) -> Result<(), Failure> {
-    gaitcal::io::check_output_apart(output, inputs).map_err(|e| Failure::Usage(e.to_string()))
+    gaitcal::check_output_apart(output, inputs).map_err(|e| Failure::Usage(e.to_string()))
 }
 
 /// Writes an output file atomically.
 pub fn write(path: &Path, contents: &str) -> Result<(), Failure> {
     let contents = crate::render(contents);
-    Ok(gaitcal::io::write_atomic(path, contents.as_bytes())?)
+    Ok(gaitcal::write_atomic(path, contents.as_bytes())?)
 }
 
 /// Checks a `--plot` path before any work: not an input, and .svg or .png.
@@ -305,10 +305,15 @@ pub fn check_plot(path: &Path, inputs: &[&Path]) -> Result<(), Failure> {
 /// Writes a figure, made as SVG, in the format its path names, atomically.
 pub fn write_plot(path: &Path, svg: &str) -> Result<(), Failure> {
     let bytes = crate::plot::encode(svg, crate::plot::PlotFormat::of(path)?)?;
-    Ok(gaitcal::io::write_atomic(path, &bytes)?)
+    Ok(gaitcal::write_atomic(path, &bytes)?)
 }
 
 /// Prints JSON to stdout.
 pub fn print_json(json: &str) {
     println!("{json}");
+}
+
+/// `one` for a count of one, else `many`.
+pub(crate) fn plural<'a>(n: usize, one: &'a str, many: &'a str) -> &'a str {
+    if n == 1 { one } else { many }
 }

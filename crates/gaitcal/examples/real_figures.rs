@@ -8,7 +8,6 @@
 use std::path::{Path, PathBuf};
 
 use gaitcal::recording::{ColumnMap, Foot, Format, Recording, read_recording};
-use gaitcal::stats::{mean, mean_abs};
 use gaitcal::strides::{
     Gait, GaitOptions, Horizontal, Method, WindowTarget, evaluate_targets, fit_recording,
     read_targets, whole_recording_target,
@@ -289,7 +288,7 @@ fn main() {
             format!("{missed}/{}", ff.len()),
             mean_abs(&err).unwrap() * 100.0,
             mean(&err) * 100.0,
-            gaitcal::stats::mean_sd(&err).1.unwrap() * 100.0,
+            mean_sd(&err).1.unwrap() * 100.0,
             mean(&dz) * 100.0,
             fit.sensitivity,
             mean_abs(&peer).unwrap() * 100.0,
@@ -376,7 +375,7 @@ fn gaitmap(options: &GaitOptions, method: Method) -> (Vec<f64>, Vec<f64>) {
         let res = evaluate_targets(&gait, &targets, method, 1.0).unwrap();
         let err: Vec<f64> = res.iter().map(|t| t.error_dx_m.unwrap()).collect();
         let dz: Vec<f64> = res.iter().map(|t| t.dz_m).collect();
-        let sd = gaitcal::stats::mean_sd(&dz).1.unwrap();
+        let sd = mean_sd(&dz).1.unwrap();
         println!(
             "  walk {name}: stride MAE {:.2} cm, height SD {:.2} cm",
             mean_abs(&err).unwrap() * 100.0,
@@ -386,4 +385,25 @@ fn gaitmap(options: &GaitOptions, method: Method) -> (Vec<f64>, Vec<f64>) {
         walk_dz.extend(dz);
     }
     (walk_err, walk_dz)
+}
+
+/// The mean absolute value (the test's own, apart from the crate's).
+fn mean_abs(x: &[f64]) -> Option<f64> {
+    (!x.is_empty()).then(|| x.iter().map(|v| v.abs()).sum::<f64>() / x.len() as f64)
+}
+
+/// The mean and the sample SD (n − 1).
+fn mean_sd(x: &[f64]) -> (Option<f64>, Option<f64>) {
+    if x.is_empty() {
+        return (None, None);
+    }
+    let m = x.iter().sum::<f64>() / x.len() as f64;
+    let sd = (x.len() > 1)
+        .then(|| (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (x.len() - 1) as f64).sqrt());
+    (Some(m), sd)
+}
+
+/// The arithmetic mean.
+fn mean(x: &[f64]) -> f64 {
+    x.iter().sum::<f64>() / x.len() as f64
 }

@@ -38,8 +38,8 @@
 //! | [`lab`] | the lab calibrations: ±1 g poses, a known turn, offset against temperature |
 //! | [`sensor`] | the sensor file `gaitcal.sensor.v1` |
 //! | [`simulate`] | simulators with known truth (step-ups, stairs, lab recordings, walks; the default feature `simulate`) |
-//! | [`filter`], [`segment`], [`strapdown`], [`strapdown3d`], [`zupt`], [`optimize`], [`stats`], [`sensitivity`] | the shared numerics (`zupt`: the ZUPT-aided Kalman smoother; `sensitivity`: S as a parameter, its bracket, slope and information) |
-//! | [`units`], [`io`], [`schema`], [`error`], [`hint`] | units and gravity; guarded reads and atomic writes; schema tags; the one error enum; the options a message points to, rendered by each front end |
+//! | [`filter`], [`segment`], [`strapdown`], [`strapdown3d`], [`zupt`], [`optimize`], [`sensitivity`] | the shared numerics (`zupt`: the ZUPT-aided Kalman smoother; `sensitivity`: S as a parameter, its bracket, slope and information) |
+//! | [`units`], [`write_atomic`], [`schema`], [`error`], [`hint`] | units and gravity; atomic writes (inputs never overwritten: [`check_output_apart`]); schema tags; the one error enum; the options a message points to, rendered by each front end |
 //!
 //! ```
 //! use gaitcal::{fit, simulate};
@@ -64,7 +64,8 @@
 pub mod error;
 pub mod fit;
 pub mod hint;
-pub mod io;
+mod io;
+pub use io::{check_output_apart, write_atomic};
 pub mod lab;
 mod numerics;
 pub mod recording;
@@ -80,4 +81,5 @@ pub mod units;
 
 pub use error::{Error, Location, Result};
 pub use hint::Hint;
-pub use numerics::{filter, optimize, segment, sensitivity, stats, strapdown, strapdown3d, zupt};
+pub(crate) use numerics::stats;
+pub use numerics::{filter, optimize, segment, sensitivity, strapdown, strapdown3d, zupt};

@@ -31,19 +31,6 @@ fn sensor_file_for(s: &SimSensor) -> SensorFile {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 64, failure_persistence: Some(Box::new(FileFailurePersistence::Off)), ..ProptestConfig::default() })]
 
-    /// The medians by selection are the sorted list's middle elements, bit for bit (ties,
-    /// repeated values and signed zeros included).
-    #[test]
-    fn medians_by_selection_are_the_sorted_middles(v in proptest::collection::vec(prop_oneof![-5i32..5, -1000i32..1000], 1..200)) {
-        let v: Vec<f64> = v.iter().map(|&k| f64::from(k) * 0.25).collect();
-        let mut sorted = v.clone();
-        sorted.sort_by(f64::total_cmp);
-        let n = sorted.len();
-        prop_assert_eq!(gaitcal::stats::median(v.clone()).to_bits(), sorted[n / 2].to_bits());
-        let textbook = if n % 2 == 1 { sorted[n / 2] } else { (sorted[n / 2 - 1] + sorted[n / 2]) / 2.0 };
-        prop_assert_eq!(gaitcal::stats::median_midpoint(v).to_bits(), textbook.to_bits());
-    }
-
     #[test]
     fn trapezoid_is_exact_on_linear_signals(a in -100.0..100.0f64, b in -100.0..100.0f64, n in 2usize..400, dx in 1e-4..0.1f64) {
         let y: Vec<f64> = (0..n).map(|i| a + b * i as f64 * dx).collect();

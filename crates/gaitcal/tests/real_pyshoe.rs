@@ -7,7 +7,6 @@
 use std::path::{Path, PathBuf};
 
 use gaitcal::recording::{ColumnMap, Format, Recording, read_recording};
-use gaitcal::stats::mean_abs;
 use gaitcal::strides::{
     Gait, GaitOptions, Horizontal, Method, ScaledAxes, WindowTarget, evaluate_targets,
     fit_recording,
@@ -189,7 +188,7 @@ fn a_known_gyroscope_scale_is_recovered_from_the_vicon_strides() {
     }
     // One IMU, one sensitivity: the six fits agree (SD 0.021). With the pauses of the side-step
     // trial taken as still (before), its offset was 2 deg/s off, its S 0.872 and the SD 0.036.
-    let (m, sd) = gaitcal::stats::mean_sd(&fits);
+    let (m, sd) = mean_sd(&fits);
     let (m, sd) = (m.unwrap(), sd.unwrap());
     eprintln!("S over the six trials: {m:.4} ± {sd:.4}");
     assert!(sd < 0.025, "{fits:?}");
@@ -234,15 +233,15 @@ fn the_sensitivity_of_five_trials_calibrates_the_sixth() {
             .filter(|&j| j != k)
             .map(|j| fitted[j])
             .collect();
-        let s = gaitcal::stats::mean_sd(&others).0.unwrap();
+        let s = mean_sd(&others).0.unwrap();
         let (before, after) = (errors_at(k, 1.0), errors_at(k, s));
         eprintln!(
             "{trial}: S of the other five {s:.4}; stride MAE {:.2} cm at S = 1, {:.2} cm at it \
              (bias {:.2} -> {:.2} cm)",
             mean_abs(&before).unwrap() * 100.0,
             mean_abs(&after).unwrap() * 100.0,
-            gaitcal::stats::mean_sd(&before).0.unwrap() * 100.0,
-            gaitcal::stats::mean_sd(&after).0.unwrap() * 100.0,
+            mean_sd(&before).0.unwrap() * 100.0,
+            mean_sd(&after).0.unwrap() * 100.0,
         );
         recorded.extend(before);
         calibrated.extend(after);
@@ -500,4 +499,20 @@ fn overlapping_targets_do_not_narrow_the_interval() {
         width(&two),
         width(&one)
     );
+}
+
+/// The mean absolute value (the test's own, apart from the crate's).
+fn mean_abs(x: &[f64]) -> Option<f64> {
+    (!x.is_empty()).then(|| x.iter().map(|v| v.abs()).sum::<f64>() / x.len() as f64)
+}
+
+/// The mean and the sample SD (n − 1).
+fn mean_sd(x: &[f64]) -> (Option<f64>, Option<f64>) {
+    if x.is_empty() {
+        return (None, None);
+    }
+    let m = x.iter().sum::<f64>() / x.len() as f64;
+    let sd = (x.len() > 1)
+        .then(|| (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (x.len() - 1) as f64).sqrt());
+    (Some(m), sd)
 }

@@ -9,7 +9,6 @@
 use std::path::{Path, PathBuf};
 
 use gaitcal::recording::{ColumnMap, Foot, Format, read_recording};
-use gaitcal::stats::mean_abs;
 use gaitcal::strides::{Gait, GaitOptions, Method, StanceConfig};
 
 fn fixture(p: &str) -> PathBuf {
@@ -330,4 +329,9 @@ fn a_recording_cut_mid_walk_has_a_stance_per_footfall_and_streams_the_same() {
     .unwrap();
     assert_eq!(streamed.stance_intervals, gait.stance_intervals());
     assert_eq!(streamed.strides, gait.reconstruct(1.0).unwrap().strides);
+}
+
+/// The mean absolute value (the test's own, apart from the crate's).
+fn mean_abs(x: &[f64]) -> Option<f64> {
+    (!x.is_empty()).then(|| x.iter().map(|v| v.abs()).sum::<f64>() / x.len() as f64)
 }

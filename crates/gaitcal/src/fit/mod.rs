@@ -48,8 +48,9 @@ mod search;
 use crate::sensitivity::check_bracket;
 pub use objective::{MAX_DISTANCE_M, MAX_HEIGHT_M, Target, default_bracket};
 use objective::{Objective, check_stop};
+pub(crate) use report::plural;
 pub use report::{
-    DisplacementReport, FitReport, RateFit, ReportOptions, SensitivityCurve, TrialFit, plural,
+    DisplacementReport, FitReport, RateFit, ReportOptions, SensitivityCurve, TrialFit,
     sensitivity_curve,
 };
 use report::{Ending, mean_sensitivity, summarize, trial_fit};

@@ -87,7 +87,7 @@ fn temporary_beside(path: &Path) -> Result<PathBuf> {
 
 /// Writes `contents` to `path` through a temporary file in the same folder, renamed into place
 /// only once it is complete: readers see the old file or the new one, never a part. A path
-/// that exists and is not a regular file is refused ([`check_writable`]).
+/// that exists and is not a regular file is refused.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
     check_writable(path)?;
     let tmp = temporary_beside(path)?;

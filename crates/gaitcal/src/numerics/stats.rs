@@ -75,6 +75,7 @@ pub fn norm3(v: [f64; 3]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
 
     #[test]
     fn sample_statistics_match_their_textbook_values() {
@@ -103,5 +104,22 @@ mod tests {
         assert!((t975(5).unwrap() - 2.570_581_835_636_314).abs() < 1e-9);
         assert!((t975(100_000).unwrap() - 1.95998).abs() < 1e-4);
         assert!(t975(0).is_none());
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, ..Default::default() })]
+
+        /// The medians by selection are the sorted list's middle elements, bit for bit (ties,
+        /// repeated values and signed zeros included).
+        #[test]
+        fn medians_by_selection_are_the_sorted_middles(v in proptest::collection::vec(prop_oneof![-5i32..5, -1000i32..1000], 1..200)) {
+            let v: Vec<f64> = v.iter().map(|&k| f64::from(k) * 0.25).collect();
+            let mut sorted = v.clone();
+            sorted.sort_by(f64::total_cmp);
+            let n = sorted.len();
+            prop_assert_eq!(median(v.clone()).to_bits(), sorted[n / 2].to_bits());
+            let textbook = if n % 2 == 1 { sorted[n / 2] } else { (sorted[n / 2 - 1] + sorted[n / 2]) / 2.0 };
+            prop_assert_eq!(median_midpoint(v).to_bits(), textbook.to_bits());
+        }
     }
 }

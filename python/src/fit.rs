@@ -206,11 +206,9 @@ pub(crate) fn fit(
         .unwrap_or_default();
     let defaults = FitOptions::default();
     let options = FitOptions {
-        target: Target {
-            height_m: height,
-            distance_m: distance,
-            zero_velocity: kw.get("zero_velocity")?.unwrap_or(false),
-        },
+        target: Some(
+            Target::new(height, distance, kw.get("zero_velocity")?.unwrap_or(false)).py(py)?,
+        ),
         rates_hz: kw.get("rates")?.unwrap_or_default(),
         bracket: kw.get("bracket")?,
         stop_at_error_m: kw.get("stop_at_error")?,

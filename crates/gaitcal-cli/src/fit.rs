@@ -199,11 +199,7 @@ pub fn run(a: FitArgs) -> Result<(), Failure> {
     };
     let defaults = FitOptions::default();
     let options = FitOptions {
-        target: Target {
-            height_m: a.height,
-            distance_m: a.distance,
-            zero_velocity: a.zero_velocity,
-        },
+        target: Some(Target::new(a.height, a.distance, a.zero_velocity)?),
         rates_hz: a.rates.clone().map(|r| r.0).unwrap_or_default(),
         bracket: a.bracket,
         stop_at_error_m: a.stop_at_error,
@@ -260,10 +256,10 @@ pub fn table(r: &FitReport) -> String {
     let mut out = String::new();
     let unit = r.sensitivity_unit;
     let target = [
-        r.target.height_m.map(|h| format!("height {h} m")),
-        r.target.distance_m.map(|d| format!("distance {d} m")),
+        r.target.height_m().map(|h| format!("height {h} m")),
+        r.target.distance_m().map(|d| format!("distance {d} m")),
         r.target
-            .zero_velocity
+            .zero_velocity()
             .then(|| "zero terminal velocity".to_string()),
     ]
     .into_iter()

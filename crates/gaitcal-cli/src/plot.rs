@@ -97,13 +97,13 @@ pub fn fit_curves(report: &FitReport) -> String {
         let panels = root.split_evenly((rows, cols));
         for ((curve, trial), panel) in rate.curves.iter().zip(&rate.trials).zip(panels) {
             let mut series: Vec<(&str, &Vec<f64>, Option<f64>, RGBColor)> = Vec::new();
-            if report.target.height_m.is_some() {
-                series.push(("dz (m)", &curve.dz_m, report.target.height_m, BLUE));
+            if report.target.height_m().is_some() {
+                series.push(("dz (m)", &curve.dz_m, report.target.height_m(), BLUE));
             }
-            if report.target.distance_m.is_some() {
-                series.push(("dx (m)", &curve.dx_m, report.target.distance_m, RED));
+            if report.target.distance_m().is_some() {
+                series.push(("dx (m)", &curve.dx_m, report.target.distance_m(), RED));
             }
-            if report.target.zero_velocity {
+            if report.target.zero_velocity() {
                 series.push(("|v_end| (m/s)", &curve.v_end_mps, Some(0.0), BLUE));
             }
             let (ylo, yhi) = range(

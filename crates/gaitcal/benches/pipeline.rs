@@ -108,10 +108,7 @@ fn in_use_fit(c: &mut Criterion) {
     for rate in RATES {
         for (label, jobs) in [("1 thread", Some(1)), ("all cores", None)] {
             let options = FitOptions {
-                target: Target {
-                    height_m: Some(0.202),
-                    ..Default::default()
-                },
+                target: Some(Target::Height(0.202)),
                 rates_hz: vec![rate],
                 jobs,
                 ..FitOptions::default()

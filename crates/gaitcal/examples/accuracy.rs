@@ -39,28 +39,9 @@ fn trials(sensor: &SimSensor, seed: u64) -> gaitcal::Result<Vec<gaitcal::trial::
 
 fn main() -> gaitcal::Result<()> {
     let targets = [
-        (
-            "height",
-            Target {
-                height_m: Some(0.202),
-                ..Default::default()
-            },
-        ),
-        (
-            "height + distance",
-            Target {
-                height_m: Some(0.202),
-                distance_m: Some(0.30),
-                ..Default::default()
-            },
-        ),
-        (
-            "zero-velocity",
-            Target {
-                zero_velocity: true,
-                ..Default::default()
-            },
-        ),
+        ("height", Target::Height(0.202)),
+        ("height + distance", Target::HeightDistance(0.202, 0.30)),
+        ("zero-velocity", Target::ZeroVelocity),
     ];
     println!("# Accuracy on the simulator\n");
     println!(
@@ -87,7 +68,7 @@ fn main() -> gaitcal::Result<()> {
             };
             let file = lab_sensor_file(&sensor, 0.68, seed + 1000)?;
             let options = FitOptions {
-                target,
+                target: Some(target),
                 rates_hz: vec![1000.0, 500.0, 200.0, 100.0],
                 ..FitOptions::default()
             };
@@ -174,7 +155,7 @@ fn main() -> gaitcal::Result<()> {
             exact_file(&sensor)?
         };
         let options = FitOptions {
-            target: targets[1].1,
+            target: Some(targets[1].1),
             rates_hz: vec![1000.0],
             ..FitOptions::default()
         };
@@ -201,7 +182,7 @@ fn main() -> gaitcal::Result<()> {
             &trials(&sensor, seed)?,
             &file,
             &FitOptions {
-                target,
+                target: Some(target),
                 ..FitOptions::default()
             },
         )?;
@@ -212,14 +193,8 @@ fn main() -> gaitcal::Result<()> {
             / t.len() as f64
             * 1000.0)
     };
-    let dz = per_percent(Target {
-        height_m: Some(0.202),
-        ..Default::default()
-    })?;
-    let dx = per_percent(Target {
-        distance_m: Some(0.30),
-        ..Default::default()
-    })?;
+    let dz = per_percent(Target::Height(0.202))?;
+    let dx = per_percent(Target::Distance(0.30))?;
     println!(
         "\nA 1 % change of S moves the height by {dz:.2} mm and the forward distance by {dx:.2} mm \
          (mean |slope| × 0.01 × S over the six trials of seed {seed} at 1000 Hz)."

@@ -49,7 +49,7 @@
 //! let trials: Vec<_> = sims.into_iter().map(|s| s.trial).collect();
 //! let sensor = simulate::lab_sensor_file(&truth, 0.68, 99).unwrap();
 //! let options = fit::FitOptions {
-//!     target: fit::Target { height_m: Some(0.202), distance_m: Some(0.30), ..Default::default() },
+//!     target: Some(fit::Target::HeightDistance(0.202, 0.30)),
 //!     ..Default::default()
 //! };
 //! let report = fit::fit(&trials, &sensor, &options).unwrap();

@@ -216,10 +216,7 @@ fn stepup() -> (Trial, SensorFile) {
 fn prepare_calibrate_and_stairs() {
     let (trial, file) = stepup();
     let height = FitOptions {
-        target: Target {
-            height_m: Some(0.202),
-            ..Default::default()
-        },
+        target: Some(Target::Height(0.202)),
         ..Default::default()
     };
     assert!(matches!(
@@ -227,27 +224,12 @@ fn prepare_calibrate_and_stairs() {
         Err(Error::InvalidParameter(_))
     ));
     for target in [
-        Target::default(),
-        Target {
-            height_m: Some(NAN),
-            ..Default::default()
-        },
-        Target {
-            height_m: Some(-0.2),
-            ..Default::default()
-        },
-        Target {
-            height_m: Some(0.0),
-            ..Default::default()
-        },
-        Target {
-            height_m: Some(5.0),
-            ..Default::default()
-        },
-        Target {
-            distance_m: Some(f64::INFINITY),
-            ..Default::default()
-        },
+        None,
+        Some(Target::Height(NAN)),
+        Some(Target::Height(-0.2)),
+        Some(Target::Height(0.0)),
+        Some(Target::Height(5.0)),
+        Some(Target::Distance(f64::INFINITY)),
     ] {
         let o = FitOptions {
             target,

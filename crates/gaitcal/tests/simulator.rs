@@ -28,7 +28,7 @@ fn run(s_true: f64, seed: u64, target: Target) -> FitReport {
     // The lab's file still says 0.68: the in-use fit must find the drift.
     let file = lab_sensor_file(&sensor, 0.68, seed + 1000).unwrap();
     let options = FitOptions {
-        target,
+        target: Some(target),
         rates_hz: RATES.to_vec(),
         ..FitOptions::default()
     };
@@ -38,14 +38,7 @@ fn run(s_true: f64, seed: u64, target: Target) -> FitReport {
 #[test]
 fn height_ci95_covers_the_true_sensitivity_at_every_rate() {
     for (s_true, seed) in CASES {
-        let r = run(
-            s_true,
-            seed,
-            Target {
-                height_m: Some(0.202),
-                ..Default::default()
-            },
-        );
+        let r = run(s_true, seed, Target::Height(0.202));
         assert_eq!(r.rates.len(), 4);
         for rate in &r.rates {
             let [lo, hi] = rate.sensitivity_ci95.unwrap();
@@ -69,15 +62,7 @@ fn height_ci95_covers_the_true_sensitivity_at_every_rate() {
 #[test]
 fn height_plus_distance_recovers_the_sensitivity_within_1_percent() {
     for (s_true, seed) in CASES {
-        let r = run(
-            s_true,
-            seed,
-            Target {
-                height_m: Some(0.202),
-                distance_m: Some(0.30),
-                ..Default::default()
-            },
-        );
+        let r = run(s_true, seed, Target::HeightDistance(0.202, 0.30));
         for rate in &r.rates {
             let s = rate.sensitivity.unwrap();
             assert!(
@@ -98,14 +83,7 @@ fn height_plus_distance_recovers_the_sensitivity_within_1_percent() {
 #[test]
 fn zero_velocity_recovers_the_sensitivity_within_2_percent() {
     for (s_true, seed) in CASES {
-        let r = run(
-            s_true,
-            seed,
-            Target {
-                zero_velocity: true,
-                ..Default::default()
-            },
-        );
+        let r = run(s_true, seed, Target::ZeroVelocity);
         for rate in &r.rates {
             let s = rate.sensitivity.unwrap();
             assert!(
@@ -120,14 +98,7 @@ fn zero_velocity_recovers_the_sensitivity_within_2_percent() {
 #[test]
 fn distance_alone_is_well_conditioned() {
     let (s_true, seed) = CASES[1];
-    let r = run(
-        s_true,
-        seed,
-        Target {
-            distance_m: Some(0.30),
-            ..Default::default()
-        },
-    );
+    let r = run(s_true, seed, Target::Distance(0.30));
     let rate = &r.rates[0];
     assert!((rate.sensitivity.unwrap() / s_true - 1.0).abs() < 0.01);
     // A 1 % change of S moves the distance by millimetres: the slope says so.
@@ -151,15 +122,12 @@ fn the_papers_early_stop_ends_all_searches_together_under_the_tolerance() {
         .map(|s| s.trial)
         .collect();
     let file = lab_sensor_file(&sensor, 0.68, 5).unwrap();
-    let target = Target {
-        height_m: Some(0.202),
-        ..Default::default()
-    };
+    let target = Target::Height(0.202);
     let full = fit(
         &trials,
         &file,
         &FitOptions {
-            target,
+            target: Some(target),
             ..Default::default()
         },
     )
@@ -168,7 +136,7 @@ fn the_papers_early_stop_ends_all_searches_together_under_the_tolerance() {
         &trials,
         &file,
         &FitOptions {
-            target,
+            target: Some(target),
             stop_at_error_m: Some(0.02),
             ..Default::default()
         },
@@ -200,11 +168,7 @@ fn a_bracket_without_the_optimum_is_reported_not_converged() {
         .collect();
     let file = lab_sensor_file(&sensor, 0.68, 5).unwrap();
     let options = FitOptions {
-        target: Target {
-            height_m: Some(0.202),
-            distance_m: Some(0.30),
-            ..Default::default()
-        },
+        target: Some(Target::HeightDistance(0.202, 0.30)),
         bracket: Some((0.40, 0.55)),
         ..Default::default()
     };
@@ -266,22 +230,12 @@ fn fused_pass_threads_and_memory_budget_do_not_change_the_results() {
         .collect();
     let file = lab_sensor_file(&sensor, 0.68, seed + 1000).unwrap();
     for target in [
-        Target {
-            height_m: Some(0.202),
-            ..Default::default()
-        },
-        Target {
-            height_m: Some(0.202),
-            distance_m: Some(0.30),
-            ..Default::default()
-        },
-        Target {
-            zero_velocity: true,
-            ..Default::default()
-        },
+        Target::Height(0.202),
+        Target::HeightDistance(0.202, 0.30),
+        Target::ZeroVelocity,
     ] {
         let base = FitOptions {
-            target,
+            target: Some(target),
             rates_hz: RATES.to_vec(),
             ..FitOptions::default()
         };

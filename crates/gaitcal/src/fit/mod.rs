@@ -47,7 +47,7 @@ mod search;
 
 use crate::sensitivity::check_bracket;
 pub use objective::{MAX_DISTANCE_M, MAX_HEIGHT_M, Target, default_bracket};
-use objective::{Objective, check_stop};
+use objective::{check_stop, no_objective};
 pub(crate) use report::plural;
 pub use report::{
     DisplacementReport, FitReport, RateFit, ReportOptions, SensitivityCurve, TrialFit,
@@ -60,8 +60,8 @@ use search::search_alone;
 /// Options of the in-use fit.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FitOptions {
-    /// What is known of the motion.
-    pub target: Target,
+    /// What is known of the motion; a fit without one is refused.
+    pub target: Option<Target>,
     /// The rates to fit at (Hz), each reached by decimation; empty means the native rate.
     pub rates_hz: Vec<f64>,
     /// The search bracket for S; default: nominal ± the sensor's tolerance (±20 %).
@@ -91,10 +91,20 @@ pub struct FitOptions {
     pub memory_budget_bytes: usize,
 }
 
+impl FitOptions {
+    /// The target, checked, with the early stop it allows: what every fit starts from.
+    pub(crate) fn objective(&self) -> Result<Target> {
+        let target = self.target.ok_or_else(no_objective)?;
+        target.check()?;
+        check_stop(self, target)?;
+        Ok(target)
+    }
+}
+
 impl Default for FitOptions {
     fn default() -> Self {
         Self {
-            target: Target::default(),
+            target: None,
             rates_hz: Vec::new(),
             bracket: None,
             stop_at_error_m: None,
@@ -131,8 +141,7 @@ pub fn fit_with_progress<S: TrialSource + ?Sized>(
     if n == 0 {
         return Err(Error::invalid("no trials to fit"));
     }
-    let objective = options.target.objective()?;
-    check_stop(options, objective)?;
+    let objective = options.objective()?;
     if let Some(b) = options.bracket {
         check_bracket(b)?;
     }
@@ -159,7 +168,7 @@ pub fn fit_with_progress<S: TrialSource + ?Sized>(
         sensitivity_unit: unit.sensitivity_unit(),
         nominal_sensitivity: nominal,
         bracket: [bracket.0, bracket.1],
-        target: options.target,
+        target: objective,
         options: ReportOptions {
             cutoff_hz: options.prepare.cutoff_hz,
             padding: format!("{:?}", options.prepare.padding).to_lowercase(),
@@ -259,7 +268,7 @@ fn fit_parallel<S: TrialSource + ?Sized>(
     source: &S,
     sensor: &SensorFile,
     options: &FitOptions,
-    objective: Objective,
+    objective: Target,
     rates: &[Option<f64>],
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<FitParts> {
@@ -449,14 +458,7 @@ mod tests {
 
     #[test]
     fn targets_are_checked() {
-        let t = |h, d, z| {
-            Target {
-                height_m: h,
-                distance_m: d,
-                zero_velocity: z,
-            }
-            .objective()
-        };
+        let t = Target::new;
         assert!(t(None, None, false).is_err());
         assert!(t(Some(0.0), None, false).is_err());
         assert!(t(Some(-0.2), None, false).is_err());
@@ -464,11 +466,11 @@ mod tests {
         assert!(t(Some(f64::NAN), None, false).is_err());
         assert!(t(None, Some(0.0), false).is_err());
         assert!(t(Some(0.2), None, true).is_err());
-        assert_eq!(t(Some(0.2), None, false).unwrap(), Objective::Height(0.2));
-        assert_eq!(t(None, None, true).unwrap(), Objective::ZeroVelocity);
+        assert_eq!(t(Some(0.2), None, false).unwrap(), Target::Height(0.2));
+        assert_eq!(t(None, None, true).unwrap(), Target::ZeroVelocity);
         assert_eq!(
             t(Some(0.2), Some(0.3), false).unwrap(),
-            Objective::HeightDistance(0.2, 0.3)
+            Target::HeightDistance(0.2, 0.3)
         );
     }
 }

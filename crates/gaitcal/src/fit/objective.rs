@@ -14,29 +14,49 @@ pub const MAX_HEIGHT_M: f64 = 1.0;
 /// The largest horizontal distance accepted as a target for one trial (m).
 pub const MAX_DISTANCE_M: f64 = 50.0;
 
-/// What is known of each trial's motion.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct Target {
-    /// The known vertical displacement (m): the step height.
-    pub height_m: Option<f64>,
-    /// The known horizontal displacement (m).
-    pub distance_m: Option<f64>,
-    /// Require zero terminal velocity instead of a known displacement.
-    pub zero_velocity: bool,
-}
-
+/// What is known of each trial's motion: one of the combinations a fit can take.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum Objective {
+pub enum Target {
+    /// The known vertical displacement (m): the step height.
     Height(f64),
+    /// The known horizontal displacement (m).
     Distance(f64),
+    /// Both (m): height, then distance.
     HeightDistance(f64, f64),
+    /// Zero terminal velocity, for trials with no known displacement.
     ZeroVelocity,
 }
 
 impl Target {
-    /// Checks the target and returns the objective it defines.
-    pub(crate) fn objective(&self) -> Result<Objective> {
-        if let Some(h) = self.height_m
+    /// The target of a height, a distance and the zero-velocity switch, as the front ends take
+    /// them: an error for none of them, for zero velocity with a displacement, or for a value
+    /// out of its domain ([`Target::check`]).
+    pub fn new(
+        height_m: Option<f64>,
+        distance_m: Option<f64>,
+        zero_velocity: bool,
+    ) -> Result<Self> {
+        let target = match (height_m, distance_m, zero_velocity) {
+            (None, None, false) => return Err(no_objective()),
+            (Some(_), _, true) | (_, Some(_), true) => {
+                return Err(Error::invalid(
+                    "zero velocity is an objective for trials with no known displacement; give \
+                     it alone, not with a height or distance",
+                ));
+            }
+            (Some(h), None, false) => Self::Height(h),
+            (None, Some(d), false) => Self::Distance(d),
+            (Some(h), Some(d), false) => Self::HeightDistance(h, d),
+            (None, None, true) => Self::ZeroVelocity,
+        };
+        target.check()?;
+        Ok(target)
+    }
+
+    /// Refuses a height that is not a step's (not finite, ≤ 0 or over [`MAX_HEIGHT_M`]) and a
+    /// distance over [`MAX_DISTANCE_M`].
+    pub fn check(&self) -> Result<()> {
+        if let Some(h) = self.height_m()
             && !(h.is_finite() && h > 0.0 && h <= MAX_HEIGHT_M)
         {
             return Err(Error::invalid(format!(
@@ -44,7 +64,7 @@ impl Target {
                 h = Num(h)
             )));
         }
-        if let Some(d) = self.distance_m
+        if let Some(d) = self.distance_m()
             && !(d.is_finite() && d > 0.0 && d <= MAX_DISTANCE_M)
         {
             return Err(Error::invalid(format!(
@@ -52,23 +72,49 @@ impl Target {
                 d = Num(d)
             )));
         }
-        match (self.height_m, self.distance_m, self.zero_velocity) {
-            (None, None, false) => Err(Error::invalid(
-                "no objective: give a height, a distance, or zero velocity",
-            )),
-            (Some(_), _, true) | (_, Some(_), true) => Err(Error::invalid(
-                "zero velocity is an objective for trials with no known displacement; give it \
-                 alone, not with a height or distance",
-            )),
-            (Some(h), None, false) => Ok(Objective::Height(h)),
-            (None, Some(d), false) => Ok(Objective::Distance(d)),
-            (Some(h), Some(d), false) => Ok(Objective::HeightDistance(h, d)),
-            (None, None, true) => Ok(Objective::ZeroVelocity),
+        Ok(())
+    }
+
+    /// The known height (m), if any.
+    pub fn height_m(&self) -> Option<f64> {
+        match *self {
+            Self::Height(h) | Self::HeightDistance(h, _) => Some(h),
+            _ => None,
         }
+    }
+
+    /// The known distance (m), if any.
+    pub fn distance_m(&self) -> Option<f64> {
+        match *self {
+            Self::Distance(d) | Self::HeightDistance(_, d) => Some(d),
+            _ => None,
+        }
+    }
+
+    /// Whether the target is zero terminal velocity.
+    pub fn zero_velocity(&self) -> bool {
+        *self == Self::ZeroVelocity
     }
 }
 
-impl Objective {
+/// The error of a fit given no target.
+pub(crate) fn no_objective() -> Error {
+    Error::invalid("no objective: give a height, a distance, or zero velocity")
+}
+
+/// The report's form of a target, as it always was: `{height_m, distance_m, zero_velocity}`.
+impl Serialize for Target {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut st = s.serialize_struct("Target", 3)?;
+        st.serialize_field("height_m", &self.height_m())?;
+        st.serialize_field("distance_m", &self.distance_m())?;
+        st.serialize_field("zero_velocity", &self.zero_velocity())?;
+        st.end()
+    }
+}
+
+impl Target {
     /// The residual vector (second component NaN when one-dimensional).
     pub(crate) fn residual(&self, d: &Displacement) -> [f64; 2] {
         match *self {
@@ -114,14 +160,14 @@ pub fn default_bracket(nominal: f64, sensor: &SensorFile) -> (f64, f64) {
     (nominal * (1.0 - tol), nominal * (1.0 + tol))
 }
 
-pub(crate) fn check_stop(options: &FitOptions, objective: Objective) -> Result<()> {
+pub(crate) fn check_stop(options: &FitOptions, objective: Target) -> Result<()> {
     if let Some(tol) = options.stop_at_error_m {
         if !(tol.is_finite() && tol > 0.0) {
             return Err(Error::invalid(format!(
                 "the early-stop tolerance must be > 0 m, got {tol}"
             )));
         }
-        if objective == Objective::ZeroVelocity {
+        if objective == Target::ZeroVelocity {
             return Err(Error::invalid(
                 "the early stop needs a displacement target, not zero velocity",
             ));

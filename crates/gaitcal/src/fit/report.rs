@@ -3,7 +3,7 @@
 use crate::hint::Hint;
 use serde::Serialize;
 
-use super::objective::{Objective, Target};
+use super::objective::Target;
 use crate::error::{Error, Num, Result};
 use crate::optimize::{Solution, Status};
 use crate::sensitivity::FitStatus;
@@ -382,7 +382,7 @@ pub(crate) enum Ending {
 pub(crate) fn summarize(
     rate_hz: f64,
     decimation: usize,
-    objective: Objective,
+    objective: Target,
     mut trials: Vec<TrialFit>,
     at_mean: Option<Vec<(f64, f64)>>,
     ending: Ending,
@@ -416,10 +416,10 @@ pub(crate) fn summarize(
     if let Some(at_mean) = at_mean {
         for (t, (dx, dz)) in trials.iter_mut().zip(at_mean) {
             let (ez, ex) = match objective {
-                Objective::Height(h) => (Some(dz - h), None),
-                Objective::Distance(x) => (None, Some(dx - x)),
-                Objective::HeightDistance(h, x) => (Some(dz - h), Some(dx - x)),
-                Objective::ZeroVelocity => (None, None),
+                Target::Height(h) => (Some(dz - h), None),
+                Target::Distance(x) => (None, Some(dx - x)),
+                Target::HeightDistance(h, x) => (Some(dz - h), Some(dx - x)),
+                Target::ZeroVelocity => (None, None),
             };
             t.error_dz_m = ez;
             t.error_dx_m = ex;
@@ -430,7 +430,7 @@ pub(crate) fn summarize(
     }
     let primary = if dz_err.is_empty() { &dx_err } else { &dz_err };
     let (error_mean, error_sd) = mean_sd(primary);
-    let (error_dx_mean, error_dx_sd) = if matches!(objective, Objective::HeightDistance(..)) {
+    let (error_dx_mean, error_dx_sd) = if matches!(objective, Target::HeightDistance(..)) {
         mean_sd(&dx_err)
     } else {
         (None, None)
@@ -441,7 +441,7 @@ pub(crate) fn summarize(
         .filter_map(|t| t.slope_m_per_unit.map(f64::abs))
         .collect();
     let implied = match (error_sd, mean_sd(&slopes).0) {
-        (Some(e), Some(s)) if s > 0.0 && !matches!(objective, Objective::HeightDistance(..)) => {
+        (Some(e), Some(s)) if s > 0.0 && !matches!(objective, Target::HeightDistance(..)) => {
             Some(e / s)
         }
         _ => None,
@@ -469,7 +469,7 @@ pub(crate) fn summarize(
 pub(crate) fn trial_fit(
     p: &PreparedTrial,
     sd: &Strapdown,
-    objective: Objective,
+    objective: Target,
     solution: Solution,
     bracket: (f64, f64),
     kernel: Kernel,
@@ -485,9 +485,9 @@ pub(crate) fn trial_fit(
     let grad = central_slope(s, |x| objective.tracked(&sd.end_point(x, kernel)).to_vec());
     let magnitude = grad[0].hypot(grad[1]);
     let (slope_m, slope_mps) = match objective {
-        Objective::Height(_) | Objective::Distance(_) => (Some(grad[0]), None),
-        Objective::HeightDistance(..) => (Some(magnitude), None),
-        Objective::ZeroVelocity => (None, Some(magnitude)),
+        Target::Height(_) | Target::Distance(_) => (Some(grad[0]), None),
+        Target::HeightDistance(..) => (Some(magnitude), None),
+        Target::ZeroVelocity => (None, Some(magnitude)),
     };
     let mut warnings = p.warnings.clone();
     let mut status = FitStatus::from(solution.status);
@@ -504,7 +504,7 @@ pub(crate) fn trial_fit(
         )),
     }
     let (threshold, unit) = match objective {
-        Objective::ZeroVelocity => (MIN_INFORMATION_MPS, "m/s"),
+        Target::ZeroVelocity => (MIN_INFORMATION_MPS, "m/s"),
         _ => (MIN_INFORMATION_M, "m"),
     };
     warnings.extend(information_warning(

@@ -1,7 +1,7 @@
 //! One trial's search for S: Brent's root finder where the residual changes sign over the bracket, else the bounded minimiser; and the lockstep of many searches for the paper's early stop.
 
 use super::FitOptions;
-use super::objective::{Objective, check_stop};
+use super::objective::Target;
 use super::report::{Ending, RateFit, mean_sensitivity, sensitivity_curve, summarize, trial_fit};
 use crate::error::{Error, Result};
 use crate::optimize::{
@@ -28,7 +28,7 @@ fn tolerances(nominal: f64, options: &FitOptions) -> (FminboundOptions, BrentqOp
 /// One trial's search to the end.
 pub(crate) fn search_alone(
     sd: &Strapdown,
-    objective: Objective,
+    objective: Target,
     bracket: (f64, f64),
     nominal: f64,
     options: &FitOptions,
@@ -56,7 +56,7 @@ enum Phase {
 
 /// One trial's search for S: what it searches (constant for the search) and where it stands.
 struct Search {
-    objective: Objective,
+    objective: Target,
     bracket: (f64, f64),
     fmin: FminboundOptions,
     root: BrentqOptions,
@@ -70,7 +70,7 @@ struct Search {
 
 impl Search {
     fn new(
-        objective: Objective,
+        objective: Target,
         bracket: (f64, f64),
         (fmin, root): (FminboundOptions, BrentqOptions),
     ) -> Result<Self> {
@@ -184,8 +184,7 @@ pub fn fit_prepared(
         return Err(Error::invalid("no trials to fit"));
     }
     check_bracket(bracket)?;
-    let objective = options.target.objective()?;
-    check_stop(options, objective)?;
+    let objective = options.objective()?;
     let tolerances = tolerances(prepared[0].nominal_sensitivity, options);
     let g0 = options.prepare.g0;
     let strapdowns = prepared

@@ -199,6 +199,23 @@ def test_counts_are_parameter_errors_and_every_error_has_its_location_attributes
         assert e.value.path is None and e.value.line is None and e.value.column_name is None
 
 
+def test_an_error_about_a_files_content_names_the_file(tmp_path):
+    """A file's content out of its domain (a time column that counts samples, an accelerometer
+    that reads no gravity, a rate no IMU records at) is a ParameterError located in the file:
+    its path in the message and in `.path`; the same from arrays names no file."""
+    untimed = tmp_path / "untimed.csv"
+    untimed.write_text("gyro_x_dps,gyro_y_dps,gyro_z_dps,acc_x_mps2,acc_y_mps2,acc_z_mps2\n"
+                       + "0,0,0,0,0,9.81\n" * 50)
+    with pytest.raises(gaitcal.ParameterError, match="no time column") as e:
+        gaitcal.read_recording(untimed)
+    assert e.value.path == str(untimed) and str(e.value).startswith(f"{untimed}: ")
+    gyro = np.zeros((50, 3))
+    gyro[7, 1] = 3e9
+    with pytest.raises(gaitcal.ParameterError, match="beyond any body-worn IMU's range") as e:
+        gaitcal.Recording.from_arrays(gyro, np.tile([0.0, 0.0, 9.81], (50, 1)), 100.0)
+    assert e.value.path is None
+
+
 def test_jobs_beyond_the_cores_are_capped_with_a_warning():
     import os
     with pytest.warns(gaitcal.GaitcalWarning, match="jobs asked"):

@@ -139,9 +139,16 @@ pub enum Error {
     },
 
     /// A parameter is out of its domain (a cut-off at or above Nyquist, a negative rate, a
-    /// decimation that does not divide the rate, a bracket with lo >= hi, a target of 5 m...).
-    #[error("{0}")]
-    InvalidParameter(String),
+    /// decimation that does not divide the rate, a bracket with lo >= hi, a target of 5 m...),
+    /// or a file's content is (a rate no foot IMU records at, an accelerometer that does not
+    /// read gravity at rest): then `location` names the file.
+    #[error("{}{message}", located(location.as_ref()))]
+    InvalidParameter {
+        /// What is wrong, and what would fix it.
+        message: String,
+        /// The file whose content it concerns, when it concerns one.
+        location: Option<Location>,
+    },
 
     /// Segmentation failed: no still period at the start or the end of a trial.
     #[error("{what}: {message}")]
@@ -160,7 +167,32 @@ pub enum Error {
 impl Error {
     /// A [`Error::InvalidParameter`] from anything printable.
     pub fn invalid(message: impl Into<String>) -> Self {
-        Self::InvalidParameter(message.into())
+        Self::InvalidParameter {
+            message: message.into(),
+            location: None,
+        }
+    }
+
+    /// A [`Error::InvalidParameter`] about the content of the file at `path`: printed as
+    /// `path: message`, with the path in [`Error::location`].
+    pub fn invalid_in(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
+        Self::InvalidParameter {
+            message: message.into(),
+            location: Some(Location::file(path)),
+        }
+    }
+
+    /// The same error, about the file at `path` when it named none: what an operation on a
+    /// file does with the errors its parts raise about the file's content, so that every such
+    /// error names it (the command line's message, Python's `path`).
+    pub fn in_file(self, path: &std::path::Path) -> Self {
+        match self {
+            Self::InvalidParameter {
+                message,
+                location: None,
+            } => Self::invalid_in(path, message),
+            other => other,
+        }
     }
 
     /// A [`Error::Parse`] at a location.
@@ -191,9 +223,15 @@ impl Error {
     pub fn location(&self) -> Option<&Location> {
         match self {
             Self::Parse { location, .. } | Self::Sensor { location, .. } => Some(location),
+            Self::InvalidParameter { location, .. } => location.as_ref(),
             _ => None,
         }
     }
+}
+
+/// `location: ` for an error that has one, nothing for one that has none.
+fn located(location: Option<&Location>) -> String {
+    location.map(|l| format!("{l}: ")).unwrap_or_default()
 }
 
 /// The crate's result type.
@@ -361,5 +399,19 @@ mod tests {
         assert!(ensure_positive("rate", 0.0).is_err());
         assert!(ensure_positive("rate", f64::NAN).is_err());
         assert!(ensure_positive("rate", 1.0).is_ok());
+    }
+
+    #[test]
+    fn an_error_about_a_file_names_it_once() {
+        let p = std::path::Path::new("walk.csv");
+        let e = Error::invalid("no time column").in_file(p);
+        assert_eq!(e.to_string(), "walk.csv: no time column");
+        assert_eq!(e.location().and_then(|l| l.path.as_deref()), Some(p));
+        // A location already given stays; other errors are left as they are.
+        let e = Error::invalid_in("other.csv", "x").in_file(p);
+        assert_eq!(e.to_string(), "other.csv: x");
+        assert!(Error::FitFailed("y".into()).in_file(p).location().is_none());
+        assert_eq!(Error::invalid("z").to_string(), "z");
+        assert!(Error::invalid("z").location().is_none());
     }
 }

@@ -33,15 +33,15 @@ fn mv(v: Vec<f64>) -> Channel {
 fn filter() {
     assert!(matches!(
         butter_lowpass(NAN, 100.0),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
     assert!(matches!(
         butter_lowpass(50.0, 100.0),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
     assert!(matches!(
         butter_lowpass_order(3, 10.0, 100.0),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
     let c = butter_lowpass(15.0, 1000.0).unwrap();
     assert!(matches!(
@@ -58,16 +58,16 @@ fn filter() {
     ));
     assert!(matches!(
         zero_phase_lowpass(&[1.0; 20], 100.0, 60.0, Padding::Scipy),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
     assert!(matches!(decimate(&[], 2), Err(Error::TooShort { .. })));
     assert!(matches!(
         decimation_factor(1000.0, 300.0),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
     assert!(matches!(
         decimation_factor(NAN, 300.0),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
 }
 
@@ -88,7 +88,7 @@ fn strapdown_and_segment() {
     ));
     assert!(matches!(
         strapdown(&[0.0; 2], &[0.0; 2], &[0.0; 2], NAN, 0.0, o),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
     let c = StillConfig::default();
     assert!(matches!(
@@ -117,7 +117,7 @@ fn sensor() {
     ));
     assert!(matches!(
         sensitivity_from_turn(&[1.0; 5], 100.0, 0.0, NAN),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
     assert!(matches!(
         fit_temperature(&[], &[]),
@@ -133,11 +133,11 @@ fn sensor() {
     ));
     assert!(matches!(
         AxisCalibration::from_two_point(NAN, 1.0, Unit::MilliVolt),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
     assert!(matches!(
         accel_to_mps2(&[1.0], Unit::MilliVolt, None, 9.8, "acc_x"),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
     assert!(matches!(
         SensorFile::from_json("", Path::new("s.json")),
@@ -187,7 +187,7 @@ fn trial_io() {
             Path::new("t.csv"),
             &ReadOptions { rate_hz: Some(NAN) }
         ),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
     assert!(matches!(
         read_trial(Path::new("/nonexistent/t.csv"), &ReadOptions::default()),
@@ -221,7 +221,7 @@ fn prepare_calibrate_and_stairs() {
     };
     assert!(matches!(
         fit(&Vec::<Trial>::new(), &file, &height),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
     for target in [
         None,
@@ -238,7 +238,7 @@ fn prepare_calibrate_and_stairs() {
         assert!(
             matches!(
                 fit(std::slice::from_ref(&trial), &file, &o),
-                Err(Error::InvalidParameter(_))
+                Err(Error::InvalidParameter { .. })
             ),
             "{target:?}"
         );
@@ -249,7 +249,7 @@ fn prepare_calibrate_and_stairs() {
     };
     assert!(matches!(
         fit(std::slice::from_ref(&trial), &file, &o),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
     let o = FitOptions {
         bracket: Some((0.8, 0.5)),
@@ -257,7 +257,7 @@ fn prepare_calibrate_and_stairs() {
     };
     assert!(matches!(
         fit(std::slice::from_ref(&trial), &file, &o),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
     let o = FitOptions {
         stop_at_error_m: Some(NAN),
@@ -265,11 +265,11 @@ fn prepare_calibrate_and_stairs() {
     };
     assert!(matches!(
         fit(std::slice::from_ref(&trial), &file, &o),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
     assert!(matches!(
         fit_prepared(&[], (0.5, 0.8), &height),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
     // Raw accelerometer units and no sensor file.
     assert!(matches!(
@@ -278,7 +278,7 @@ fn prepare_calibrate_and_stairs() {
             &SensorFile::default(),
             &height
         ),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
     // A trial with no rest at its start: a gyroscope turn that starts moving at once.
     let turn = simulate_turn(&SimSensor::default(), 90.0, 200.0, 1)
@@ -300,11 +300,11 @@ fn prepare_calibrate_and_stairs() {
     let p = PreparedTrial::new(&trial, &file, None, &PrepareOptions::default()).unwrap();
     assert!(matches!(
         reconstruct_stairs(&p, NAN, Drift::Linear, 9.8, None),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
     assert!(matches!(
         reconstruct_stairs(&p, -0.68, Drift::Linear, 9.8, None),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
 }
 
@@ -313,22 +313,22 @@ fn optimize() {
     let o = FminboundOptions::default();
     assert!(matches!(
         fminbound(|x| x, NAN, 1.0, o),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
     assert!(matches!(
         fminbound(|x| x, 1.0, 0.0, o),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
     assert!(matches!(
         BoundedMinimizer::new(0.0, 0.0, o),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
     assert!(matches!(
         brentq(|x| x, 0.0, NAN, BrentqOptions::default()),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
     assert!(matches!(
         RootFinder::new(1.0, 0.0, 1.0, -1.0, BrentqOptions::default()),
-        Err(Error::InvalidParameter(_))
+        Err(Error::InvalidParameter { .. })
     ));
 }

@@ -44,16 +44,22 @@ pub fn read_recording(
     map: &ColumnMap,
     rate_hz: Option<f64>,
 ) -> Result<Recording> {
-    if let Some(kind) = columnar::Columnar::of_file(path) {
-        return columnar::read_columnar(path, kind, map, rate_hz);
-    }
-    parse_recording(&crate::io::read_input(path)?, path, map, rate_hz)
+    let read = match columnar::Columnar::of_file(path) {
+        Some(kind) => columnar::read_columnar(path, kind, map, rate_hz),
+        None => crate::io::read_input(path)
+            .and_then(|bytes| parse_recording(&bytes, path, map, rate_hz)),
+    };
+    let mut recording = read.map_err(|e| e.in_file(path))?;
+    recording.path = Some(path.to_path_buf());
+    Ok(recording)
 }
 
 /// A six-axis recording in SI units: gyroscope in rad/s, accelerometer in m/s².
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recording {
     name: String,
+    /// The file it was read from; None for arrays.
+    path: Option<std::path::PathBuf>,
     rate_hz: f64,
     start_s: f64,
     gyro: [Vec<f64>; 3],
@@ -96,6 +102,7 @@ impl Recording {
         }
         Ok(Self {
             name: name.into(),
+            path: None,
             rate_hz,
             start_s: 0.0,
             gyro: gyro_radps,
@@ -116,6 +123,20 @@ impl Recording {
         }
         self.start_s = start_s;
         Ok(self)
+    }
+
+    /// The file it was read from; None for a recording made from arrays.
+    pub fn path(&self) -> Option<&std::path::Path> {
+        self.path.as_deref()
+    }
+
+    /// An error about this recording's content: located in its file when it was read from one,
+    /// else prefixed with its name.
+    pub(crate) fn content_error(&self, message: String) -> Error {
+        match &self.path {
+            Some(p) => Error::invalid_in(p, message),
+            None => Error::invalid(format!("{}: {message}", self.name)),
+        }
     }
 
     /// The recording's name (its path when read from a file).
@@ -179,10 +200,8 @@ impl Recording {
         ensure_positive("rate (Hz)", rate_hz)?;
         let q = (self.rate_hz / rate_hz).round();
         if q < 1.0 || (self.rate_hz / q / rate_hz - 1.0).abs() > 0.05 {
-            return Err(Error::invalid(format!(
-                "{}: {rate_hz} Hz is not reached from {} Hz by keeping every q-th sample \
-                 (within 5 %)",
-                self.name,
+            return Err(self.content_error(format!(
+                "{rate_hz} Hz is not reached from {} Hz by keeping every q-th sample (within 5 %)",
                 Num(self.rate_hz),
                 rate_hz = Num(rate_hz)
             )));
@@ -203,6 +222,7 @@ impl Recording {
         };
         Ok(Self {
             name: self.name.clone(),
+            path: self.path.clone(),
             rate_hz: rate,
             start_s: self.start_s,
             gyro: pass(&self.gyro)?,

@@ -64,14 +64,16 @@ pub(crate) fn at_rate(
 /// An error unless the rate of a time column agrees with the rate given within 1 %.
 pub(crate) fn check_rate_agrees(path: &Path, by_time_hz: f64, given_hz: f64) -> Result<()> {
     if (by_time_hz / given_hz - 1.0).abs() > 0.01 {
-        return Err(Error::invalid(format!(
-            "{}: the time column says {by_time_hz:.4} Hz but the rate given ({rate}) says \
+        return Err(Error::invalid_in(
+            path,
+            format!(
+                "the time column says {by_time_hz:.4} Hz but the rate given ({rate}) says \
              {given_hz} Hz: drop the rate to read the time column as it comes, or check which is \
              right",
-            path.display(),
-            rate = Hint::Rate,
-            given_hz = Num(given_hz)
-        )));
+                rate = Hint::Rate,
+                given_hz = Num(given_hz)
+            ),
+        ));
     }
     Ok(())
 }
@@ -256,18 +258,22 @@ pub(crate) fn assemble(
             let counts = t.windows(2).all(|w| w[1] - w[0] == 1.0);
             match unit {
                 TimeUnit::Samples => {
-                    return Err(Error::invalid(format!(
-                        "{}: the time column counts samples: give the sampling rate ({})",
-                        path.display(),
-                        Hint::Rate
-                    )));
+                    return Err(Error::invalid_in(
+                        path,
+                        format!(
+                            "the time column counts samples: give the sampling rate ({})",
+                            Hint::Rate
+                        ),
+                    ));
                 }
                 TimeUnit::Auto if counts => {
-                    return Err(Error::invalid(format!(
-                        "{}: the index counts samples (0, 1, 2, ...): give the sampling rate ({}; gaitmap's NilsPods record at 204.8 Hz)",
-                        path.display(),
-                        Hint::Rate
-                    )));
+                    return Err(Error::invalid_in(
+                        path,
+                        format!(
+                            "the index counts samples (0, 1, 2, ...): give the sampling rate ({}; gaitmap's NilsPods record at 204.8 Hz)",
+                            Hint::Rate
+                        ),
+                    ));
                 }
                 _ => {
                     let tb = time_base(&t, lines, &file)?;
@@ -276,28 +282,29 @@ pub(crate) fn assemble(
             }
         }
         (None, None) => {
-            return Err(Error::invalid(format!(
-                "{}: no time column: give the sampling rate ({})",
-                path.display(),
-                Hint::Rate
-            )));
+            return Err(Error::invalid_in(
+                path,
+                format!("no time column: give the sampling rate ({})", Hint::Rate),
+            ));
         }
     };
     if !(MIN_RATE_HZ..=MAX_RATE_HZ).contains(&rate) {
-        return Err(Error::invalid(format!(
-            "{}: a sampling rate of {rate:.4} Hz is implausible for a foot IMU ({MIN_RATE_HZ}–\
+        return Err(Error::invalid_in(
+            path,
+            format!(
+                "a sampling rate of {rate:.4} Hz is implausible for a foot IMU ({MIN_RATE_HZ}–\
              {MAX_RATE_HZ} Hz): {}",
-            path.display(),
-            if rate_hz.is_some() {
-                format!("check the rate given ({})", Hint::Rate)
-            } else {
-                format!(
-                    "is the time column in ms? ({}), or give the rate ({})",
-                    Hint::Map.with("time=COLUMN:s:0.001"),
-                    Hint::Rate
-                )
-            }
-        )));
+                if rate_hz.is_some() {
+                    format!("check the rate given ({})", Hint::Rate)
+                } else {
+                    format!(
+                        "is the time column in ms? ({}), or give the rate ({})",
+                        Hint::Map.with("time=COLUMN:s:0.001"),
+                        Hint::Rate
+                    )
+                }
+            ),
+        ));
     }
     let mut r = Recording::new(path.display().to_string(), rate, gyro, acc)?;
     r.start_s = start;

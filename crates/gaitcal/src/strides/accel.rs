@@ -5,7 +5,6 @@ use serde::Serialize;
 
 use super::offset::RestMeans;
 use super::{GaitOptions, GaitPlan};
-use crate::error::{Error, Result};
 use crate::stats::{median, median_midpoint, norm3};
 
 /// The median |f̄| over the rests, the brief ones left out when there are others: a brief
@@ -21,18 +20,19 @@ pub(super) fn rest_gravity_of(gravity: impl Iterator<Item = f64>, brief: &[bool]
     }
 }
 
+/// What is wrong with a recording whose accelerometer does not read gravity at rest, if it
+/// does not; the caller says which recording.
 pub(super) fn check_rest_gravity(
-    name: &str,
     rest_gravity: f64,
     options: &GaitOptions,
-) -> Result<()> {
+) -> std::result::Result<(), String> {
     if rest_gravity.is_nan() || rest_gravity <= 0.1 * options.g0 {
-        return Err(Error::invalid(format!(
-            "{name}: the accelerometer reads {rest_gravity:.3} m/s² at rest, not gravity: is it \
+        return Err(format!(
+            "the accelerometer reads {rest_gravity:.3} m/s² at rest, not gravity: is it \
              recorded, and mapped to the right columns and unit ({}, {})?",
             Hint::Format,
             Hint::Map
-        )));
+        ));
     }
     Ok(())
 }

@@ -249,7 +249,7 @@ impl Gait {
         let stance_means = stances.iter().map(|p| mean_of(foot_flat(p))).collect();
         let rest_means = rest_means(&stills);
         let rest_gravity = rest_gravity_of(rests.iter().map(|p| norm3(mean_of(p.range()))), &brief);
-        check_rest_gravity(recording.name(), rest_gravity, options)?;
+        check_rest_gravity(rest_gravity, options).map_err(|m| recording.content_error(m))?;
         let warnings = preparation_warnings(
             recording
                 .read_warning()

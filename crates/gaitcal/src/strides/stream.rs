@@ -210,7 +210,7 @@ fn prepare(
     let mut chunks = RecordingChunks::open(path, map, rate_hz)?;
     let mut buffer = Samples::new();
     if !buffer.append(&mut chunks, rows, [0.0; 3])? {
-        return Err(Error::invalid(format!("{name}: no data rows")));
+        return Err(Error::invalid_in(path, "no data rows"));
     }
     let (rate_hz, start_s) = (chunks.rate_hz().unwrap_or(1.0), chunks.start_s());
     let guard = ((options.stance.window_s + 1.0) * rate_hz).ceil() as usize;
@@ -319,7 +319,7 @@ fn prepare(
     let offsets: Vec<RestOffset> = kept.iter().map(|k| k.offset).collect();
     let (gyro_offset, offset_warning) = combine_offsets(&offsets, options.gyro_offset);
     let rest_gravity = rest_gravity_of(kept.iter().map(|k| k.gravity_mps2), &brief);
-    check_rest_gravity(&name, rest_gravity, options)?;
+    check_rest_gravity(rest_gravity, options).map_err(|m| Error::invalid_in(path, m))?;
     let anchors = anchors_of(&rests, rate_hz);
     let near = near
         .iter()

@@ -145,7 +145,7 @@ fn stride_pipeline(c: &mut Criterion) {
         });
         let gait = Gait::new(&walk.recording, &options).unwrap();
         g.bench_with_input(BenchmarkId::new("strides", rate), &gait, |b, gait| {
-            b.iter(|| black_box(gait.strides().unwrap()))
+            b.iter(|| black_box(gait.strides(Method::Spatial).unwrap()))
         });
         g.bench_with_input(BenchmarkId::new("fit", rate), &gait, |b, gait| {
             b.iter(|| {

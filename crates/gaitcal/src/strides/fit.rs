@@ -221,16 +221,15 @@ fn target_results(
     gait: &GaitPlan,
     tw: &TargetWindows,
     targets: &[WindowTarget],
-    method: Method,
     s: f64,
 ) -> Vec<TargetResult> {
-    let at = tw.strides_at(method, s, gait.scale(s));
+    let at = tw.strides_at(s, gait.scale(s));
     targets
         .iter()
         .zip(&tw.windows)
         .enumerate()
         .map(|(j, (t, w))| {
-            let (h, v) = tw.chain_displacement(j, &at, method, t.horizontal);
+            let (h, v) = tw.chain_displacement(j, &at, t.horizontal);
             TargetResult {
                 target: *t,
                 window_s: [gait.time_s(w[0]), gait.time_s(w[1])],
@@ -254,8 +253,8 @@ pub fn evaluate_targets(
     sensitivity: f64,
 ) -> Result<Vec<TargetResult>> {
     crate::error::ensure_positive("sensitivity", sensitivity)?;
-    let tw = target_windows(gait, targets)?;
-    Ok(target_results(gait, &tw, targets, method, sensitivity))
+    let tw = target_windows(gait, targets, method)?;
+    Ok(target_results(gait, &tw, targets, sensitivity))
 }
 
 /// The widest bracket of a recording's S (recorded/true rate).
@@ -331,8 +330,8 @@ pub fn fit_recording(
     bracket: (f64, f64),
 ) -> Result<RecordingFit> {
     check_fit(targets, bracket)?;
-    let tw = target_windows(gait, targets)?;
-    fit_windows(gait, &tw, targets, method, bracket)
+    let tw = target_windows(gait, targets, method)?;
+    fit_windows(gait, &tw, targets, bracket)
 }
 
 /// An error unless there are targets and the bracket is one a recording's S can lie in.
@@ -362,9 +361,9 @@ pub(super) fn fit_windows(
     gait: &GaitPlan,
     tw: &TargetWindows,
     targets: &[WindowTarget],
-    method: Method,
     bracket: (f64, f64),
 ) -> Result<RecordingFit> {
+    let method = tw.method;
     let (lo, hi) = bracket;
     // A target that others tile adds no evidence: it is left out of the fit (and said).
     let redundant = redundant_targets(&gait.windows_by_stance(&tw.windows), targets);
@@ -382,11 +381,11 @@ pub(super) fn fit_windows(
         .count();
     // Every fitted component at S, in target order, and its error.
     let components = |s: f64| {
-        let at = tw.strides_at(method, s, gait.scale(s));
+        let at = tw.strides_at(s, gait.scale(s));
         let mut out = Vec::with_capacity(2 * fitted.len());
         for &j in &fitted {
             let t = &targets[j];
-            let (h, v) = tw.chain_displacement(j, &at, method, t.horizontal);
+            let (h, v) = tw.chain_displacement(j, &at, t.horizontal);
             out.extend(t.dx_m.map(|x| (h, x)));
             out.extend(t.dz_m.map(|z| (v, z)));
         }
@@ -413,7 +412,7 @@ pub(super) fn fit_windows(
     // The slope and the standard error.
     let jacobian = central_slope(s, |s| components(s).iter().map(|(got, _)| *got).collect());
     let slope: f64 = jacobian.iter().sum();
-    let results = target_results(gait, tw, targets, method, s);
+    let results = target_results(gait, tw, targets, s);
     let fitted_results = || fitted.iter().map(|&j| &results[j]);
     let ex: Vec<f64> = fitted_results().filter_map(|r| r.error_dx_m).collect();
     let ez: Vec<f64> = fitted_results().filter_map(|r| r.error_dz_m).collect();

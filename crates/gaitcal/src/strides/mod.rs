@@ -295,12 +295,12 @@ impl Gait {
         }
     }
 
-    /// Every stride between consecutive anchors, prepared: in parallel (rayon's pool;
-    /// `RAYON_NUM_THREADS` sets its size), each stride from its own samples, in order.
-    pub fn strides(&self) -> Result<Vec<StrideModel>> {
+    /// Every stride between consecutive anchors, prepared for `method`: in parallel (rayon's
+    /// pool; `RAYON_NUM_THREADS` sets its size), each stride from its own samples, in order.
+    pub fn strides(&self, method: Method) -> Result<Vec<StrideModel>> {
         self.anchors
             .par_windows(2)
-            .map(|a| self.window(a[0], a[1]))
+            .map(|a| self.window(a[0], a[1], method))
             .collect()
     }
 
@@ -348,15 +348,15 @@ impl Gait {
     }
 }
 
-/// The models of one stride.
+/// One stride's model: the one its method integrates.
 #[derive(Debug, Clone)]
-pub struct StrideModel {
-    /// The sagittal strapdown.
-    pub(crate) sagittal: Strapdown,
-    /// The 3-D strapdown.
-    pub(crate) spatial: Strapdown3d,
-    /// The 3-D strapdown with the ZUPT-aided smoother.
-    pub(crate) smoothed: ZuptSmoother,
+pub enum StrideModel {
+    /// The sagittal strapdown (`2d`).
+    Sagittal(Strapdown),
+    /// The 3-D strapdown (`3d`).
+    Spatial(Strapdown3d),
+    /// The 3-D strapdown with the ZUPT-aided smoother (`ekf`).
+    Smoothed(ZuptSmoother),
 }
 
 /// A stride's sagittal displacement.

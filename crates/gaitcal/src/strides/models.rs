@@ -1,17 +1,17 @@
 //! A stride's models, built from its window of the recording: the sagittal strapdown (the
-//! paper's method), the 3-D strapdown and the ZUPT-aided smoother. A stride's row needs only
-//! the first two, so only those are built for it.
+//! paper's method), the 3-D strapdown and the ZUPT-aided smoother. A fit builds the one its
+//! method integrates; a stride's row needs the first two, so only those are built for it.
 
-use super::{Gait, GaitPlan, Planar, SampleSpan, Spatial, StrideModel, StrideRow};
+use super::{Gait, GaitPlan, Method, Planar, SampleSpan, Spatial, StrideModel, StrideRow};
 use crate::error::Result;
 use crate::strapdown::{Strapdown, StrapdownOptions};
 use crate::strapdown3d::{Strapdown3d, Strapdown3dOptions};
 use crate::zupt::{ZuptOptions, ZuptSmoother};
 
 impl Gait {
-    /// The three models of the window `i0..=i1`: sagittal, ZUPT-smoothed and 3-D.
-    pub(super) fn window(&self, i0: usize, i1: usize) -> Result<StrideModel> {
-        self.plan.window(&self.span(), i0, i1)
+    /// The model `method` integrates of the window `i0..=i1`.
+    pub(super) fn window(&self, i0: usize, i1: usize, method: Method) -> Result<StrideModel> {
+        self.plan.window(&self.span(), i0, i1, method)
     }
 
     /// The row of the window `i0..=i1` at sensitivity S ([`GaitPlan::stride_row_between`]).
@@ -27,22 +27,20 @@ impl Gait {
 }
 
 impl GaitPlan {
-    /// The three models of the window `i0..=i1` of the recording, whose samples `span` holds:
-    /// sagittal, ZUPT-smoothed and 3-D.
+    /// The model `method` integrates of the window `i0..=i1` of the recording, whose samples
+    /// `span` holds: the other two are not built.
     pub(super) fn window(
         &self,
         span: &SampleSpan<'_>,
         i0: usize,
         i1: usize,
+        method: Method,
     ) -> Result<StrideModel> {
         let w = self.stride_window(span, i0, i1);
-        let sagittal = self.sagittal_model(&w)?;
-        let smoothed = self.smoothed_model(&w)?;
-        let spatial = self.spatial_model(&w)?;
-        Ok(StrideModel {
-            sagittal,
-            spatial,
-            smoothed,
+        Ok(match method {
+            Method::Sagittal => StrideModel::Sagittal(self.sagittal_model(&w)?),
+            Method::Spatial => StrideModel::Spatial(self.spatial_model(&w)?),
+            Method::Smoothed => StrideModel::Smoothed(self.smoothed_model(&w)?),
         })
     }
 

@@ -531,7 +531,7 @@ pub fn stream_fit(
     pairs.dedup();
     let mut models = std::collections::HashMap::new();
     prepare_strides(&prepared, path, map, rows, &pairs, |[a, b], span| {
-        models.insert([a, b], g.window(span, a, b)?);
+        models.insert([a, b], g.window(span, a, b, options.method)?);
         Ok(())
     })?;
     let (strides, chains) = prepare_chains(&chains, |a, b| {
@@ -540,9 +540,10 @@ pub fn stream_fit(
             .ok_or_else(|| Error::invalid(format!("{}: the stride {a}–{b} was not read", g.name)))
     })?;
     let tw = TargetWindows {
+        method: options.method,
         strides,
         chains,
         windows,
     };
-    fit_windows(g, &tw, targets, options.method, options.bracket)
+    fit_windows(g, &tw, targets, options.bracket)
 }

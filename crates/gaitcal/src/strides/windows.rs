@@ -172,6 +172,8 @@ impl GaitPlan {
 /// target j's strides in `strides`, so memory grows with the recording's strides (and two end
 /// strides a target), not with the targets' total length.
 pub(super) struct TargetWindows {
+    /// The method the strides are prepared for.
+    pub(super) method: Method,
     pub(super) strides: Vec<StrideModel>,
     pub(super) chains: Vec<Vec<usize>>,
     pub(super) windows: Vec<[usize; 2]>,
@@ -196,7 +198,11 @@ pub(super) fn refuse_outside(targets: &[WindowTarget], span_s: [f64; 2]) -> Resu
     Ok(())
 }
 
-pub(super) fn target_windows(gait: &Gait, targets: &[WindowTarget]) -> Result<TargetWindows> {
+pub(super) fn target_windows(
+    gait: &Gait,
+    targets: &[WindowTarget],
+    method: Method,
+) -> Result<TargetWindows> {
     refuse_outside(
         targets,
         [gait.start_s, gait.time_s(gait.norm.len().saturating_sub(1))],
@@ -207,8 +213,9 @@ pub(super) fn target_windows(gait: &Gait, targets: &[WindowTarget]) -> Result<Ta
         .collect();
     refuse_missed_stances(gait, targets, &windows)?;
     let anchors = target_chains(&gait.rests, gait.rate_hz, targets, &windows)?;
-    let (strides, chains) = prepare_chains(&anchors, |a, b| gait.window(a, b))?;
+    let (strides, chains) = prepare_chains(&anchors, |a, b| gait.window(a, b, method))?;
     Ok(TargetWindows {
+        method,
         strides,
         chains,
         windows,
@@ -351,25 +358,37 @@ pub(super) struct StrideAt {
     attitude_end: UnitQuaternion<f64>,
 }
 
+impl StrideModel {
+    /// The attitude (body → world) at the stride's first sample, from the gravity around it
+    /// (the same for the 3-D strapdown and the smoother); the sagittal model has none.
+    fn initial_attitude(&self) -> UnitQuaternion<f64> {
+        match self {
+            Self::Sagittal(_) => UnitQuaternion::identity(),
+            Self::Spatial(m) => m.initial_attitude(),
+            Self::Smoothed(m) => m.initial_attitude(),
+        }
+    }
+}
+
 impl TargetWindows {
     /// Every prepared stride's displacement at S, once however many targets chain it.
-    pub(super) fn strides_at(&self, method: Method, s: f64, scale: [f64; 3]) -> Vec<StrideAt> {
+    pub(super) fn strides_at(&self, s: f64, scale: [f64; 3]) -> Vec<StrideAt> {
         let at = |d: Displacement3| StrideAt {
             d_m: d.d_m,
             attitude_end: d.attitude_end,
         };
         self.strides
             .iter()
-            .map(|m| match method {
-                Method::Sagittal => {
-                    let d = m.sagittal.displacement(s);
+            .map(|m| match m {
+                StrideModel::Sagittal(m) => {
+                    let d = m.displacement(s);
                     StrideAt {
                         d_m: [d.dx_m, 0.0, d.dz_m],
                         attitude_end: UnitQuaternion::identity(),
                     }
                 }
-                Method::Spatial => at(m.spatial.displacement(scale)),
-                Method::Smoothed => at(m.smoothed.displacement(scale)),
+                StrideModel::Spatial(m) => at(m.displacement(scale)),
+                StrideModel::Smoothed(m) => at(m.displacement(scale)),
             })
             .collect()
     }
@@ -384,11 +403,10 @@ impl TargetWindows {
         &self,
         j: usize,
         at: &[StrideAt],
-        method: Method,
         horizontal: Horizontal,
     ) -> (f64, f64) {
         let chain = &self.chains[j];
-        if method == Method::Sagittal {
+        if self.method == Method::Sagittal {
             return chain.iter().fold((0.0, 0.0), |(h, v), &k| {
                 (h + at[k].d_m[0], v + at[k].d_m[2])
             });
@@ -403,8 +421,7 @@ impl TargetWindows {
             path += d[0].hypot(d[1]);
             dz += d[2];
             if let Some(&next) = chain.get(i + 1) {
-                let x = (at[k].attitude_end
-                    * self.strides[next].spatial.initial_attitude().inverse())
+                let x = (at[k].attitude_end * self.strides[next].initial_attitude().inverse())
                     * nalgebra::Vector3::x();
                 heading += x.y.atan2(x.x);
             }
@@ -496,7 +513,7 @@ mod tests {
                 horizontal: Horizontal::Net,
             })
             .collect();
-        let tw = target_windows(&gait, &targets).unwrap();
+        let tw = target_windows(&gait, &targets, Method::Spatial).unwrap();
         // Each stride prepared once: the walk's strides and one end stride a target that ends
         // off its anchor, against the ~800 its windows chain.
         let chained: usize = tw.chains.iter().map(Vec::len).sum();
@@ -508,14 +525,15 @@ mod tests {
         );
         // And each target's displacement is its own chain's, prepared alone.
         for method in [Method::Sagittal, Method::Spatial, Method::Smoothed] {
-            let at = tw.strides_at(method, 1.03, gait.scale(1.03));
+            let tw = target_windows(&gait, &targets, method).unwrap();
+            let at = tw.strides_at(1.03, gait.scale(1.03));
             for (j, t) in targets.iter().enumerate().step_by(7) {
-                let alone = target_windows(&gait, std::slice::from_ref(t)).unwrap();
-                let at_alone = alone.strides_at(method, 1.03, gait.scale(1.03));
+                let alone = target_windows(&gait, std::slice::from_ref(t), method).unwrap();
+                let at_alone = alone.strides_at(1.03, gait.scale(1.03));
                 for horizontal in [Horizontal::Net, Horizontal::Path] {
                     assert_eq!(
-                        tw.chain_displacement(j, &at, method, horizontal),
-                        alone.chain_displacement(0, &at_alone, method, horizontal),
+                        tw.chain_displacement(j, &at, horizontal),
+                        alone.chain_displacement(0, &at_alone, horizontal),
                         "target {j}, {method:?}"
                     );
                 }

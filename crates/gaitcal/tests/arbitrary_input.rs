@@ -10,7 +10,7 @@ use gaitcal::recording::{ColumnMap, Foot, Format, Recording, parse_recording};
 use gaitcal::segment::{StillConfig, still_periods};
 use gaitcal::sensor::SensorFile;
 use gaitcal::strapdown::{Strapdown, StrapdownOptions};
-use gaitcal::strapdown3d::{Strapdown3d, Strapdown3dOptions};
+use gaitcal::strapdown3d::{SixAxisWindow, Strapdown3d, Strapdown3dOptions};
 use gaitcal::strides::{Gait, GaitOptions};
 use gaitcal::trial::{ReadOptions, parse_trial};
 use gaitcal::units::STANDARD_GRAVITY;
@@ -139,7 +139,8 @@ proptest! {
         let series = |k: usize| -> Vec<f64> { (0..n).map(|i| seed[(i * 5 + k) % seed.len()] * if k < 3 { 0.1 } else { 1.0 }).collect() };
         let s: Vec<Vec<f64>> = (0..6).map(series).collect();
         let options = Strapdown3dOptions { impact_step: true, ..Strapdown3dOptions::default() };
-        match Strapdown3d::new([&s[0], &s[1], &s[2]], [&s[3], &s[4], &s[5]], 200.0, [g.0, g.1, g.2], [rest.0, rest.1], options) {
+        let window = SixAxisWindow { gyro_radps: [&s[0], &s[1], &s[2]], acc_mps2: [&s[3], &s[4], &s[5]], rate_hz: 200.0, gravity_body: [g.0, g.1, g.2], rest: [rest.0, rest.1] };
+        match Strapdown3d::new(&window, options) {
             Ok(sd) => {
                 for scale in [[1.0; 3], [0.9, 1.1, 1.0]] {
                     let (path, d) = sd.trajectory(scale);

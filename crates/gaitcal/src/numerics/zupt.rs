@@ -27,7 +27,7 @@
 
 use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector3};
 
-use super::strapdown3d::{Displacement3, attitude_from_gravity, vectors};
+use super::strapdown3d::{Displacement3, SixAxisWindow, attitude_from_gravity, vectors};
 use crate::error::{Result, ensure_positive, ensure_six_axis};
 
 type M9 = SMatrix<f64, 9, 9>;
@@ -84,17 +84,16 @@ fn skew(v: &Vector3<f64>) -> SMatrix<f64, 3, 3> {
 }
 
 impl ZuptSmoother {
-    /// A window: gyroscope (rad/s, offset-corrected) and accelerometer (m/s²) samples, the mean
-    /// specific force of the stance it starts from, and the samples at rest at its start and
-    /// its end (the anchors included).
-    pub fn new(
-        gyro_radps: [&[f64]; 3],
-        acc_mps2: [&[f64]; 3],
-        rate_hz: f64,
-        gravity_body: [f64; 3],
-        rest: [usize; 2],
-        options: ZuptOptions,
-    ) -> Result<Self> {
+    /// A window ([`SixAxisWindow`]): its rest samples at each end are the smoother's zero
+    /// velocity.
+    pub fn new(window: &SixAxisWindow<'_>, options: ZuptOptions) -> Result<Self> {
+        let SixAxisWindow {
+            gyro_radps,
+            acc_mps2,
+            rate_hz,
+            gravity_body,
+            rest,
+        } = *window;
         ensure_positive("sampling rate (Hz)", rate_hz)?;
         ensure_positive("g0", options.g0)?;
         for (what, v) in [

@@ -5,7 +5,7 @@
 use super::{Gait, GaitPlan, Method, Planar, SampleSpan, Spatial, StrideModel, StrideRow};
 use crate::error::Result;
 use crate::strapdown::{Strapdown, StrapdownOptions};
-use crate::strapdown3d::{Strapdown3d, Strapdown3dOptions};
+use crate::strapdown3d::{SixAxisWindow, Strapdown3d, Strapdown3dOptions};
 use crate::zupt::{ZuptOptions, ZuptSmoother};
 
 impl Gait {
@@ -73,25 +73,26 @@ impl GaitPlan {
     }
 
     /// What every model of the window `i0..=i1` is built from, found once.
-    fn stride_window<'a>(&self, span: &SampleSpan<'a>, i0: usize, i1: usize) -> StrideWindow<'a> {
+    fn stride_window<'a>(&self, span: &SampleSpan<'a>, i0: usize, i1: usize) -> SixAxisWindow<'a> {
         let w = i0 - span.base..i1 + 1 - span.base;
-        StrideWindow {
-            gyro: [0, 1, 2].map(|k| &span.gyro[k][w.clone()]),
-            acc: [0, 1, 2].map(|k| &span.acc[k][w.clone()]),
-            gravity: self.gravity_at(span, i0),
+        SixAxisWindow {
+            gyro_radps: [0, 1, 2].map(|k| &span.gyro[k][w.clone()]),
+            acc_mps2: [0, 1, 2].map(|k| &span.acc[k][w.clone()]),
+            rate_hz: self.rate_hz,
+            gravity_body: self.gravity_at(span, i0),
             rest: [self.rest_after(i0, i1), self.rest_before(i1, i0)],
         }
     }
 
     /// The sagittal strapdown of the window, from θ₀ of the gravity around its start.
-    fn sagittal_model(&self, w: &StrideWindow<'_>) -> Result<Strapdown> {
-        let pitch_rate: Vec<f64> = w.gyro[1].iter().map(|v| -v).collect();
+    fn sagittal_model(&self, w: &SixAxisWindow<'_>) -> Result<Strapdown> {
+        let pitch_rate: Vec<f64> = w.gyro_radps[1].iter().map(|v| -v).collect();
         Strapdown::new(
             &pitch_rate,
-            w.acc[0],
-            w.acc[2],
+            w.acc_mps2[0],
+            w.acc_mps2[2],
             self.rate_hz,
-            w.gravity[0].atan2(w.gravity[2]),
+            w.gravity_body[0].atan2(w.gravity_body[2]),
             StrapdownOptions {
                 g0: self.options.g0,
                 drift: self.options.drift,
@@ -100,13 +101,9 @@ impl GaitPlan {
     }
 
     /// The ZUPT-aided smoother of the window.
-    fn smoothed_model(&self, w: &StrideWindow<'_>) -> Result<ZuptSmoother> {
+    fn smoothed_model(&self, w: &SixAxisWindow<'_>) -> Result<ZuptSmoother> {
         ZuptSmoother::new(
-            w.gyro,
-            w.acc,
-            self.rate_hz,
-            w.gravity,
-            w.rest,
+            w,
             ZuptOptions {
                 g0: self.rest_gravity,
                 ..self.options.zupt
@@ -115,13 +112,9 @@ impl GaitPlan {
     }
 
     /// The 3-D strapdown of the window.
-    fn spatial_model(&self, w: &StrideWindow<'_>) -> Result<Strapdown3d> {
+    fn spatial_model(&self, w: &SixAxisWindow<'_>) -> Result<Strapdown3d> {
         Strapdown3d::new(
-            w.gyro,
-            w.acc,
-            self.rate_hz,
-            w.gravity,
-            w.rest,
+            w,
             Strapdown3dOptions {
                 // Gravity as the stances read it: the impact step has no vertical ramp to take
                 // up an accelerometer error along gravity (crate::strapdown3d).
@@ -133,13 +126,4 @@ impl GaitPlan {
             },
         )
     }
-}
-
-/// A stride's samples, the specific force around its start, and its rest at each end
-/// (samples), as its models take them.
-struct StrideWindow<'a> {
-    gyro: [&'a [f64]; 3],
-    acc: [&'a [f64]; 3],
-    gravity: [f64; 3],
-    rest: [usize; 2],
 }

@@ -141,3 +141,19 @@ def test_a_warning_names_the_option_in_each_front_ends_words(gaitcal_cli, tmp_pa
             .replace('map=["gyro_y=COLUMN"]', "--map gyro_y=COLUMN").replace("format=", "--format")
             for w in ours["warnings"]] == cli["warnings"]
     assert {k: v for k, v in ours.items() if k != "warnings"} == {k: v for k, v in cli.items() if k != "warnings"}
+
+
+def test_a_study_and_the_options_object(gaitcal_cli):
+    """`fit --study` and `fit_study`, the CLI's gait flags and Python's GaitOptions: one report."""
+    study = str(ROOT / "fixtures" / "real" / "pyshoe" / "study.csv")
+    cli = cli_json(gaitcal_cli, "fit", "--study", study, "--axes", "all")
+    py = gaitcal.fit_study(study, options=gaitcal.GaitOptions(axes="all")).to_dict()
+    for d in (cli, py):
+        d.pop("time_ms", None)
+    assert py == cli
+    walk, targets = str(GAITMAP / "level_walk_lateral.csv"), str(GAITMAP / "level_walk_targets_right.csv")
+    cli = cli_json(gaitcal_cli, "fit", walk, "--format", "gaitmap-right", "--rate", "204.8", "--targets", targets,
+                   "--detector", "gyro", "--stance-dps", "40", "--no-rhythm")
+    rec = gaitcal.read_recording(walk, format="gaitmap-right", rate_hz=204.8)
+    options = gaitcal.GaitOptions(detector="gyro", stance_dps=40.0, rhythm=False)
+    assert gaitcal.fit_recording(rec, targets, options=options).to_dict() == cli

@@ -23,3 +23,23 @@ def test_a_bad_walk_is_an_error():
         gaitcal.simulate_walk(strides=0)
     with pytest.raises(gaitcal.GaitcalError, match="noise"):
         gaitcal.simulate_walk(gyro_noise_dps=-1.0)
+
+
+def test_a_z_down_imu_is_named_for_its_frame():
+    """An IMU in a z-down frame (x forward, y right, z down: the simulated walk turned half a
+    turn about x) reads gravity from below at rest: the warning says so and how to turn it; the
+    walk as recorded (z up) gets no such warning, and the 2-D fit that fails on the turned one
+    carries it."""
+    import warnings as w
+
+    import numpy as np
+    rec, strides = gaitcal.simulate_walk(5, strides=6)
+    flip = np.array([1.0, -1.0, -1.0])
+    down = gaitcal.Recording.from_arrays(rec.gyro * flip, rec.acc * flip, rec.rate_hz)
+    with pytest.warns(gaitcal.GaitcalWarning, match="gravity from below at rest \\(its z axis 1[2-8][0-9]° from up\\)"):
+        gaitcal.reconstruct_strides(down)
+    with w.catch_warnings():
+        w.simplefilter("ignore")
+        assert not any("from below" in m for m in gaitcal.reconstruct_strides(rec).warnings)
+        fit = gaitcal.fit_recording(down, strides, method="2d", strict=False)
+    assert any('map=["acc_z=COLUMN:UNIT:-1"]' in m for m in fit.warnings)

@@ -37,6 +37,39 @@ pub(super) fn check_rest_gravity(
     Ok(())
 }
 
+/// How far from up the sensor's z axis may point at rest before the frame is taken for a
+/// z-down one (cos 120°): a foot IMU mounted tilted on the shoe (the shared SensorConnect
+/// IMU's 30–50°) stays well inside it, and one whose z reads gravity from below is upside down.
+const Z_DOWN_COS: f64 = -0.5;
+
+/// A warning when the accelerometer reads gravity from below at rest (the median over the rests
+/// of f̄_z/|f̄| under [`Z_DOWN_COS`]): a z-down frame (x forward, y right, z down, as NED IMUs
+/// give it), in which the sagittal strides integrate the wrong sign of pitch and the pitch axis
+/// is y negated. Turning it into gaitcal's frame (x forward, y left, z up) is a half turn about
+/// x: y and z negated, of both sensors.
+pub(super) fn z_down_warning(rest: &RestMeans) -> Option<String> {
+    let cos: Vec<f64> = rest
+        .means
+        .iter()
+        .map(|f| f[2] / norm3(*f))
+        .filter(|c| c.is_finite())
+        .collect();
+    if cos.is_empty() {
+        return None;
+    }
+    let c = median(cos);
+    (c < Z_DOWN_COS).then(|| {
+        format!(
+            "the accelerometer reads gravity from below at rest (its z axis {:.0}° from up): a \
+             z-down frame (x forward, y right, z down)? gaitcal's is x forward, y left, z up, \
+             which the 2-D strides and the pitch axis assume; turn it by negating y and z of \
+             both sensors ({}, and gyro_y, gyro_z, acc_y likewise)",
+            c.clamp(-1.0, 1.0).acos().to_degrees(),
+            Hint::Map.with("acc_z=COLUMN:UNIT:-1"),
+        )
+    })
+}
+
 /// Which samples the accelerometer check reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]

@@ -180,14 +180,15 @@ fn preparation_warnings(
     peak_radps: f64,
     sums: &SignalSums,
     options: &GaitOptions,
-    rate_hz: f64,
     offset_warning: Option<String>,
     brief: &[bool],
+    rest: &RestMeans,
 ) -> Vec<String> {
     read.into_iter()
         .chain(slow_gyroscope_warning(peak_radps))
+        .chain(accel::z_down_warning(rest))
         .chain(sums.pitch_axis_warning(options.scaled_axes))
-        .chain(sums.clipping_warnings(rate_hz))
+        .chain(sums.clipping_warnings())
         .chain(offset_warning)
         .chain(brief_stance_warning(brief))
         .collect()
@@ -259,9 +260,9 @@ impl Gait {
             peak_radps,
             &sums,
             options,
-            rate,
             offset_warning,
             &brief,
+            &rest_means,
         );
         Ok(Self {
             plan: GaitPlan {

@@ -44,6 +44,7 @@ pub(crate) struct SignalSums {
     n: usize,
     flat: [FlatRuns; 3],
     shortest_clip: usize,
+    rate_hz: f64,
 }
 
 /// A gyroscope axis's runs of one value at its largest magnitude: a sensor at the end of its
@@ -114,6 +115,7 @@ impl SignalSums {
             n: 0,
             flat: [FlatRuns::default(); 3],
             shortest_clip: ((CLIP_MIN_S * rate_hz).ceil() as usize).max(2),
+            rate_hz,
         }
     }
 
@@ -201,7 +203,7 @@ impl SignalSums {
     /// A warning for each gyroscope axis that clips: [`CLIP_MIN_RUNS`] runs or more of
     /// [`CLIP_MIN_S`] at its largest value, over [`CLIP_MIN_DPS`] (the axis at the end of its
     /// range). The swings through them turn too little, and their strides are wrong.
-    pub(crate) fn clipping_warnings(&self, rate_hz: f64) -> Vec<String> {
+    pub(crate) fn clipping_warnings(&self) -> Vec<String> {
         ["x", "y", "z"]
             .iter()
             .zip(self.flat)
@@ -216,7 +218,7 @@ impl SignalSums {
                          those swings turn too little; a foot wants a range of ±1000 deg/s or more",
                         f.value.to_degrees(),
                         f.runs,
-                        f.longest as f64 / rate_hz * 1e3,
+                        f.longest as f64 / self.rate_hz * 1e3,
                         f.samples
                     )
                 })

@@ -332,6 +332,7 @@ fn prepare(
         })
         .collect();
     let stills: Vec<StanceStill> = kept.iter().map(|k| k.still).collect();
+    let rest_means = rest_means(&stills);
     let warnings = super::preparation_warnings(
         chunks
             .cut_off_warning()
@@ -341,9 +342,9 @@ fn prepare(
         peak_radps,
         &sums,
         options,
-        rate_hz,
         offset_warning,
         &brief,
+        &rest_means,
     );
     let plan = GaitPlan {
         name,
@@ -356,7 +357,7 @@ fn prepare(
         anchors,
         gyro_offset,
         stance_means: kept.iter().map(|k| k.foot_flat).collect(),
-        rest_means: rest_means(&stills),
+        rest_means,
         rest_gravity,
         options: *options,
         warnings,

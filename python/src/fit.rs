@@ -69,17 +69,17 @@ impl PyFitReport {
     /// One row per trial and rate (`rate_hz` first, then the trial's JSON fields, nested keys
     /// joined by `_`) as a pandas DataFrame.
     fn trials_frame<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let rows: Vec<serde_json::Value> = self
+        let rows = self
             .inner
             .rates
             .iter()
             .flat_map(|r| {
                 r.trials
                     .iter()
-                    .map(|t| crate::frames::with_key("rate_hz", r.rate_hz.into(), t))
+                    .map(|t| crate::frames::with_key("rate_hz", r.rate_hz.into(), t, &[]))
             })
-            .collect();
-        crate::frames::frame(py, &rows)
+            .collect::<PyResult<Vec<_>>>()?;
+        crate::frames::frame(py, &rows, crate::frames::keep_all)
     }
 
     /// Raises FitError unless `converged`.

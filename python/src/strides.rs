@@ -307,17 +307,17 @@ impl PyRecordingFitReport {
         let lines = &self.inner.warnings;
         lines.iter().map(|w| crate::errors::render(w)).collect()
     }
-    /// One row per target (its window, strides, known and estimated displacements, errors) as
-    /// a pandas DataFrame.
+    /// One row per target (`target_index` from 0, then its window, strides, known and estimated
+    /// displacements, errors) as a pandas DataFrame.
     fn targets_frame<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let rows: Vec<serde_json::Value> = self
+        let rows = self
             .inner
             .targets
             .iter()
             .enumerate()
-            .map(|(k, t)| crate::frames::with_key("target", k.into(), t))
-            .collect();
-        crate::frames::frame(py, &rows)
+            .map(|(k, t)| crate::frames::with_key("target_index", k.into(), t, &[]))
+            .collect::<PyResult<Vec<_>>>()?;
+        crate::frames::frame(py, &rows, crate::frames::keep_all)
     }
     /// Raises FitError unless `converged`.
     fn raise_for_status(&self, py: Python<'_>) -> PyResult<()> {
@@ -369,7 +369,7 @@ impl PyStairsReport {
     /// One row per stride (3-D, with the sagittal figures as `sagittal_dx_m`, `sagittal_dz_m`)
     /// as a pandas DataFrame.
     fn strides_frame<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let rows: Vec<serde_json::Value> = self
+        let rows = self
             .inner
             .spatial
             .strides
@@ -377,15 +377,11 @@ impl PyStairsReport {
             .zip(&self.inner.sagittal.strides)
             .enumerate()
             .map(|(k, (s3, s2))| {
-                let mut row = crate::frames::with_key("stride", (k + 1).into(), s3);
-                if let serde_json::Value::Object(m) = &mut row {
-                    m.insert("sagittal_dx_m".into(), s2.dx_m.into());
-                    m.insert("sagittal_dz_m".into(), s2.dz_m.into());
-                }
-                row
+                let extra = [("sagittal_dx_m", s2.dx_m), ("sagittal_dz_m", s2.dz_m)];
+                crate::frames::with_key("stride", (k + 1).into(), s3, &extra)
             })
-            .collect();
-        crate::frames::frame(py, &rows)
+            .collect::<PyResult<Vec<_>>>()?;
+        crate::frames::frame(py, &rows, crate::frames::keep_all)
     }
     fn __repr__(&self) -> String {
         format!(

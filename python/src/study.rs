@@ -322,34 +322,24 @@ impl PyStudyReport {
     /// out and with its group left out) as a pandas DataFrame; the study's rows are in
     /// `to_dict()["rates"][k]["study"]`.
     fn to_dataframe<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let rows: Vec<serde_json::Value> = self
+        let rows = self
             .inner
             .rates
             .iter()
             .flat_map(|at| {
-                at.recordings.iter().map(move |r| {
-                    let mut v = crate::frames::with_key(
-                        "rate_asked_hz",
-                        at.rate_hz.map_or(serde_json::Value::Null, Into::into),
-                        r,
-                    );
-                    // The per-target error lists stay in to_dict(): one scalar per cell.
-                    if let Some(e) = v.get_mut("errors").and_then(|e| e.as_object_mut()) {
-                        for at in e.values_mut() {
-                            if let Some(o) = at.as_object_mut() {
-                                o.remove("errors_dx_m");
-                                o.remove("errors_dz_m");
-                            }
-                        }
-                    }
-                    if let Some(o) = v.as_object_mut() {
-                        o.remove("warnings");
-                    }
-                    v
-                })
+                let rate = at.rate_hz.map_or(serde_json::Value::Null, Into::into);
+                at.recordings
+                    .iter()
+                    .map(move |r| crate::frames::with_key("rate_asked_hz", rate.clone(), r, &[]))
             })
-            .collect();
-        crate::frames::frame(py, &rows)
+            .collect::<PyResult<Vec<_>>>()?;
+        // The warnings and the per-target error lists stay in to_dict(): one scalar per cell.
+        let listed = |c: &str| {
+            c == "warnings"
+                || (c.starts_with("errors_")
+                    && (c.ends_with("_errors_dx_m") || c.ends_with("_errors_dz_m")))
+        };
+        crate::frames::frame(py, &rows, listed)
     }
     /// Saves the study's S (with its interval, axes, rate, columns, the study and the date)
     /// into the six-axis calibration file `path` (gaitcal.imu6.v2, created or updated), for

@@ -43,6 +43,7 @@ def test_a_study_of_recordings_equals_serial_calls_and_a_broken_file_is_a_row(cl
     table = gaitcal.dask.fit_recordings(files, read={"format": "pyshoe"}, fit={"axes": "all"}, client=client,
                                         parquet=out)
     assert list(table["file"]) == [str(f) for f in files]
+    assert str(table["targets"].dtype) == "Int64" and str(table["strides"].dtype) == "Int64"
     bad = table[table["file"] == str(files[3])].iloc[0]
     assert bad["status"] == "error" and bad["error_type"] == "ParseError"
     assert "broken.csv:501:" in bad["error"]  # text[500] is the file's line 501

@@ -154,3 +154,22 @@ def test_targets_as_a_dataframe_are_the_targets_as_dicts(walk):
         gaitcal.fit_recording(rec, [strides[0], {"start_s": 1.0, "end_s": 2.0, "dy_m": 1.0}])
     with pytest.raises(gaitcal.ParameterError, match="target 0: horizontal is \"net\" or \"path\", not 'walked'"):
         gaitcal.fit_recording(rec, [{"start_s": 1.0, "end_s": 2.0, "dx_m": 1.0, "horizontal": "walked"}])
+
+
+def test_tables_keep_the_reports_order_with_the_rows_key_first(walk):
+    """A DataFrame's columns are the JSON report's fields in its order (the row's key first),
+    not sorted: a stride's start, end and displacement read left to right."""
+    pytest.importorskip("pandas")
+    rec, strides = walk
+    report = gaitcal.reconstruct_strides(rec)
+    frame = report.strides_frame()
+    first = report.to_dict()["strides"][0]
+    assert list(frame.columns[:1 + len(first)]) == ["stride", *first]
+    assert list(frame.columns[-2:]) == ["sagittal_dx_m", "sagittal_dz_m"]
+    targets = gaitcal.fit_recording(rec, strides).targets_frame()
+    # Nested fields (the target's own) follow the flat ones, as pandas.json_normalize puts them.
+    assert list(targets.columns[:4]) == ["target_index", "window_s", "strides", "dx_m"]
+    assert list(targets["target_index"]) == list(range(len(strides)))
+    assert targets.columns[-5] == "target_start_s"
+    trials = gaitcal.fit(gaitcal.simulate_stepup(1)[0], height=0.202, strict=False).trials_frame()
+    assert trials.columns[0] == "rate_hz" and list(trials.columns) != sorted(trials.columns)

@@ -81,7 +81,7 @@ def fit_recordings(
 
     Returns a pandas DataFrame, one row per file: ``file``, ``status``, ``sensitivity``,
     ``sensitivity_se``, ``ci95_low``, ``ci95_high``, ``slope_m_per_unit``, ``rms_error_m``,
-    ``error_dx_mae_m``, ``targets``, ``strides``, ``warnings``, ``error``, ``error_type``,
+    ``error_dx_mae_m``, ``targets`` and ``strides`` (integers, missing for a failed file), ``warnings``, ``error``, ``error_type``,
     ``seconds`` (the task's own time) and ``worker`` (the Dask worker's name: by default its
 address, which names its machine). A file whose targets cannot be found (a
     mapping without it, a function that raises) is that file's error row. ``parquet=DIR`` must
@@ -240,7 +240,9 @@ def _run(jobs: list, client: Any, n_workers: Optional[int], progress: bool) -> A
                 rows.append(_error_row(job, e, 0.0))
     finally:
         close()
-    return pd.DataFrame(rows, columns=_COLUMNS)
+    table = pd.DataFrame(rows, columns=_COLUMNS)
+    # Counts are integers; a failed file's are missing (pandas' nullable Int64, not float).
+    return table.astype({"targets": "Int64", "strides": "Int64"})
 
 
 def _client(client: Any, n_workers: Optional[int]) -> tuple:

@@ -439,3 +439,23 @@ def test_messages_name_python_keywords_not_cli_flags(tmp_path):
     with pytest.raises(gaitcal.GaitcalError) as e:
         gaitcal.stream_strides(p, rate_hz=200, chunk_samples=10)
     assert "(chunk_samples=)" in str(e.value) and "--" not in str(e.value), str(e.value)
+
+
+def test_messages_say_what_the_input_looks_like(tmp_path):
+    """A footfalls file given as targets, targets in milliseconds, a folder, a PyShoe file
+    read with another format, and an accelerometer in m/s² read as g: each message says what
+    was given and what fits it (#29, messages)."""
+    pyshoe = FIXTURES / "real" / "pyshoe" / "2017-11-22-11-22-03.csv"
+    rec = gaitcal.read_recording(pyshoe, format="pyshoe")
+    with pytest.raises(gaitcal.ParseError, match="looks like a file of footfalls .* not of targets"):
+        gaitcal.fit_recording(rec, str(pyshoe).replace(".csv", "_footfalls.csv"))
+    with pytest.raises(gaitcal.ParameterError, match="divided by 1000 every target falls within it"):
+        gaitcal.fit_recording(rec, [{"start_s": 3150.0, "end_s": 4425.2, "dx_m": 1.23}])
+    with pytest.raises(gaitcal.FileError, match=r"a folder, not a file: give the files in it \(for example DIR/\*\.csv\)"):
+        gaitcal.read_recording(pyshoe.parent, format="pyshoe")
+    for read in (gaitcal.read_recording, gaitcal.stream_strides):
+        with pytest.raises(gaitcal.ParseError, match="the header looks like pyshoe's: give format=\"pyshoe\""):
+            read(pyshoe, format="gaitmap-left")
+    in_g = [f"acc_{a}=acc_{a}:g" for a in "xyz"]
+    with pytest.raises(gaitcal.SegmentationError, match=r"is it in m/s² \(read as g, or scaled\)\? \(map=\[\"acc_x=COLUMN:mps2\"\]"):
+        gaitcal.reconstruct_strides(gaitcal.read_recording(pyshoe, format="pyshoe", map=in_g))

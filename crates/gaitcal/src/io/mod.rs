@@ -49,6 +49,11 @@ pub fn read_input_at_most(path: &Path, max_bytes: u64) -> Result<Vec<u8>> {
     let too_large = |size| too_large(path, size, max_bytes);
     let file = std::fs::File::open(path).map_err(io)?;
     let meta = file.metadata().map_err(io)?;
+    if meta.is_dir() {
+        return Err(io(std::io::Error::other(
+            "a folder, not a file: give the files in it (for example DIR/*.csv)",
+        )));
+    }
     if meta.is_file() && meta.len() > max_bytes {
         return Err(too_large(Some(meta.len())));
     }

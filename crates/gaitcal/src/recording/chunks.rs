@@ -138,6 +138,11 @@ impl RecordingChunks {
         Ok(chunks)
     }
 
+    /// The header's lines as read.
+    pub(crate) fn header(&self) -> &[u8] {
+        &self.header
+    }
+
     /// [`RecordingChunks::open`] for a further pass over a file: refused unless the file is
     /// what it was (`stamp`) when the first pass opened it.
     pub fn open_again(

@@ -46,12 +46,34 @@ pub fn read_recording(
 ) -> Result<Recording> {
     let read = match columnar::Columnar::of_file(path) {
         Some(kind) => columnar::read_columnar(path, kind, map, rate_hz),
-        None => crate::io::read_input(path)
-            .and_then(|bytes| parse_recording(&bytes, path, map, rate_hz)),
+        None => crate::io::read_input(path).and_then(|bytes| {
+            parse_recording(&bytes, path, map, rate_hz).map_err(|e| with_format_named(e, &bytes))
+        }),
     };
     let mut recording = read.map_err(|e| e.in_file(path))?;
     recording.path = Some(path.to_path_buf());
     Ok(recording)
+}
+
+/// A header that lacks a column the map asks for, with the format the header looks like, when
+/// it looks like one: the format given (or the default) is the wrong one.
+pub(crate) fn with_format_named(e: Error, head: &[u8]) -> Error {
+    match e {
+        Error::Parse { location, message }
+            if location.line == Some(1) && message.starts_with("missing column") =>
+        {
+            let head = String::from_utf8_lossy(&head[..head.len().min(4096)]);
+            let message = match suggest_format(&head) {
+                Some(f) => format!(
+                    "{message}; the header looks like {f}'s: give {}",
+                    crate::hint::Hint::Format.with(f)
+                ),
+                None => message,
+            };
+            Error::Parse { location, message }
+        }
+        other => other,
+    }
 }
 
 /// A six-axis recording in SI units: gyroscope in rad/s, accelerometer in m/s².

@@ -154,11 +154,16 @@ impl SignalSums {
     pub(crate) fn unit_hint(&self, g0: f64) -> Option<String> {
         let mean = self.acc_norm / self.n.max(1) as f64;
         (!(0.5 * g0..=3.0 * g0).contains(&mean)).then(|| {
+            // Under g/2 it reads as if in g and taken for m/s²; over 3 g the other way round.
+            let (unit, fix) = if mean < 0.5 * g0 {
+                ("in g", "acc_x=COLUMN:g")
+            } else {
+                ("in m/s² (read as g, or scaled)", "acc_x=COLUMN:mps2")
+            };
             format!(
                 "the accelerometer averages {mean:.3} m/s², where a foot's averages 1–2 g (g = \
-                 {g0} m/s²): is it in g, or in another unit than m/s² ({}, and y and z the \
-                 same)?",
-                Hint::Map.with("acc_x=COLUMN:g"),
+                 {g0} m/s²): is it {unit}? ({}, and y and z the same)",
+                Hint::Map.with(fix),
                 g0 = Num(g0)
             )
         })

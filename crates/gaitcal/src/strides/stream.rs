@@ -209,7 +209,8 @@ fn prepare(
     let name = path.display().to_string();
     let mut chunks = RecordingChunks::open(path, map, rate_hz)?;
     let mut buffer = Samples::new();
-    if !buffer.append(&mut chunks, rows, [0.0; 3])? {
+    let first = buffer.append(&mut chunks, rows, [0.0; 3]);
+    if !first.map_err(|e| crate::recording::with_format_named(e, chunks.header()))? {
         return Err(Error::invalid_in(path, "no data rows"));
     }
     let (rate_hz, start_s) = (chunks.rate_hz().unwrap_or(1.0), chunks.start_s());

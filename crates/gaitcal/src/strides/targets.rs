@@ -45,15 +45,31 @@ pub fn read_targets(path: &Path) -> Result<Vec<WindowTarget>> {
 
 /// [`read_targets`] of bytes already read from `path` (named in errors).
 pub fn parse_targets(bytes: &[u8], path: &Path) -> Result<Vec<WindowTarget>> {
-    let (columns, (start_at, end_at, dx, dz)) =
-        read_columns_allowing_empty(bytes, path, |names, header| {
+    let (columns, (start_at, end_at, dx, dz)) = read_columns_allowing_empty(
+        bytes,
+        path,
+        |names, header| {
             let col = |n: &str| {
                 names
                     .iter()
                     .position(|c| c == n)
                     .map(|i| (i, n.to_string()))
             };
-            let missing = |n: &str| Error::parse(header.clone(), format!("missing column '{n}'"));
+            // A footfalls file (one time a footfall, and where) given as targets.
+            let footfalls = names.iter().any(|c| c == "timestamp_s" || c == "time_s")
+                && names.iter().any(|c| c.ends_with("x_m"));
+            let missing = |n: &str| {
+                let mut message = format!("missing column '{n}'");
+                if footfalls {
+                    message.push_str(
+                        "; this looks like a file of footfalls (a time and a position each), \
+                         not of targets: a target is a pair of consecutive footfalls, start_s \
+                         and end_s their times and dx_m the distance between them (docs/formats.md, \
+                         \"Targets\")",
+                    );
+                }
+                Error::parse(header.clone(), message)
+            };
             let start = col("start_s").ok_or_else(|| missing("start_s"))?;
             let end = col("end_s").ok_or_else(|| missing("end_s"))?;
             let (dx, dz) = (col("dx_m"), col("dz_m"));
@@ -71,7 +87,8 @@ pub fn parse_targets(bytes: &[u8], path: &Path) -> Result<Vec<WindowTarget>> {
                     .collect(),
                 found,
             ))
-        })?;
+        },
+    )?;
     let mut values = columns.values.into_iter();
     let mut next = |present: bool| if present { values.next() } else { None };
     let (start, end) = (

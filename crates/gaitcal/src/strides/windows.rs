@@ -186,12 +186,22 @@ pub(super) fn refuse_outside(targets: &[WindowTarget], span_s: [f64; 2]) -> Resu
     let [first, last] = span_s;
     for (j, t) in targets.iter().enumerate() {
         if t.start_s < first - ANCHOR_SEARCH_S || t.end_s > last + ANCHOR_SEARCH_S {
+            // Targets in milliseconds fall within the recording once divided by 1000.
+            let in_ms = targets.iter().all(|t| {
+                t.start_s / 1e3 >= first - ANCHOR_SEARCH_S
+                    && t.end_s / 1e3 <= last + ANCHOR_SEARCH_S
+            });
             return Err(Error::invalid(format!(
                 "the target {} ({}–{} s) lies outside the recording ({first:.3}–{last:.3} \
-                 s): targets are in the recording's own clock, its time column's (seconds)",
+                 s): targets are in the recording's own clock, its time column's (seconds){}",
                 j + 1,
                 Fixed(t.start_s, 3),
-                Fixed(t.end_s, 3)
+                Fixed(t.end_s, 3),
+                if in_ms {
+                    "; divided by 1000 every target falls within it: are they in milliseconds?"
+                } else {
+                    ""
+                }
             )));
         }
     }

@@ -459,3 +459,19 @@ def test_messages_say_what_the_input_looks_like(tmp_path):
     in_g = [f"acc_{a}=acc_{a}:g" for a in "xyz"]
     with pytest.raises(gaitcal.SegmentationError, match=r"is it in m/s² \(read as g, or scaled\)\? \(map=\[\"acc_x=COLUMN:mps2\"\]"):
         gaitcal.reconstruct_strides(gaitcal.read_recording(pyshoe, format="pyshoe", map=in_g))
+
+
+def test_targets_ending_off_the_detected_stances_are_named():
+    """Brisk walking (2017-11-27-11-25-12): the VICON footfalls' times fall outside the stances
+    the detector found at 39 of 42 targets' ends, and the fit says which; on the walk of
+    2017-11-22-11-22-03 every end is in a stance and nothing is said."""
+    pyshoe = FIXTURES / "real" / "pyshoe"
+    brisk = gaitcal.read_recording(pyshoe / "2017-11-27-11-25-12.csv", format="pyshoe")
+    with pytest.warns(gaitcal.GaitcalWarning, match=r"39 of the 42 targets have an end outside every stance the detector found \(targets 1–6, 9, 10, 12–42\)"):
+        gaitcal.fit_recording(brisk, pyshoe / "2017-11-27-11-25-12_targets.csv", strict=False)
+    walk = gaitcal.read_recording(pyshoe / "2017-11-22-11-22-03.csv", format="pyshoe")
+    import warnings as w
+    with w.catch_warnings():
+        w.simplefilter("ignore")
+        fit = gaitcal.fit_recording(walk, pyshoe / "2017-11-22-11-22-03_targets.csv")
+    assert not any("outside every stance" in m for m in fit.warnings)

@@ -5,7 +5,8 @@ use serde::Serialize;
 
 use super::targets::whole_recording_target;
 use super::windows::{
-    TargetWindows, independent_evidence, numbered, redundant_targets, target_windows,
+    TargetWindows, independent_evidence, numbered, off_stance_warning, redundant_targets,
+    target_windows,
 };
 use super::{Gait, GaitOptions, GaitPlan, Method, ScaledAxes, VelocityError, WindowTarget};
 use crate::error::{Error, Num, Result};
@@ -525,6 +526,7 @@ pub(super) fn fit_windows(
             ));
         }
     }
+    warnings.extend(off_stance_warning(gait, &tw.windows));
     warnings.extend(gait.warnings().iter().cloned());
     warnings.extend(gait.gravity_check().warning);
     Ok(RecordingFit {

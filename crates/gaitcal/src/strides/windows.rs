@@ -131,6 +131,36 @@ pub(super) fn redundant_targets(
     out
 }
 
+/// A warning naming the targets with an end outside every stance the detector found: such an
+/// end falls on the quietest sample within [`ANCHOR_SEARCH_S`] of the target's time
+/// ([`Gait::anchor_near`]) where the foot may not be still, so the zero velocity the stride is
+/// integrated to there is assumed, not detected, and the strides the fit integrates are not
+/// those of the stride report.
+pub(super) fn off_stance_warning(gait: &GaitPlan, windows: &[[usize; 2]]) -> Option<String> {
+    // The stances are in order and apart: the one that may hold sample i is the first that
+    // ends after it.
+    let in_stance = |i: usize| {
+        let k = gait.stances.partition_point(|p| p.end <= i);
+        gait.stances.get(k).is_some_and(|p| p.start <= i)
+    };
+    let off: Vec<usize> = (0..windows.len())
+        .filter(|&j| windows[j].iter().any(|&i| !in_stance(i)))
+        .collect();
+    (!off.is_empty()).then(|| {
+        format!(
+            "{} of the {} targets have an end outside every stance the detector found (targets \
+             {}): each such end is taken at the quietest sample within {ANCHOR_SEARCH_S} s, \
+             where the foot may not be still, and the zero velocity there is assumed; the \
+             recording's strides between its {} stances are the ones detected. Check the \
+             targets' times, or the stance detector's options",
+            off.len(),
+            windows.len(),
+            numbered(&off),
+            gait.anchors.len(),
+        )
+    })
+}
+
 /// Target numbers (from 0) as a reader counts them (from 1), runs joined: "1–22", "2, 5–7".
 pub(super) fn numbered(indices: &[usize]) -> String {
     let mut runs: Vec<[usize; 2]> = Vec::new();

@@ -475,3 +475,18 @@ def test_targets_ending_off_the_detected_stances_are_named():
         w.simplefilter("ignore")
         fit = gaitcal.fit_recording(walk, pyshoe / "2017-11-22-11-22-03_targets.csv")
     assert not any("outside every stance" in m for m in fit.warnings)
+
+
+def test_one_target_says_why_it_has_no_interval():
+    """A fit to one total (the gaitmap staircase's 4.205 m) has no interval: it says why, the
+    span the known value must cover, and what a cm of error does to S (1 cm over the slope);
+    two targets or more say nothing of it."""
+    rec = gaitcal.read_recording(FIXTURES / "real" / "gaitmap" / "stair_up_instep.csv", format="gaitmap-left")
+    with pytest.warns(gaitcal.GaitcalWarning, match=r"one target carries the whole fit \(\d+\.\d{3}–\d+\.\d{3} s, stance to stance") as w:
+        fit = gaitcal.fit_recording(rec, total_height=4.205)
+    assert fit.sensitivity_ci95 is None and fit.sensitivity_se is None
+    message = next(str(m.message) for m in w if "one target" in str(m.message))
+    per_cm = float(message.split("moving S by ")[1].split(";")[0])
+    assert per_cm == pytest.approx(0.01 / abs(fit.slope_m_per_unit), abs=1e-4)
+    d = fit.to_dict()["targets"][0]["window_s"]
+    assert f"{d[0]:.3f}–{d[1]:.3f} s" in message

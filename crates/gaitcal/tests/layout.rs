@@ -61,6 +61,14 @@ fn imports(text: &str) -> BTreeSet<String> {
     out
 }
 
+/// A file of a module's unit tests (`tests.rs`, or `X_tests.rs` beside `X.rs`, which `X`
+/// includes under `#[cfg(test)]`).
+fn is_unit_test_file(f: &Path) -> bool {
+    f.file_name()
+        .and_then(|n| n.to_str())
+        .is_some_and(|n| n == "tests.rs" || n.ends_with("_tests.rs"))
+}
+
 /// A source file's code, its unit tests (`#[cfg(test)]`, or with a feature) left out.
 fn code_of(text: &str) -> &str {
     let end = ["#[cfg(test)]", "#[cfg(all(test"]
@@ -81,10 +89,10 @@ fn import_graph(src: &Path) -> BTreeMap<String, BTreeSet<String>> {
         let Some(m) = module_of(src, f) else {
             continue;
         };
-        if f.file_name().is_some_and(|n| n == "tests.rs") {
+        // Unit tests may use anything (the simulator, say): only the code counts.
+        if is_unit_test_file(f) {
             continue;
         }
-        // Unit tests may use anything (the simulator, say): only the code counts.
         let text = std::fs::read_to_string(f).unwrap();
         let code = code_of(&text);
         let deps = imports(code);
@@ -309,9 +317,7 @@ fn no_core_string_names_a_front_end_option() {
     let mut files = Vec::new();
     sources(&src, &mut files);
     for f in files {
-        if f.file_name()
-            .is_some_and(|n| n == "tests.rs" || n == "stairs_tests.rs")
-        {
+        if is_unit_test_file(&f) {
             continue;
         }
         let text = std::fs::read_to_string(&f).unwrap();

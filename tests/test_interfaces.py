@@ -157,3 +157,29 @@ def test_a_study_and_the_options_object(gaitcal_cli):
     rec = gaitcal.read_recording(walk, format="gaitmap-right", rate_hz=204.8)
     options = gaitcal.GaitOptions(detector="gyro", stance_dps=40.0, rhythm=False)
     assert gaitcal.fit_recording(rec, targets, options=options).to_dict() == cli
+
+
+def test_compare_and_the_targets_footfalls_give(gaitcal_cli, tmp_path):
+    """`gaitcal compare` and `gaitcal.compare`: one report; on the walk of 2017-11-22-11-22-03
+    every VICON stride but the last (after the IMU's last stance) pairs with a stride, within a
+    few cm. `--targets-from` writes the targets that make_targets.py wrote, to their 6 decimals."""
+    trial = ROOT / "fixtures" / "real" / "pyshoe" / "2017-11-22-11-22-03"
+    footfalls = f"{trial}_footfalls.csv"
+    cli = cli_json(gaitcal_cli, "compare", f"{trial}.csv", "--format", "pyshoe", "--reference", footfalls)
+    rec = gaitcal.read_recording(f"{trial}.csv", format="pyshoe")
+    assert gaitcal.compare(rec, footfalls) == cli
+    assert cli["reference_strides"] == 22 and len(cli["matched"]) == 21 and cli["missed"] == [[28.1750296, 32.449892]]
+    assert abs(cli["bias_m"]) < 0.05 and cli["limits_of_agreement_m"][0] < cli["bias_m"] < cli["limits_of_agreement_m"][1]
+    out = tmp_path / "targets.csv"
+    run = subprocess.run([gaitcal_cli, "compare", "--targets-from", footfalls, "--csv", str(out)], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    made = [line.split(",") for line in out.read_text().splitlines()[1:]]
+    kept = [line.split(",") for line in open(f"{trial}_targets.csv") if line[0].isdigit()]
+    assert len(made) == len(kept) == 22
+    for m, k in zip(made, kept):
+        assert [float(v) for v in m[:2]] == [float(v) for v in k[:2]] and abs(float(m[2]) - float(k[2])) < 5e-7
+    targets = gaitcal.targets_from_footfalls(footfalls)
+    assert [t["dx_m"] for t in targets] == [float(m[2]) for m in made]
+    # A flag for the recording does not apply to the footfalls alone.
+    run = subprocess.run([gaitcal_cli, "compare", "--targets-from", footfalls, "--format", "pyshoe"], capture_output=True, text=True)
+    assert run.returncode == 2 and "--format does not apply to --targets-from" in run.stderr

@@ -9,6 +9,7 @@
 //! | `arrays` | array-likes in, numpy arrays and dicts out, option strings |
 //! | `sensor`, `trial`, `fit` | the paper's trials and their in-use fit |
 //! | `recording`, `strides` | six-axis recordings, their strides, stairs and fit |
+//! | `compare` | strides against a reference's footfalls, and the targets they give |
 //! | `study` | a study of recordings: one S, cross-validated, saved |
 //! | `frames` | per-row tables as pandas DataFrames (optional) |
 //! | `filter`, `strapdown` | the shared numerics |
@@ -18,6 +19,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyCFunction;
 
 mod arrays;
+mod compare;
 mod errors;
 mod filter;
 mod fit;
@@ -72,6 +74,8 @@ fn _gaitcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(strides::reconstruct_strides, m)?)?;
     m.add_function(wrap_pyfunction!(strides::stream_fit, m)?)?;
     m.add_function(wrap_pyfunction!(strides::fit_recording, m)?)?;
+    m.add_function(wrap_pyfunction!(compare::compare, m)?)?;
+    m.add_function(wrap_pyfunction!(compare::targets_from_footfalls, m)?)?;
     m.add_class::<fit::PyFitReport>()?;
     m.add_class::<strides::PyRecordingFitReport>()?;
     m.add_class::<strides::PyStairsReport>()?;

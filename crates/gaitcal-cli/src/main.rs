@@ -15,6 +15,7 @@ macro_rules! print {
 }
 
 mod calibrate;
+mod compare;
 mod fit;
 mod memory;
 mod plot;
@@ -45,6 +46,7 @@ enum Command {
     Track(track::TrackArgs),
     Stairs(stairs::StairsArgs),
     Strides(strides::StridesArgs),
+    Compare(compare::CompareArgs),
     Simulate(simulate::SimulateArgs),
     #[command(subcommand)]
     Calibrate(calibrate::CalibrateCommand),
@@ -113,6 +115,7 @@ fn main() -> ExitCode {
         Command::Track(a) => track::run(a),
         Command::Stairs(a) => stairs::run(a),
         Command::Strides(a) => strides::run(a),
+        Command::Compare(a) => compare::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Calibrate(c) => calibrate::run(c),
     };

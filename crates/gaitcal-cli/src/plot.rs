@@ -318,6 +318,91 @@ pub fn recording_fit(r: &RecordingFit) -> String {
     svg
 }
 
+/// A comparison with a reference: Bland and Altman's plot (each pair's error against the mean
+/// of the two lengths, with the bias and the 95 % limits of agreement) beside the estimated
+/// lengths against the reference's.
+pub fn agreement(c: &gaitcal::compare::Comparison) -> String {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1000, 420)).into_drawing_area();
+        let _ = root.fill(&WHITE);
+        let (left, right) = root.split_horizontally(500);
+        let ba: Vec<(f64, f64)> = c
+            .matched
+            .iter()
+            .map(|p| ((p.reference_m + p.estimated_m) / 2.0, p.error_m * 100.0))
+            .collect();
+        let lines: Vec<f64> = c
+            .bias_m
+            .into_iter()
+            .chain(c.limits_of_agreement_m.into_iter().flatten())
+            .map(|v| v * 100.0)
+            .collect();
+        let (xlo, xhi) = range(ba.iter().map(|p| p.0));
+        let (ylo, yhi) = range(
+            ba.iter()
+                .map(|p| p.1)
+                .chain(lines.iter().copied())
+                .chain([0.0]),
+        );
+        if let Ok(mut chart) = ChartBuilder::on(&left)
+            .caption(
+                format!(
+                    "{}: {} pairs (Bland–Altman)",
+                    short(&c.path),
+                    c.matched.len()
+                ),
+                ("sans-serif", 14),
+            )
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(50)
+            .build_cartesian_2d(xlo..xhi, ylo..yhi)
+        {
+            let _ = chart
+                .configure_mesh()
+                .x_desc("mean of the two lengths (m)")
+                .y_desc("estimated − reference (cm)")
+                .draw();
+            for (k, y) in lines.iter().enumerate() {
+                let style = if k == 0 {
+                    BLUE.stroke_width(2)
+                } else {
+                    RED.stroke_width(1)
+                };
+                let _ = chart.draw_series(LineSeries::new(vec![(xlo, *y), (xhi, *y)], style));
+            }
+            let _ = chart.draw_series(ba.iter().map(|&p| Circle::new(p, 3, BLACK.filled())));
+        }
+        let pairs: Vec<(f64, f64)> = c
+            .matched
+            .iter()
+            .map(|p| (p.reference_m, p.estimated_m))
+            .collect();
+        let (lo, hi) = range(pairs.iter().flat_map(|p| [p.0, p.1]));
+        if let Ok(mut chart) = ChartBuilder::on(&right)
+            .caption(
+                "stride length: estimated against reference",
+                ("sans-serif", 14),
+            )
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(50)
+            .build_cartesian_2d(lo..hi, lo..hi)
+        {
+            let _ = chart
+                .configure_mesh()
+                .x_desc("reference (m)")
+                .y_desc("estimated (m)")
+                .draw();
+            let _ = chart.draw_series(LineSeries::new(vec![(lo, lo), (hi, hi)], BLACK.mix(0.4)));
+            let _ = chart.draw_series(pairs.into_iter().map(|p| Circle::new(p, 3, BLUE.filled())));
+        }
+        let _ = root.present();
+    }
+    svg
+}
+
 /// A path's file name.
 fn short(path: &str) -> String {
     std::path::Path::new(path)

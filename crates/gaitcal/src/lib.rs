@@ -34,6 +34,7 @@
 //! | [`recording`] | six-axis recordings and their column maps (gaitmap, imucal, any CSV) |
 //! | [`strides`] | stance detection, strides, the accelerometer check, targets, the recording fit |
 //! | [`stairs`] | stair climbs stride by stride, from a trial or a recording |
+//! | [`compare`] | a recording's strides against a reference's footfalls (motion capture), and the targets they give |
 //! | [`study`] | a study of recordings: one S, cross-validated, saved with the IMU's calibration |
 //! | [`lab`] | the lab calibrations: ±1 g poses, a known turn, offset against temperature |
 //! | [`sensor`] | the sensor file `gaitcal.sensor.v1` |
@@ -61,6 +62,7 @@
 //! measures on real recordings (per recording and pooled) is in the repository's
 //! `docs/accuracy.md`, and its speed in `docs/performance.md`.
 
+pub mod compare;
 pub mod error;
 pub mod fit;
 pub mod hint;

@@ -24,3 +24,5 @@ pub const RECORDING_RATES: &str = "gaitcal.recording-rates.v1";
 pub const STREAMED_STRIDES: &str = "gaitcal.streamed-strides.v2";
 /// The truth of a simulated session (`gaitcal simulate`).
 pub const TRUTH: &str = "gaitcal.truth.v1";
+/// A recording's strides against a reference's footfalls (`gaitcal compare --json`).
+pub const COMPARE: &str = "gaitcal.compare.v1";

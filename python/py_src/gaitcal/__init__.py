@@ -44,6 +44,8 @@ __all__ = [
     "reconstruct_strides",
     "stream_fit",
     "fit_recording",
+    "compare",
+    "targets_from_footfalls",
     "FitReport",
     "RecordingFitReport",
     "StairsReport",

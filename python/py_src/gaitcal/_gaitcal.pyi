@@ -33,6 +33,7 @@ __all__ = [
     "calibrate_accel",
     "calibrate_ferraris",
     "calibrate_gyro",
+    "compare",
     "decimate",
     "filtfilt",
     "fit",
@@ -47,6 +48,7 @@ __all__ = [
     "strapdown",
     "stream_fit",
     "stream_strides",
+    "targets_from_footfalls",
     "track",
     "update_sensor_accel",
     "update_sensor_gyro",
@@ -431,6 +433,24 @@ def fit_recording(
     g0: Optional[float] = ...,
     strict: bool = True,
 ) -> RecordingFitReport: ...
+def compare(
+    recording: Recording,
+    reference: _PathLike,
+    sensitivity: Optional[float] = None,
+    *,
+    reference_map: Optional[Sequence[str]] = None,
+    options: Optional[GaitOptions] = None,
+    cutoff_hz: Optional[float] = ...,
+    stance_dps: Optional[float] = ...,
+    detector: _Detector = ...,
+    axes: Optional[_Axes] = ...,
+    tilt_correction: bool = ...,
+    impact_step: bool = ...,
+    drift: _Drift = ...,
+    rhythm: bool = ...,
+    g0: Optional[float] = ...,
+) -> dict[str, Any]: ...
+def targets_from_footfalls(path: _PathLike, *, reference_map: Optional[Sequence[str]] = None) -> list[dict[str, Any]]: ...
 def fit_study(
     study: Union[_PathLike, Sequence[dict[str, Any]]],
     *,

@@ -161,14 +161,17 @@ def test_a_study_and_the_options_object(gaitcal_cli):
 
 def test_compare_and_the_targets_footfalls_give(gaitcal_cli, tmp_path):
     """`gaitcal compare` and `gaitcal.compare`: one report; on the walk of 2017-11-22-11-22-03
-    every VICON stride but the last (after the IMU's last stance) pairs with a stride, within a
-    few cm. `--targets-from` writes the targets that make_targets.py wrote, to their 6 decimals."""
+    every VICON stride pairs with one of gaitcal's, the last (its footfall at the trial's end,
+    32.45 s) with the stride into the standing period it falls in, at the MAE that
+    docs/accuracy.md's table gives (2.60 cm). `--targets-from` writes the targets that
+    make_targets.py wrote, to their 6 decimals."""
     trial = ROOT / "fixtures" / "real" / "pyshoe" / "2017-11-22-11-22-03"
     footfalls = f"{trial}_footfalls.csv"
     cli = cli_json(gaitcal_cli, "compare", f"{trial}.csv", "--format", "pyshoe", "--reference", footfalls)
     rec = gaitcal.read_recording(f"{trial}.csv", format="pyshoe")
     assert gaitcal.compare(rec, footfalls) == cli
-    assert cli["reference_strides"] == 22 and len(cli["matched"]) == 21 and cli["missed"] == [[28.1750296, 32.449892]]
+    assert cli["reference_strides"] == 22 and len(cli["matched"]) == 22 and cli["missed"] == cli["extra"] == []
+    assert round(cli["mae_m"] * 100, 2) == 2.60 and cli["matched"][-1]["reference_s"][1] == 32.449892
     assert abs(cli["bias_m"]) < 0.05 and cli["limits_of_agreement_m"][0] < cli["bias_m"] < cli["limits_of_agreement_m"][1]
     out = tmp_path / "targets.csv"
     run = subprocess.run([gaitcal_cli, "compare", "--targets-from", footfalls, "--csv", str(out)], capture_output=True, text=True)

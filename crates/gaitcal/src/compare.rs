@@ -2,13 +2,14 @@
 //! floor markers, each a time and a position. What every gait lab validates a foot IMU with.
 //!
 //! A reference stride is a pair of consecutive footfalls `(t_j, t_j+1)`, its length the
-//! horizontal distance between their positions. gaitcal's strides run between stance anchors
-//! (the middle of the foot's rest), so a stride and the reference stride it measures begin and
-//! end within a stance of each other: a stride is paired with the reference stride whose ends
-//! are nearest its own, when both are within [`PAIRING_FRACTION`] of the reference's median
-//! stride time. That is less than half a stride, so no stride can be paired with two reference
-//! strides. Each is paired once; the reference strides left are *missed*, gaitcal's left
-//! *extra*. Of the pairs, the errors (estimated − reference) give the MAE, the bias and
+//! horizontal distance between their positions. gaitcal's strides run between stance anchors,
+//! each in a stance the detector found; a footfall falls in the stance of its foot's landing
+//! (a standing period's footfall anywhere in it: the shared PyShoe trials' last is the trial's
+//! end). So a stride is paired with a reference stride when each footfall lies in the stance of
+//! the stride's end it stands for, or within [`PAIRING_FRACTION`] of the reference's median
+//! stride time of it (the footfall's instant and the stance's edges differ by a few samples to a
+//! few tens of ms); of several, the one whose anchors are nearest the footfalls. Each is paired
+//! once; the reference strides left are *missed*, gaitcal's left *extra*. Of the pairs, the errors (estimated − reference) give the MAE, the bias and
 //! Bland and Altman's 95 % limits of agreement, bias ± 1.96 SD (Bland & Altman, Lancet 1986).
 
 use std::path::Path;
@@ -220,8 +221,8 @@ pub struct Comparison {
     pub path: String,
     /// The sensitivity the strides were reconstructed at (recorded/true rate).
     pub sensitivity: f64,
-    /// How far a pair's ends may lie from the footfalls' (s): [`PAIRING_FRACTION`] of the
-    /// reference's median stride time.
+    /// How far a footfall may lie from the stance of the stride's end it stands for (s):
+    /// [`PAIRING_FRACTION`] of the reference's median stride time.
     pub tolerance_s: f64,
     /// The reference's strides and gaitcal's.
     pub reference_strides: usize,
@@ -245,13 +246,29 @@ pub struct Comparison {
     pub warnings: Vec<String>,
 }
 
-/// Pairs `strides` (start s, end s, horizontal m) with the reference strides of `footfalls`.
-pub fn pair_strides(strides: &[[f64; 3]], footfalls: &[Footfall]) -> (f64, Vec<PairedStride>) {
+/// Pairs `strides` (start s, end s, horizontal m) with the reference strides of `footfalls`;
+/// `stances` (start s, end s, in order) are the stances the strides' ends lie in.
+pub fn pair_strides(
+    strides: &[[f64; 3]],
+    stances: &[[f64; 2]],
+    footfalls: &[Footfall],
+) -> (f64, Vec<PairedStride>) {
     let durations: Vec<f64> = footfalls
         .windows(2)
         .map(|p| p[1].time_s - p[0].time_s)
         .collect();
     let tolerance_s = PAIRING_FRACTION * median(durations);
+    // How far a footfall at t lies from the stance holding the anchor at `anchor_s` (0 inside
+    // it); a stride end in no stance given is its anchor alone.
+    let from_stance = |anchor_s: f64, t: f64| {
+        let k = stances.partition_point(|p| p[1] < anchor_s);
+        let [a, b] = stances
+            .get(k)
+            .filter(|p| p[0] <= anchor_s)
+            .copied()
+            .unwrap_or([anchor_s, anchor_s]);
+        (a - t).max(t - b).max(0.0)
+    };
     let mut used = vec![false; strides.len()];
     let mut pairs = Vec::new();
     for (j, p) in footfalls.windows(2).enumerate() {
@@ -260,7 +277,9 @@ pub fn pair_strides(strides: &[[f64; 3]], footfalls: &[Footfall]) -> (f64, Vec<P
             .iter()
             .enumerate()
             .filter(|(k, s)| {
-                !used[*k] && (s[0] - a).abs() <= tolerance_s && (s[1] - b).abs() <= tolerance_s
+                !used[*k]
+                    && from_stance(s[0], a) <= tolerance_s
+                    && from_stance(s[1], b) <= tolerance_s
             })
             .min_by(|x, y| {
                 let d = |s: &[f64; 3]| (s[0] - a).abs() + (s[1] - b).abs();
@@ -283,9 +302,14 @@ pub fn pair_strides(strides: &[[f64; 3]], footfalls: &[Footfall]) -> (f64, Vec<P
     (tolerance_s, pairs)
 }
 
-/// The comparison of `strides` (start s, end s, horizontal m) with `footfalls`.
-pub fn compare_strides(strides: &[[f64; 3]], footfalls: &[Footfall]) -> Comparison {
-    let (tolerance_s, matched) = pair_strides(strides, footfalls);
+/// The comparison of `strides` (start s, end s, horizontal m), whose ends lie in `stances`,
+/// with `footfalls`.
+pub fn compare_strides(
+    strides: &[[f64; 3]],
+    stances: &[[f64; 2]],
+    footfalls: &[Footfall],
+) -> Comparison {
+    let (tolerance_s, matched) = pair_strides(strides, stances, footfalls);
     let paired_reference: Vec<usize> = matched.iter().map(|p| p.reference).collect();
     let paired_stride: Vec<usize> = matched.iter().map(|p| p.stride).collect();
     let missed: Vec<[f64; 2]> = footfalls
@@ -344,7 +368,12 @@ pub fn compare_recording(
         .iter()
         .map(|s| [s.start_s, s.end_s, s.dx_m])
         .collect();
-    let mut c = compare_strides(&strides, footfalls);
+    let stances: Vec<[f64; 2]> = report
+        .stance_intervals
+        .iter()
+        .map(|p| [p.start_s, p.end_s])
+        .collect();
+    let mut c = compare_strides(&strides, &stances, footfalls);
     c.path = report.path;
     c.sensitivity = sensitivity;
     c.warnings.extend(report.warnings);
@@ -378,7 +407,7 @@ mod tests {
             [2.2, 3.6, 1.5],
             [3.6, 4.1, 0.5],
         ];
-        let c = compare_strides(&strides, &feet);
+        let c = compare_strides(&strides, &[], &feet);
         assert_eq!(c.tolerance_s, 0.3);
         let pairs: Vec<(usize, usize)> =
             c.matched.iter().map(|p| (p.reference, p.stride)).collect();
@@ -404,7 +433,7 @@ mod tests {
     fn each_stride_pairs_once_and_a_shifted_clock_is_said() {
         let feet: Vec<Footfall> = (0..4).map(|i| footfall(i as f64, 1.2 * i as f64)).collect();
         let strides = [[0.2, 1.2, 1.1], [0.1, 1.1, 1.3], [1.1, 2.0, 1.2]];
-        let c = compare_strides(&strides, &feet);
+        let c = compare_strides(&strides, &[], &feet);
         let pairs: Vec<(usize, usize)> =
             c.matched.iter().map(|p| (p.reference, p.stride)).collect();
         assert_eq!(pairs, [(1, 2), (2, 3)]);
@@ -414,13 +443,34 @@ mod tests {
             .iter()
             .map(|f| footfall(f.time_s + 100.0, f.position_m[0]))
             .collect();
-        let c = compare_strides(&strides, &late);
+        let c = compare_strides(&strides, &[], &late);
         assert!(c.matched.is_empty() && c.mae_m.is_none() && c.limits_of_agreement_m.is_none());
         assert!(
             c.warnings[0].contains("only 0 of the 3 reference strides"),
             "{:?}",
             c.warnings
         );
+    }
+
+    /// A footfall in the stance a stride ends in pairs however far from its anchor: the last
+    /// footfall of a trial that ends standing (at 6.0 s) with the stride that ends in that
+    /// standing period (its anchor at 3.1 s, the stance 2.9–6.5 s); without the stance it is
+    /// missed, and the stride extra.
+    #[test]
+    fn a_footfall_pairs_within_its_stance() {
+        let feet = [
+            footfall(0.0, 0.0),
+            footfall(1.0, 1.2),
+            footfall(2.0, 2.4),
+            footfall(6.0, 3.6),
+        ];
+        let strides = [[0.05, 1.0, 1.21], [1.0, 2.05, 1.19], [2.05, 3.1, 1.18]];
+        let stances = [[-0.2, 0.2], [0.8, 1.2], [1.8, 2.2], [2.9, 6.5]];
+        let c = compare_strides(&strides, &stances, &feet);
+        assert_eq!(c.matched.len(), 3, "{c:?}");
+        assert!(c.missed.is_empty() && c.extra.is_empty());
+        let c = compare_strides(&strides, &[], &feet);
+        assert_eq!((c.matched.len(), c.missed.len(), c.extra.len()), (2, 1, 1));
     }
 
     /// Footfalls make one target a pair, which the targets reader reads back bit for bit.

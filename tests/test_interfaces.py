@@ -186,3 +186,13 @@ def test_compare_and_the_targets_footfalls_give(gaitcal_cli, tmp_path):
     # A flag for the recording does not apply to the footfalls alone.
     run = subprocess.run([gaitcal_cli, "compare", "--targets-from", footfalls, "--format", "pyshoe"], capture_output=True, text=True)
     assert run.returncode == 2 and "--format does not apply to --targets-from" in run.stderr
+
+
+def test_help_and_usage_say_what_applies(gaitcal_cli):
+    """`fit --decimate-to` names fit's own way (--rates), not clap's nearest flag (--detector);
+    `stairs --help` says its FILE may be a six-axis recording."""
+    run = subprocess.run([gaitcal_cli, "fit", "--decimate-to", "100", *STEPUP], capture_output=True, text=True)
+    assert run.returncode == 2 and "fit decimates with --rates: --rates 100" in run.stderr
+    assert "--detector" not in run.stderr
+    help_text = subprocess.run([gaitcal_cli, "stairs", "--help"], capture_output=True, text=True).stdout
+    assert "Trial CSV file" not in help_text and "six-axis recording with --format or --map" in help_text

@@ -47,6 +47,10 @@ pub struct FitArgs {
     /// a whole factor within 5 %).
     #[arg(long, value_name = "HZ,...", value_parser = parse_rates)]
     rates: Option<Rates>,
+    /// `stairs` and `track` reconstruct at one rate by decimation; `fit` fits at each of
+    /// --rates: taken only to say so, rather than clap's nearest flag.
+    #[arg(long, value_name = "HZ", hide = true)]
+    decimate_to: Option<f64>,
     /// Search bracket for S, in the sensor's unit (default: nominal ± tolerance).
     #[arg(long, value_name = "LO,HI", value_parser = parse_pair)]
     bracket: Option<(f64, f64)>,
@@ -130,6 +134,12 @@ impl FitArgs {
 }
 
 pub fn run(a: FitArgs) -> Result<(), Failure> {
+    if let Some(hz) = a.decimate_to {
+        return Err(Failure::Usage(format!(
+            "fit decimates with --rates: --rates {hz} fits at {hz} Hz (--rates HZ,HZ,... at \
+             several); --decimate-to is stairs' and track's"
+        )));
+    }
     if let Some(study) = &a.study {
         let mut flags = a.trial_only_flags();
         flags.extend([

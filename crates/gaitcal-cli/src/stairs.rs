@@ -22,7 +22,7 @@ use crate::{Failure, plot};
     --steps 5 --rise 0.16 --run 0.30 --plot stairs.svg\n  \
     gaitcal stairs fixtures/real/gaitmap/stair_up_instep.csv --format gaitmap-left --rise 0.145 --risers 29")]
 pub struct StairsArgs {
-    /// Trial CSV file.
+    /// A sagittal trial (CSV), or a six-axis recording with --format or --map.
     #[arg(value_name = "FILE")]
     file: PathBuf,
     /// Gyroscope sensitivity, in the sensor's unit (six-axis recordings: recorded/true rate,

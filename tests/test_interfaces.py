@@ -196,3 +196,19 @@ def test_help_and_usage_say_what_applies(gaitcal_cli):
     assert "--detector" not in run.stderr
     help_text = subprocess.run([gaitcal_cli, "stairs", "--help"], capture_output=True, text=True).stdout
     assert "Trial CSV file" not in help_text and "six-axis recording with --format or --map" in help_text
+
+
+def test_a_decimation_study_of_a_recording(gaitcal_cli):
+    """`fit REC --rates` and `gaitcal.fit_recording_rates`: one report, but for each rate's time."""
+    trial = ROOT / "fixtures" / "real" / "pyshoe" / "2017-11-22-11-22-03"
+    targets = f"{trial}_targets.csv"
+    cli = cli_json(gaitcal_cli, "fit", f"{trial}.csv", "--format", "pyshoe", "--targets", targets, "--rates", "200,100,50")
+    rec = gaitcal.read_recording(f"{trial}.csv", format="pyshoe")
+    py = gaitcal.fit_recording_rates(rec, targets, [200, 100, 50])
+    for d in (cli, py):
+        for r in d["rates"]:
+            r.pop("time_ms")
+    assert py == cli and [r["decimation"] for r in py["rates"]] == [1, 2, 4]
+    with pytest.raises(gaitcal.FitError) as e:
+        gaitcal.fit_recording_rates(rec, targets, [200], bracket=(0.99, 1.01))
+    assert e.value.report["rates"][0]["status"] != "converged"

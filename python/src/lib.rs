@@ -74,6 +74,7 @@ fn _gaitcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(strides::reconstruct_strides, m)?)?;
     m.add_function(wrap_pyfunction!(strides::stream_fit, m)?)?;
     m.add_function(wrap_pyfunction!(strides::fit_recording, m)?)?;
+    m.add_function(wrap_pyfunction!(strides::fit_recording_rates, m)?)?;
     m.add_function(wrap_pyfunction!(compare::compare, m)?)?;
     m.add_function(wrap_pyfunction!(compare::targets_from_footfalls, m)?)?;
     m.add_class::<fit::PyFitReport>()?;

@@ -178,26 +178,8 @@ pub fn fit_recording<'py>(
     targets: Option<&Bound<'py, PyAny>>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<PyRecordingFitReport> {
-    let own = [
-        "total_height",
-        "total_distance",
-        "sensor",
-        "method",
-        "bracket",
-        "strict",
-    ];
-    let gait = PyGaitOptions::keywords_except(&[]);
-    let kw = Keywords::new("fit_recording", kwargs, &[&own, &gait])?;
-    let gait = PyGaitOptions::of_call(py, &kw)?;
-    let in_use = InUse::of(py, recording, kw.get("sensor")?, None, gait.axes())?;
-    let mut options = RecordingFitOptions {
-        gait: gait.core(),
-        total_height_m: kw.get("total_height")?,
-        total_distance_m: kw.get("total_distance")?,
-        in_use_sensitivity: in_use.source.is_some().then_some(in_use.sensitivity),
-        ..fit_options(py, &kw)?
-    };
-    options.gait.scaled_axes = in_use.axes;
+    let kw = Keywords::new("fit_recording", kwargs, &[FIT_KEYWORDS, &gait_keywords()])?;
+    let (in_use, options) = recording_fit_setup(py, recording, &kw)?;
     let list = targets_arg(py, targets)?;
     let rec = &in_use.recording;
     let mut fit = py
@@ -207,6 +189,83 @@ pub fn fit_recording<'py>(
         c.source = in_use.source;
     }
     fit_report(py, fit, kw.get("strict")?.unwrap_or(true))
+}
+
+/// The decimation study of a recording (the CLI's `gaitcal fit REC --rates …`): the in-use fit
+/// at each of `rates` (Hz), each rate reached by a zero-phase low-pass at 0.4 × the rate and
+/// keeping every q-th sample (q a whole factor within 5 %), with S, its interval, the targets'
+/// error and the time at each: what a lower rate costs. Keywords as for `fit_recording`. A
+/// dict (`gaitcal.recording-rates.v1`); a rate whose fit did not converge raises `FitError`
+/// with the dict as `report` (`strict=False` returns it).
+#[pyfunction]
+#[pyo3(signature = (recording, targets, rates, **kwargs))]
+pub fn fit_recording_rates<'py>(
+    py: Python<'py>,
+    recording: &PyRecording,
+    targets: Option<&Bound<'py, PyAny>>,
+    rates: Vec<f64>,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let kw = Keywords::new(
+        "fit_recording_rates",
+        kwargs,
+        &[FIT_KEYWORDS, &gait_keywords()],
+    )?;
+    let (in_use, options) = recording_fit_setup(py, recording, &kw)?;
+    let list = targets_arg(py, targets)?;
+    let rec = &in_use.recording;
+    let r = py
+        .detach(|| gaitcal::strides::fit_at_rates(rec, &list, &options, &rates))
+        .py(py)?;
+    for at in &r.rates {
+        let lines: Vec<String> = at
+            .warnings
+            .iter()
+            .map(|w| format!("at {:.1} Hz: {w}", at.rate_hz))
+            .collect();
+        warn_all(py, &lines)?;
+    }
+    let d = to_dict(py, &r)?;
+    if kw.get("strict")?.unwrap_or(true)
+        && let Err(e) = r.ensure_converged()
+    {
+        return Err(fit_failed(py, e, d.unbind()));
+    }
+    Ok(d)
+}
+
+/// The keywords of a recording's fit, besides the gait options.
+const FIT_KEYWORDS: &[&str] = &[
+    "total_height",
+    "total_distance",
+    "sensor",
+    "method",
+    "bracket",
+    "strict",
+];
+
+fn gait_keywords() -> Vec<&'static str> {
+    PyGaitOptions::keywords_except(&[])
+}
+
+/// A recording's fit from a call's keywords: the recording through a `sensor=` file, and the
+/// options (gait, method, bracket, totals, the in-use S to check).
+fn recording_fit_setup(
+    py: Python<'_>,
+    recording: &PyRecording,
+    kw: &Keywords<'_>,
+) -> PyResult<(InUse, RecordingFitOptions)> {
+    let gait = PyGaitOptions::of_call(py, kw)?;
+    let in_use = InUse::of(py, recording, kw.get("sensor")?, None, gait.axes())?;
+    let mut options = RecordingFitOptions {
+        gait: gait.core(),
+        total_height_m: kw.get("total_height")?,
+        total_distance_m: kw.get("total_distance")?,
+        in_use_sensitivity: in_use.source.is_some().then_some(in_use.sensitivity),
+        ..fit_options(py, kw)?
+    };
+    options.gait.scaled_axes = in_use.axes;
+    Ok((in_use, options))
 }
 
 /// A recording fit's own options from the call's `method` and `bracket`, the rest the core's

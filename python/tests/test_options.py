@@ -124,6 +124,7 @@ def test_each_function_takes_the_keywords_its_stub_lists(walk, tmp_path):
         "simulate_walk": lambda **k: gaitcal.simulate_walk(1, **k),
         "Trial.from_arrays": lambda **k: gaitcal.Trial.from_arrays([1.0] * 9, [1.0] * 9, [1.0] * 9, 100.0, **k),
         "compare": lambda **k: gaitcal.compare(rec, PYSHOE, **k),
+        "fit_recording_rates": lambda **k: gaitcal.fit_recording_rates(rec, strides, [200.0], **k),
         "targets_from_footfalls": lambda **k: gaitcal.targets_from_footfalls(PYSHOE, **k),
         "GaitOptions.__new__": lambda **k: gaitcal.GaitOptions(**k),
         "GaitOptions.replace": lambda **k: gaitcal.GaitOptions().replace(**k),

@@ -44,6 +44,7 @@ __all__ = [
     "reconstruct_strides",
     "stream_fit",
     "fit_recording",
+    "fit_recording_rates",
     "compare",
     "targets_from_footfalls",
     "FitReport",

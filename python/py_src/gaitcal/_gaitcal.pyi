@@ -38,6 +38,7 @@ __all__ = [
     "filtfilt",
     "fit",
     "fit_recording",
+    "fit_recording_rates",
     "fit_study",
     "fit_temperature",
     "read_recording",
@@ -451,6 +452,29 @@ def compare(
     g0: Optional[float] = ...,
 ) -> dict[str, Any]: ...
 def targets_from_footfalls(path: _PathLike, *, reference_map: Optional[Sequence[str]] = None) -> list[dict[str, Any]]: ...
+def fit_recording_rates(
+    recording: Recording,
+    targets: Optional[_Targets],
+    rates: Sequence[float],
+    *,
+    total_height: Optional[float] = None,
+    total_distance: Optional[float] = None,
+    sensor: Optional[_PathLike] = None,
+    method: _Method = ...,
+    bracket: Optional[Tuple[float, float]] = None,
+    options: Optional[GaitOptions] = None,
+    cutoff_hz: Optional[float] = ...,
+    stance_dps: Optional[float] = ...,
+    detector: _Detector = ...,
+    axes: Optional[_Axes] = ...,
+    tilt_correction: bool = ...,
+    impact_step: bool = ...,
+    drift: _Drift = ...,
+    rhythm: bool = ...,
+    allow_missed_stances: bool = ...,
+    g0: Optional[float] = ...,
+    strict: bool = True,
+) -> dict[str, Any]: ...
 def fit_study(
     study: Union[_PathLike, Sequence[dict[str, Any]]],
     *,

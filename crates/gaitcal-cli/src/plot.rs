@@ -293,26 +293,12 @@ pub fn recording_fit(r: &RecordingFit) -> String {
             })
             .flatten()
             .collect();
-        let (lo, hi) = range(pairs.iter().flat_map(|p| [p.0, p.1]));
-        if let Ok(mut chart) = ChartBuilder::on(&right)
-            .caption("targets at S: estimated against known", ("sans-serif", 14))
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(50)
-            .build_cartesian_2d(lo..hi, lo..hi)
-        {
-            let _ = chart
-                .configure_mesh()
-                .x_desc("known (m): dx red, dz blue")
-                .y_desc("estimated (m)")
-                .draw();
-            let _ = chart.draw_series(LineSeries::new(vec![(lo, lo), (hi, hi)], BLACK.mix(0.4)));
-            let _ = chart.draw_series(
-                pairs
-                    .into_iter()
-                    .map(|(k, e, c)| Circle::new((k, e), 3, c.filled())),
-            );
-        }
+        against_known(
+            &right,
+            "targets at S: estimated against known",
+            "known (m): dx red, dz blue",
+            pairs,
+        );
         let _ = root.present();
     }
     svg
@@ -374,33 +360,49 @@ pub fn agreement(c: &gaitcal::compare::Comparison) -> String {
             }
             let _ = chart.draw_series(ba.iter().map(|&p| Circle::new(p, 3, BLACK.filled())));
         }
-        let pairs: Vec<(f64, f64)> = c
+        let pairs = c
             .matched
             .iter()
-            .map(|p| (p.reference_m, p.estimated_m))
+            .map(|p| (p.reference_m, p.estimated_m, BLUE))
             .collect();
-        let (lo, hi) = range(pairs.iter().flat_map(|p| [p.0, p.1]));
-        if let Ok(mut chart) = ChartBuilder::on(&right)
-            .caption(
-                "stride length: estimated against reference",
-                ("sans-serif", 14),
-            )
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(50)
-            .build_cartesian_2d(lo..hi, lo..hi)
-        {
-            let _ = chart
-                .configure_mesh()
-                .x_desc("reference (m)")
-                .y_desc("estimated (m)")
-                .draw();
-            let _ = chart.draw_series(LineSeries::new(vec![(lo, lo), (hi, hi)], BLACK.mix(0.4)));
-            let _ = chart.draw_series(pairs.into_iter().map(|p| Circle::new(p, 3, BLUE.filled())));
-        }
+        against_known(
+            &right,
+            "stride length: estimated against reference",
+            "reference (m)",
+            pairs,
+        );
         let _ = root.present();
     }
     svg
+}
+
+/// Estimated values against known ones (m), each in its colour, on the line of equality.
+fn against_known<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    caption: &str,
+    x_desc: &str,
+    pairs: Vec<(f64, f64, RGBColor)>,
+) {
+    let (lo, hi) = range(pairs.iter().flat_map(|p| [p.0, p.1]));
+    if let Ok(mut chart) = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 14))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(50)
+        .build_cartesian_2d(lo..hi, lo..hi)
+    {
+        let _ = chart
+            .configure_mesh()
+            .x_desc(x_desc)
+            .y_desc("estimated (m)")
+            .draw();
+        let _ = chart.draw_series(LineSeries::new(vec![(lo, lo), (hi, hi)], BLACK.mix(0.4)));
+        let _ = chart.draw_series(
+            pairs
+                .into_iter()
+                .map(|(k, e, c)| Circle::new((k, e), 3, c.filled())),
+        );
+    }
 }
 
 /// A path's file name.

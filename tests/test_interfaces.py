@@ -212,3 +212,20 @@ def test_a_decimation_study_of_a_recording(gaitcal_cli):
     with pytest.raises(gaitcal.FitError) as e:
         gaitcal.fit_recording_rates(rec, targets, [200], bracket=(0.99, 1.01))
     assert e.value.report["rates"][0]["status"] != "converged"
+
+
+def test_strides_of_a_recording_by_either_3d_method(gaitcal_cli):
+    """`stairs --method ekf` and `reconstruct_strides(method="ekf")`: one report, whose 3-D
+    strides are the smoother's (not the 3-D strapdown's), the sagittal ones the same; `2d` is
+    refused by both, the sagittal strides being in every report."""
+    stairs = str(GAITMAP / "stair_up_instep.csv")
+    cli = cli_json(gaitcal_cli, "stairs", stairs, "--format", "gaitmap-left", "--method", "ekf")
+    rec = gaitcal.read_recording(stairs, format="gaitmap-left")
+    assert gaitcal.reconstruct_strides(rec, method="ekf").to_dict() == cli and cli["method"] == "ekf"
+    strapdown = gaitcal.reconstruct_strides(rec).to_dict()
+    assert strapdown["method"] == "3d" and strapdown["vertical_m"] != cli["vertical_m"]
+    assert strapdown["sagittal"] == cli["sagittal"]
+    run = subprocess.run([gaitcal_cli, "stairs", stairs, "--format", "gaitmap-left", "--method", "2d"], capture_output=True, text=True)
+    assert run.returncode == 2 and "sagittal (2d) strides are in every report" in run.stderr
+    with pytest.raises(gaitcal.ParameterError, match="sagittal \\(2d\\) strides are in every report"):
+        gaitcal.reconstruct_strides(rec, method="2d")

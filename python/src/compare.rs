@@ -21,7 +21,8 @@ use crate::recording::PyRecording;
 /// consecutive footfalls) whose ends are nearest its own, within 0.3 of the reference's median
 /// stride time. A dict, `gaitcal compare --json`: the pairs with their errors, the reference
 /// strides missed, the strides extra, the MAE, bias, SD and Bland–Altman limits of agreement.
-/// The gait options as for `reconstruct_strides` (`options=` or keywords).
+/// `method` is "3d" or "ekf" (the 3-D strides' model); the gait options as for
+/// `reconstruct_strides` (`options=` or keywords).
 #[pyfunction]
 #[pyo3(signature = (recording, reference, sensitivity = None, **kwargs))]
 pub(crate) fn compare<'py>(
@@ -32,14 +33,21 @@ pub(crate) fn compare<'py>(
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let gait = PyGaitOptions::keywords_except(&["allow_missed_stances"]);
-    let kw = Keywords::new("compare", kwargs, &[&["reference_map"], &gait])?;
+    let kw = Keywords::new("compare", kwargs, &[&["reference_map", "method"], &gait])?;
     let columns = footfall_columns(py, &kw)?;
     let options = PyGaitOptions::of_call(py, &kw)?.core();
+    let method = kw.named(py, "method")?.unwrap_or_default();
     let rec = &recording.inner;
     let c = py
         .detach(|| {
             let footfalls = read_footfalls(&reference, &columns)?;
-            compare_recording(rec, &footfalls, &options, sensitivity.unwrap_or(1.0))
+            compare_recording(
+                rec,
+                &footfalls,
+                &options,
+                sensitivity.unwrap_or(1.0),
+                method,
+            )
         })
         .py(py)?;
     warn_all(py, &c.warnings)?;

@@ -60,7 +60,8 @@ impl InUse {
 /// or the in-use S of a `sensor=` file, gaitcal.imu6.v2, on its axes), in 3-D and in the
 /// sagittal plane: a dict with the strides and both totals, the accelerometer check in
 /// stance and, with `correct_accel`, the in-use accelerometer correction applied first (the
-/// CLI's `gaitcal stairs --json`). `impact_step=False` removes each 3-D stride's velocity error
+/// CLI's `gaitcal stairs --json`). `method="ekf"` reconstructs the 3-D strides by the ZUPT
+/// smoother instead of the 3-D strapdown (`"3d"`). `impact_step=False` removes each 3-D stride's velocity error
 /// as the paper's ramp alone, without the step at the impacts (docs/method.md). Stances come
 /// from `detector="shoe"` (SHOE, resting where the gyroscope norm is under `stance_dps`, 30) or
 /// `"gyro"` (stances where it is under `stance_dps` over 0.05 s), with the brief stances the
@@ -76,7 +77,7 @@ pub fn reconstruct_strides(
     kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyStairsReport> {
     let gait = PyGaitOptions::keywords_except(&["allow_missed_stances"]);
-    let own = ["sensor", "rise_m", "risers", "correct_accel"];
+    let own = ["sensor", "rise_m", "risers", "correct_accel", "method"];
     let kw = Keywords::new("reconstruct_strides", kwargs, &[&own, &gait])?;
     let gait = PyGaitOptions::of_call(py, &kw)?;
     let in_use = InUse::of(py, recording, kw.get("sensor")?, sensitivity, gait.axes())?;
@@ -89,9 +90,13 @@ pub fn reconstruct_strides(
         _ => return Err(ParameterError::new_err("give rise_m and risers together")),
     };
     let correct_accel = kw.get("correct_accel")?.unwrap_or(false);
+    let method = kw.named(py, "method")?.unwrap_or_default();
     let rec = &in_use.recording;
     let mut report = py
-        .detach(|| climb_recording(rec, &options, sensitivity, geometry.as_ref(), correct_accel))
+        .detach(|| {
+            let geometry = geometry.as_ref();
+            climb_recording(rec, &options, sensitivity, geometry, correct_accel, method)
+        })
         .py(py)?;
     report.sensitivity_source = in_use.source;
     warn_all(py, &report.warnings)?;

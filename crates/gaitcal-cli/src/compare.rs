@@ -9,6 +9,8 @@ use gaitcal::compare::{
     targets_from_footfalls,
 };
 
+use gaitcal::strides::Method;
+
 use crate::Failure;
 use crate::util::{PipelineArgs, check_output, check_plot, print_json, refuse, write, write_plot};
 
@@ -39,6 +41,9 @@ pub struct CompareArgs {
     /// to --csv OUT, else printed.
     #[arg(long, value_name = "FOOTFALLS.csv")]
     targets_from: Option<PathBuf>,
+    /// The 3-D strides' reconstruction: 3d or ekf (as stairs).
+    #[arg(long, value_name = "METHOD", value_parser = crate::util::parse::<Method>)]
+    method: Option<Method>,
     /// Gyroscope sensitivity (recorded/true rate; default 1, or the in-use S of a --sensor
     /// file).
     #[arg(long, value_name = "S")]
@@ -94,7 +99,8 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
     let footfalls = read_footfalls(reference, &columns)?;
     let setup = a.pipeline.six_axis(a.sensitivity)?;
     let rec = a.pipeline.read_recording(file, &map, &setup)?;
-    let c = compare_recording(&rec, &footfalls, &setup.gait, setup.sensitivity)?;
+    let method = a.method.unwrap_or_default();
+    let c = compare_recording(&rec, &footfalls, &setup.gait, setup.sensitivity, method)?;
     if let Some(out) = &a.csv {
         write(out, &pairs_csv(&c))?;
     }
@@ -120,6 +126,7 @@ fn targets_from(
         ("--format", a.pipeline.format != "trial"),
         ("--map", !a.pipeline.maps.is_empty()),
         ("--sensitivity", a.sensitivity.is_some()),
+        ("--method", a.method.is_some()),
         ("--json", a.json),
         ("--plot", a.plot.is_some()),
     ];
@@ -167,8 +174,8 @@ fn pairs_csv(c: &Comparison) -> String {
 
 fn summary(c: &Comparison) {
     println!(
-        "gaitcal compare: {} at S = {} against {} reference strides (pairs within {:.3} s)",
-        c.path, c.sensitivity, c.reference_strides, c.tolerance_s
+        "gaitcal compare: {} ({}) at S = {} against {} reference strides (pairs within {:.3} s)",
+        c.path, c.method, c.sensitivity, c.reference_strides, c.tolerance_s
     );
     println!(
         "  {} matched, {} missed, {} extra of the recording's {} strides",

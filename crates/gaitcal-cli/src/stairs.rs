@@ -7,6 +7,7 @@ use gaitcal::recording::ColumnMap;
 use gaitcal::stairs::{
     Direction, StairGeometry, climb_at_rates, climb_recording, reconstruct_stairs,
 };
+use gaitcal::strides::Method;
 use gaitcal::trial::PreparedTrial;
 
 use crate::util::{
@@ -32,6 +33,11 @@ pub struct StairsArgs {
     /// Six-axis: apply the in-use accelerometer correction (|f| = g in every stance).
     #[arg(long)]
     correct_accel: bool,
+    /// Six-axis: the 3-D strides' reconstruction, 3d (the velocity error as a ramp and a step)
+    /// or ekf (the ZUPT-aided error-state Kalman smoother); the sagittal strides are beside
+    /// them in every report.
+    #[arg(long, value_name = "METHOD", value_parser = crate::util::parse::<Method>)]
+    method: Option<Method>,
     /// Rise of one step or riser (m).
     #[arg(long, value_name = "M")]
     rise: Option<f64>,
@@ -91,6 +97,7 @@ pub fn run(a: StairsArgs) -> Result<(), Failure> {
     }
     let mut flags = a.pipeline.recording_flags();
     flags.push(("--correct-accel", a.correct_accel));
+    flags.push(("--method", a.method.is_some()));
     flags.push(("--rates", a.rates.is_some()));
     refuse(
         &flags,
@@ -194,6 +201,7 @@ fn recording(
             sensitivity,
             geometry,
             a.correct_accel,
+            a.method.unwrap_or_default(),
             &rates.0,
         )?;
         if a.json {
@@ -229,7 +237,15 @@ fn recording(
     if let Some(r) = a.decimate_to {
         rec = rec.decimated(r)?;
     }
-    let mut r = climb_recording(&rec, &setup.gait, sensitivity, geometry, a.correct_accel)?;
+    let method = a.method.unwrap_or_default();
+    let mut r = climb_recording(
+        &rec,
+        &setup.gait,
+        sensitivity,
+        geometry,
+        a.correct_accel,
+        method,
+    )?;
     r.sensitivity_source = setup.source.clone();
     if a.json {
         print_json(&r.to_json());
@@ -238,12 +254,15 @@ fn recording(
             Some(_) => format!("{sensitivity:.4}"),
             None => sensitivity.to_string(),
         };
+        let three_d = match r.method {
+            Method::Smoothed => "3-D by the ZUPT smoother (ekf)".to_string(),
+            _ => format!("3-D velocity error {}", r.velocity_error),
+        };
         println!(
-            "{}: {} strides at S = {s} (six-axis, {} stances; 3-D velocity error {})",
+            "{}: {} strides at S = {s} (six-axis, {} stances; {three_d})",
             r.path,
             r.spatial.strides.len(),
             r.stances,
-            r.velocity_error
         );
         if let Some(source) = &r.sensitivity_source {
             println!(

@@ -21,7 +21,7 @@ use crate::io::{MAX_SIDE_INPUT_BYTES, read_input_at_most};
 use crate::recording::Recording;
 use crate::stairs::climb_recording;
 use crate::stats::{mean_abs, mean_sd, median};
-use crate::strides::{GaitOptions, Horizontal, WindowTarget};
+use crate::strides::{GaitOptions, Horizontal, Method, WindowTarget};
 
 /// A pair's ends may each lie this fraction of the reference's median stride time from the
 /// footfalls': a stance (the time from footfall to the rest's middle) is under a third of a
@@ -219,6 +219,8 @@ pub struct Comparison {
     pub schema: &'static str,
     /// The recording.
     pub path: String,
+    /// The 3-D strides' method: `3d` or `ekf`.
+    pub method: Method,
     /// The sensitivity the strides were reconstructed at (recorded/true rate).
     pub sensitivity: f64,
     /// How far a footfall may lie from the stance of the stride's end it stands for (s):
@@ -338,6 +340,7 @@ pub fn compare_strides(
     Comparison {
         schema: crate::schema::COMPARE,
         path: String::new(),
+        method: Method::Spatial,
         sensitivity: 1.0,
         tolerance_s,
         reference_strides: n_reference,
@@ -353,15 +356,16 @@ pub fn compare_strides(
     }
 }
 
-/// A recording's strides at `sensitivity` (3-D, as `stairs` reconstructs them) against the
-/// footfalls of a reference.
+/// A recording's strides at `sensitivity` (3-D by `method`, as `stairs` reconstructs them)
+/// against the footfalls of a reference.
 pub fn compare_recording(
     recording: &Recording,
     footfalls: &[Footfall],
     options: &GaitOptions,
     sensitivity: f64,
+    method: Method,
 ) -> Result<Comparison> {
-    let report = climb_recording(recording, options, sensitivity, None, false)?;
+    let report = climb_recording(recording, options, sensitivity, None, false, method)?;
     let strides: Vec<[f64; 3]> = report
         .spatial
         .strides
@@ -375,6 +379,7 @@ pub fn compare_recording(
         .collect();
     let mut c = compare_strides(&strides, &stances, footfalls);
     c.path = report.path;
+    c.method = method;
     c.sensitivity = sensitivity;
     c.warnings.extend(report.warnings);
     Ok(c)

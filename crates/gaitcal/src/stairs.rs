@@ -221,7 +221,7 @@ pub struct RecordingStairsReport {
     pub schema: &'static str,
     /// The recording.
     pub path: String,
-    /// The method of the top-level figures: always [`Method::Spatial`] (`3d`).
+    /// The method of the top-level (3-D) figures: `3d` or `ekf`.
     pub method: Method,
     /// The 3-D velocity error removed per stride (`ramp+impact`, `ramp` or `none`).
     pub velocity_error: VelocityError,
@@ -282,6 +282,7 @@ pub fn climb_at_rates(
     sensitivity: f64,
     geometry: Option<&StairGeometry>,
     correct_accel: bool,
+    method: Method,
     rates_hz: &[f64],
 ) -> Result<Vec<ClimbAtRate>> {
     rates_hz
@@ -289,7 +290,8 @@ pub fn climb_at_rates(
         .map(|&r| {
             let t0 = std::time::Instant::now();
             let rec = recording.decimated(r)?;
-            let report = climb_recording(&rec, options, sensitivity, geometry, correct_accel)?;
+            let report =
+                climb_recording(&rec, options, sensitivity, geometry, correct_accel, method)?;
             Ok(ClimbAtRate {
                 rate_hz: rec.rate_hz(),
                 decimation: (recording.rate_hz() / rec.rate_hz()).round() as usize,
@@ -301,7 +303,9 @@ pub fn climb_at_rates(
 }
 
 /// The stair climb of a six-axis recording at `sensitivity` (recorded/true rate), stride by
-/// stride in 3-D and in the sagittal plane. With `correct_accel`, the in-use accelerometer
+/// stride in 3-D (by `method`: the 3-D strapdown, `3d`, or the ZUPT smoother, `ekf`; the
+/// sagittal strides are in every report, so `2d` is refused) and in the sagittal plane. With
+/// `correct_accel`, the in-use accelerometer
 /// correction ([`crate::strides::GaitPlan::accel_correction`]) is estimated from the stances, applied to the
 /// recording, and the stances found again on the corrected data; the report carries the
 /// correction and the check before it.
@@ -311,17 +315,24 @@ pub fn climb_recording(
     sensitivity: f64,
     geometry: Option<&StairGeometry>,
     correct_accel: bool,
+    method: Method,
 ) -> Result<RecordingStairsReport> {
+    if method == Method::Sagittal {
+        return Err(Error::invalid(
+            "the strides are reconstructed in 3-D by 3d or ekf; the sagittal (2d) strides are \
+             in every report, beside them",
+        ));
+    }
     let gait = Gait::new(recording, options)?;
     if !correct_accel {
-        return recording_stairs(&gait, sensitivity, geometry, None);
+        return recording_stairs(&gait, sensitivity, geometry, None, method);
     }
     let (c, before) = (gait.accel_correction(), gait.gravity_check());
     let corrected = Gait::new(
         &recording.with_acc_corrected(c.offset_mps2, c.gain),
         options,
     )?;
-    recording_stairs(&corrected, sensitivity, geometry, Some((c, before)))
+    recording_stairs(&corrected, sensitivity, geometry, Some((c, before)), method)
 }
 
 /// The stair climb of a prepared six-axis recording, stride by stride, in 3-D and in the
@@ -331,9 +342,10 @@ pub fn recording_stairs(
     sensitivity: f64,
     geometry: Option<&StairGeometry>,
     correction: Option<(AccCorrection, GravityCheck)>,
+    method: Method,
 ) -> Result<RecordingStairsReport> {
     let reference = geometry.map(StairGeometry::reference).transpose()?;
-    let r = gait.reconstruct(sensitivity)?;
+    let r = gait.reconstruct_with(sensitivity, method)?;
     // The same times for both methods' strides.
     let temporal = gait.temporal();
     let climb = |t: &Totals, pick: &dyn Fn(&StrideRow) -> (f64, f64)| {
@@ -368,7 +380,7 @@ pub fn recording_stairs(
     Ok(RecordingStairsReport {
         schema: schema::STAIRS,
         path: gait.name().to_string(),
-        method: Method::Spatial,
+        method,
         velocity_error: gait.velocity_error(),
         stances: gait.stances().len(),
         gait: gait.summary(),

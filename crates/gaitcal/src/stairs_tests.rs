@@ -57,7 +57,15 @@ fn a_descent_is_compared_by_its_magnitude() {
         rise_m: 0.145,
         risers: 12,
     };
-    let report = climb_recording(&walk.recording, &options, 1.0, Some(&geometry), false).unwrap();
+    let report = climb_recording(
+        &walk.recording,
+        &options,
+        1.0,
+        Some(&geometry),
+        false,
+        Method::Spatial,
+    )
+    .unwrap();
     let e = report.spatial.error.unwrap();
     assert_eq!(e.direction, Direction::Descent);
     assert!(e.vertical_pct.abs() < 2.0, "{}", e.vertical_pct);

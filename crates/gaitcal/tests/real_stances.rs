@@ -212,7 +212,15 @@ fn a_stride_across_a_missed_stance_is_flagged() {
             },
             ..GaitOptions::default()
         };
-        gaitcal::stairs::climb_recording(&rec, &options, 1.0, None, false).unwrap()
+        gaitcal::stairs::climb_recording(
+            &rec,
+            &options,
+            1.0,
+            None,
+            false,
+            gaitcal::strides::Method::Spatial,
+        )
+        .unwrap()
     };
     for name in RECORDINGS {
         let r = report(name, true);

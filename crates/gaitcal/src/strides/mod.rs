@@ -319,15 +319,21 @@ impl Gait {
             .unwrap_or(i)
     }
 
-    /// Reconstructs every stride at sensitivity S.
+    /// Reconstructs every stride at sensitivity S (in 3-D by the 3-D strapdown).
     pub fn reconstruct(&self, sensitivity: f64) -> Result<GaitReconstruction> {
+        self.reconstruct_with(sensitivity, Method::Spatial)
+    }
+
+    /// Reconstructs every stride at sensitivity S, in 3-D by `method`'s model (the 3-D
+    /// strapdown, or the ZUPT smoother for [`Method::Smoothed`]) and in the sagittal plane.
+    pub fn reconstruct_with(&self, sensitivity: f64, method: Method) -> Result<GaitReconstruction> {
         ensure_positive("sensitivity", sensitivity)?;
         // Each stride prepared and evaluated on its own (in parallel, as in `strides`), so
         // that no more than a stride's models a thread are held.
         let strides: Vec<StrideRow> = self
             .anchors
             .par_windows(2)
-            .map(|a| self.stride_row_between(a[0], a[1], sensitivity))
+            .map(|a| self.stride_row_between(a[0], a[1], sensitivity, method))
             .collect::<Result<_>>()?;
         let total = |f: &dyn Fn(&StrideRow) -> (f64, f64)| {
             let (h, v) = strides

@@ -20,9 +20,10 @@ impl Gait {
         i0: usize,
         i1: usize,
         sensitivity: f64,
+        method: Method,
     ) -> Result<StrideRow> {
         self.plan
-            .stride_row_between(&self.span(), i0, i1, sensitivity)
+            .stride_row_between(&self.span(), i0, i1, sensitivity, method)
     }
 }
 
@@ -44,19 +45,24 @@ impl GaitPlan {
         })
     }
 
-    /// The row of the window `i0..=i1` at sensitivity S, from the two models a row reports
-    /// (the smoother is not built).
+    /// The row of the window `i0..=i1` at sensitivity S, from the two models a row reports:
+    /// the sagittal one, and the 3-D one of `method` (the 3-D strapdown, or the ZUPT smoother
+    /// for [`Method::Smoothed`]); the third is not built.
     pub(super) fn stride_row_between(
         &self,
         span: &SampleSpan<'_>,
         i0: usize,
         i1: usize,
         sensitivity: f64,
+        method: Method,
     ) -> Result<StrideRow> {
         let w = self.stride_window(span, i0, i1);
-        let (sagittal, spatial) = (self.sagittal_model(&w)?, self.spatial_model(&w)?);
-        let d2 = sagittal.displacement(sensitivity);
-        let d3 = spatial.displacement(self.scale(sensitivity));
+        let d2 = self.sagittal_model(&w)?.displacement(sensitivity);
+        let scale = self.scale(sensitivity);
+        let d3 = match method {
+            Method::Smoothed => self.smoothed_model(&w)?.displacement(scale),
+            _ => self.spatial_model(&w)?.displacement(scale),
+        };
         Ok(StrideRow {
             start_s: self.time_s(i0),
             end_s: self.time_s(i1),

@@ -452,7 +452,7 @@ pub fn stream_strides_at(
     let pairs: Vec<[usize; 2]> = g.anchors.windows(2).map(|w| [w[0], w[1]]).collect();
     let mut strides = Vec::with_capacity(pairs.len());
     prepare_strides(&prepared, path, map, rows, &pairs, |[a, b], span| {
-        strides.push(g.stride_row_between(span, a, b, sensitivity)?);
+        strides.push(g.stride_row_between(span, a, b, sensitivity, super::Method::Spatial)?);
         Ok(())
     })?;
     let rows: Vec<[f64; 4]> = strides

@@ -183,7 +183,11 @@ pub fn fit_recording<'py>(
     targets: Option<&Bound<'py, PyAny>>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<PyRecordingFitReport> {
-    let kw = Keywords::new("fit_recording", kwargs, &[FIT_KEYWORDS, &gait_keywords()])?;
+    let kw = Keywords::new(
+        "fit_recording",
+        kwargs,
+        &[FIT_KEYWORDS, &PyGaitOptions::keywords_except(&[])],
+    )?;
     let (in_use, options) = recording_fit_setup(py, recording, &kw)?;
     let list = targets_arg(py, targets)?;
     let rec = &in_use.recording;
@@ -214,7 +218,7 @@ pub fn fit_recording_rates<'py>(
     let kw = Keywords::new(
         "fit_recording_rates",
         kwargs,
-        &[FIT_KEYWORDS, &gait_keywords()],
+        &[FIT_KEYWORDS, &PyGaitOptions::keywords_except(&[])],
     )?;
     let (in_use, options) = recording_fit_setup(py, recording, &kw)?;
     let list = targets_arg(py, targets)?;
@@ -249,10 +253,6 @@ const FIT_KEYWORDS: &[&str] = &[
     "strict",
 ];
 
-fn gait_keywords() -> Vec<&'static str> {
-    PyGaitOptions::keywords_except(&[])
-}
-
 /// A recording's fit from a call's keywords: the recording through a `sensor=` file, and the
 /// options (gait, method, bracket, totals, the in-use S to check).
 fn recording_fit_setup(
@@ -275,7 +275,7 @@ fn recording_fit_setup(
 
 /// A recording fit's own options from the call's `method` and `bracket`, the rest the core's
 /// defaults.
-fn fit_options(py: Python<'_>, kw: &Keywords<'_>) -> PyResult<RecordingFitOptions> {
+pub(crate) fn fit_options(py: Python<'_>, kw: &Keywords<'_>) -> PyResult<RecordingFitOptions> {
     let defaults = RecordingFitOptions::default();
     Ok(RecordingFitOptions {
         method: kw.named(py, "method")?.unwrap_or(defaults.method),

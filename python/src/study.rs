@@ -34,13 +34,10 @@ fn study_options(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult
         false => None,
     };
     let sensor: Option<PathBuf> = kw.get("sensor")?;
-    let defaults = RecordingFitOptions::default();
     Ok(StudyOptions {
         fit: RecordingFitOptions {
             gait: PyGaitOptions::of_call(py, &kw)?.core(),
-            method: kw.named(py, "method")?.unwrap_or(defaults.method),
-            bracket: kw.get("bracket")?.unwrap_or(defaults.bracket),
-            ..defaults
+            ..crate::strides::fit_options(py, &kw)?
         },
         map: column_map,
         rate_hz: kw.get("rate_hz")?,

@@ -12,7 +12,9 @@ use gaitcal::compare::{
 use gaitcal::strides::Method;
 
 use crate::Failure;
-use crate::util::{PipelineArgs, check_output, check_plot, print_json, refuse, write, write_plot};
+use crate::util::{
+    PipelineArgs, check_output, check_plot, inputs, print_json, refuse, write, write_plot,
+};
 
 /// Check a recording's strides against a reference: the footfalls of motion capture or floor
 /// markers (a time and a position each). Pairs each stride with the reference stride (two
@@ -87,9 +89,7 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
         "a six-axis recording is read in the units its --format or --map gives, and compare \
          fits nothing",
     )?;
-    let inputs = [file.as_path(), reference.as_path()];
-    let mut all_inputs = inputs.to_vec();
-    all_inputs.extend(a.pipeline.sensor.as_deref());
+    let all_inputs = inputs(&[file.as_path(), reference.as_path()], &a.pipeline, &[]);
     if let Some(out) = &a.csv {
         check_output(out, &all_inputs)?;
     }

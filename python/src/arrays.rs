@@ -126,15 +126,6 @@ pub(crate) fn count(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
     })
 }
 
-/// [`count`], or None.
-pub(crate) fn optional_count(obj: &Bound<'_, PyAny>) -> PyResult<Option<usize>> {
-    if obj.is_none() {
-        Ok(None)
-    } else {
-        count(obj).map(Some)
-    }
-}
-
 /// A float64 numpy array.
 pub(crate) type Array<'py> = Bound<'py, PyArray1<f64>>;
 

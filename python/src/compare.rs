@@ -11,7 +11,8 @@ use pyo3::types::PyDict;
 
 use crate::arrays::to_dict;
 use crate::errors::{IntoPy, warn_all};
-use crate::options::{Keywords, PyGaitOptions};
+use crate::keywords::{Keywords, OptionsClass};
+use crate::options::PyGaitOptions;
 use crate::recording::PyRecording;
 
 /// A recording's strides at `sensitivity` (default 1; 3-D, as `reconstruct_strides` gives them)

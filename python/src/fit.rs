@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::errors::{IntoPy, SensorFileError, fit_failed, warn_all};
-use crate::options::Keywords;
+use crate::keywords::Keywords;
 use crate::sensor::sensor_arg;
 use crate::trial::PyTrial;
 

@@ -7,6 +7,7 @@
 //! |---|---|
 //! | `errors` | the exception hierarchy |
 //! | `arrays` | array-likes in, numpy arrays and dicts out, option strings |
+//! | `keywords`, `options` | keyword arguments, and the options classes they go over |
 //! | `sensor`, `trial`, `fit` | the paper's trials and their in-use fit |
 //! | `recording`, `strides` | six-axis recordings, their strides, stairs and fit |
 //! | `compare` | strides against a reference's footfalls, and the targets they give |
@@ -24,6 +25,7 @@ mod errors;
 mod filter;
 mod fit;
 mod frames;
+mod keywords;
 mod lab;
 mod options;
 mod recording;
@@ -69,6 +71,9 @@ fn _gaitcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<strapdown::PyStrapdown>()?;
     m.add_class::<recording::PyRecording>()?;
     m.add_class::<options::PyGaitOptions>()?;
+    m.add_class::<options::PyRecordingSource>()?;
+    m.add_class::<options::PyFitOptions>()?;
+    m.add_class::<options::PyStreamOptions>()?;
     m.add_function(wrap_pyfunction!(recording::read_recording, m)?)?;
     m.add_function(wrap_pyfunction!(recording::stream_strides, m)?)?;
     m.add_function(wrap_pyfunction!(strides::reconstruct_strides, m)?)?;

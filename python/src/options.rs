@@ -1,113 +1,28 @@
-//! `gaitcal.GaitOptions`, the stride pipeline's options as one frozen object, and [`Keywords`]:
-//! the keyword arguments of the recording functions, each of which takes a `GaitOptions` as
-//! `options=` and its fields as keyword arguments (sugar over it, as tokenizers' `Truncation`
-//! over `enable_truncation`'s keywords).
+//! The options classes, each a frozen object over one of the core's options structs:
+//! `gaitcal.GaitOptions` (the stride pipeline), `gaitcal.RecordingSource` (how a file's columns
+//! and rate are read), `gaitcal.FitOptions` (a recording's fit) and `gaitcal.StreamOptions`
+//! (a recording read in chunks). A function takes each as one keyword argument (`options=`,
+//! `source=`, `fit_options=`, `stream_options=`) and its fields as keyword arguments over it.
 //!
-//! Every default is the core's ([`gaitcal::strides::GaitOptions::default`]): a keyword not given
-//! keeps the `options=` object's value, and that object keeps the core's.
+//! Every default is the core's ([`GaitOptions::default`], [`RecordingSource::default`],
+//! [`RecordingFitOptions::default`], [`StreamOptions::default`]): a keyword not given keeps the
+//! object's value, and the object keeps the core's.
 
+use gaitcal::recording::{ColumnMap, Format, RecordingSource};
 use gaitcal::strapdown::Drift;
-use gaitcal::strides::{GaitOptions, ScaledAxes, StanceConfig};
-use pyo3::conversion::FromPyObjectOwned;
-use pyo3::exceptions::PyTypeError;
+use gaitcal::strides::{
+    GaitOptions, Method, RecordingFitOptions, ScaledAxes, StanceConfig, StreamOptions,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::arrays::parse;
 use crate::errors::IntoPy;
-
-/// The keyword arguments one function was called with, each checked against the names it takes.
-pub(crate) struct Keywords<'py> {
-    function: &'static str,
-    given: Option<Bound<'py, PyDict>>,
-}
-
-impl<'py> Keywords<'py> {
-    /// `function`'s keyword arguments; a name outside `accepted` is refused as Python refuses an
-    /// unexpected keyword argument (`TypeError`), with the names there are.
-    pub(crate) fn new(
-        function: &'static str,
-        given: Option<&Bound<'py, PyDict>>,
-        accepted: &[&[&str]],
-    ) -> PyResult<Self> {
-        if let Some(d) = given {
-            for key in d.keys() {
-                let key: String = key.extract()?;
-                if !accepted.iter().any(|names| names.contains(&key.as_str())) {
-                    let names: Vec<&str> = accepted.concat();
-                    return Err(PyTypeError::new_err(format!(
-                        "{function}() got an unexpected keyword argument '{key}': it takes {}",
-                        names.join(", ")
-                    )));
-                }
-            }
-        }
-        Ok(Self {
-            function,
-            given: given.cloned(),
-        })
-    }
-
-    /// The value given for `key`, None when it was not given or given as None.
-    pub(crate) fn value(&self, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
-        match &self.given {
-            Some(d) => Ok(d.get_item(key)?.filter(|v| !v.is_none())),
-            None => Ok(None),
-        }
-    }
-
-    /// The value given for `key` as a `T`; a value of the wrong type names the argument.
-    pub(crate) fn get<T: FromPyObjectOwned<'py>>(&self, key: &str) -> PyResult<Option<T>> {
-        self.value(key)?
-            .map(|v| v.extract::<T>().map_err(|e| self.wrong(key, e.into())))
-            .transpose()
-    }
-
-    /// Whether `key` was given at all, None included: a field that None sets (`replace`).
-    pub(crate) fn has(&self, key: &str) -> PyResult<bool> {
-        match &self.given {
-            Some(d) => d.contains(key),
-            None => Ok(false),
-        }
-    }
-
-    /// A count (an int, numpy's too), None when not given.
-    pub(crate) fn count(&self, key: &str) -> PyResult<Option<usize>> {
-        self.value(key)?
-            .map(|v| crate::arrays::count(&v).map_err(|e| self.wrong(key, e)))
-            .transpose()
-    }
-
-    /// A named option's value (`method="ekf"`), parsed by the core's `FromStr`.
-    pub(crate) fn named<T: std::str::FromStr<Err = gaitcal::Error>>(
-        &self,
-        py: Python<'_>,
-        key: &str,
-    ) -> PyResult<Option<T>> {
-        self.get::<String>(key)?.map(|s| parse(py, &s)).transpose()
-    }
-
-    /// A value's error naming the argument: a `TypeError` for a value of the wrong type, the
-    /// value's own error (a `ParameterError` for a negative count) otherwise.
-    fn wrong(&self, key: &str, e: PyErr) -> PyErr {
-        Python::attach(|py| {
-            if e.is_instance_of::<PyTypeError>(py) {
-                PyTypeError::new_err(format!(
-                    "{}() argument '{key}': {}",
-                    self.function,
-                    e.value(py)
-                ))
-            } else {
-                e
-            }
-        })
-    }
-}
+use crate::keywords::{Keywords, OptionsClass, options_class};
 
 /// The stride pipeline's options (`reconstruct_strides`, `fit_recording`, `stream_strides`,
-/// `stream_fit`, `fit_study` and `gaitcal.dask` take them as `options=`, or field by field as
-/// keyword arguments): frozen, compared by value, and picklable, so that one object travels to
-/// a cluster's workers.
+/// `stream_fit`, `fit_study`, `compare` and `gaitcal.dask` take them as `options=`, or field by
+/// field as keyword arguments): frozen, compared by value, and picklable, so that one object
+/// travels to a cluster's workers.
 #[pyclass(module = "gaitcal", name = "GaitOptions", frozen, eq)]
 #[derive(Clone, PartialEq)]
 pub(crate) struct PyGaitOptions {
@@ -142,107 +57,42 @@ impl Default for PyGaitOptions {
     }
 }
 
-impl PyGaitOptions {
-    /// The keyword arguments that are this object's fields.
-    pub(crate) const KEYWORDS: &'static [&'static str] = &[
-        "cutoff_hz",
-        "stance_dps",
-        "detector",
-        "axes",
-        "tilt_correction",
-        "impact_step",
-        "drift",
-        "rhythm",
-        "allow_missed_stances",
-        "g0",
-    ];
+impl OptionsClass for PyGaitOptions {
+    const NAME: &'static str = "GaitOptions";
+    const ARGUMENT: &'static str = "options";
+    const KEYWORDS: &'static [&'static str] = Self::FIELDS;
 
-    /// `options=` (or the defaults) with the fields given as keyword arguments replaced,
-    /// checked as the core checks them.
-    pub(crate) fn from_keywords(
-        py: Python<'_>,
-        kw: &Keywords<'_>,
-        base: Option<&Self>,
-    ) -> PyResult<Self> {
-        let mut o = base.cloned().unwrap_or_default();
+    fn set(&mut self, py: Python<'_>, kw: &Keywords<'_>) -> PyResult<()> {
         // The optional fields: given, even as None, they replace the base's.
         if kw.has("cutoff_hz")? {
-            o.cutoff_hz = kw.get("cutoff_hz")?;
+            self.cutoff_hz = kw.get("cutoff_hz")?;
         }
         if kw.has("stance_dps")? {
-            o.stance_dps = kw.get("stance_dps")?;
+            self.stance_dps = kw.get("stance_dps")?;
         }
         if kw.has("axes")? {
-            o.axes = kw.named(py, "axes")?;
+            self.axes = kw.named(py, "axes")?;
         }
         if let Some(v) = kw.named(py, "detector")? {
-            o.detector = v;
+            self.detector = v;
         }
         if let Some(v) = kw.named(py, "drift")? {
-            o.drift = v;
+            self.drift = v;
         }
         for (key, field) in [
-            ("tilt_correction", &mut o.tilt_correction),
-            ("impact_step", &mut o.impact_step),
-            ("rhythm", &mut o.rhythm),
-            ("allow_missed_stances", &mut o.allow_missed_stances),
+            ("tilt_correction", &mut self.tilt_correction),
+            ("impact_step", &mut self.impact_step),
+            ("rhythm", &mut self.rhythm),
+            ("allow_missed_stances", &mut self.allow_missed_stances),
         ] {
             if let Some(v) = kw.get(key)? {
                 *field = v;
             }
         }
         if let Some(v) = kw.get("g0")? {
-            o.g0 = v;
+            self.g0 = v;
         }
-        o.core().validate().py(py)?;
-        Ok(o)
-    }
-
-    /// The core's options: the one rule by which these fields become the pipeline's.
-    pub(crate) fn core(&self) -> GaitOptions {
-        GaitOptions {
-            cutoff_hz: self.cutoff_hz,
-            stance: self.detector.with(self.stance_dps, self.rhythm),
-            allow_missed_stances: self.allow_missed_stances,
-            scaled_axes: self.axes.unwrap_or_default(),
-            tilt_correction: self.tilt_correction,
-            impact_step: self.impact_step,
-            drift: self.drift,
-            g0: self.g0,
-            ..GaitOptions::default()
-        }
-    }
-
-    /// The axes given, None when left to a sensor file (or the pitch axis).
-    pub(crate) fn axes(&self) -> Option<ScaledAxes> {
-        self.axes
-    }
-
-    /// The gait options of a call: its `options=` (a `GaitOptions`) with the fields given as
-    /// keyword arguments over it.
-    pub(crate) fn of_call(py: Python<'_>, kw: &Keywords<'_>) -> PyResult<Self> {
-        let base = match kw.value("options")? {
-            Some(o) => Some(o.cast::<Self>().map(|b| b.get().clone()).map_err(|_| {
-                PyTypeError::new_err(format!(
-                    "{}() argument 'options': a gaitcal.GaitOptions, not {}",
-                    kw.function,
-                    o.get_type()
-                        .name()
-                        .map(|n| n.to_string())
-                        .unwrap_or_default()
-                ))
-            })?),
-            None => None,
-        };
-        Self::from_keywords(py, kw, base.as_ref())
-    }
-
-    /// The gait keywords without those named: what a function takes that some fields do not
-    /// apply to.
-    pub(crate) fn keywords_except(skip: &[&str]) -> Vec<&'static str> {
-        let mut names = vec!["options"];
-        names.extend(Self::KEYWORDS.iter().filter(|k| !skip.contains(k)));
-        names
+        self.core().validate().py(py)
     }
 
     fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -261,92 +111,207 @@ impl PyGaitOptions {
     }
 }
 
-#[pymethods]
 impl PyGaitOptions {
-    /// The options, every field keyword-only: `cutoff_hz` (a low-pass of all six channels, Hz;
-    /// None for none), `stance_dps` (the detector's gyroscope threshold, deg/s), `detector`
-    /// ("shoe" or "gyro"), `axes` ("pitch" or "all"; None: a sensor file's, else the pitch
-    /// axis), `tilt_correction`, `impact_step`, `drift` ("linear" or "none"), `rhythm`,
-    /// `allow_missed_stances` and `g0` (m/s²). A field not given has the core's default.
-    #[new]
-    #[pyo3(signature = (**fields))]
-    fn new(py: Python<'_>, fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let kw = Keywords::new("GaitOptions", fields, &[Self::KEYWORDS])?;
-        Self::from_keywords(py, &kw, None)
-    }
-
-    /// The names of the fields (the keyword arguments that the recording functions take for
-    /// them).
-    #[classattr]
-    fn keywords() -> Vec<&'static str> {
-        Self::KEYWORDS.to_vec()
-    }
-
-    /// A copy with the fields given replaced.
-    #[pyo3(signature = (**fields))]
-    fn replace(&self, py: Python<'_>, fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let kw = Keywords::new("replace", fields, &[Self::KEYWORDS])?;
-        Self::from_keywords(py, &kw, Some(self))
-    }
-
-    /// The fields as a dict (what `GaitOptions(**d)` takes back).
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        self.fields(py)
-    }
-
-    #[getter]
-    fn cutoff_hz(&self) -> Option<f64> {
-        self.cutoff_hz
-    }
-    #[getter]
-    fn stance_dps(&self) -> Option<f64> {
-        self.stance_dps
-    }
-    #[getter]
-    fn detector(&self) -> String {
-        self.detector.detector.to_string()
-    }
-    #[getter(axes)]
-    fn axes_name(&self) -> Option<String> {
-        self.axes.map(|a| a.to_string())
-    }
-    #[getter]
-    fn tilt_correction(&self) -> bool {
-        self.tilt_correction
-    }
-    #[getter]
-    fn impact_step(&self) -> bool {
-        self.impact_step
-    }
-    #[getter]
-    fn drift(&self) -> String {
-        self.drift.to_string()
-    }
-    #[getter]
-    fn rhythm(&self) -> bool {
-        self.rhythm
-    }
-    #[getter]
-    fn allow_missed_stances(&self) -> bool {
-        self.allow_missed_stances
-    }
-    #[getter]
-    fn g0(&self) -> f64 {
-        self.g0
-    }
-
-    /// Pickled as its fields: `functools.partial(GaitOptions, **fields)`.
-    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, ())> {
-        let partial = py.import("functools")?.getattr("partial")?;
-        let cls = py.get_type::<Self>();
-        Ok((partial.call((cls,), Some(&self.fields(py)?))?, ()))
-    }
-
-    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        let mut parts = Vec::new();
-        for (k, v) in self.fields(py)?.iter() {
-            parts.push(format!("{}={}", k.str()?, v.repr()?));
+    /// The core's options: the one rule by which these fields become the pipeline's.
+    pub(crate) fn core(&self) -> GaitOptions {
+        GaitOptions {
+            cutoff_hz: self.cutoff_hz,
+            stance: self.detector.with(self.stance_dps, self.rhythm),
+            allow_missed_stances: self.allow_missed_stances,
+            scaled_axes: self.axes.unwrap_or_default(),
+            tilt_correction: self.tilt_correction,
+            impact_step: self.impact_step,
+            drift: self.drift,
+            g0: self.g0,
+            ..GaitOptions::default()
         }
-        Ok(format!("GaitOptions({})", parts.join(", ")))
+    }
+
+    /// The axes given, None when left to a sensor file (or the pitch axis).
+    pub(crate) fn axes_given(&self) -> Option<ScaledAxes> {
+        self.axes
     }
 }
+
+options_class!(PyGaitOptions: cutoff_hz, stance_dps, detector, axes, tilt_correction,
+    impact_step, drift, rhythm, allow_missed_stances, g0);
+
+/// How a six-axis recording's file is read (`read_recording`, `stream_strides`, `stream_fit`
+/// and `fit_study` take it as `source=`, or field by field): `format` (None: the project's
+/// schema; for a study, each row's own), `map` entries (QUANTITY=COLUMN[:UNIT[:SCALE]]) over
+/// the format's, `header_rows` (None: the format's) and `rate_hz`, which replaces the time
+/// column.
+#[pyclass(module = "gaitcal", name = "RecordingSource", frozen, eq)]
+#[derive(Clone, PartialEq, Default)]
+pub(crate) struct PyRecordingSource {
+    format: Option<Format>,
+    map: Vec<String>,
+    header_rows: Option<usize>,
+    rate_hz: Option<f64>,
+}
+
+impl OptionsClass for PyRecordingSource {
+    const NAME: &'static str = "RecordingSource";
+    const ARGUMENT: &'static str = "source";
+    const KEYWORDS: &'static [&'static str] = Self::FIELDS;
+
+    fn set(&mut self, py: Python<'_>, kw: &Keywords<'_>) -> PyResult<()> {
+        if kw.has("format")? {
+            self.format = kw.named(py, "format")?;
+        }
+        if kw.has("map")? {
+            self.map = kw.get("map")?.unwrap_or_default();
+        }
+        if kw.has("header_rows")? {
+            self.header_rows = kw.count("header_rows")?;
+        }
+        if kw.has("rate_hz")? {
+            self.rate_hz = kw.get("rate_hz")?;
+        }
+        self.core().column_map().py(py).map(|_| ())
+    }
+
+    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("format", self.format.map(|f| f.to_string()))?;
+        d.set_item("map", self.map.clone())?;
+        d.set_item("header_rows", self.header_rows)?;
+        d.set_item("rate_hz", self.rate_hz)?;
+        Ok(d)
+    }
+}
+
+impl PyRecordingSource {
+    /// The core's source: the format given, else the core's default format.
+    pub(crate) fn core(&self) -> RecordingSource {
+        RecordingSource {
+            format: Some(self.format.unwrap_or_default()),
+            maps: self.map.clone(),
+            header_rows: self.header_rows,
+            rate_hz: self.rate_hz,
+        }
+    }
+
+    /// The column map of a study's rows that name no format, when a format or a map was given.
+    pub(crate) fn study_map(&self, py: Python<'_>) -> PyResult<Option<ColumnMap>> {
+        match self.format.is_some() || !self.map.is_empty() || self.header_rows.is_some() {
+            true => self.core().column_map().py(py).map(Some),
+            false => Ok(None),
+        }
+    }
+
+    /// The rate given, None for the file's time column.
+    pub(crate) fn rate_given(&self) -> Option<f64> {
+        self.rate_hz
+    }
+}
+
+options_class!(PyRecordingSource: format, map, header_rows, rate_hz);
+
+/// A recording's fit (`fit_recording`, `fit_recording_rates`, `stream_fit` and `fit_study` take
+/// it as `fit_options=`, or field by field): `method` ("3d", "2d" or "ekf"), `bracket` (lo, hi)
+/// of S, and the whole-recording targets `total_height` and `total_distance` (m), added to the
+/// targets given (a recording read whole only).
+#[pyclass(module = "gaitcal", name = "FitOptions", frozen, eq)]
+#[derive(Clone, PartialEq)]
+pub(crate) struct PyFitOptions {
+    method: Method,
+    bracket: (f64, f64),
+    total_height: Option<f64>,
+    total_distance: Option<f64>,
+}
+
+impl Default for PyFitOptions {
+    fn default() -> Self {
+        let core = RecordingFitOptions::default();
+        Self {
+            method: core.method,
+            bracket: core.bracket,
+            total_height: core.total_height_m,
+            total_distance: core.total_distance_m,
+        }
+    }
+}
+
+impl OptionsClass for PyFitOptions {
+    const NAME: &'static str = "FitOptions";
+    const ARGUMENT: &'static str = "fit_options";
+    const KEYWORDS: &'static [&'static str] = Self::FIELDS;
+
+    fn set(&mut self, py: Python<'_>, kw: &Keywords<'_>) -> PyResult<()> {
+        if let Some(v) = kw.named(py, "method")? {
+            self.method = v;
+        }
+        if let Some(v) = kw.get("bracket")? {
+            self.bracket = v;
+        }
+        if kw.has("total_height")? {
+            self.total_height = kw.get("total_height")?;
+        }
+        if kw.has("total_distance")? {
+            self.total_distance = kw.get("total_distance")?;
+        }
+        self.over(GaitOptions::default()).validate().py(py)
+    }
+
+    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("method", self.method.to_string())?;
+        d.set_item("bracket", self.bracket)?;
+        d.set_item("total_height", self.total_height)?;
+        d.set_item("total_distance", self.total_distance)?;
+        Ok(d)
+    }
+}
+
+impl PyFitOptions {
+    /// The core's options of a fit through the stride pipeline `gait`.
+    pub(crate) fn over(&self, gait: GaitOptions) -> RecordingFitOptions {
+        RecordingFitOptions {
+            gait,
+            method: self.method,
+            bracket: self.bracket,
+            total_height_m: self.total_height,
+            total_distance_m: self.total_distance,
+            ..RecordingFitOptions::default()
+        }
+    }
+}
+
+options_class!(PyFitOptions: method, bracket, total_height, total_distance);
+
+/// How a recording too long to read whole is read (`stream_strides` and `stream_fit` take it
+/// as `stream_options=`, or its field as a keyword): `chunk_samples` at a time.
+#[pyclass(module = "gaitcal", name = "StreamOptions", frozen, eq)]
+#[derive(Clone, PartialEq, Default)]
+pub(crate) struct PyStreamOptions {
+    core: StreamOptions,
+}
+
+impl OptionsClass for PyStreamOptions {
+    const NAME: &'static str = "StreamOptions";
+    const ARGUMENT: &'static str = "stream_options";
+    const KEYWORDS: &'static [&'static str] = Self::FIELDS;
+
+    fn set(&mut self, py: Python<'_>, kw: &Keywords<'_>) -> PyResult<()> {
+        if let Some(v) = kw.count("chunk_samples")? {
+            self.core.chunk_samples = v;
+        }
+        self.core.validate().py(py)
+    }
+
+    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("chunk_samples", self.core.chunk_samples)?;
+        Ok(d)
+    }
+}
+
+impl PyStreamOptions {
+    /// The samples read at a time.
+    pub(crate) fn chunk(&self) -> usize {
+        self.core.chunk_samples
+    }
+}
+
+options_class!(PyStreamOptions: chunk_samples);

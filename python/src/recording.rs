@@ -7,9 +7,10 @@ use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::arrays::{array3, columns3, owned_floats, parse};
+use crate::arrays::{array3, columns3, owned_floats};
 use crate::errors::{IntoPy, ParameterError};
-use crate::options::{Keywords, PyGaitOptions};
+use crate::keywords::{Keywords, OptionsClass};
+use crate::options::{PyGaitOptions, PyRecordingSource, PyStreamOptions};
 use crate::trial::PyTrial;
 
 /// A six-axis recording in SI units (gyroscope rad/s, accelerometer m/s²), sensor frame x
@@ -202,65 +203,32 @@ impl PyRecording {
     }
 }
 
-/// Reads a six-axis recording: `format` is "six-axis" (the project's schema), "gaitmap-left",
-/// "gaitmap-right", "imucal" or "pyshoe"; `map` entries (QUANTITY=COLUMN[:UNIT[:SCALE]], e.g.
-/// "gyro_y=gyr_y:dps:-1") replace or add columns; `rate_hz` replaces the time column.
+/// Reads a six-axis recording: `format` is "six-axis" (the project's schema, the default),
+/// "gaitmap-left", "gaitmap-right", "imucal" or "pyshoe"; `map` entries
+/// (QUANTITY=COLUMN[:UNIT[:SCALE]], e.g. "gyro_y=gyr_y:dps:-1") replace or add columns;
+/// `rate_hz` replaces the time column; or all of them as one `source=`
+/// (a `gaitcal.RecordingSource`), the fields given over it.
 #[pyfunction]
-#[pyo3(signature = (path, format = "six-axis", map = None, rate_hz = None, header_rows = None))]
+#[pyo3(signature = (path, **kwargs))]
 pub(crate) fn read_recording(
     py: Python<'_>,
     path: PathBuf,
-    format: &str,
-    map: Option<Vec<String>>,
-    rate_hz: Option<f64>,
-    #[pyo3(from_py_with = crate::arrays::optional_count)] header_rows: Option<usize>,
+    kwargs: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyRecording> {
-    let m = column_map(py, format, map, header_rows)?;
-    let inner = py
-        .detach(|| gaitcal::recording::read_recording(&path, &m, rate_hz))
-        .py(py)?;
+    let accepted = PyRecordingSource::keywords_except(&[]);
+    let kw = Keywords::new("read_recording", kwargs, &[&accepted])?;
+    let source = PyRecordingSource::of_call(py, &kw)?.core();
+    let m = source.column_map().py(py)?;
+    let inner = py.detach(|| source.read(&path)).py(py)?;
     Ok(PyRecording {
         inner,
         columns: Some(m.describe()),
     })
 }
 
-/// The keyword arguments that say how a file's columns are read.
-pub(crate) const SOURCE_KEYWORDS: &[&str] = &["format", "map", "rate_hz", "header_rows"];
-
-/// A file's column map and rate from a call's `format` (the project's schema unless given),
-/// `map`, `header_rows` and `rate_hz`, as `read_recording` takes them.
-pub(crate) fn recording_source(
-    py: Python<'_>,
-    kw: &Keywords<'_>,
-) -> PyResult<(gaitcal::recording::ColumnMap, Option<f64>)> {
-    let format: Option<String> = kw.get("format")?;
-    let map = kw.get("map")?;
-    let m = column_map(
-        py,
-        format.as_deref().unwrap_or("six-axis"),
-        map,
-        kw.count("header_rows")?,
-    )?;
-    Ok((m, kw.get("rate_hz")?))
-}
-
-pub(crate) fn column_map(
-    py: Python<'_>,
-    format: &str,
-    map: Option<Vec<String>>,
-    header_rows: Option<usize>,
-) -> PyResult<gaitcal::recording::ColumnMap> {
-    let source = gaitcal::recording::RecordingSource {
-        format: Some(parse(py, format)?),
-        maps: map.unwrap_or_default(),
-        header_rows,
-    };
-    source.column_map().py(py)
-}
-
 /// The strides of a six-axis recording too long to read whole, read `chunk_samples` at a time
-/// (524,288 by default) in memory bounded by the chunk: the same stances, gyroscope offset and strides as
+/// (524,288 by default; or `stream_options=`, a `gaitcal.StreamOptions`), its file read as
+/// `read_recording` reads it (`source=` or its fields), in memory bounded by the chunk: the same stances, gyroscope offset and strides as
 /// `reconstruct_strides(read_recording(...))` at S = 1 (bit for bit with `rate_hz` given; else
 /// the rate is the first chunk's time column's). A dict (the CLI's `gaitcal strides --json`);
 /// every warning is also issued as a `GaitcalWarning`.
@@ -275,15 +243,18 @@ pub(crate) fn stream_strides<'py>(
     let kw = Keywords::new(
         "stream_strides",
         kwargs,
-        &[&["chunk_samples"], SOURCE_KEYWORDS, &gait],
+        &[
+            &PyStreamOptions::keywords_except(&[]),
+            &PyRecordingSource::keywords_except(&[]),
+            &gait,
+        ],
     )?;
-    let (m, rate_hz) = recording_source(py, &kw)?;
+    let source = PyRecordingSource::of_call(py, &kw)?.core();
+    let m = source.column_map().py(py)?;
     let options = PyGaitOptions::of_call(py, &kw)?.core();
-    let chunk = kw
-        .count("chunk_samples")?
-        .unwrap_or(gaitcal::strides::DEFAULT_CHUNK_SAMPLES);
+    let chunk = PyStreamOptions::of_call(py, &kw)?.chunk();
     let report = py
-        .detach(|| gaitcal::strides::stream_strides(&path, &m, rate_hz, &options, chunk))
+        .detach(|| gaitcal::strides::stream_strides(&path, &m, source.rate_hz, &options, chunk))
         .py(py)?;
     crate::errors::warn_all(py, &report.warnings)?;
     crate::arrays::to_dict(py, &report)

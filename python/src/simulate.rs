@@ -9,7 +9,7 @@ use pyo3::types::PyDict;
 
 use crate::arrays::{array, to_dict};
 use crate::errors::IntoPy;
-use crate::options::Keywords;
+use crate::keywords::Keywords;
 use crate::recording::PyRecording;
 use crate::trial::PyTrial;
 

@@ -6,8 +6,8 @@ use std::path::PathBuf;
 
 use gaitcal::stairs::{RecordingStairsReport, StairGeometry, climb_recording};
 use gaitcal::strides::{
-    DEFAULT_CHUNK_SAMPLES, RecordingFit, RecordingFitOptions, WindowTarget, calibrate_recording,
-    read_targets, target_of_fields,
+    RecordingFit, RecordingFitOptions, WindowTarget, calibrate_recording, read_targets,
+    target_of_fields,
 };
 use gaitcal::study::ImuFile;
 use pyo3::exceptions::PyTypeError;
@@ -16,8 +16,9 @@ use pyo3::types::PyDict;
 
 use crate::arrays::to_dict;
 use crate::errors::{IntoPy, ParameterError, fit_failed, warn_all};
-use crate::options::{Keywords, PyGaitOptions};
-use crate::recording::{PyRecording, SOURCE_KEYWORDS, recording_source};
+use crate::keywords::{Keywords, OptionsClass};
+use crate::options::{PyFitOptions, PyGaitOptions, PyRecordingSource, PyStreamOptions};
+use crate::recording::PyRecording;
 
 /// What a `sensor=` file (gaitcal.imu6.v1 or v2) makes of a recording: the recording through
 /// its Ferraris part, and the sensitivity and axes to reconstruct at (its in-use S, else the
@@ -80,7 +81,13 @@ pub fn reconstruct_strides(
     let own = ["sensor", "rise_m", "risers", "correct_accel", "method"];
     let kw = Keywords::new("reconstruct_strides", kwargs, &[&own, &gait])?;
     let gait = PyGaitOptions::of_call(py, &kw)?;
-    let in_use = InUse::of(py, recording, kw.get("sensor")?, sensitivity, gait.axes())?;
+    let in_use = InUse::of(
+        py,
+        recording,
+        kw.get("sensor")?,
+        sensitivity,
+        gait.axes_given(),
+    )?;
     let mut options = gait.core();
     options.scaled_axes = in_use.axes;
     let sensitivity = in_use.sensitivity;
@@ -186,7 +193,11 @@ pub fn fit_recording<'py>(
     let kw = Keywords::new(
         "fit_recording",
         kwargs,
-        &[FIT_KEYWORDS, &PyGaitOptions::keywords_except(&[])],
+        &[
+            FIT_KEYWORDS,
+            &PyFitOptions::keywords_except(&[]),
+            &PyGaitOptions::keywords_except(&[]),
+        ],
     )?;
     let (in_use, options) = recording_fit_setup(py, recording, &kw)?;
     let list = targets_arg(py, targets)?;
@@ -218,7 +229,11 @@ pub fn fit_recording_rates<'py>(
     let kw = Keywords::new(
         "fit_recording_rates",
         kwargs,
-        &[FIT_KEYWORDS, &PyGaitOptions::keywords_except(&[])],
+        &[
+            FIT_KEYWORDS,
+            &PyFitOptions::keywords_except(&[]),
+            &PyGaitOptions::keywords_except(&[]),
+        ],
     )?;
     let (in_use, options) = recording_fit_setup(py, recording, &kw)?;
     let list = targets_arg(py, targets)?;
@@ -243,15 +258,8 @@ pub fn fit_recording_rates<'py>(
     Ok(d)
 }
 
-/// The keywords of a recording's fit, besides the gait options.
-const FIT_KEYWORDS: &[&str] = &[
-    "total_height",
-    "total_distance",
-    "sensor",
-    "method",
-    "bracket",
-    "strict",
-];
+/// The keywords of a recording's fit, besides the fit's and the gait's options.
+const FIT_KEYWORDS: &[&str] = &["sensor", "strict"];
 
 /// A recording's fit from a call's keywords: the recording through a `sensor=` file, and the
 /// options (gait, method, bracket, totals, the in-use S to check).
@@ -261,27 +269,13 @@ fn recording_fit_setup(
     kw: &Keywords<'_>,
 ) -> PyResult<(InUse, RecordingFitOptions)> {
     let gait = PyGaitOptions::of_call(py, kw)?;
-    let in_use = InUse::of(py, recording, kw.get("sensor")?, None, gait.axes())?;
+    let in_use = InUse::of(py, recording, kw.get("sensor")?, None, gait.axes_given())?;
     let mut options = RecordingFitOptions {
-        gait: gait.core(),
-        total_height_m: kw.get("total_height")?,
-        total_distance_m: kw.get("total_distance")?,
         in_use_sensitivity: in_use.source.is_some().then_some(in_use.sensitivity),
-        ..fit_options(py, kw)?
+        ..PyFitOptions::of_call(py, kw)?.over(gait.core())
     };
     options.gait.scaled_axes = in_use.axes;
     Ok((in_use, options))
-}
-
-/// A recording fit's own options from the call's `method` and `bracket`, the rest the core's
-/// defaults.
-pub(crate) fn fit_options(py: Python<'_>, kw: &Keywords<'_>) -> PyResult<RecordingFitOptions> {
-    let defaults = RecordingFitOptions::default();
-    Ok(RecordingFitOptions {
-        method: kw.named(py, "method")?.unwrap_or(defaults.method),
-        bracket: kw.get("bracket")?.unwrap_or(defaults.bracket),
-        ..defaults
-    })
 }
 
 /// A recording's fit as its report, its warnings issued; with `strict`, a fit that did not
@@ -307,16 +301,23 @@ pub fn stream_fit<'py>(
     targets: &Bound<'py, PyAny>,
     kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<PyRecordingFitReport> {
-    let own = ["chunk_samples", "method", "bracket", "strict"];
-    let gait = PyGaitOptions::keywords_except(&[]);
-    let kw = Keywords::new("stream_fit", kwargs, &[&own, SOURCE_KEYWORDS, &gait])?;
-    let (m, rate_hz) = recording_source(py, &kw)?;
-    let options = RecordingFitOptions {
-        gait: PyGaitOptions::of_call(py, &kw)?.core(),
-        ..fit_options(py, &kw)?
-    };
+    let kw = Keywords::new(
+        "stream_fit",
+        kwargs,
+        &[
+            &["strict"],
+            &PyStreamOptions::keywords_except(&[]),
+            &PyRecordingSource::keywords_except(&[]),
+            &PyFitOptions::keywords_except(&["total_height", "total_distance"]),
+            &PyGaitOptions::keywords_except(&[]),
+        ],
+    )?;
+    let source = PyRecordingSource::of_call(py, &kw)?.core();
+    let m = source.column_map().py(py)?;
+    let options = PyFitOptions::of_call(py, &kw)?.over(PyGaitOptions::of_call(py, &kw)?.core());
     let list = targets_arg(py, Some(targets))?;
-    let chunk = kw.count("chunk_samples")?.unwrap_or(DEFAULT_CHUNK_SAMPLES);
+    let chunk = PyStreamOptions::of_call(py, &kw)?.chunk();
+    let rate_hz = source.rate_hz;
     let fit = py
         .detach(|| gaitcal::strides::stream_fit(&path, &m, rate_hz, &list, &options, chunk))
         .py(py)?;

@@ -3,7 +3,6 @@
 
 use std::path::PathBuf;
 
-use gaitcal::strides::RecordingFitOptions;
 use gaitcal::study::{
     ImuFile, RecordingRow, RowErrors, RowPlan, STUDY_COLUMNS, StudyFit, StudyOptions, StudyRow,
     assemble, evaluate_row, fit_row, fit_study as core_fit_study, plan, prepare, read_study,
@@ -13,12 +12,12 @@ use pyo3::types::{PyDict, PyList};
 
 use crate::arrays::to_dict;
 use crate::errors::{IntoPy, ParameterError, fit_failed, warn_all};
-use crate::options::{Keywords, PyGaitOptions};
-use crate::recording::{SOURCE_KEYWORDS, recording_source};
+use crate::keywords::{Keywords, OptionsClass};
+use crate::options::{PyFitOptions, PyGaitOptions, PyRecordingSource};
 
 /// `fit_study`'s own keyword arguments (and the Dask study's), besides the recordings' source
 /// and the gait options.
-const OPTIONS: [&str; 5] = ["method", "bracket", "rates", "min_converged", "sensor"];
+const OPTIONS: [&str; 3] = ["rates", "min_converged", "sensor"];
 
 fn refuse(message: String) -> PyErr {
     ParameterError::new_err(message)
@@ -26,21 +25,22 @@ fn refuse(message: String) -> PyErr {
 
 /// The study's options from the keyword arguments, each named when wrong.
 fn study_options(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<StudyOptions> {
-    let gait = PyGaitOptions::keywords_except(&[]);
-    let kw = Keywords::new("fit_study", kwargs, &[&OPTIONS, SOURCE_KEYWORDS, &gait])?;
-    let given = |k: &str| kw.value(k).map(|v| v.is_some());
-    let column_map = match given("format")? || given("map")? {
-        true => Some(recording_source(py, &kw)?.0),
-        false => None,
-    };
+    let kw = Keywords::new(
+        "fit_study",
+        kwargs,
+        &[
+            &OPTIONS,
+            &PyRecordingSource::keywords_except(&[]),
+            &PyFitOptions::keywords_except(&["total_height", "total_distance"]),
+            &PyGaitOptions::keywords_except(&[]),
+        ],
+    )?;
+    let source = PyRecordingSource::of_call(py, &kw)?;
     let sensor: Option<PathBuf> = kw.get("sensor")?;
     Ok(StudyOptions {
-        fit: RecordingFitOptions {
-            gait: PyGaitOptions::of_call(py, &kw)?.core(),
-            ..crate::strides::fit_options(py, &kw)?
-        },
-        map: column_map,
-        rate_hz: kw.get("rate_hz")?,
+        fit: PyFitOptions::of_call(py, &kw)?.over(PyGaitOptions::of_call(py, &kw)?.core()),
+        map: source.study_map(py)?,
+        rate_hz: source.rate_given(),
         calibration: sensor
             .map(|p| py.detach(|| ImuFile::read(&p)))
             .transpose()

@@ -11,7 +11,7 @@ use pyo3::types::PyDict;
 
 use crate::arrays::{array, owned_floats, to_dict};
 use crate::errors::IntoPy;
-use crate::options::Keywords;
+use crate::keywords::Keywords;
 use crate::sensor::{PySensor, sensor_arg};
 
 /// One recording: the sagittal gyroscope, two accelerometer axes, optionally the temperature.

@@ -64,10 +64,17 @@ def test_a_study_of_recordings_equals_serial_calls_and_a_broken_file_is_a_row(cl
     np.testing.assert_array_equal(first["dx_m"].to_numpy(), serial["dx_m"].to_numpy())
     assert (first["sensitivity"] == good.iloc[0]["sensitivity"]).all()
     assert not list(out.rglob("*.tmp"))
-    # The same options as one object, sent to every task, give the same rows.
-    again = gaitcal.dask.fit_recordings(files[:2], read={"format": "pyshoe"},
-                                        options=gaitcal.GaitOptions(axes="all"), client=client)
+    # The same options as objects, sent to every task, give the same rows.
+    again = gaitcal.dask.fit_recordings(files[:2], read=gaitcal.RecordingSource(format="pyshoe"),
+                                        fit=gaitcal.FitOptions(), options=gaitcal.GaitOptions(axes="all"),
+                                        client=client)
     assert list(again["sensitivity"]) == list(table["sensitivity"][:2])
+    # And a FitOptions is read: the sagittal method fits another S.
+    sagittal = gaitcal.dask.fit_recordings(files[:1], read=gaitcal.RecordingSource(format="pyshoe"),
+                                           fit=gaitcal.FitOptions(method="2d"), client=client)
+    serial = gaitcal.fit_recording(gaitcal.read_recording(files[0], format="pyshoe"),
+                                   str(files[0]).replace(".csv", "_targets.csv"), method="2d", strict=False)
+    assert sagittal["sensitivity"][0] == serial.sensitivity != table["sensitivity"][0]
 
 
 def test_a_study_of_trials_equals_serial_fits(client, tmp_path):

@@ -1,6 +1,7 @@
-"""gaitcal.GaitOptions, the stride pipeline's options as one object, and the keyword arguments
-that stand in for it: the same strides either way, the core's defaults, refusals that name the
-argument, and the one list of names that each function, its stub and its refusal share."""
+"""The options classes (gaitcal.GaitOptions, RecordingSource, FitOptions, StreamOptions), each
+a group of options as one object, and the keyword arguments that stand in for them: the same
+results either way, the core's defaults, refusals that name the argument, and the one list of
+names that each function, its stub and its refusal share."""
 
 import ast
 import pathlib
@@ -14,6 +15,7 @@ from gaitcal import _gaitcal
 
 FIXTURES = pathlib.Path(__file__).resolve().parents[2] / "fixtures"
 PYSHOE = FIXTURES / "real" / "pyshoe" / "2017-11-22-11-22-03.csv"
+CLASSES = [gaitcal.GaitOptions, gaitcal.RecordingSource, gaitcal.FitOptions, gaitcal.StreamOptions]
 
 
 @pytest.fixture(scope="module")
@@ -126,9 +128,11 @@ def test_each_function_takes_the_keywords_its_stub_lists(walk, tmp_path):
         "compare": lambda **k: gaitcal.compare(rec, PYSHOE, **k),
         "fit_recording_rates": lambda **k: gaitcal.fit_recording_rates(rec, strides, [200.0], **k),
         "targets_from_footfalls": lambda **k: gaitcal.targets_from_footfalls(PYSHOE, **k),
-        "GaitOptions.__new__": lambda **k: gaitcal.GaitOptions(**k),
-        "GaitOptions.replace": lambda **k: gaitcal.GaitOptions().replace(**k),
+        "read_recording": lambda **k: gaitcal.read_recording(PYSHOE, **k),
     }
+    for cls in CLASSES:
+        calls[f"{cls.__name__}.__new__"] = lambda cls=cls, **k: cls(**k)
+        calls[f"{cls.__name__}.replace"] = lambda cls=cls, **k: cls().replace(**k)
     stub = _stub_keywords()
     always = {"strict"}  # fit_study's, an explicit keyword at runtime
     for name, call in calls.items():
@@ -176,3 +180,104 @@ def test_tables_keep_the_reports_order_with_the_rows_key_first(walk):
     assert targets.columns[-5] == "target_start_s"
     trials = gaitcal.fit(gaitcal.simulate_stepup(1)[0], height=0.202, strict=False).trials_frame()
     assert trials.columns[0] == "rate_hz" and list(trials.columns) != sorted(trials.columns)
+
+
+def test_the_other_classes_defaults_are_the_cores():
+    """What docs/formats.md and docs/method.md state: the project's schema read by its own
+    header, the time column unless a rate is given, the 3-D method in ±20 % of the recorded
+    rate, no whole-recording total, 2^19 samples a chunk."""
+    src = gaitcal.RecordingSource()
+    assert (src.format, src.map, src.header_rows, src.rate_hz) == (None, [], None, None)
+    fit = gaitcal.FitOptions()
+    assert (fit.method, fit.bracket, fit.total_height, fit.total_distance) == ("3d", (0.8, 1.2), None, None)
+    assert gaitcal.StreamOptions().chunk_samples == 524288
+    for cls in CLASSES:
+        assert cls.keywords == list(cls().to_dict()), cls
+
+
+@pytest.mark.parametrize(
+    "cls, fields",
+    [
+        (gaitcal.RecordingSource, {"format": "pyshoe", "map": ["gyro_y=gyro_y:radps:-1"], "rate_hz": 200.0}),
+        (gaitcal.FitOptions, {"method": "ekf", "bracket": (0.9, 1.1), "total_distance": 12.5}),
+        (gaitcal.StreamOptions, {"chunk_samples": 4096}),
+    ],
+)
+def test_each_class_is_frozen_by_value_replaced_and_pickled(cls, fields):
+    o = cls(**fields)
+    assert o == cls(**fields) and o != cls()
+    assert pickle.loads(pickle.dumps(o)) == o
+    assert cls(**o.to_dict()) == o
+    for k, v in fields.items():
+        assert getattr(o, k) == v, k
+    key = next(iter(fields))
+    assert o.replace(**{key: cls().to_dict()[key]}) == cls(**{**fields, key: cls().to_dict()[key]})
+    with pytest.raises(AttributeError):
+        setattr(o, key, fields[key])
+    with pytest.raises(AttributeError, match="no attribute 'nope'"):
+        o.nope  # noqa: B018
+    assert repr(o).startswith(cls.__name__ + "(") and f"{key}=" in repr(o)
+
+
+def test_a_source_reads_as_its_keywords_do():
+    by_object = gaitcal.read_recording(PYSHOE, source=gaitcal.RecordingSource(format="pyshoe", rate_hz=200.0))
+    by_keywords = gaitcal.read_recording(PYSHOE, format="pyshoe", rate_hz=200.0)
+    assert (by_object.gyro == by_keywords.gyro).all() and by_object.rate_hz == by_keywords.rate_hz == 200.0
+    # A field given goes over the object's: the rate from the time column again.
+    over = gaitcal.read_recording(PYSHOE, source=gaitcal.RecordingSource(format="pyshoe", rate_hz=200.0), rate_hz=None)
+    assert over.rate_hz != 200.0
+    # And the source is read: without the format, the project's schema misses PyShoe's columns.
+    with pytest.raises(gaitcal.ParseError, match="missing column"):
+        gaitcal.read_recording(PYSHOE, source=gaitcal.RecordingSource())
+    streamed = gaitcal.stream_strides(
+        PYSHOE, source=gaitcal.RecordingSource(format="pyshoe"), stream_options=gaitcal.StreamOptions(chunk_samples=2000)
+    )
+    assert streamed == gaitcal.stream_strides(PYSHOE, format="pyshoe", chunk_samples=2000)
+
+
+def test_fit_options_fit_as_their_keywords_do(walk):
+    rec, strides = walk
+
+    def fitted(**k):
+        d = gaitcal.fit_recording(rec, strides, **k).to_dict()
+        d.pop("time_ms", None)
+        return d
+
+    options = gaitcal.FitOptions(method="2d", bracket=(0.9, 1.1))
+    assert fitted(fit_options=options) == fitted(method="2d", bracket=(0.9, 1.1))
+    assert fitted(fit_options=options)["method"] == "2d" and fitted()["method"] == "3d"
+    assert fitted(fit_options=options, method="3d") == fitted(bracket=(0.9, 1.1))
+    # The whole-recording total is one more target, the distance summed over the strides.
+    with pytest.warns(gaitcal.GaitcalWarning, match="spans exactly the strides"):
+        last = fitted(fit_options=gaitcal.FitOptions(total_distance=4.0))["targets"][-1]
+    assert (last["target"]["dx_m"], last["target"]["horizontal"], last["strides"]) == (4.0, "path", len(strides))
+
+
+def test_the_classes_refuse_what_the_core_refuses(walk):
+    with pytest.raises(gaitcal.ParameterError, match="0 < lo < hi"):
+        gaitcal.FitOptions(bracket=(1.2, 0.8))
+    with pytest.raises(gaitcal.ParameterError, match="within"):
+        gaitcal.FitOptions(bracket=(0.01, 1.2))
+    with pytest.raises(gaitcal.ParameterError, match="the method must be"):
+        gaitcal.FitOptions(method="4d")
+    with pytest.raises(gaitcal.ParameterError, match="finite"):
+        gaitcal.FitOptions(total_height=float("nan"))
+    with pytest.raises(gaitcal.ParameterError, match="too small: give at least 1024 \\(chunk_samples=\\)"):
+        gaitcal.StreamOptions(chunk_samples=100)
+    with pytest.raises(gaitcal.ParameterError, match="unknown format 'nope'"):
+        gaitcal.RecordingSource(format="nope")
+    with pytest.raises(gaitcal.ParameterError):
+        gaitcal.RecordingSource(map=["gyro_x"])
+    with pytest.raises(TypeError, match="argument 'source': a gaitcal.RecordingSource, not dict"):
+        gaitcal.read_recording(PYSHOE, source={"format": "pyshoe"})
+    with pytest.raises(TypeError, match="argument 'fit_options': a gaitcal.FitOptions, not GaitOptions"):
+        gaitcal.fit_recording(walk[0], walk[1], fit_options=gaitcal.GaitOptions())
+    # A total does not apply to a recording read in chunks, nor to a study (its rows have theirs).
+    targets = [{"start_s": 3.2, "end_s": 4.4, "dx_m": 1.2}]
+    with pytest.raises(TypeError, match="unexpected keyword argument 'total_height'"):
+        gaitcal.stream_fit(PYSHOE, targets, format="pyshoe", total_height=0.2)
+    with pytest.raises(gaitcal.ParameterError, match="read in chunks is fitted over targets"):
+        gaitcal.stream_fit(PYSHOE, targets, format="pyshoe", fit_options=gaitcal.FitOptions(total_height=0.2))
+    with pytest.raises(gaitcal.ParameterError, match="a study's totals are its rows'"):
+        gaitcal.fit_study([{"recording": str(PYSHOE), "format": "pyshoe", "total_distance_m": 20.0}],
+                          fit_options=gaitcal.FitOptions(total_distance=20.0))

@@ -118,6 +118,7 @@ impl PipelineArgs {
             format,
             maps: self.maps.clone(),
             header_rows: self.header_rows,
+            rate_hz: self.rate,
         };
         Ok(Some(source.column_map()?))
     }

@@ -11,6 +11,7 @@ __version__: str
 __all__ = [
     "FileError",
     "FitError",
+    "FitOptions",
     "FitReport",
     "GaitOptions",
     "GaitcalError",
@@ -19,12 +20,14 @@ __all__ = [
     "ParseError",
     "Recording",
     "RecordingFitReport",
+    "RecordingSource",
     "SegmentationError",
     "Sensor",
     "SensorFileError",
     "SignalError",
     "StairsReport",
     "Strapdown",
+    "StreamOptions",
     "StudyReport",
     "Trajectory",
     "Trial",
@@ -288,6 +291,83 @@ class GaitOptions:
     def allow_missed_stances(self) -> bool: ...
     @property
     def g0(self) -> float: ...
+
+@final
+class RecordingSource:
+    """How a six-axis recording's file is read, as one frozen object (``source=``): its
+    format (None: the project's schema; for a study, each row's own), map entries over the
+    format's, header rows (None: the format's) and the rate that replaces the time column."""
+
+    keywords: ClassVar[list[str]]
+    def __new__(
+        cls,
+        *,
+        format: Optional[_Format] = ...,
+        map: Optional[Sequence[str]] = ...,
+        header_rows: Optional[int] = ...,
+        rate_hz: Optional[float] = ...,
+    ) -> RecordingSource: ...
+    def replace(
+        self,
+        *,
+        format: Optional[_Format] = ...,
+        map: Optional[Sequence[str]] = ...,
+        header_rows: Optional[int] = ...,
+        rate_hz: Optional[float] = ...,
+    ) -> RecordingSource: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    @property
+    def format(self) -> Optional[str]: ...
+    @property
+    def map(self) -> list[str]: ...
+    @property
+    def header_rows(self) -> Optional[int]: ...
+    @property
+    def rate_hz(self) -> Optional[float]: ...
+
+@final
+class FitOptions:
+    """A recording's fit as one frozen object (``fit_options=``): the method, the bracket of S
+    and the whole-recording totals (m), each the core's default unless given."""
+
+    keywords: ClassVar[list[str]]
+    def __new__(
+        cls,
+        *,
+        method: _Method = ...,
+        bracket: Tuple[float, float] = ...,
+        total_height: Optional[float] = ...,
+        total_distance: Optional[float] = ...,
+    ) -> FitOptions: ...
+    def replace(
+        self,
+        *,
+        method: _Method = ...,
+        bracket: Tuple[float, float] = ...,
+        total_height: Optional[float] = ...,
+        total_distance: Optional[float] = ...,
+    ) -> FitOptions: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    @property
+    def method(self) -> str: ...
+    @property
+    def bracket(self) -> Tuple[float, float]: ...
+    @property
+    def total_height(self) -> Optional[float]: ...
+    @property
+    def total_distance(self) -> Optional[float]: ...
+
+@final
+class StreamOptions:
+    """How a recording too long to read whole is read (``stream_options=``): ``chunk_samples``
+    at a time."""
+
+    keywords: ClassVar[list[str]]
+    def __new__(cls, *, chunk_samples: int = ...) -> StreamOptions: ...
+    def replace(self, *, chunk_samples: int = ...) -> StreamOptions: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    @property
+    def chunk_samples(self) -> int: ...
     def __eq__(self, value: object, /) -> bool: ...
 
 @final
@@ -346,22 +426,27 @@ class StairsReport:
 
 def read_recording(
     path: _PathLike,
-    format: str = "six-axis",
-    map: Optional[Sequence[str]] = None,
-    rate_hz: Optional[float] = None,
-    header_rows: Optional[int] = None,
+    *,
+    source: Optional[RecordingSource] = None,
+    format: Optional[_Format] = ...,
+    map: Optional[Sequence[str]] = ...,
+    rate_hz: Optional[float] = ...,
+    header_rows: Optional[int] = ...,
 ) -> Recording: ...
 def stream_fit(
     path: _PathLike,
     targets: _Targets,
     *,
-    format: _Format = "six-axis",
-    map: Optional[Sequence[str]] = None,
-    rate_hz: Optional[float] = None,
-    header_rows: Optional[int] = None,
-    chunk_samples: Optional[int] = None,
+    source: Optional[RecordingSource] = None,
+    format: Optional[_Format] = ...,
+    map: Optional[Sequence[str]] = ...,
+    rate_hz: Optional[float] = ...,
+    header_rows: Optional[int] = ...,
+    stream_options: Optional[StreamOptions] = None,
+    chunk_samples: int = ...,
+    fit_options: Optional[FitOptions] = None,
     method: _Method = ...,
-    bracket: Optional[Tuple[float, float]] = None,
+    bracket: Tuple[float, float] = ...,
     options: Optional[GaitOptions] = None,
     cutoff_hz: Optional[float] = ...,
     stance_dps: Optional[float] = ...,
@@ -378,11 +463,13 @@ def stream_fit(
 def stream_strides(
     path: _PathLike,
     *,
-    format: _Format = "six-axis",
-    map: Optional[Sequence[str]] = None,
-    rate_hz: Optional[float] = None,
-    header_rows: Optional[int] = None,
-    chunk_samples: Optional[int] = None,
+    source: Optional[RecordingSource] = None,
+    format: Optional[_Format] = ...,
+    map: Optional[Sequence[str]] = ...,
+    rate_hz: Optional[float] = ...,
+    header_rows: Optional[int] = ...,
+    stream_options: Optional[StreamOptions] = None,
+    chunk_samples: int = ...,
     options: Optional[GaitOptions] = None,
     cutoff_hz: Optional[float] = ...,
     stance_dps: Optional[float] = ...,
@@ -417,11 +504,12 @@ def fit_recording(
     recording: Recording,
     targets: Optional[_Targets] = None,
     *,
-    total_height: Optional[float] = None,
-    total_distance: Optional[float] = None,
     sensor: Optional[_PathLike] = None,
+    fit_options: Optional[FitOptions] = None,
     method: _Method = ...,
-    bracket: Optional[Tuple[float, float]] = None,
+    bracket: Tuple[float, float] = ...,
+    total_height: Optional[float] = ...,
+    total_distance: Optional[float] = ...,
     options: Optional[GaitOptions] = None,
     cutoff_hz: Optional[float] = ...,
     stance_dps: Optional[float] = ...,
@@ -459,11 +547,12 @@ def fit_recording_rates(
     targets: Optional[_Targets],
     rates: Sequence[float],
     *,
-    total_height: Optional[float] = None,
-    total_distance: Optional[float] = None,
     sensor: Optional[_PathLike] = None,
+    fit_options: Optional[FitOptions] = None,
     method: _Method = ...,
-    bracket: Optional[Tuple[float, float]] = None,
+    bracket: Tuple[float, float] = ...,
+    total_height: Optional[float] = ...,
+    total_distance: Optional[float] = ...,
     options: Optional[GaitOptions] = None,
     cutoff_hz: Optional[float] = ...,
     stance_dps: Optional[float] = ...,
@@ -481,12 +570,14 @@ def fit_study(
     study: Union[_PathLike, Sequence[dict[str, Any]]],
     *,
     strict: bool = True,
-    format: Optional[_Format] = None,
-    map: Optional[Sequence[str]] = None,
-    header_rows: Optional[int] = None,
-    rate_hz: Optional[float] = None,
+    source: Optional[RecordingSource] = None,
+    format: Optional[_Format] = ...,
+    map: Optional[Sequence[str]] = ...,
+    header_rows: Optional[int] = ...,
+    rate_hz: Optional[float] = ...,
+    fit_options: Optional[FitOptions] = None,
     method: _Method = ...,
-    bracket: Optional[Tuple[float, float]] = None,
+    bracket: Tuple[float, float] = ...,
     rates: Optional[Sequence[float]] = None,
     min_converged: Optional[int] = None,
     sensor: Optional[_PathLike] = None,

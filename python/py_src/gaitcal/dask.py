@@ -58,8 +58,8 @@ def fit_recordings(
     paths: Sequence[_PathLike],
     targets: _Targets = "{stem}_targets.csv",
     *,
-    read: Optional[Mapping[str, Any]] = None,
-    fit: Optional[Mapping[str, Any]] = None,
+    read: Union[Mapping[str, Any], "gaitcal.RecordingSource", None] = None,
+    fit: Union[Mapping[str, Any], "gaitcal.FitOptions", None] = None,
     options: Optional["gaitcal.GaitOptions"] = None,
     client: Any = None,
     n_workers: Optional[int] = None,
@@ -72,12 +72,13 @@ def fit_recordings(
     ``targets`` says where each recording's known displacements are: a template such as
     ``"{stem}_targets.csv"`` (``{stem}``, ``{name}`` and ``{dir}`` of the recording; relative
     to its folder), a mapping from path to targets (a path or a list of dicts), a function of
-    the path, or None when ``fit`` gives ``total_distance`` or ``total_height``. ``read`` are
-    :func:`gaitcal.read_recording`'s options (``format``, ``map``, ``rate_hz``), ``fit`` those
-    of :func:`gaitcal.fit_recording` (``method``, ``total_distance``, ...), and ``options`` a
-    :class:`gaitcal.GaitOptions` (the fields in ``fit``, such as ``axes``, go over it). The one
-    options object is checked here and sent to every task, which fits the recording and
-    reconstructs its strides with it.
+    the path, or None when ``fit`` gives ``total_distance`` or ``total_height``. ``read`` is a
+    :class:`gaitcal.RecordingSource` or :func:`gaitcal.read_recording`'s keywords (``format``,
+    ``map``, ``rate_hz``), ``fit`` a :class:`gaitcal.FitOptions` or
+    :func:`gaitcal.fit_recording`'s keywords (``method``, ``total_distance``, ``sensor``, ...),
+    and ``options`` a :class:`gaitcal.GaitOptions` (the fields in ``fit``, such as ``axes``, go
+    over it). The one options object is checked here and sent to every task, which fits the
+    recording and reconstructs its strides with it.
 
     Returns a pandas DataFrame, one row per file: ``file``, ``status``, ``sensitivity``,
     ``sensitivity_se``, ``ci95_low``, ``ci95_high``, ``slope_m_per_unit``, ``rms_error_m``,
@@ -88,17 +89,18 @@ address, which names its machine). A file whose targets cannot be found (a
     not hold an earlier study's partitions unless ``overwrite=True``, which removes them.
     """
     files = _paths(paths)
-    fit_options = dict(fit or {})
+    fit_options: dict[str, Any] = {"fit_options": fit} if isinstance(fit, gaitcal.FitOptions) else dict(fit or {})
     if "strict" in fit_options:
         raise gaitcal.ParameterError("gaitcal.dask sets strict itself: a failed fit is a row, not an exception")
     gait = {k: fit_options.pop(k) for k in list(fit_options) if k in gaitcal.GaitOptions.keywords}
     gait_options = (options or gaitcal.GaitOptions()).replace(**gait)
+    read_options: dict[str, Any] = {"source": read} if isinstance(read, gaitcal.RecordingSource) else dict(read or {})
     if isinstance(targets, Mapping):
         targets = {os.fsdecode(k): v for k, v in targets.items()}
     folder = _parquet_folder(parquet, overwrite)
     jobs = []
     for i, f in enumerate(files):
-        job = {"kind": "recording", "path": f, "file_id": i, "read": dict(read or {}), "fit": fit_options,
+        job = {"kind": "recording", "path": f, "file_id": i, "read": read_options, "fit": fit_options,
                "options": gait_options, "parquet": folder, "targets": None, "targets_error": None}
         try:
             job["targets"] = _targets_for(targets, f)

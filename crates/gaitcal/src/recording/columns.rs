@@ -83,10 +83,11 @@ pub struct ColumnMap {
     pub entries: Vec<(Quantity, ColumnSource)>,
 }
 
-/// A built-in column layout.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// A built-in column layout; by default the project's schema.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Format {
     /// The project's schema: `time_s`, `gyro_<axis>_<unit>`, `acc_<axis>_<unit>`.
+    #[default]
     Gaitcal,
     /// gaitmap's CSV: two header rows, `<foot>_sensor` then `acc_x` ... `gyr_z`, the index first;
     /// acc in m/s², gyr in deg/s.
@@ -136,6 +137,19 @@ impl FromStr for Format {
                  or pyshoe"
             ))),
         }
+    }
+}
+
+impl std::fmt::Display for Format {
+    /// The name [`Format::from_str`] reads back.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Gaitcal => "six-axis",
+            Self::Gaitmap(Foot::Left) => "gaitmap-left",
+            Self::Gaitmap(Foot::Right) => "gaitmap-right",
+            Self::Imucal => "imucal",
+            Self::Pyshoe => "pyshoe",
+        })
     }
 }
 
@@ -419,10 +433,11 @@ impl ColumnMap {
     }
 }
 
-/// Where a six-axis recording's columns come from, as a user names them: a named format (None:
-/// only the columns mapped), the map's entries over it, and the header rows (the format's own
-/// unless given; one for a file read by its map alone). The one rule by which every front end's
-/// `format`, `map` and `header_rows` become a [`ColumnMap`].
+/// Where a six-axis recording's samples come from, as a user names them: a named format (None:
+/// only the columns mapped), the map's entries over it, the header rows (the format's own
+/// unless given; one for a file read by its map alone) and the rate that replaces (or supplies)
+/// the time column. The one rule by which every front end's `format`, `map`, `header_rows` and
+/// rate become a [`ColumnMap`] and a recording ([`RecordingSource::read`]).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct RecordingSource {
     /// The named format, or None for a file read by its map alone.
@@ -431,6 +446,8 @@ pub struct RecordingSource {
     pub maps: Vec<String>,
     /// Header rows, when not the format's own.
     pub header_rows: Option<usize>,
+    /// The sampling rate (Hz), which replaces the time column; None: the file's time column.
+    pub rate_hz: Option<f64>,
 }
 
 impl RecordingSource {
@@ -489,5 +506,31 @@ mod tests {
             ..Default::default()
         };
         assert!(twice.column_map().is_err());
+    }
+
+    #[test]
+    fn a_format_is_read_back_from_its_name() {
+        let all = [
+            Format::Gaitcal,
+            Format::Gaitmap(Foot::Left),
+            Format::Gaitmap(Foot::Right),
+            Format::Imucal,
+            Format::Pyshoe,
+        ];
+        let names: Vec<String> = all.iter().map(|f| f.to_string()).collect();
+        assert_eq!(
+            names,
+            [
+                "six-axis",
+                "gaitmap-left",
+                "gaitmap-right",
+                "imucal",
+                "pyshoe"
+            ]
+        );
+        for (f, n) in all.iter().zip(&names) {
+            assert_eq!(n.parse::<Format>().unwrap(), *f);
+        }
+        assert_eq!(Format::default(), Format::Gaitcal);
     }
 }

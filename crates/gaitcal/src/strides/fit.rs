@@ -145,6 +145,26 @@ impl Default for RecordingFitOptions {
     }
 }
 
+impl RecordingFitOptions {
+    /// Refuses what no recording could be fitted with: a bracket outside 0 < lo < hi (and
+    /// within a factor of 10 of 1), a total that is not finite, the gait options' faults.
+    pub fn validate(&self) -> Result<()> {
+        check_recording_bracket(self.bracket)?;
+        for (total, what) in [
+            (self.total_distance_m, Hint::TotalDistance),
+            (self.total_height_m, Hint::TotalHeight),
+        ] {
+            if let Some(v) = total.filter(|v| !v.is_finite()) {
+                return Err(Error::invalid(format!(
+                    "the total ({what}) must be a finite displacement in metres, not {}",
+                    Num(v)
+                )));
+            }
+        }
+        self.gait.validate()
+    }
+}
+
 /// The in-use calibration of a six-axis recording: its stances and strides, the targets given
 /// plus the whole-recording target of `total_height_m` / `total_distance_m`, and the fit of S
 /// over all of them ([`fit_recording`]).
@@ -355,6 +375,12 @@ pub(super) fn check_fit(targets: &[WindowTarget], bracket: (f64, f64)) -> Result
     if targets.is_empty() {
         return Err(Error::invalid("no targets to fit"));
     }
+    check_recording_bracket(bracket)
+}
+
+/// Refuses a bracket of S that is not 0 < lo < hi within [`MIN_RECORDING_S`],
+/// [`MAX_RECORDING_S`].
+fn check_recording_bracket(bracket: (f64, f64)) -> Result<()> {
     check_bracket(bracket)?;
     let (lo, hi) = bracket;
     // S is recorded/true rate: a gyroscope off by more than a factor of 10 is not one a

@@ -76,7 +76,8 @@ use signals::{SignalSums, slow_gyroscope_warning};
 use stances::{Detection, detect, foot_flat, rhythm_of, too_few_stances};
 pub use stances::{Detector, StanceConfig};
 pub use stream::{
-    DEFAULT_CHUNK_SAMPLES, StreamedStrides, stream_fit, stream_strides, stream_strides_at,
+    DEFAULT_CHUNK_SAMPLES, StreamOptions, StreamedStrides, stream_fit, stream_strides,
+    stream_strides_at,
 };
 pub use targets::MISSED_STANCE_DURATION_RATIO;
 pub use targets::{

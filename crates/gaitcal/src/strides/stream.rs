@@ -171,16 +171,40 @@ struct Prepared {
 /// The fewest samples a chunk may hold: a few strides.
 pub const MIN_CHUNK_SAMPLES: usize = 1024;
 
+/// How a recording too long to read whole is read: `chunk_samples` at a time, which bounds the
+/// memory the samples take.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StreamOptions {
+    /// The samples read at a time (at least 1024, a few strides).
+    pub chunk_samples: usize,
+}
+
+impl Default for StreamOptions {
+    fn default() -> Self {
+        Self {
+            chunk_samples: DEFAULT_CHUNK_SAMPLES,
+        }
+    }
+}
+
+impl StreamOptions {
+    /// Refuses a chunk too small to hold a stride.
+    pub fn validate(&self) -> Result<()> {
+        let n = self.chunk_samples;
+        if n < MIN_CHUNK_SAMPLES {
+            return Err(Error::invalid(format!(
+                "a chunk of {n} samples is too small: give at least {MIN_CHUNK_SAMPLES} ({})",
+                Hint::ChunkSamples
+            )));
+        }
+        Ok(())
+    }
+}
+
 /// The checks [`super::Gait::new`] makes of its options, the refusal of a low-pass and of a chunk
 /// too small to hold a stride.
 fn check_options(options: &GaitOptions, chunk_samples: usize) -> Result<()> {
-    if chunk_samples < MIN_CHUNK_SAMPLES {
-        return Err(Error::invalid(format!(
-            "a chunk of {chunk_samples} samples is too small: give at least {MIN_CHUNK_SAMPLES} \
-             ({})",
-            Hint::ChunkSamples
-        )));
-    }
+    StreamOptions { chunk_samples }.validate()?;
     options.validate()?;
     if options.cutoff_hz.is_some() {
         return Err(Error::invalid(format!(

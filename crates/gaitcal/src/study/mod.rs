@@ -348,6 +348,12 @@ pub fn fit_study(study: &str, rows: &[StudyRow], options: &StudyOptions) -> Resu
     if rows.is_empty() {
         return Err(Error::invalid("the study lists no recording"));
     }
+    if options.fit.total_distance_m.is_some() || options.fit.total_height_m.is_some() {
+        return Err(Error::invalid(
+            "a study's totals are its rows' (the total_distance_m and total_height_m columns), \
+             one per recording, not one for all",
+        ));
+    }
     // A recording listed twice would count twice in the mean and narrow its interval.
     let canonical: Vec<PathBuf> = rows
         .iter()

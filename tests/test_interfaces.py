@@ -6,6 +6,7 @@ import pathlib
 import subprocess
 
 import gaitcal
+import numpy as np
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -229,3 +230,50 @@ def test_strides_of_a_recording_by_either_3d_method(gaitcal_cli):
     assert run.returncode == 2 and "sagittal (2d) strides are in every report" in run.stderr
     with pytest.raises(gaitcal.ParameterError, match="sagittal \\(2d\\) strides are in every report"):
         gaitcal.reconstruct_strides(rec, method="2d")
+
+
+def test_the_path_against_vicon(gaitcal_cli, tmp_path):
+    """`gaitcal trajectory` and `gaitcal.trajectory`: one report. On 2017-11-22-11-22-03 (tight
+    loops, 3.5 turns) the chained strides lie within 10 cm RMS of the VICON path after one rigid
+    2-D alignment, found mirrored (the data's README: VICON's plane is left-handed against z up);
+    each stride's net displacement is the stride `stairs` reports, so that the path's length is
+    their sum; the CSV holds one row a sample."""
+    trial = str(ROOT / "fixtures" / "real" / "pyshoe" / "2017-11-22-11-22-03.csv")
+    vicon = ["--reference", trial, "--reference-map", "x=vicon_x_m", "--reference-map", "y=vicon_y_m"]
+    out = tmp_path / "path.csv"
+    cli = cli_json(gaitcal_cli, "trajectory", trial, "--format", "pyshoe", "--method", "ekf", *vicon, "--csv", str(out))
+    rec = gaitcal.read_recording(trial, format="pyshoe")
+    t = gaitcal.trajectory(rec, method="ekf", reference=trial, reference_map=["x=vicon_x_m", "y=vicon_y_m"])
+    assert t.to_dict() == cli and cli["schema"] == "gaitcal.trajectory.v1"
+    strides = gaitcal.reconstruct_strides(rec, method="ekf").to_dict()
+    assert t.strides == len(strides["strides"]) == 22 and len(t) == len(rec)
+    assert abs(cli["horizontal_path_m"] - strides["horizontal_m"]) < 1e-9
+    r = t.reference
+    assert r["mirrored"] and r["rms_m"] < 0.10 and r["final_m"] < 0.15 and r["samples"] > 6000
+    assert list(t.position_m[-1]) == list(t.final_m)
+    rows = out.read_text().splitlines()
+    assert rows[0] == "time_s,x_m,y_m,z_m,heading_deg" and len(rows) == len(rec) + 1
+    frame = t.to_dataframe()
+    assert list(frame.columns) == ["time_s", "x_m", "y_m", "z_m", "heading_deg"]
+    assert (frame["x_m"].to_numpy() == t.position_m[:, 0]).all()
+    # The loops turn the heading by about 3.5 turns, clockwise seen from above (z up).
+    assert -1400 < t.heading_deg[-1] - t.heading_deg[0] < -1100
+    run = subprocess.run([gaitcal_cli, "trajectory", trial, "--format", "pyshoe", "--method", "2d"],
+                         capture_output=True, text=True)
+    assert run.returncode == 2 and "has no heading" in run.stderr
+    with pytest.raises(gaitcal.ParameterError, match="does not know"):
+        gaitcal.trajectory(rec, method="2d")
+
+
+def test_a_straight_simulated_walk_ends_where_its_strides_sum():
+    """The simulator's walk is straight: the path ends at the strides' summed length along the
+    heading it starts with (the IMU's x axis), level, within 1 %."""
+    rec, truth = gaitcal.simulate_walk(3, strides=6)
+    t = gaitcal.trajectory(rec)
+    x, y, z = t.final_m
+    heading = np.radians(t.heading_deg[0])
+    along = x * np.cos(heading) + y * np.sin(heading)
+    across = -x * np.sin(heading) + y * np.cos(heading)
+    walked = sum(s["dx_m"] for s in truth)
+    assert abs(along / walked - 1) < 0.01 and abs(across) < 0.02 * walked and abs(z) < 0.05
+    assert t.reference is None and t.strides == 6

@@ -11,6 +11,7 @@
 //! | `sensor`, `trial`, `fit` | the paper's trials and their in-use fit |
 //! | `recording`, `strides` | six-axis recordings, their strides, stairs and fit |
 //! | `compare` | strides against a reference's footfalls, and the targets they give |
+//! | `trajectory` | a recording's path in plan and side view, against a reference path |
 //! | `study` | a study of recordings: one S, cross-validated, saved |
 //! | `frames` | per-row tables as pandas DataFrames (optional) |
 //! | `filter`, `strapdown` | the shared numerics |
@@ -34,6 +35,7 @@ mod simulate;
 mod strapdown;
 mod strides;
 mod study;
+mod trajectory;
 mod trial;
 
 /// Registers one of the study's internal steps (which `gaitcal.dask` calls) as an attribute,
@@ -82,6 +84,8 @@ fn _gaitcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(strides::fit_recording_rates, m)?)?;
     m.add_function(wrap_pyfunction!(compare::compare, m)?)?;
     m.add_function(wrap_pyfunction!(compare::targets_from_footfalls, m)?)?;
+    m.add_function(wrap_pyfunction!(trajectory::trajectory, m)?)?;
+    m.add_class::<trajectory::PyTrajectory3d>()?;
     m.add_class::<fit::PyFitReport>()?;
     m.add_class::<strides::PyRecordingFitReport>()?;
     m.add_class::<strides::PyStairsReport>()?;

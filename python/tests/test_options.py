@@ -129,6 +129,7 @@ def test_each_function_takes_the_keywords_its_stub_lists(walk, tmp_path):
         "fit_recording_rates": lambda **k: gaitcal.fit_recording_rates(rec, strides, [200.0], **k),
         "targets_from_footfalls": lambda **k: gaitcal.targets_from_footfalls(PYSHOE, **k),
         "read_recording": lambda **k: gaitcal.read_recording(PYSHOE, **k),
+        "trajectory": lambda **k: gaitcal.trajectory(rec, **k),
     }
     for cls in CLASSES:
         calls[f"{cls.__name__}.__new__"] = lambda cls=cls, **k: cls(**k)

@@ -24,6 +24,7 @@ mod stairs;
 mod strides;
 mod study;
 mod track;
+mod trajectory;
 mod util;
 
 use std::io::Write;
@@ -47,6 +48,7 @@ enum Command {
     Stairs(stairs::StairsArgs),
     Strides(strides::StridesArgs),
     Compare(compare::CompareArgs),
+    Trajectory(trajectory::TrajectoryArgs),
     Simulate(simulate::SimulateArgs),
     #[command(subcommand)]
     Calibrate(calibrate::CalibrateCommand),
@@ -116,6 +118,7 @@ fn main() -> ExitCode {
         Command::Stairs(a) => stairs::run(a),
         Command::Strides(a) => strides::run(a),
         Command::Compare(a) => compare::run(a),
+        Command::Trajectory(a) => trajectory::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Calibrate(c) => calibrate::run(c),
     };

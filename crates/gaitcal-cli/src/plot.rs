@@ -1,9 +1,11 @@
 //! Figures (plotters, as SVG): displacement against sensitivity, and sagittal paths in the style
 //! of the paper's Fig. 3 and Fig. 4; written as SVG, or as PNG (the SVG rendered by resvg).
 
+use gaitcal::compare::Footfall;
 use gaitcal::fit::FitReport;
 use gaitcal::stairs::StairGeometry;
 use gaitcal::strides::{RecordingFit, RecordingRates};
+use gaitcal::trajectory::Trajectory3d;
 use plotters::prelude::*;
 
 use crate::Failure;
@@ -238,6 +240,98 @@ pub fn sagittal_path(title: &str, x: &[f64], z: &[f64], stairs: Option<&StairGeo
                 .border_style(BLACK)
                 .background_style(WHITE.mix(0.8))
                 .draw();
+        }
+        let _ = root.present();
+    }
+    svg
+}
+
+/// A recording's path: in plan view (y against x, equal scales; with a reference, the path
+/// aligned to it by the report's rigid motion, drawn over the reference), and in side view
+/// (z against time).
+pub fn plan_and_side(t: &Trajectory3d, reference: Option<&[Footfall]>) -> String {
+    let mut svg = String::new();
+    let aligned = |i: usize| {
+        let p = [t.x_m[i], t.y_m[i]];
+        t.reference.map_or(p, |r| r.apply(p))
+    };
+    let path: Vec<(f64, f64)> = (0..t.x_m.len()).map(|i| aligned(i).into()).collect();
+    let theirs: Vec<(f64, f64)> = match (reference, &t.reference) {
+        (Some(r), Some(_)) => r
+            .iter()
+            .map(|f| (f.position_m[0], f.position_m[1]))
+            .collect(),
+        _ => Vec::new(),
+    };
+    let all = || path.iter().chain(&theirs);
+    let (mut xlo, mut xhi) = range(all().map(|p| p.0));
+    let (mut ylo, mut yhi) = range(all().map(|p| p.1));
+    // Equal scales: the shorter axis widened to the longer one's span.
+    let span = (xhi - xlo).max(yhi - ylo);
+    let (cx, cy) = ((xlo + xhi) / 2.0, (ylo + yhi) / 2.0);
+    (xlo, xhi, ylo, yhi) = (
+        cx - span / 2.0,
+        cx + span / 2.0,
+        cy - span / 2.0,
+        cy + span / 2.0,
+    );
+    {
+        let root = SVGBackend::with_string(&mut svg, (1100, 520)).into_drawing_area();
+        let _ = root.fill(&WHITE);
+        let (left, right) = root.split_horizontally(520);
+        let title = match &t.reference {
+            Some(r) => format!(
+                "{} ({}): plan, RMS {:.1} cm against the reference",
+                short(&t.path),
+                t.method,
+                r.rms_m * 100.0
+            ),
+            None => format!("{} ({}): plan", short(&t.path), t.method),
+        };
+        if let Ok(mut chart) = ChartBuilder::on(&left)
+            .caption(title, ("sans-serif", 14))
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(50)
+            .build_cartesian_2d(xlo..xhi, ylo..yhi)
+        {
+            let _ = chart
+                .configure_mesh()
+                .x_desc("x (m)")
+                .y_desc("y (m)")
+                .draw();
+            if !theirs.is_empty()
+                && let Ok(s) = chart.draw_series(LineSeries::new(theirs, RED.stroke_width(2)))
+            {
+                s.label("reference")
+                    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 15, y)], RED));
+            }
+            if let Ok(s) = chart.draw_series(LineSeries::new(path, BLUE.stroke_width(1))) {
+                s.label("gaitcal")
+                    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 15, y)], BLUE));
+            }
+            let _ = chart
+                .configure_series_labels()
+                .border_style(BLACK)
+                .background_style(WHITE.mix(0.8))
+                .draw();
+        }
+        let (tlo, thi) = range(t.time_s.iter().copied());
+        let (zlo, zhi) = range(t.z_m.iter().copied());
+        if let Ok(mut chart) = ChartBuilder::on(&right)
+            .caption("side: height against time", ("sans-serif", 14))
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(50)
+            .build_cartesian_2d(tlo..thi, zlo..zhi)
+        {
+            let _ = chart
+                .configure_mesh()
+                .x_desc("t (s)")
+                .y_desc("z (m)")
+                .draw();
+            let side = t.time_s.iter().copied().zip(t.z_m.iter().copied());
+            let _ = chart.draw_series(LineSeries::new(side, BLUE.stroke_width(1)));
         }
         let _ = root.present();
     }

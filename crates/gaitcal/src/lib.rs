@@ -35,6 +35,7 @@
 //! | [`strides`] | stance detection, strides, the accelerometer check, targets, the recording fit |
 //! | [`stairs`] | stair climbs stride by stride, from a trial or a recording |
 //! | [`compare`] | a recording's strides against a reference's footfalls (motion capture), and the targets they give |
+//! | [`trajectory`] | a recording's path in plan and side view, strides chained by heading, against a reference path |
 //! | [`study`] | a study of recordings: one S, cross-validated, saved with the IMU's calibration |
 //! | [`lab`] | the lab calibrations: ±1 g poses, a known turn, offset against temperature |
 //! | [`sensor`] | the sensor file `gaitcal.sensor.v1` |
@@ -78,6 +79,7 @@ pub mod simulate;
 pub mod stairs;
 pub mod strides;
 pub mod study;
+pub mod trajectory;
 pub mod trial;
 pub mod units;
 

@@ -26,3 +26,5 @@ pub const STREAMED_STRIDES: &str = "gaitcal.streamed-strides.v2";
 pub const TRUTH: &str = "gaitcal.truth.v1";
 /// A recording's strides against a reference's footfalls (`gaitcal compare --json`).
 pub const COMPARE: &str = "gaitcal.compare.v1";
+/// A recording's path sample by sample (`gaitcal trajectory --json`).
+pub const TRAJECTORY: &str = "gaitcal.trajectory.v1";

@@ -50,6 +50,8 @@ __all__ = [
     "fit_recording_rates",
     "compare",
     "targets_from_footfalls",
+    "trajectory",
+    "Trajectory3d",
     "FitReport",
     "RecordingFitReport",
     "StairsReport",

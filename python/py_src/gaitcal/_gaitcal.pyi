@@ -30,6 +30,7 @@ __all__ = [
     "StreamOptions",
     "StudyReport",
     "Trajectory",
+    "Trajectory3d",
     "Trial",
     "__version__",
     "butter_lowpass",
@@ -54,6 +55,7 @@ __all__ = [
     "stream_strides",
     "targets_from_footfalls",
     "track",
+    "trajectory",
     "update_sensor_accel",
     "update_sensor_gyro",
     "update_sensor_temperature",
@@ -541,6 +543,46 @@ def compare(
     rhythm: bool = ...,
     g0: Optional[float] = ...,
 ) -> dict[str, Any]: ...
+def trajectory(
+    recording: Recording,
+    sensitivity: Optional[float] = None,
+    *,
+    reference: Optional[_PathLike] = None,
+    reference_map: Optional[Sequence[str]] = None,
+    method: Literal["3d", "ekf"] = ...,
+    options: Optional[GaitOptions] = None,
+    cutoff_hz: Optional[float] = ...,
+    stance_dps: Optional[float] = ...,
+    detector: _Detector = ...,
+    axes: Optional[_Axes] = ...,
+    tilt_correction: bool = ...,
+    impact_step: bool = ...,
+    drift: _Drift = ...,
+    rhythm: bool = ...,
+    g0: Optional[float] = ...,
+) -> Trajectory3d: ...
+@final
+class Trajectory3d:
+    """A recording's path sample by sample (``gaitcal trajectory``)."""
+
+    def to_dict(self) -> dict[str, Any]: ...
+    def to_dataframe(self) -> Any: ...
+    @property
+    def time_s(self) -> _FloatArray: ...
+    @property
+    def position_m(self) -> _FloatArray: ...
+    @property
+    def heading_deg(self) -> _FloatArray: ...
+    @property
+    def final_m(self) -> Tuple[float, float, float]: ...
+    @property
+    def strides(self) -> int: ...
+    @property
+    def reference(self) -> Optional[dict[str, Any]]: ...
+    @property
+    def warnings(self) -> list[str]: ...
+    def __len__(self) -> int: ...
+
 def targets_from_footfalls(path: _PathLike, *, reference_map: Optional[Sequence[str]] = None) -> list[dict[str, Any]]: ...
 def fit_recording_rates(
     recording: Recording,

@@ -105,6 +105,24 @@ pub struct Displacement3 {
     pub attitude_end: UnitQuaternion<f64>,
 }
 
+/// One sample of a 3-D pass's path: where the body is and how it is turned, in the window's
+/// world frame (Z up, X the heading gravity leaves at the first sample).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathPoint {
+    /// Position X, Y, Z (m), as the end point is corrected (drift, tilt).
+    pub position_m: [f64; 3],
+    /// The attitude (body → world).
+    pub attitude: UnitQuaternion<f64>,
+}
+
+impl PathPoint {
+    /// The heading of the body's x axis in the horizontal plane (rad, from world X toward Y).
+    pub fn heading_rad(&self) -> f64 {
+        let x = self.attitude * Vector3::x();
+        x.y.atan2(x.x)
+    }
+}
+
 impl Displacement3 {
     /// The horizontal distance (m).
     pub fn horizontal_m(&self) -> f64 {
@@ -255,8 +273,13 @@ impl Strapdown3d {
     }
 
     /// The pass: `scale` divides the gyroscope per axis (ω = recorded / S). With `path`, the
-    /// de-drifted positions sample by sample as well (before the tilt correction).
-    fn integrate(&self, scale: [f64; 3], path: bool) -> (Displacement3, Vec<[f64; 3]>) {
+    /// de-drifted positions and the attitudes sample by sample as well (before the tilt
+    /// correction).
+    fn integrate(
+        &self,
+        scale: [f64; 3],
+        path: bool,
+    ) -> (Displacement3, Vec<[f64; 3]>, Vec<UnitQuaternion<f64>>) {
         let inv = Vector3::new(1.0 / scale[0], 1.0 / scale[1], 1.0 / scale[2]);
         let (dt, n) = (self.dt, self.gyro.len());
         let gravity = Vector3::new(0.0, 0.0, self.options.g0);
@@ -264,8 +287,10 @@ impl Strapdown3d {
         let mut a_prev = q * self.acc[0] - gravity;
         let (mut v, mut p) = (Vector3::zeros(), Vector3::zeros());
         let mut raw: Vec<Vector3<f64>> = Vec::with_capacity(if path { n } else { 0 });
+        let mut attitudes: Vec<UnitQuaternion<f64>> = Vec::with_capacity(raw.capacity());
         if path {
             raw.push(p);
+            attitudes.push(q);
         }
         // Least-squares sums of e(t) = β·t + Δ·H over the rest samples (sample 0, where t = 0
         // and v = 0, tells nothing); the end's (shh, shv) also give the vertical step alone.
@@ -298,6 +323,7 @@ impl Strapdown3d {
             }
             if path {
                 raw.push(p);
+                attitudes.push(q);
             }
         }
         let v_end = v;
@@ -354,6 +380,7 @@ impl Strapdown3d {
                 attitude_end: q,
             },
             positions,
+            attitudes,
         )
     }
 
@@ -362,10 +389,29 @@ impl Strapdown3d {
         self.integrate(scale, false).0
     }
 
-    /// The path (X, Y, Z per sample, de-drifted) and the end point.
+    /// The path (X, Y, Z per sample, de-drifted, before the tilt correction) and the end
+    /// point.
     pub fn trajectory(&self, scale: [f64; 3]) -> (Vec<[f64; 3]>, Displacement3) {
-        let (d, path) = self.integrate(scale, true);
+        let (d, path, _) = self.integrate(scale, true);
         (path, d)
+    }
+
+    /// The path sample by sample, each position and attitude corrected as the end point is
+    /// (the tilt correction turns them all: the last position is [`Displacement3::d_m`]), and
+    /// the end point.
+    pub fn path(&self, scale: [f64; 3]) -> (Vec<PathPoint>, Displacement3) {
+        let (d, positions, attitudes) = self.integrate(scale, true);
+        let tilt =
+            UnitQuaternion::from_scaled_axis(Vector3::new(d.tilt_rad[0], d.tilt_rad[1], 0.0));
+        let points = positions
+            .iter()
+            .zip(&attitudes)
+            .map(|(p, q)| PathPoint {
+                position_m: (tilt * Vector3::from(*p)).into(),
+                attitude: tilt * q,
+            })
+            .collect();
+        (points, d)
     }
 }
 

@@ -27,7 +27,7 @@
 
 use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector3};
 
-use super::strapdown3d::{Displacement3, SixAxisWindow, attitude_from_gravity, vectors};
+use super::strapdown3d::{Displacement3, PathPoint, SixAxisWindow, attitude_from_gravity, vectors};
 use crate::error::{Result, ensure_positive, ensure_six_axis};
 
 type M9 = SMatrix<f64, 9, 9>;
@@ -144,6 +144,19 @@ impl ZuptSmoother {
 
     /// The smoothed end point with the gyroscope divided by `scale` per axis.
     pub fn displacement(&self, scale: [f64; 3]) -> Displacement3 {
+        self.smooth(scale, false).0
+    }
+
+    /// The smoothed path sample by sample (the nominal position and attitude less their
+    /// smoothed errors, the position's taken relative to the first sample's, so that the last
+    /// position is [`Displacement3::d_m`]), and the end point.
+    pub fn path(&self, scale: [f64; 3]) -> (Vec<PathPoint>, Displacement3) {
+        let (d, points) = self.smooth(scale, true);
+        (points, d)
+    }
+
+    /// The smoothed pass; with `path`, the smoothed path as well.
+    fn smooth(&self, scale: [f64; 3], path: bool) -> (Displacement3, Vec<PathPoint>) {
         let inv = Vector3::new(1.0 / scale[0], 1.0 / scale[1], 1.0 / scale[2]);
         let (dt, n) = (self.dt, self.gyro.len());
         let o = &self.options;
@@ -165,6 +178,12 @@ impl ZuptSmoother {
         let mut priors: Vec<(V9, M9)> = Vec::with_capacity(n);
         let mut posts: Vec<(V9, M9)> = Vec::with_capacity(n);
         let mut transitions: Vec<M9> = Vec::with_capacity(n);
+        // With `path`, the nominal position and attitude at every sample.
+        let mut nominal: Vec<(Vector3<f64>, UnitQuaternion<f64>)> =
+            Vec::with_capacity(if path { n } else { 0 });
+        if path {
+            nominal.push((p, q));
+        }
         let r_z = o.zupt_noise_mps.powi(2);
         let q_theta = o.gyro_noise.powi(2) * dt;
         let update = |err: &mut V9, cov: &mut M9, v: &Vector3<f64>| {
@@ -207,6 +226,9 @@ impl ZuptSmoother {
                 cov[(6 + j, 6 + j)] += q_theta;
             }
             transitions.push(f);
+            if path {
+                nominal.push((p, q));
+            }
             priors.push((err, cov));
             if at_rest(k) {
                 update(&mut err, &mut cov, &v);
@@ -216,27 +238,51 @@ impl ZuptSmoother {
         // Backward: Rauch–Tung–Striebel.
         let mut smooth = posts[n - 1];
         let end_error = smooth.0;
+        // With `path`, the smoothed error at every sample (where the smoother stops at a
+        // singular prior, the earlier samples keep the last one found).
+        let mut errors: Vec<V9> = vec![end_error; if path { n } else { 0 }];
         for k in (0..n - 1).rev() {
             let (x_post, p_post) = posts[k];
             let (x_prior, p_prior) = priors[k + 1];
             let Some(inv_prior) = p_prior.try_inverse() else {
+                if path {
+                    errors[..=k].fill(smooth.0);
+                }
                 break;
             };
             let c = p_post * transitions[k].transpose() * inv_prior;
             let x = x_post + c * (smooth.0 - x_prior);
             let pk = p_post + c * (smooth.1 - p_prior) * c.transpose();
             smooth = (x, pk);
+            if path {
+                errors[k] = x;
+            }
         }
         let start_error = smooth.0;
         let dp = Vector3::new(end_error[0], end_error[1], end_error[2])
             - Vector3::new(start_error[0], start_error[1], start_error[2]);
         let d = p - dp;
         let dtheta = Vector3::new(end_error[6], end_error[7], end_error[8]);
-        Displacement3 {
-            d_m: [d.x, d.y, d.z],
-            v_end_mps: [v.x, v.y, v.z],
-            tilt_rad: [start_error[6], start_error[7]],
-            attitude_end: UnitQuaternion::from_scaled_axis(-dtheta) * q,
-        }
+        let start_p = Vector3::new(start_error[0], start_error[1], start_error[2]);
+        let points = nominal
+            .iter()
+            .zip(&errors)
+            .map(|((p, q), e)| {
+                let position = p - (Vector3::new(e[0], e[1], e[2]) - start_p);
+                PathPoint {
+                    position_m: position.into(),
+                    attitude: UnitQuaternion::from_scaled_axis(-Vector3::new(e[6], e[7], e[8])) * q,
+                }
+            })
+            .collect();
+        (
+            Displacement3 {
+                d_m: [d.x, d.y, d.z],
+                v_end_mps: [v.x, v.y, v.z],
+                tilt_rad: [start_error[6], start_error[7]],
+                attitude_end: UnitQuaternion::from_scaled_axis(-dtheta) * q,
+            },
+            points,
+        )
     }
 }

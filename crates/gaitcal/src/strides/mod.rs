@@ -47,6 +47,7 @@ mod chunked;
 mod events;
 mod fit;
 mod models;
+pub use models::StridePath;
 mod offset;
 mod options;
 mod rates;

@@ -2,10 +2,13 @@
 //! paper's method), the 3-D strapdown and the ZUPT-aided smoother. A fit builds the one its
 //! method integrates; a stride's row needs the first two, so only those are built for it.
 
+use nalgebra::UnitQuaternion;
+use rayon::prelude::*;
+
 use super::{Gait, GaitPlan, Method, Planar, SampleSpan, Spatial, StrideModel, StrideRow};
-use crate::error::Result;
+use crate::error::{Error, Result, ensure_positive};
 use crate::strapdown::{Strapdown, StrapdownOptions};
-use crate::strapdown3d::{SixAxisWindow, Strapdown3d, Strapdown3dOptions};
+use crate::strapdown3d::{PathPoint, SixAxisWindow, Strapdown3d, Strapdown3dOptions};
 use crate::zupt::{ZuptOptions, ZuptSmoother};
 
 impl Gait {
@@ -24,6 +27,48 @@ impl Gait {
     ) -> Result<StrideRow> {
         self.plan
             .stride_row_between(&self.span(), i0, i1, sensitivity, method)
+    }
+}
+
+/// One stride's path in its own world frame (Z up, the heading gravity leaves at its start).
+#[derive(Debug, Clone)]
+pub struct StridePath {
+    /// The stride's first sample (its start anchor) in the recording.
+    pub start: usize,
+    /// Its samples, from the start anchor to the end anchor.
+    pub points: Vec<PathPoint>,
+    /// The attitude its integration starts from: with the previous stride's last attitude, it
+    /// links the two strides' frames.
+    pub initial_attitude: UnitQuaternion<f64>,
+}
+
+impl Gait {
+    /// Every stride between consecutive anchors at sensitivity S as a path sample by sample,
+    /// in 3-D by `method` (the 3-D strapdown or the ZUPT smoother; the sagittal method has no
+    /// heading), in parallel as [`Gait::strides`].
+    pub fn stride_paths(&self, sensitivity: f64, method: Method) -> Result<Vec<StridePath>> {
+        ensure_positive("sensitivity", sensitivity)?;
+        let scale = self.scale(sensitivity);
+        self.anchors
+            .par_windows(2)
+            .map(|a| {
+                let (points, q0) = match self.window(a[0], a[1], method)? {
+                    StrideModel::Spatial(m) => (m.path(scale).0, m.initial_attitude()),
+                    StrideModel::Smoothed(m) => (m.path(scale).0, m.initial_attitude()),
+                    StrideModel::Sagittal(_) => {
+                        return Err(Error::invalid(
+                            "a path in plan view needs the heading, which the sagittal (2d) \
+                             method does not know: take 3d or ekf",
+                        ));
+                    }
+                };
+                Ok(StridePath {
+                    start: a[0],
+                    points,
+                    initial_attitude: q0,
+                })
+            })
+            .collect()
     }
 }
 

@@ -77,6 +77,15 @@ fn recovers_a_known_3d_motion() {
         let (p, d2) = sd.trajectory([1.0; 3]);
         assert_eq!(p.len(), n);
         assert_eq!(d, d2);
+        // The path corrected as the end point is: its last position is the displacement,
+        // tilt-corrected or not, and it starts at the origin in the start attitude.
+        let (points, d3) = sd.path([1.0; 3]);
+        assert_eq!((points.len(), d3), (n, d));
+        let last = points[n - 1].position_m;
+        for k in 0..3 {
+            assert!((last[k] - d.d_m[k]).abs() < 1e-12, "{tilt}: {last:?} {d:?}");
+        }
+        assert_eq!(points[0].position_m, [0.0; 3]);
     }
 }
 

@@ -218,7 +218,8 @@ def test_a_decimation_study_of_a_recording(gaitcal_cli):
 def test_strides_of_a_recording_by_either_3d_method(gaitcal_cli):
     """`stairs --method ekf` and `reconstruct_strides(method="ekf")`: one report, whose 3-D
     strides are the smoother's (not the 3-D strapdown's), the sagittal ones the same; `2d` is
-    refused by both, the sagittal strides being in every report."""
+    refused by both, the sagittal strides being in every report. `strides --method` (and
+    `stream_strides(method=)`) likewise."""
     stairs = str(GAITMAP / "stair_up_instep.csv")
     cli = cli_json(gaitcal_cli, "stairs", stairs, "--format", "gaitmap-left", "--method", "ekf")
     rec = gaitcal.read_recording(stairs, format="gaitmap-left")
@@ -230,6 +231,22 @@ def test_strides_of_a_recording_by_either_3d_method(gaitcal_cli):
     assert run.returncode == 2 and "sagittal (2d) strides are in every report" in run.stderr
     with pytest.raises(gaitcal.ParameterError, match="sagittal \\(2d\\) strides are in every report"):
         gaitcal.reconstruct_strides(rec, method="2d")
+    # The strides command (read in chunks, any length) takes the method too, and gives the
+    # in-memory strides bit for bit with the rate given.
+    streamed = cli_json(gaitcal_cli, "strides", stairs, "--format", "gaitmap-left", "--method", "ekf",
+                        "--rate", "204.8", "--chunk-samples", "2048")
+    assert streamed == gaitcal.stream_strides(stairs, format="gaitmap-left", method="ekf", rate_hz=204.8,
+                                              chunk_samples=2048)
+    assert streamed["method"] == "ekf"
+    at_rate = gaitcal.reconstruct_strides(gaitcal.read_recording(stairs, format="gaitmap-left", rate_hz=204.8),
+                                          method="ekf").to_dict()
+    assert [(s["dx_m"], s["dz_m"]) for s in at_rate["strides"]] == [
+        (s["spatial"]["horizontal_m"], s["spatial"]["dz_m"]) for s in streamed["strides"]]
+    assert streamed["strides"] != cli_json(gaitcal_cli, "strides", stairs, "--format", "gaitmap-left",
+                                           "--rate", "204.8")["strides"]
+    run = subprocess.run([gaitcal_cli, "strides", stairs, "--format", "gaitmap-left", "--method", "2d"],
+                         capture_output=True, text=True)
+    assert run.returncode == 2 and "sagittal (2d) strides are in every report" in run.stderr
 
 
 def test_the_path_against_vicon(gaitcal_cli, tmp_path):

@@ -244,6 +244,7 @@ pub(crate) fn stream_strides<'py>(
         "stream_strides",
         kwargs,
         &[
+            &["method"],
             &PyStreamOptions::keywords_except(&[]),
             &PyRecordingSource::keywords_except(&[]),
             &gait,
@@ -253,8 +254,19 @@ pub(crate) fn stream_strides<'py>(
     let m = source.column_map().py(py)?;
     let options = PyGaitOptions::of_call(py, &kw)?.core();
     let chunk = PyStreamOptions::of_call(py, &kw)?.chunk();
+    let method = kw.named(py, "method")?.unwrap_or_default();
     let report = py
-        .detach(|| gaitcal::strides::stream_strides(&path, &m, source.rate_hz, &options, chunk))
+        .detach(|| {
+            gaitcal::strides::stream_strides_at(
+                &path,
+                &m,
+                source.rate_hz,
+                &options,
+                chunk,
+                1.0,
+                method,
+            )
+        })
         .py(py)?;
     crate::errors::warn_all(py, &report.warnings)?;
     crate::arrays::to_dict(py, &report)

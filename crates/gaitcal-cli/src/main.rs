@@ -30,7 +30,7 @@ mod util;
 use std::io::Write;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 /// In-use calibration of body-mounted gyroscopes and foot trajectories for gait analysis
 /// (Scapellato et al., 2005).
@@ -52,6 +52,71 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     #[command(subcommand)]
     Calibrate(calibrate::CalibrateCommand),
+}
+
+/// The shared pipeline options (`util::PipelineArgs`) that do not apply to a subcommand: left
+/// out of its help, and refused when given (each subcommand's `run` names them; a test runs
+/// every option of every help against this table).
+const NOT_APPLICABLE: &[(&str, &[&str])] = &[
+    (
+        "track",
+        &[
+            "format",
+            "maps",
+            "header_rows",
+            "stance_dps",
+            "detector",
+            "no_rhythm",
+            "allow_missed_stances",
+            "axes",
+            "no_impact_step",
+            "no_tilt_correction",
+        ],
+    ),
+    (
+        "strides",
+        &["padding", "cutoff", "axes", "allow_missed_stances"],
+    ),
+    ("compare", &["padding", "allow_missed_stances"]),
+    ("trajectory", &["padding", "allow_missed_stances"]),
+];
+
+/// The subcommands that read six-axis recordings only, whose help says so of `--format` and
+/// `--cutoff`.
+const RECORDINGS_ONLY: [&str; 3] = ["strides", "compare", "trajectory"];
+
+/// The command line, each subcommand's help listing only what applies to it.
+fn command_line() -> clap::Command {
+    let mut cli = Cli::command();
+    for (name, hidden) in NOT_APPLICABLE {
+        cli = cli.mut_subcommand(*name, |mut s| {
+            for id in *hidden {
+                s = s.mut_arg(*id, |a| a.hide(true));
+            }
+            s
+        });
+    }
+    for name in RECORDINGS_ONLY {
+        cli = cli.mut_subcommand(name, |s| {
+            s.mut_arg("format", |a| {
+                a.hide_default_value(true).help(
+                    "The recording's layout: six-axis (gyro_x_dps ... acc_z_mps2), \
+                     gaitmap-left, gaitmap-right, imucal, pyshoe; or its columns by --map",
+                )
+            })
+            .mut_arg("cutoff", |a| {
+                a.help(
+                    "Low-pass cut-off (Hz) of a zero-phase Butterworth filter of all six \
+                     channels; none by default (impacts would be smeared)",
+                )
+            })
+        });
+    }
+    cli.mut_subcommand("track", |s| {
+        s.mut_arg("cutoff", |a| {
+            a.help("Low-pass cut-off (Hz) of the zero-phase Butterworth filter: 15 Hz by default (the paper's)")
+        })
+    })
 }
 
 /// What a command ends with: an error from the core (exit 1 or 2) or a usage problem (exit 2).
@@ -102,7 +167,10 @@ fn main() -> ExitCode {
     }));
     // Help, the version and usage errors, printed as clap does, but a failure to print them
     // is said (clap's own `exit` ignores it).
-    let cli = match Cli::try_parse() {
+    let cli = match command_line()
+        .try_get_matches()
+        .and_then(|m| Cli::from_arg_matches(&m))
+    {
         Ok(cli) => cli,
         Err(e) => {
             let code = e.exit_code();

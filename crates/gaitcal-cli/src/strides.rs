@@ -22,6 +22,10 @@ pub struct StridesArgs {
     /// Samples read at a time (bounds the memory: about 400 bytes a sample).
     #[arg(long, value_name = "N", default_value_t = DEFAULT_CHUNK_SAMPLES)]
     chunk_samples: usize,
+    /// The 3-D strides' reconstruction: 3d (the strapdown, default) or ekf (the ZUPT-aided
+    /// smoother), as stairs gives them; the sagittal strides are beside them in every row.
+    #[arg(long, value_name = "METHOD", value_parser = crate::util::parse::<gaitcal::strides::Method>)]
+    method: Option<gaitcal::strides::Method>,
     /// Write one row a stride (times, sagittal and 3-D displacements) to this CSV file.
     #[arg(long, value_name = "OUT.csv")]
     csv: Option<PathBuf>,
@@ -43,6 +47,7 @@ pub fn run(a: StridesArgs) -> Result<(), Failure> {
     flags.extend([
         ("--cutoff", a.pipeline.cutoff.is_some()),
         ("--axes", a.pipeline.axes.is_some()),
+        ("--allow-missed-stances", a.pipeline.allow_missed_stances),
     ]);
     refuse(
         &flags,
@@ -71,6 +76,7 @@ pub fn run(a: StridesArgs) -> Result<(), Failure> {
         &setup.gait,
         a.chunk_samples,
         setup.sensitivity,
+        a.method.unwrap_or_default(),
     )?;
     if let Some(f) = &setup.file {
         f.check_recording(&r.path, Some(&map.describe()), r.rate_hz)?;
@@ -109,8 +115,12 @@ pub fn run(a: StridesArgs) -> Result<(), Failure> {
          ({:+.1} % from g)",
         o[0], o[1], o[2], r.gravity.median_mps2, r.gravity.error_pct
     );
+    let by = match r.method {
+        gaitcal::strides::Method::Smoothed => " (ekf)",
+        _ => "",
+    };
     println!(
-        "  3-D: path {:.2} m, height change {:+.3} m; sagittal: forward {:.2} m, up {:+.3} m",
+        "  3-D{by}: path {:.2} m, height change {:+.3} m; sagittal: forward {:.2} m, up {:+.3} m",
         total(&|s| s.spatial.horizontal_m),
         total(&|s| s.spatial.dz_m),
         total(&|s| s.sagittal.dx_m),

@@ -195,6 +195,7 @@ impl PipelineArgs {
             ("--axes", self.axes.is_some()),
             ("--no-impact-step", self.no_impact_step),
             ("--no-tilt-correction", self.no_tilt_correction),
+            ("--header-rows", self.header_rows.is_some()),
         ]
     }
 

@@ -465,6 +465,7 @@ def stream_fit(
 def stream_strides(
     path: _PathLike,
     *,
+    method: Literal["3d", "ekf"] = ...,
     source: Optional[RecordingSource] = None,
     format: Optional[_Format] = ...,
     map: Optional[Sequence[str]] = ...,

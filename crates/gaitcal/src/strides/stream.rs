@@ -456,11 +456,21 @@ pub fn stream_strides(
     options: &GaitOptions,
     chunk_samples: usize,
 ) -> Result<StreamedStrides> {
-    stream_strides_at(path, map, rate_hz, options, chunk_samples, 1.0)
+    stream_strides_at(
+        path,
+        map,
+        rate_hz,
+        options,
+        chunk_samples,
+        1.0,
+        super::Method::Spatial,
+    )
 }
 
-/// [`stream_strides`] at a sensitivity (recorded/true rate) on the axes `options` scale: an
-/// in-use one saved by a study, for example. The stances and the offset do not depend on it.
+/// [`stream_strides`] at a sensitivity (recorded/true rate) on the axes `options` scale (an
+/// in-use one saved by a study, for example; the stances and the offset do not depend on it),
+/// the 3-D strides by `method`: the 3-D strapdown or the ZUPT smoother, as in memory. The
+/// sagittal strides are in every row, so the sagittal method is refused.
 pub fn stream_strides_at(
     path: &Path,
     map: &ColumnMap,
@@ -468,15 +478,22 @@ pub fn stream_strides_at(
     options: &GaitOptions,
     chunk_samples: usize,
     sensitivity: f64,
+    method: super::Method,
 ) -> Result<StreamedStrides> {
     crate::error::ensure_positive("sensitivity", sensitivity)?;
+    if method == super::Method::Sagittal {
+        return Err(Error::invalid(
+            "the strides are reconstructed in 3-D by 3d or ekf; the sagittal (2d) strides are \
+             in every report, beside them",
+        ));
+    }
     let rows = chunk_samples;
     let prepared = prepare(path, map, rate_hz, options, rows, &[])?;
     let g = &prepared.plan;
     let pairs: Vec<[usize; 2]> = g.anchors.windows(2).map(|w| [w[0], w[1]]).collect();
     let mut strides = Vec::with_capacity(pairs.len());
     prepare_strides(&prepared, path, map, rows, &pairs, |[a, b], span| {
-        strides.push(g.stride_row_between(span, a, b, sensitivity, super::Method::Spatial)?);
+        strides.push(g.stride_row_between(span, a, b, sensitivity, method)?);
         Ok(())
     })?;
     let rows: Vec<[f64; 4]> = strides
@@ -495,6 +512,7 @@ pub fn stream_strides_at(
         temporal: g.temporal(),
         gyro_offset_radps: g.gyro_offset,
         gravity: g.gravity_check(),
+        method,
         sensitivity,
         sensitivity_source: None,
         implausible_strides: rows

@@ -33,6 +33,8 @@ pub struct StreamedStrides {
     /// What the accelerometer reads at rest, against g₀: the same check, from the same
     /// samples, as the in-memory report's ([`super::GaitPlan::gravity_check`]).
     pub gravity: GravityCheck,
+    /// The 3-D strides' reconstruction (`3d` or `ekf`).
+    pub method: super::Method,
     /// The sensitivity the strides are reconstructed at (recorded/true rate; 1: as recorded).
     pub sensitivity: f64,
     /// Where that sensitivity came from, when it is an in-use one (a study's).

@@ -8,9 +8,10 @@ use gaitcal::strides::{DEFAULT_CHUNK_SAMPLES, stream_strides_at};
 use crate::Failure;
 use crate::util::{PipelineArgs, check_output, print_json, refuse, write};
 
-/// Reconstruct every stride of a six-axis recording too long to read whole (a day or a week of
-/// a foot IMU), in memory bounded by a chunk: the same stances, gyroscope offset and strides as
-/// the in-memory path at the recorded sensitivity (S = 1), with the file read twice.
+/// Reconstruct every stride of a six-axis recording of any length (a walk, or a day or a week
+/// of a foot IMU), in memory bounded by a chunk: the same stances, gyroscope offset and strides
+/// as the in-memory path (3-D by --method 3d or ekf, and in the sagittal plane), with the file
+/// read twice.
 #[derive(Debug, Args)]
 #[command(after_help = "Examples:\n  \
     gaitcal strides fixtures/real/pyshoe/2017-11-22-11-22-03.csv --format pyshoe\n  \

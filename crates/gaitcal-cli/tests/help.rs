@@ -90,6 +90,71 @@ fn subcommands() -> Vec<(&'static str, Vec<Vec<&'static str>>)> {
     ]
 }
 
+/// The subcommands with options of their own only (none of the pipeline's), nested ones named
+/// with their parent.
+const OWN_OPTIONS_ONLY: &[&str] = &[
+    "simulate",
+    "calibrate accel",
+    "calibrate gyro",
+    "calibrate temperature",
+    "calibrate ferraris",
+];
+
+/// The subcommands a help lists.
+fn listed(help: &str) -> Vec<String> {
+    help.lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|n| *n != "help")
+        .map(String::from)
+        .collect()
+}
+
+fn help_of(path: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_gaitcal"))
+        .args(path)
+        .arg("--help")
+        .output()
+        .unwrap();
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// Every subcommand is checked: those that take the pipeline's options by the runs below,
+/// the others by showing none of them. A new subcommand must join one list or the other.
+#[test]
+fn every_subcommand_is_covered() {
+    let checked: Vec<&str> = subcommands().iter().map(|(n, _)| *n).collect();
+    let mut all = Vec::new();
+    for top in listed(&help_of(&[])) {
+        let nested = listed(&help_of(&[&top]));
+        if nested.is_empty() {
+            all.push(top);
+        } else {
+            all.extend(nested.iter().map(|n| format!("{top} {n}")));
+        }
+    }
+    for name in &all {
+        if checked.contains(&name.as_str()) {
+            continue;
+        }
+        assert!(
+            OWN_OPTIONS_ONLY.contains(&name.as_str()),
+            "{name} is in no list"
+        );
+        let path: Vec<&str> = name.split(' ').collect();
+        let help = shown(&help_of(&path));
+        for (flag, _) in PIPELINE.iter().filter(|(f, _)| {
+            // The lab commands' own --format (a session's layout), --rate and --g0.
+            !["--format", "--rate", "--g0"].contains(f)
+        }) {
+            assert!(!help.iter().any(|f| f == flag), "{name} shows {flag}");
+        }
+    }
+    assert_eq!(all.len(), checked.len() + OWN_OPTIONS_ONLY.len(), "{all:?}");
+}
+
 /// The long options a help lists.
 fn shown(help: &str) -> Vec<String> {
     help.lines()

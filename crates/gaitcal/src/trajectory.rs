@@ -96,6 +96,12 @@ pub fn recording_trajectory(
     method: Method,
     reference: Option<&[Footfall]>,
 ) -> Result<Trajectory3d> {
+    if method == Method::Sagittal {
+        return Err(Error::invalid(
+            "a path in plan view needs the heading, which the sagittal (2d) method does not \
+             know: take 3d or ekf",
+        ));
+    }
     let gait = Gait::new(recording, options)?;
     let strides = gait.stride_paths(sensitivity, method)?;
     let n = recording.len();

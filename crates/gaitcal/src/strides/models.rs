@@ -57,8 +57,8 @@ impl Gait {
                     StrideModel::Smoothed(m) => (m.path(scale).0, m.initial_attitude()),
                     StrideModel::Sagittal(_) => {
                         return Err(Error::invalid(
-                            "a path in plan view needs the heading, which the sagittal (2d) \
-                             method does not know: take 3d or ekf",
+                            "a stride's path needs the heading, which the sagittal (2d) method \
+                             does not know: take 3d or ekf",
                         ));
                     }
                 };

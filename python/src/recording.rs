@@ -219,7 +219,9 @@ pub(crate) fn read_recording(
     let kw = Keywords::new("read_recording", kwargs, &[&accepted])?;
     let source = PyRecordingSource::of_call(py, &kw)?.core();
     let m = source.column_map().py(py)?;
-    let inner = py.detach(|| source.read(&path)).py(py)?;
+    let inner = py
+        .detach(|| gaitcal::recording::read_recording(&path, &m, source.rate_hz))
+        .py(py)?;
     Ok(PyRecording {
         inner,
         columns: Some(m.describe()),

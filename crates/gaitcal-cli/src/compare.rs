@@ -75,12 +75,7 @@ pub fn run(a: CompareArgs) -> Result<(), Failure> {
                 .into(),
         ));
     };
-    let Some(map) = a.pipeline.recording_map()? else {
-        return Err(Failure::Usage(
-            "gaitcal compare reads six-axis recordings: give the recording's --format or --map"
-                .into(),
-        ));
-    };
+    let map = a.pipeline.six_axis_map("compare", "")?;
     let mut flags = a.pipeline.trial_flags();
     flags.push(("--allow-missed-stances", a.pipeline.allow_missed_stances));
     refuse(

@@ -38,12 +38,7 @@ pub struct StridesArgs {
 }
 
 pub fn run(a: StridesArgs) -> Result<(), Failure> {
-    let Some(map) = a.pipeline.recording_map()? else {
-        return Err(Failure::Usage(
-            "gaitcal strides reads six-axis recordings: give the recording's --format or --map"
-                .into(),
-        ));
-    };
+    let map = a.pipeline.six_axis_map("strides", "")?;
     let mut flags = a.pipeline.trial_flags();
     flags.extend([
         ("--cutoff", a.pipeline.cutoff.is_some()),

@@ -57,13 +57,10 @@ pub struct TrajectoryArgs {
 }
 
 pub fn run(a: TrajectoryArgs) -> Result<(), Failure> {
-    let Some(map) = a.pipeline.recording_map()? else {
-        return Err(Failure::Usage(
-            "gaitcal trajectory reads six-axis recordings: give the recording's --format or \
-             --map (a trial's sagittal path is gaitcal track's)"
-                .into(),
-        ));
-    };
+    let map = a.pipeline.six_axis_map(
+        "trajectory",
+        " (a trial's sagittal path is gaitcal track's)",
+    )?;
     let mut flags = a.pipeline.trial_flags();
     flags.push(("--allow-missed-stances", a.pipeline.allow_missed_stances));
     refuse(

@@ -123,6 +123,18 @@ impl PipelineArgs {
         Ok(Some(source.column_map()?))
     }
 
+    /// The column map of a command that reads six-axis recordings only (`gaitcal {command}`);
+    /// without --format or --map, a usage error that asks for them (`also`: what to use for
+    /// a trial, when something does).
+    pub fn six_axis_map(&self, command: &str, also: &str) -> Result<ColumnMap, Failure> {
+        self.recording_map()?.ok_or_else(|| {
+            Failure::Usage(format!(
+                "gaitcal {command} reads six-axis recordings: give the recording's --format or \
+                 --map{also}"
+            ))
+        })
+    }
+
     /// What `--sensor` says of a six-axis recording: its lab calibration, and the sensitivity
     /// and axes to reconstruct at (its in-use S, else `sensitivity` and --axes, else 1 on the
     /// pitch axis), with the stride options.

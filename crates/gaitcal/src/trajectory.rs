@@ -29,6 +29,7 @@ use crate::compare::Footfall;
 use crate::error::{Error, Result};
 use crate::recording::Recording;
 use crate::schema;
+use crate::strapdown3d::heading_rad;
 use crate::strides::{Gait, GaitOptions, Method};
 
 /// The foot's path over a recording (`gaitcal trajectory`), sample by sample.
@@ -133,8 +134,7 @@ pub fn recording_trajectory(
         horizontal += d[0].hypot(d[1]);
         at = world(d);
         if let (Some(end), Some(next)) = (s.points.last(), strides.get(k + 1)) {
-            let x = (end.attitude * next.initial_attitude.inverse()) * nalgebra::Vector3::x();
-            psi += x.y.atan2(x.x);
+            psi += heading_rad(&(end.attitude * next.initial_attitude.inverse()));
         }
     }
     let last_heading = heading[..filled].last().copied().unwrap_or(0.0);

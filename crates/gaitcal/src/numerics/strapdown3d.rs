@@ -118,9 +118,16 @@ pub struct PathPoint {
 impl PathPoint {
     /// The heading of the body's x axis in the horizontal plane (rad, from world X toward Y).
     pub fn heading_rad(&self) -> f64 {
-        let x = self.attitude * Vector3::x();
-        x.y.atan2(x.x)
+        heading_rad(&self.attitude)
     }
+}
+
+/// The heading of a rotation: where it turns the x axis in the horizontal plane (rad, from X
+/// toward Y). Of `q_end(k)·q0(k + 1)⁻¹`, the rotation between two windows' world frames at the
+/// stance they share, it is the heading that turns the later window's frame into the earlier's.
+pub fn heading_rad(q: &UnitQuaternion<f64>) -> f64 {
+    let x = q * Vector3::x();
+    x.y.atan2(x.x)
 }
 
 impl Displacement3 {

@@ -436,8 +436,8 @@ impl ColumnMap {
 /// Where a six-axis recording's samples come from, as a user names them: a named format (None:
 /// only the columns mapped), the map's entries over it, the header rows (the format's own
 /// unless given; one for a file read by its map alone) and the rate that replaces (or supplies)
-/// the time column. The one rule by which every front end's `format`, `map`, `header_rows` and
-/// rate become a [`ColumnMap`] and a recording ([`RecordingSource::read`]).
+/// the time column. The one rule by which every front end's `format`, `map` and `header_rows`
+/// become a [`ColumnMap`], read with the rate by [`super::read_recording`].
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct RecordingSource {
     /// The named format, or None for a file read by its map alone.

@@ -55,13 +55,6 @@ pub fn read_recording(
     Ok(recording)
 }
 
-impl RecordingSource {
-    /// Reads the recording at `path` by this source's column map and rate ([`read_recording`]).
-    pub fn read(&self, path: &std::path::Path) -> Result<Recording> {
-        read_recording(path, &self.column_map()?, self.rate_hz)
-    }
-}
-
 /// A header that lacks a column the map asks for, with the format the header looks like, when
 /// it looks like one: the format given (or the default) is the wrong one.
 pub(crate) fn with_format_named(e: Error, head: &[u8]) -> Error {

@@ -9,7 +9,7 @@ use super::targets::check_target;
 use super::{ANCHOR_SEARCH_S, Gait, GaitPlan, Horizontal, Method, StrideModel, WindowTarget};
 use crate::error::{Error, Fixed, Result};
 use crate::segment::StillPeriod;
-use crate::strapdown3d::Displacement3;
+use crate::strapdown3d::{Displacement3, heading_rad};
 
 /// How much independent evidence the targets hold: the windows (sample ranges `[start, end)`)
 /// cut the recording into stretches at their ends, and no set of windows tells more
@@ -461,9 +461,9 @@ impl TargetWindows {
             path += d[0].hypot(d[1]);
             dz += d[2];
             if let Some(&next) = chain.get(i + 1) {
-                let x = (at[k].attitude_end * self.strides[next].initial_attitude().inverse())
-                    * nalgebra::Vector3::x();
-                heading += x.y.atan2(x.x);
+                heading += heading_rad(
+                    &(at[k].attitude_end * self.strides[next].initial_attitude().inverse()),
+                );
             }
         }
         match horizontal {

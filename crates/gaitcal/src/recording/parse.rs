@@ -190,9 +190,6 @@ pub(crate) fn assemble(
     for (((quantity, src), values), (index, name)) in
         plan.sources.into_iter().zip(values).zip(plan.picked)
     {
-        // Scaled in place: the column's own vector becomes the recording's.
-        let mut scaled = values;
-        scaled.iter_mut().for_each(|v| *v *= src.scale);
         // Plausible for a body-worn IMU, after conversion: a cell of 1e300 (or a wrong unit)
         // is a fault named where it is, never a NaN in every total.
         let (limit, unit) = match (quantity, src.unit) {
@@ -202,19 +199,32 @@ pub(crate) fn assemble(
             (Quantity::Acc(_), Some(Unit::G)) => (MAX_ACC_MPS2 / STANDARD_GRAVITY, "g"),
             (Quantity::Acc(_), _) => (MAX_ACC_MPS2, "m/s²"),
         };
-        if let Some(k) = scaled
-            .iter()
-            .position(|v| !v.is_finite() || v.abs() > limit)
-        {
+        // Then to rad/s and m/s².
+        let to_si = match (quantity, src.unit) {
+            (Quantity::Gyro(_), Some(Unit::DegPerSec)) => std::f64::consts::PI / 180.0,
+            (Quantity::Acc(_), Some(Unit::G)) => STANDARD_GRAVITY,
+            _ => 1.0,
+        };
+        // Scaled, checked and converted in one pass, in place: the column's own vector becomes
+        // the recording's. Each cell is (v·scale)·to_si, as two passes gave it.
+        let mut scaled = values;
+        let mut fault = None;
+        for (k, v) in scaled.iter_mut().enumerate() {
+            let in_unit = *v * src.scale;
+            if fault.is_none() && !(in_unit.is_finite() && in_unit.abs() <= limit) {
+                fault = Some((k, in_unit));
+            }
+            *v = in_unit * to_si;
+        }
+        if let Some((k, value)) = fault {
             return Err(Error::parse(
                 file.clone()
                     .at_line(lines[k])
                     .at_named_column(index + 1, name),
                 format!(
-                    "the {quantity} reads {:.4e} {unit}, beyond any body-worn IMU's range \
+                    "the {quantity} reads {value:.4e} {unit}, beyond any body-worn IMU's range \
                      (±{limit:.0} {unit}): a corrupt cell, or the wrong unit or scale for this \
                      column ({}, {})",
-                    scaled[k],
                     Hint::Format,
                     Hint::Map
                 ),
@@ -222,28 +232,8 @@ pub(crate) fn assemble(
         }
         match quantity {
             Quantity::Time => time = Some((scaled, src.time_unit)),
-            Quantity::Gyro(i) => {
-                let k = if src.unit == Some(Unit::DegPerSec) {
-                    std::f64::consts::PI / 180.0
-                } else {
-                    1.0
-                };
-                if k != 1.0 {
-                    scaled.iter_mut().for_each(|v| *v *= k);
-                }
-                gyro[i] = scaled;
-            }
-            Quantity::Acc(i) => {
-                let k = if src.unit == Some(Unit::G) {
-                    STANDARD_GRAVITY
-                } else {
-                    1.0
-                };
-                if k != 1.0 {
-                    scaled.iter_mut().for_each(|v| *v *= k);
-                }
-                acc[i] = scaled;
-            }
+            Quantity::Gyro(i) => gyro[i] = scaled,
+            Quantity::Acc(i) => acc[i] = scaled,
         }
     }
     if lines.len() < 2 {

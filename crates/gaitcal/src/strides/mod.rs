@@ -52,6 +52,7 @@ mod offset;
 mod options;
 mod rates;
 mod rhythm;
+mod shoe;
 mod signals;
 mod stances;
 mod stream;
@@ -105,7 +106,8 @@ pub struct GaitPlan {
     brief: Vec<bool>,
     /// The stride period (s) from the gait's rhythm, when it has one.
     period_s: Option<f64>,
-    /// The part of each stance the strides take as at rest (zero velocity).
+    /// The part of each stance the strides take as at rest (zero velocity); in time order and
+    /// disjoint, as the stances are.
     rests: Vec<StillPeriod>,
     anchors: Vec<usize>,
     gyro_offset: [f64; 3],
@@ -201,19 +203,24 @@ impl Gait {
     pub fn new(recording: &Recording, options: &GaitOptions) -> Result<Self> {
         options.validate()?;
         let rate = recording.rate_hz();
-        let (mut gyro, mut acc) = (recording.gyro().clone(), recording.acc().clone());
-        if let Some(fc) = options.cutoff_hz {
-            let c = butter_lowpass(fc, rate)?;
-            let [gx, gy, gz] = filtfilt_many([&gyro[0], &gyro[1], &gyro[2]], &c, Padding::Scipy)?;
-            let [ax, ay, az] = filtfilt_many([&acc[0], &acc[1], &acc[2]], &c, Padding::Scipy)?;
-            (gyro, acc) = ([gx, gy, gz], [ax, ay, az]);
-        }
+        let filtered = match options.cutoff_hz {
+            Some(fc) => {
+                let c = butter_lowpass(fc, rate)?;
+                let [g, a] = [recording.gyro(), recording.acc()]
+                    .map(|x| filtfilt_many([&x[0], &x[1], &x[2]], &c, Padding::Scipy));
+                Some((g?, a?))
+            }
+            None => None,
+        };
+        let (gyro, acc) = filtered
+            .as_ref()
+            .map_or((recording.gyro(), recording.acc()), |(g, a)| (g, a));
         let Detection {
             norm,
             stat,
             stances,
             rests,
-        } = detect(&gyro, &acc, rate, options);
+        } = detect(gyro, acc, rate, options);
         let mut period = PeriodEstimator::new(rate);
         period.extend(&norm);
         let period_s = period.period_s();
@@ -238,15 +245,25 @@ impl Gait {
             ));
         }
         let peak_radps = norm.iter().fold(0.0_f64, |m, &v| m.max(v));
-        let (gyro_offset, offset_warning) = gyro_offset(&gyro, &rests, rate, options.gyro_offset);
+        let (gyro_offset, offset_warning) = gyro_offset(gyro, &rests, rate, options.gyro_offset);
         // Before the offset is removed, as the chunked path reads them: the same bits.
         let stills: Vec<_> = stances
             .iter()
-            .map(|p| stance_still(&acc, &gyro, p, rate))
+            .map(|p| stance_still(acc, gyro, p, rate))
             .collect();
-        for (axis, o) in gyro.iter_mut().zip(gyro_offset) {
-            axis.iter_mut().for_each(|v| *v -= o);
-        }
+        // The samples the strides integrate: the gyroscope less its offset, in one pass.
+        let (gyro, acc) = match filtered {
+            Some((mut g, a)) => {
+                for (axis, o) in g.iter_mut().zip(gyro_offset) {
+                    axis.iter_mut().for_each(|v| *v -= o);
+                }
+                (g, a)
+            }
+            None => (
+                std::array::from_fn(|k| gyro[k].iter().map(|v| v - gyro_offset[k]).collect()),
+                acc.clone(),
+            ),
+        };
         let anchors = anchors_of(&rests, rate);
         let mean_of = |r: Range<usize>| [0, 1, 2].map(|k| mean(&acc[k][r.clone()]));
         let stance_means = stances.iter().map(|p| mean_of(foot_flat(p))).collect();
@@ -476,8 +493,11 @@ impl GaitPlan {
         self.stance_at(i).map_or(1, |p| i + 1 - p.start.max(limit))
     }
 
+    /// The rest that holds sample `i`: found by bisection, the rests being in order and
+    /// disjoint (a scan of them all for every stride made a long recording's strides quadratic).
     fn stance_at(&self, i: usize) -> Option<&StillPeriod> {
-        self.rests.iter().find(|p| p.range().contains(&i))
+        let k = self.rests.partition_point(|p| p.end <= i);
+        self.rests.get(k).filter(|p| p.range().contains(&i))
     }
 
     /// The per-axis scale of a 3-D pass at sensitivity S.

@@ -7,6 +7,7 @@ use crate::segment::{StillPeriod, runs_of_at_least};
 
 use super::GaitOptions;
 use super::rhythm::Rhythm;
+use super::shoe::shoe_statistic;
 
 /// Which zero-velocity test a sample passes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -126,52 +127,6 @@ impl Default for StanceConfig {
     fn default() -> Self {
         Self::SHOE
     }
-}
-
-/// SHOE's statistic at every sample, over a centred window (clipped at the ends): what its
-/// stances keep below γ, and where [`super::rhythm`] looks for the stillest stretch of a swing.
-pub(crate) fn shoe_statistic(
-    gyro: &[Vec<f64>; 3],
-    acc: &[Vec<f64>; 3],
-    rate_hz: f64,
-    config: &StanceConfig,
-    g0: f64,
-) -> Vec<f64> {
-    let Detector::Shoe {
-        acc_sd_mps2,
-        gyro_sd_dps,
-        ..
-    } = config.detector
-    else {
-        return Vec::new();
-    };
-    let n = gyro[0].len();
-    let w = ((config.window_s * rate_hz).round() as usize).clamp(1, n.max(1));
-    let half = w / 2;
-    let (va, vw) = (acc_sd_mps2.powi(2), gyro_sd_dps.to_radians().powi(2));
-    let [ax, ay, az] = [&acc[0][..n], &acc[1][..n], &acc[2][..n]];
-    // The gyroscope's term of each sample does not depend on the window: once a sample.
-    let turn: Vec<f64> = (0..n)
-        .map(|i| (gyro[0][i] * gyro[0][i] + gyro[1][i] * gyro[1][i] + gyro[2][i] * gyro[2][i]) / vw)
-        .collect();
-    (0..n)
-        .map(|k| {
-            let (lo, hi) = (k.saturating_sub(half), (k + w - half).min(n));
-            let len = (hi - lo) as f64;
-            let mean = [ax, ay, az].map(|a| a[lo..hi].iter().sum::<f64>() / len);
-            let norm = (mean[0] * mean[0] + mean[1] * mean[1] + mean[2] * mean[2]).sqrt();
-            if norm == 0.0 {
-                return f64::INFINITY;
-            }
-            let up = mean.map(|v| g0 * v / norm);
-            let mut total = -0.0;
-            for i in lo..hi {
-                let (dx, dy, dz) = (ax[i] - up[0], ay[i] - up[1], az[i] - up[2]);
-                total += (dx * dx + dy * dy + dz * dz) / va + turn[i];
-            }
-            total / len
-        })
-        .collect()
 }
 
 /// Stances by SHOE: its statistic below γ, for long enough.
@@ -339,11 +294,15 @@ pub(crate) fn rests_within(
             ..*config
         },
     );
+    // Both are in order and disjoint: the quiet runs that can overlap a stance are those from
+    // the first that ends after its start (a scan of them all for each stance was quadratic).
     stances
         .iter()
         .map(|p| {
-            quiet
+            let first = quiet.partition_point(|q| q.end <= p.start);
+            quiet[first..]
                 .iter()
+                .take_while(|q| q.start < p.end)
                 .map(|q| StillPeriod {
                     start: q.start.max(p.start),
                     end: q.end.min(p.end),

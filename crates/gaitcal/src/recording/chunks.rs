@@ -74,6 +74,9 @@ pub struct RecordingChunks {
     /// The file's line number of the last line read.
     line: u64,
     line_buf: Vec<u8>,
+    /// The chunk's text (the header, the carried row and the new rows), kept from chunk to
+    /// chunk so that its pages are written once, not mapped afresh for every chunk.
+    text: Vec<u8>,
     eof: bool,
     /// A Parquet or NumPy file's rows, read by block (not by line).
     columnar: Option<ColumnarCursor>,
@@ -111,6 +114,7 @@ impl RecordingChunks {
             last_row: None,
             line: 0,
             line_buf: Vec::new(),
+            text: Vec::new(),
             eof: false,
             columnar: match Columnar::of_file(path) {
                 Some(kind) => Some(ColumnarCursor::open(path, kind, map, rate_hz)?),
@@ -270,6 +274,43 @@ impl RecordingChunks {
         Ok(true)
     }
 
+    /// The whole lines at the start of the reader's buffer that [`Self::read_line`] would
+    /// pass on unchanged, appended to `text` at once: each ended by `\n`, with no `\r` or NUL
+    /// and no longer than a line may be, up to `rows` rows in all (`new_rows` counts them;
+    /// `last` is where the last is in `text`, and its line). False when the buffer starts with
+    /// a line that needs [`Self::read_line`]: one that runs past the buffer, the file's end,
+    /// or a line end or byte it must look at.
+    fn plain_lines(
+        &mut self,
+        text: &mut Vec<u8>,
+        rows: usize,
+        new_rows: &mut usize,
+        last: &mut Option<(usize, usize, u64)>,
+    ) -> Result<bool> {
+        let buf = self.reader.fill_buf().map_err(|source| Error::Io {
+            path: self.path.clone(),
+            source,
+        })?;
+        // Only the bytes before the first `\r` or NUL are plain.
+        let plain = &buf[..memchr::memchr2(b'\r', 0, buf).unwrap_or(buf.len())];
+        let (mut start, base) = (0, text.len());
+        for end in memchr::memchr_iter(b'\n', plain) {
+            if *new_rows >= rows || end - start > MAX_LINE_BYTES {
+                break;
+            }
+            let row = &plain[start..=end];
+            self.line += 1;
+            if !is_skipped(row) {
+                *new_rows += 1;
+                *last = Some((base + start, base + end + 1, self.line));
+            }
+            start = end + 1;
+        }
+        text.extend_from_slice(&plain[..start]);
+        self.reader.consume(start);
+        Ok(start > 0)
+    }
+
     /// Reads a chunk with `parse` (by its time column with None, or at a rate) as
     /// [`super::read_recording`] would, once: the first chunk sets the rate (when not given),
     /// its start time and whether the time column reads. `first_line` is the chunk's first
@@ -338,7 +379,9 @@ impl RecordingChunks {
             self.columnar = Some(cursor);
             return chunk;
         }
-        let mut text = self.header.clone();
+        let mut text = std::mem::take(&mut self.text);
+        text.clear();
+        text.extend_from_slice(&self.header);
         let carried = self.last_row.take();
         // The file line of the chunk's first line after the header.
         let first_line = match &carried {
@@ -351,7 +394,13 @@ impl RecordingChunks {
         let mut new_rows = 0;
         // Where the last data row is in `text` (start, end) and its file line.
         let mut last = None;
-        while new_rows < rows.max(1) && self.read_line()? {
+        while new_rows < rows.max(1) {
+            if self.plain_lines(&mut text, rows.max(1), &mut new_rows, &mut last)? {
+                continue;
+            }
+            if !self.read_line()? {
+                break;
+            }
             if !is_skipped(&self.line_buf) {
                 new_rows += 1;
                 last = Some((text.len(), text.len() + self.line_buf.len(), self.line));
@@ -359,6 +408,7 @@ impl RecordingChunks {
             text.extend_from_slice(&self.line_buf);
         }
         let Some((from, to, line)) = last else {
+            self.text = text;
             return Ok(None);
         };
         self.last_row = Some((text[from..to].to_vec(), line));
@@ -368,7 +418,9 @@ impl RecordingChunks {
             .parse_with(self.header_lines + 1, &|rate| {
                 parse_columns(&text, &path, &map, rate)
             })
-            .map_err(|e| e.with_lines_shifted(shift))?;
+            .map_err(|e| e.with_lines_shifted(shift));
+        self.text = text;
+        let recording = recording?;
         Ok(Some(match carried {
             Some(_) => recording.without_first_sample(),
             None => recording,

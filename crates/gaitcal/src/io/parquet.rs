@@ -13,7 +13,8 @@ use std::path::{Path, PathBuf};
 
 use parquet::basic::{LogicalType, TimeUnit, Type as PhysicalType};
 use parquet::column::reader::ColumnReader;
-use parquet::file::reader::{FileReader, SerializedFileReader};
+use parquet::file::reader::{ChunkReader, FileReader, Length, SerializedFileReader};
+use rayon::prelude::*;
 
 use crate::error::{Error, Location, Result};
 
@@ -23,8 +24,71 @@ const BATCH_ROWS: usize = 64 * 1024;
 /// A Parquet file open for reading its columns.
 pub(crate) struct ParquetTable {
     path: PathBuf,
-    reader: SerializedFileReader<File>,
+    reader: SerializedFileReader<FileAt>,
     names: Vec<String>,
+}
+
+/// A file read at positions (`pread`): its column chunks are read by several threads at
+/// once, and the clones of a [`File`] (what the `parquet` crate's own reader of a `File`
+/// reads through, seeking) share one offset.
+struct FileAt {
+    file: File,
+    len: u64,
+}
+
+impl Length for FileAt {
+    fn len(&self) -> u64 {
+        self.len
+    }
+}
+
+impl ChunkReader for FileAt {
+    type T = std::io::BufReader<ReadAt>;
+
+    fn get_read(&self, start: u64) -> parquet::errors::Result<Self::T> {
+        Ok(std::io::BufReader::new(ReadAt {
+            file: self.file.try_clone()?,
+            at: start,
+        }))
+    }
+
+    fn get_bytes(&self, start: u64, length: usize) -> parquet::errors::Result<bytes::Bytes> {
+        let mut buffer = vec![0; length];
+        std::io::Read::read_exact(
+            &mut ReadAt {
+                file: self.file.try_clone()?,
+                at: start,
+            },
+            &mut buffer,
+        )?;
+        Ok(buffer.into())
+    }
+}
+
+/// A file read onwards from a position, without moving the file's own offset.
+struct ReadAt {
+    file: File,
+    at: u64,
+}
+
+impl std::io::Read for ReadAt {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = read_at(&self.file, buf, self.at)?;
+        self.at += n as u64;
+        Ok(n)
+    }
+}
+
+/// Up to `buffer.len()` bytes of `file` from `offset`, its offset untouched (Unix's `pread`).
+#[cfg(unix)]
+fn read_at(file: &File, buffer: &mut [u8], offset: u64) -> std::io::Result<usize> {
+    std::os::unix::fs::FileExt::read_at(file, buffer, offset)
+}
+
+/// Up to `buffer.len()` bytes of `file` from `offset` (Windows' positioned read).
+#[cfg(windows)]
+fn read_at(file: &File, buffer: &mut [u8], offset: u64) -> std::io::Result<usize> {
+    std::os::windows::fs::FileExt::seek_read(file, buffer, offset)
 }
 
 impl ParquetTable {
@@ -35,7 +99,11 @@ impl ParquetTable {
             source,
         })?;
         let file_len = file.metadata().map(|m| m.len()).unwrap_or(0);
-        let reader = SerializedFileReader::new(file).map_err(|e| failed(path, None, &e))?;
+        let reader = SerializedFileReader::new(FileAt {
+            file,
+            len: file_len,
+        })
+        .map_err(|e| failed(path, None, &e))?;
         // Each column chunk must lie inside the file: the parquet crate asserts (panics) on a
         // negative offset or size, which only a corrupt footer holds (found by fuzzing).
         for (g, rg) in reader.metadata().row_groups().iter().enumerate() {
@@ -95,14 +163,21 @@ impl ParquetTable {
         picked: &[usize],
         first_row: usize,
     ) -> Result<Vec<Vec<f64>>> {
-        let rg = self
+        let rows = self
             .reader
-            .get_row_group(group)
-            .map_err(|e| failed(&self.path, None, &e))?;
-        let rows = usize::try_from(rg.metadata().num_rows()).unwrap_or(0);
-        picked
-            .iter()
+            .metadata()
+            .row_groups()
+            .get(group)
+            .map_or(0, |g| usize::try_from(g.num_rows()).unwrap_or(0));
+        // The columns in parallel (each decompressed and decoded on its own), the first error
+        // in column order.
+        let columns: Vec<Result<Vec<f64>>> = picked
+            .par_iter()
             .map(|&index| {
+                let rg = self
+                    .reader
+                    .get_row_group(group)
+                    .map_err(|e| failed(&self.path, None, &e))?;
                 let at = |e: &dyn std::fmt::Display| {
                     failed(&self.path, Some((index, &self.names[index])), e)
                 };
@@ -183,7 +258,8 @@ impl ParquetTable {
                 }
                 Ok(out)
             })
-            .collect()
+            .collect();
+        columns.into_iter().collect()
     }
 }
 

@@ -6,6 +6,7 @@
 use crate::error::{Error, Location, Result};
 
 use super::csv::cell;
+use rayon::prelude::*;
 
 /// A whole cell read by [`scan_decimal`]: the double `str::parse` gives, or None for the
 /// general parser (and its message).
@@ -32,6 +33,11 @@ pub(super) type Rows = (Vec<Vec<f64>>, Vec<u64>);
 /// vector of cells. A row where anything fails is read again by [`row_error`], which names
 /// the error the general reader names: a wrong field count before a bad cell, and the picked
 /// cells in the order picked.
+///
+/// A large file is read in as many pieces as rayon has threads, each from a line start: the
+/// rows are each piece's in turn, their lines shifted by the lines before the piece, so the
+/// result is the one-piece read's. A piece that fails sends the whole file to the one-piece
+/// read, which names the file's first error.
 pub(super) fn simple_rows(
     data: &[u8],
     first_line: u64,
@@ -63,65 +69,175 @@ pub(super) fn simple_rows(
             }
         }
     }
-    let first_row = memchr::memchr(b'\n', data).unwrap_or(data.len()).max(1);
-    let rows_guess = data.len() / first_row + 2;
-    let mut values = vec![Vec::with_capacity(rows_guess); picked.len()];
-    let mut lines = Vec::with_capacity(rows_guess);
-    let (mut pos, mut line) = (0, first_line);
-    while pos < data.len() {
-        let row_start = pos;
-        if data[pos] == b'\n' || data[pos] == b'#' {
-            pos = memchr::memchr(b'\n', &data[pos..]).map_or(data.len(), |k| pos + k + 1);
-            line += 1;
-            continue;
+    let table = Table {
+        fields,
+        picked,
+        slot: &slot,
+        file,
+        empty_as_nan,
+    };
+    let pieces = line_pieces(data, rayon::current_num_threads(), MIN_PIECE_BYTES);
+    Some(table.in_pieces(data, &pieces, first_line).map(|mut piece| {
+        for (k, first) in copies {
+            piece.values[k] = piece.values[first].clone();
         }
-        let mut field = 0;
-        let mut failed = false;
-        loop {
-            let target = slot.get(field).copied().unwrap_or(usize::MAX);
-            let end = if target == usize::MAX {
-                memchr::memchr2(b',', b'\n', &data[pos..]).map_or(data.len(), |k| pos + k)
-            } else {
-                match scan_decimal(data, pos) {
-                    (Some(v), end) => {
-                        values[target].push(v);
-                        end
-                    }
-                    (None, _) => {
-                        let end = memchr::memchr2(b',', b'\n', &data[pos..])
-                            .map_or(data.len(), |k| pos + k);
-                        match cell(Some(&data[pos..end]), field, "", file, line, empty_as_nan) {
-                            Ok(v) => values[target].push(v),
-                            Err(_) => failed = true,
-                        }
-                        end
-                    }
-                }
-            };
-            field += 1;
-            pos = end + 1;
-            if end >= data.len() || data[end] == b'\n' {
-                break;
+        (piece.values, piece.lines)
+    }))
+}
+
+/// The smallest piece worth a thread of its own (bytes).
+const MIN_PIECE_BYTES: usize = 4 << 20;
+
+/// `data` cut into at most `n` pieces of about equal size, each ending at a line end (but the
+/// last) and none smaller than `min_bytes`.
+fn line_pieces(data: &[u8], n: usize, min_bytes: usize) -> Vec<&[u8]> {
+    let n = n.min(data.len() / min_bytes.max(1)).max(1);
+    let mut pieces = Vec::with_capacity(n);
+    let mut start = 0;
+    for k in 1..n {
+        let aim = (data.len() * k / n).max(start);
+        let Some(end) = memchr::memchr(b'\n', &data[aim..]).map(|i| aim + i + 1) else {
+            break;
+        };
+        pieces.push(&data[start..end]);
+        start = end;
+    }
+    pieces.push(&data[start..]);
+    pieces
+}
+
+/// What [`simple_rows`] reads in every piece.
+struct Table<'a> {
+    fields: usize,
+    picked: &'a [(usize, String)],
+    /// Which picked column each field fills, or `usize::MAX`.
+    slot: &'a [usize],
+    file: &'a Location,
+    empty_as_nan: bool,
+}
+
+/// The rows of a piece of a file: each picked column's values, each row's line, and the line
+/// after the piece.
+struct Piece {
+    values: Vec<Vec<f64>>,
+    lines: Vec<u64>,
+    end_line: u64,
+}
+
+/// The pieces' rows in turn, the lines of each shifted by the lines before it (the pieces were
+/// read from line 0; the first is at `first_line`).
+fn joined(parts: Vec<Piece>, first_line: u64) -> Piece {
+    let rows: usize = parts.iter().map(|p| p.lines.len()).sum();
+    let mut parts = parts.into_iter();
+    let Some(mut all) = parts.next() else {
+        return Piece {
+            values: Vec::new(),
+            lines: Vec::new(),
+            end_line: first_line,
+        };
+    };
+    all.lines.iter_mut().for_each(|l| *l += first_line);
+    all.end_line += first_line;
+    all.lines.reserve_exact(rows - all.lines.len());
+    for column in &mut all.values {
+        column.reserve_exact(rows - column.len());
+    }
+    for part in parts {
+        for (column, more) in all.values.iter_mut().zip(&part.values) {
+            column.extend_from_slice(more);
+        }
+        let shift = all.end_line;
+        all.lines.extend(part.lines.iter().map(|l| l + shift));
+        all.end_line += part.end_line;
+    }
+    all
+}
+
+impl Table<'_> {
+    /// The rows of `data` (whose first line is `first_line`), read from `pieces` (`data` cut at
+    /// line ends) in parallel: the one-piece read's, whose error is the file's first.
+    fn in_pieces(&self, data: &[u8], pieces: &[&[u8]], first_line: u64) -> Result<Piece> {
+        if pieces.len() < 2 {
+            return self.piece(data, first_line);
+        }
+        let parts: Vec<Result<Piece>> = pieces.par_iter().map(|p| self.piece(p, 0)).collect();
+        parts
+            .into_iter()
+            .collect::<Result<Vec<Piece>>>()
+            .map(|parts| joined(parts, first_line))
+            .or_else(|_| self.piece(data, first_line))
+    }
+
+    /// The rows of `data`, whose first line is `first_line`: one pass over the bytes.
+    fn piece(&self, data: &[u8], first_line: u64) -> Result<Piece> {
+        let Self {
+            fields,
+            picked,
+            slot,
+            file,
+            empty_as_nan,
+        } = *self;
+        let first_row = memchr::memchr(b'\n', data).unwrap_or(data.len()).max(1);
+        let rows_guess = data.len() / first_row + 2;
+        let mut values = vec![Vec::with_capacity(rows_guess); picked.len()];
+        let mut lines = Vec::with_capacity(rows_guess);
+        let (mut pos, mut line) = (0, first_line);
+        while pos < data.len() {
+            let row_start = pos;
+            if data[pos] == b'\n' || data[pos] == b'#' {
+                pos = memchr::memchr(b'\n', &data[pos..]).map_or(data.len(), |k| pos + k + 1);
+                line += 1;
+                continue;
             }
+            let mut field = 0;
+            let mut failed = false;
+            loop {
+                let target = slot.get(field).copied().unwrap_or(usize::MAX);
+                let end = if target == usize::MAX {
+                    memchr::memchr2(b',', b'\n', &data[pos..]).map_or(data.len(), |k| pos + k)
+                } else {
+                    match scan_decimal(data, pos) {
+                        (Some(v), end) => {
+                            values[target].push(v);
+                            end
+                        }
+                        (None, _) => {
+                            let end = memchr::memchr2(b',', b'\n', &data[pos..])
+                                .map_or(data.len(), |k| pos + k);
+                            match cell(Some(&data[pos..end]), field, "", file, line, empty_as_nan) {
+                                Ok(v) => values[target].push(v),
+                                Err(_) => failed = true,
+                            }
+                            end
+                        }
+                    }
+                };
+                field += 1;
+                pos = end + 1;
+                if end >= data.len() || data[end] == b'\n' {
+                    break;
+                }
+            }
+            if failed || field != fields {
+                let row_end = pos.min(data.len());
+                return Err(row_error(
+                    &data[row_start..row_end],
+                    line,
+                    fields,
+                    picked,
+                    file,
+                    empty_as_nan,
+                ));
+            }
+            lines.push(line);
+            line += 1;
         }
-        if failed || field != fields {
-            let row_end = pos.min(data.len());
-            return Some(Err(row_error(
-                &data[row_start..row_end],
-                line,
-                fields,
-                picked,
-                file,
-                empty_as_nan,
-            )));
-        }
-        lines.push(line);
-        line += 1;
+        Ok(Piece {
+            values,
+            lines,
+            end_line: line,
+        })
     }
-    for (k, first) in copies {
-        values[k] = values[first].clone();
-    }
-    Some(Ok((values, lines)))
 }
 
 /// The error of the first failing row of `rows` (the first at line `line`), as the general
@@ -175,5 +291,60 @@ fn scan_decimal(data: &[u8], at: usize) -> (Option<f64>, usize) {
             (Some(v), at + n)
         }
         _ => (None, at),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// A row of the generated files: data, blank, a comment, or one the reader refuses.
+    fn row() -> impl Strategy<Value = String> {
+        prop_oneof![
+            6 => prop::array::uniform3(-1e3..1e3f64).prop_map(|v| format!("{},{},{}\n", v[0], v[1], v[2])),
+            1 => Just("\n".to_string()),
+            1 => Just("# a note\n".to_string()),
+            1 => Just("1,2\n".to_string()),
+            1 => Just("1,x,3\n".to_string()),
+        ]
+    }
+
+    proptest! {
+        /// Read in pieces, a file gives the one-piece read's values and lines, or its error
+        /// (the file's first, at its own line), however it is cut.
+        #[test]
+        fn pieces_read_what_one_piece_reads(
+            rows in prop::collection::vec(row(), 1..60),
+            last_newline in any::<bool>(),
+            n in 2usize..6,
+            min_bytes in 1usize..40,
+            first_line in 1u64..5,
+        ) {
+            let mut text = rows.concat();
+            if !last_newline {
+                text.pop();
+            }
+            let data = text.as_bytes();
+            let picked = [(0, "a".to_string()), (2, "c".to_string())];
+            let file = Location::file(std::path::Path::new("r.csv"));
+            let table = Table { fields: 3, picked: &picked, slot: &[0, usize::MAX, 1], file: &file, empty_as_nan: false };
+            let pieces = line_pieces(data, n, min_bytes);
+            prop_assert_eq!(pieces.concat(), data.to_vec());
+            let whole = table.piece(data, first_line);
+            let cut = table.in_pieces(data, &pieces, first_line);
+            match (whole, cut) {
+                (Ok(w), Ok(c)) => {
+                    prop_assert_eq!(&w.lines, &c.lines);
+                    prop_assert_eq!(w.end_line, c.end_line);
+                    prop_assert_eq!(w.values.len(), c.values.len());
+                    for (a, b) in w.values.iter().zip(&c.values) {
+                        prop_assert_eq!(a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+                    }
+                }
+                (Err(w), Err(c)) => prop_assert_eq!(w.to_string(), c.to_string()),
+                (w, c) => prop_assert!(false, "one read failed: {:?} / {:?}", w.err(), c.err()),
+            }
+        }
     }
 }

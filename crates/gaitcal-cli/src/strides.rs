@@ -6,7 +6,7 @@ use clap::Args;
 use gaitcal::strides::{DEFAULT_CHUNK_SAMPLES, stream_strides_at};
 
 use crate::Failure;
-use crate::util::{PipelineArgs, check_output, print_json, refuse, write};
+use crate::util::{PipelineArgs, check_output, print_json, refuse};
 
 /// Reconstruct every stride of a six-axis recording of any length (a walk, or a day or a week
 /// of a foot IMU), in memory bounded by a chunk: the same stances, gyroscope offset and strides
@@ -79,7 +79,7 @@ pub fn run(a: StridesArgs) -> Result<(), Failure> {
     }
     r.sensitivity_source = setup.source.clone();
     if let Some(out) = &a.csv {
-        write(out, &r.to_csv())?;
+        gaitcal::write_atomic_with(out, |w| r.write_csv(w))?;
     }
     if a.json {
         print_json(&r.to_json());

@@ -89,12 +89,21 @@ fn temporary_beside(path: &Path) -> Result<PathBuf> {
 /// only once it is complete: readers see the old file or the new one, never a part. A path
 /// that exists and is not a regular file is refused.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
+    write_atomic_with(path, |w| w.write_all(contents))
+}
+
+/// [`write_atomic`] of what `write` writes (buffered), for contents too large to hold in memory
+/// at once.
+pub fn write_atomic_with(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<()> {
     check_writable(path)?;
     let tmp = temporary_beside(path)?;
     let result = (|| {
-        let mut f = std::fs::File::create_new(&tmp)?;
-        f.write_all(contents)?;
-        f.sync_all()?;
+        let mut f = std::io::BufWriter::new(std::fs::File::create_new(&tmp)?);
+        write(&mut f)?;
+        f.into_inner().map_err(|e| e.into_error())?.sync_all()?;
         std::fs::rename(&tmp, path)
     })();
     if let Err(e) = result {

@@ -16,7 +16,7 @@ use crate::hint::Hint;
 use std::io::Read;
 use std::path::Path;
 
-pub use atomic::{check_output_apart, write_atomic};
+pub use atomic::{check_output_apart, write_atomic, write_atomic_with};
 
 use crate::error::{Error, Result};
 

@@ -29,7 +29,7 @@ use std::path::Path;
 
 use std::ops::Range;
 
-use super::chunked::{ReadAgain, Samples};
+use super::chunked::{ReadAgain, Samples, in_parallel, prepare_strides};
 use super::fit::{check_fit, fit_windows};
 use super::offset::{
     RestOffset, StanceStill, combine_offsets, rest_means, rest_offset, stance_still,
@@ -41,9 +41,9 @@ use super::windows::{
     TargetWindows, prepare_chains, refuse_missed_stances, refuse_outside, target_chains,
 };
 use super::{
-    ANCHOR_SEARCH_S, GaitOptions, GaitPlan, RecordingFit, RecordingFitOptions, SampleSpan,
-    WindowTarget, anchors_of, check_rest_gravity, implausible_warning, missed_stance_warning,
-    missed_stances, rest_gravity_of, stride_is_plausible,
+    ANCHOR_SEARCH_S, GaitOptions, GaitPlan, RecordingFit, RecordingFitOptions, WindowTarget,
+    anchors_of, check_rest_gravity, implausible_warning, missed_stance_warning, missed_stances,
+    rest_gravity_of, stride_is_plausible,
 };
 use crate::error::{Error, Result, ensure_positive};
 use crate::recording::{ColumnMap, FileStamp, RecordingChunks};
@@ -258,17 +258,31 @@ fn prepare(
             reads += usize::from(more);
         }
         let at_end = !more;
+        // The next chunk is read while this buffer's stances are found.
+        let (detection, next) = rayon::join(
+            || {
+                let d = detect(&buffer.gyro, &buffer.acc, rate_hz, options);
+                // Each sample once, in order: the buffer overlaps the one before by its guard.
+                let new = sums.samples().max(buffer.base) - buffer.base..buffer.len();
+                period.extend(&d.norm[new.clone()]);
+                sums.add(&buffer.gyro, &buffer.acc, new);
+                d
+            },
+            || {
+                if at_end {
+                    Ok(None)
+                } else {
+                    chunks.next_chunk(rows)
+                }
+            },
+        );
         let Detection {
             norm,
             stances,
             rests,
             ..
-        } = detect(&buffer.gyro, &buffer.acc, rate_hz, options);
+        } = detection;
         peak_radps = norm.iter().fold(peak_radps, |m, &v| m.max(v));
-        // Each sample once, in order: the buffer overlaps the one before by its guard.
-        let new = sums.samples().max(buffer.base) - buffer.base..buffer.len();
-        period.extend(&norm[new.clone()]);
-        sums.add(&buffer.gyro, &buffer.acc, new);
         for (i, quietest) in near.iter_mut().filter(|(_, q)| q.is_none()) {
             if at_end {
                 *i = (*i).min(buffer.end() - 1);
@@ -308,8 +322,13 @@ fn prepare(
         }
         from = next_from;
         buffer.drop_before(from.saturating_sub(guard));
-        more = buffer.append(&mut chunks, rows, [0.0; 3])?;
-        reads += usize::from(more);
+        match next? {
+            Some(chunk) => {
+                buffer.push(chunk, [0.0; 3]);
+                reads += 1;
+            }
+            None => more = false,
+        }
     }
     let period_s = period.period_s();
     let (kept, brief) = match rhythm_of(period_s, rate_hz, options) {
@@ -396,53 +415,6 @@ fn prepare(
     })
 }
 
-/// Pass 2: the strides `pairs` (global anchors, sorted), each handed to `take` with the plan
-/// and the samples read around it, once the stride and the gravity window around its start
-/// are in them, to be made as in memory ([`GaitPlan::window`],
-/// [`GaitPlan::stride_row_between`]).
-fn prepare_strides(
-    prepared: &Prepared,
-    path: &Path,
-    map: &ColumnMap,
-    rows: usize,
-    pairs: &[[usize; 2]],
-    mut take: impl FnMut([usize; 2], &SampleSpan<'_>) -> Result<()>,
-) -> Result<()> {
-    let plan = &prepared.plan;
-    #[cfg(debug_assertions)]
-    super::chunked::test_hook::after_pass_one(path);
-    let again = ReadAgain {
-        path,
-        map,
-        stamp: prepared.stamp,
-    };
-    let mut chunks = again.open(Some(plan.rate_hz))?;
-    let h = (plan.options.gravity_s * plan.rate_hz).round() as usize;
-    let mut buffer = Samples::new();
-    let mut k = 0;
-    while k < pairs.len() {
-        let more = buffer.append(&mut chunks, rows, plan.gyro_offset)?;
-        let end = buffer.end();
-        let ready = |i: usize| !more || i + h < end;
-        let span = buffer.span();
-        while k < pairs.len() && ready(pairs[k][1]) {
-            if pairs[k][1] >= end {
-                // Fewer samples than pass 1 read (a file that changed without its stamp).
-                return Err(crate::recording::changed_while_reading(path));
-            }
-            take(pairs[k], &span)?;
-            k += 1;
-        }
-        if let Some(&[a, _]) = pairs.get(k) {
-            buffer.drop_before(a.saturating_sub(h));
-        }
-        if !more {
-            break;
-        }
-    }
-    Ok(())
-}
-
 /// The strides of a six-axis recording read chunk by chunk, `chunk_samples` at a time: the
 /// strides, the stances and the offset of the in-memory path ([`super::Gait::new`],
 /// [`super::Gait::reconstruct`] at S = 1) in memory bounded by the chunk. The rate is `rate_hz`, or
@@ -492,8 +464,10 @@ pub fn stream_strides_at(
     let g = &prepared.plan;
     let pairs: Vec<[usize; 2]> = g.anchors.windows(2).map(|w| [w[0], w[1]]).collect();
     let mut strides = Vec::with_capacity(pairs.len());
-    prepare_strides(&prepared, path, map, rows, &pairs, |[a, b], span| {
-        strides.push(g.stride_row_between(span, a, b, sensitivity, method)?);
+    prepare_strides(g, prepared.stamp, path, map, rows, &pairs, |run, span| {
+        strides.extend(in_parallel(run, |[a, b]| {
+            g.stride_row_between(span, a, b, sensitivity, method)
+        })?);
         Ok(())
     })?;
     let rows: Vec<[f64; 4]> = strides
@@ -574,8 +548,9 @@ pub fn stream_fit(
     pairs.sort_unstable();
     pairs.dedup();
     let mut models = std::collections::HashMap::new();
-    prepare_strides(&prepared, path, map, rows, &pairs, |[a, b], span| {
-        models.insert([a, b], g.window(span, a, b, options.method)?);
+    prepare_strides(g, prepared.stamp, path, map, rows, &pairs, |run, span| {
+        let made = in_parallel(run, |[a, b]| g.window(span, a, b, options.method))?;
+        models.extend(run.iter().copied().zip(made));
         Ok(())
     })?;
     let (strides, chains) = prepare_chains(&chains, |a, b| {

@@ -58,11 +58,20 @@ impl StreamedStrides {
     /// the 3-D strapdown's horizontal and vertical displacement, and whether the 3-D stride is
     /// within what a foot can do.
     pub fn to_csv(&self) -> String {
-        let mut out = String::from(
-            "start_s,end_s,sagittal_dx_m,sagittal_dz_m,spatial_horizontal_m,spatial_dz_m,\
+        let mut out = Vec::new();
+        // Writing to memory cannot fail, and every byte written is text.
+        let _ = self.write_csv(&mut out);
+        String::from_utf8(out).unwrap_or_default()
+    }
+
+    /// [`Self::to_csv`] written row by row to `w`: a week's strides are some 50 MB of text,
+    /// which need not be held in memory at once.
+    pub fn write_csv(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        w.write_all(
+            b"start_s,end_s,sagittal_dx_m,sagittal_dz_m,spatial_horizontal_m,spatial_dz_m,\
              stance_start_s,stance_end_s,stride_time_s,stance_time_s,swing_time_s,cadence_spm,\
              plausible\n",
-        );
+        )?;
         let rows: Vec<[f64; 4]> = self
             .strides
             .iter()
@@ -72,8 +81,9 @@ impl StreamedStrides {
             |v: Option<f64>, digits: usize| v.map_or(String::new(), |v| format!("{v:.digits$}"));
         for (k, (r, missed)) in self.strides.iter().zip(missed_stances(&rows)).enumerate() {
             let (stance, t) = (self.stance_intervals.get(k), self.temporal.get(k));
-            out.push_str(&format!(
-                "{:.4},{:.4},{:.5},{:.5},{:.5},{:.5},{},{},{},{},{},{},{}\n",
+            writeln!(
+                w,
+                "{:.4},{:.4},{:.5},{:.5},{:.5},{:.5},{},{},{},{},{},{},{}",
                 r.start_s,
                 r.end_s,
                 r.sagittal.dx_m,
@@ -87,8 +97,8 @@ impl StreamedStrides {
                 cell(t.map(|t| t.swing_time_s), 4),
                 cell(t.and_then(|t| t.cadence_spm), 2),
                 !missed && stride_is_plausible(r.spatial.horizontal_m, r.spatial.dz_m),
-            ));
+            )?;
         }
-        out
+        Ok(())
     }
 }

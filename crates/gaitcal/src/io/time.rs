@@ -99,12 +99,16 @@ pub fn time_base(time: &[f64], lines: &[u64], file: &Location) -> Result<TimeBas
     let mut steps: Vec<f64> = time.windows(2).map(|w| w[1] - w[0]).collect();
     let middle = steps.len() / 2;
     let median = *steps.select_nth_unstable_by(middle, f64::total_cmp).1;
-    let (start, period) = regular_grid(time).unwrap_or_else(|| line_fit(time));
+    let (start, period) = regular_grid(time, &steps, median).unwrap_or_else(|| line_fit(time));
     // The local grid across a step: the median slope over SHIFT_WINDOW steps (a quarter of a
     // short column), which neither a gap (the line fit stretches over it) nor the jitter (the
-    // median step) moves.
+    // median step) moves. Its slopes take the steps' vector, which is no longer needed.
     let k = SHIFT_WINDOW.min((n - 1) / 4).max(1);
-    let local = median_of(0..n - k, |j| (time[j + k] - time[j]) / k as f64);
+    let mut slopes = steps;
+    slopes.clear();
+    slopes.extend((0..n - k).map(|j| (time[j + k] - time[j]) / k as f64));
+    let middle = slopes.len() / 2;
+    let local = *slopes.select_nth_unstable_by(middle, f64::total_cmp).1;
     let offset = |j: usize| time[j] - j as f64 * local;
     for i in 1..n {
         let dt = time[i] - time[i - 1];
@@ -181,13 +185,11 @@ fn rate_of(t: &[f64], period: f64) -> f64 {
     }
 }
 
-/// The grid of stamps that are regular already (every step within 1 % of the median): the
-/// first stamp and the mean step, `(n − 1)/span`, which is exact for stamps a recorder wrote
-/// as `i/f` (the least-squares slope would differ from it by rounding only).
-fn regular_grid(t: &[f64]) -> Option<(f64, f64)> {
-    let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
-    let middle = steps.len() / 2;
-    let median = *steps.select_nth_unstable_by(middle, f64::total_cmp).1;
+/// The grid of stamps `t` that are regular already (every one of their `steps`, in any order,
+/// within 1 % of the `median` step): the first stamp and the mean step, `(n − 1)/span`, which
+/// is exact for stamps a recorder wrote as `i/f` (the least-squares slope would differ from it
+/// by rounding only).
+fn regular_grid(t: &[f64], steps: &[f64], median: f64) -> Option<(f64, f64)> {
     steps
         .iter()
         .all(|dt| (dt - median).abs() <= 0.01 * median)

@@ -9,6 +9,8 @@
 //! `right_sensor`), and imucal's session files; `--map gyro_y=gyr_y:dps:-1` style entries
 //! describe any other CSV.
 
+use std::sync::Arc;
+
 use crate::error::{Error, Num, Result, ensure_positive, ensure_six_axis};
 use crate::io::time::TimeBase;
 use crate::trial::{Channel, Trial};
@@ -85,7 +87,9 @@ pub struct Recording {
     rate_hz: f64,
     start_s: f64,
     gyro: [Vec<f64>; 3],
-    acc: [Vec<f64>; 3],
+    /// Shared with the gait prepared from it ([`crate::strides::Gait`]), which integrates the
+    /// accelerometer as recorded: one copy of it in memory, not two.
+    acc: Arc<[Vec<f64>; 3]>,
     time_base: Option<TimeBase>,
     /// What reading the file found worth saying (a last line cut off).
     read_warning: Option<String>,
@@ -128,7 +132,7 @@ impl Recording {
             rate_hz,
             start_s: 0.0,
             gyro: gyro_radps,
-            acc: acc_mps2,
+            acc: Arc::new(acc_mps2),
             time_base: None,
             read_warning: None,
         })
@@ -198,6 +202,10 @@ impl Recording {
     pub fn acc(&self) -> &[Vec<f64>; 3] {
         &self.acc
     }
+    /// The accelerometer, shared: a gait prepared without a low-pass keeps it as it is.
+    pub(crate) fn acc_shared(&self) -> &Arc<[Vec<f64>; 3]> {
+        &self.acc
+    }
 
     /// The sagittal trial the paper's method uses: toe-up rate −gyro_y (rad/s), acc_x, acc_z.
     pub fn sagittal(&self) -> Result<Trial> {
@@ -248,7 +256,7 @@ impl Recording {
             rate_hz: rate,
             start_s: self.start_s,
             gyro: pass(&self.gyro)?,
-            acc: pass(&self.acc)?,
+            acc: Arc::new(pass(&self.acc)?),
             time_base: None,
             read_warning: None,
         })
@@ -257,7 +265,7 @@ impl Recording {
     /// The same recording (name, rate, start, time stamps) with other samples of its length.
     pub(crate) fn with_samples(&self, gyro: [Vec<f64>; 3], acc: [Vec<f64>; 3]) -> Self {
         let mut r = self.clone();
-        (r.gyro, r.acc) = (gyro, acc);
+        (r.gyro, r.acc) = (gyro, Arc::new(acc));
         r
     }
 
@@ -275,7 +283,7 @@ impl Recording {
     /// `f = gain·(f_recorded − offset)`.
     pub fn with_acc_corrected(&self, offset: [f64; 3], gain: [f64; 3]) -> Self {
         let mut r = self.clone();
-        for ((axis, o), k) in r.acc.iter_mut().zip(offset).zip(gain) {
+        for ((axis, o), k) in Arc::make_mut(&mut r.acc).iter_mut().zip(offset).zip(gain) {
             axis.iter_mut().for_each(|v| *v = k * (*v - o));
         }
         r
@@ -288,12 +296,16 @@ impl Recording {
 
     /// The samples, gyroscope then accelerometer, taken out of the recording.
     pub(crate) fn into_samples(self) -> ([Vec<f64>; 3], [Vec<f64>; 3]) {
-        (self.gyro, self.acc)
+        (self.gyro, Arc::unwrap_or_clone(self.acc))
     }
 
     /// The recording less its first sample (a chunk's overlap with the one before).
     fn without_first_sample(mut self) -> Self {
-        for axis in self.gyro.iter_mut().chain(self.acc.iter_mut()) {
+        for axis in self
+            .gyro
+            .iter_mut()
+            .chain(Arc::make_mut(&mut self.acc).iter_mut())
+        {
             axis.remove(0);
         }
         self

@@ -205,16 +205,22 @@ pub(crate) fn assemble(
             (Quantity::Acc(_), Some(Unit::G)) => STANDARD_GRAVITY,
             _ => 1.0,
         };
-        // Scaled, checked and converted in one pass, in place: the column's own vector becomes
-        // the recording's. Each cell is (v·scale)·to_si, as two passes gave it.
+        // Checked (a pass that reads only, and vectorises), then scaled and converted in one
+        // pass, in place: the column's own vector becomes the recording's. Each cell is
+        // (v·scale)·to_si, as two passes gave it. `|x| ≤ bound` is false for NaN and ±∞.
         let mut scaled = values;
-        let mut fault = None;
-        for (k, v) in scaled.iter_mut().enumerate() {
-            let in_unit = *v * src.scale;
-            if fault.is_none() && !(in_unit.is_finite() && in_unit.abs() <= limit) {
-                fault = Some((k, in_unit));
-            }
-            *v = in_unit * to_si;
+        let bound = limit.min(f64::MAX);
+        let plausible = |v: f64| (v * src.scale).abs() <= bound;
+        let fault = if scaled.iter().fold(true, |ok, &v| ok & plausible(v)) {
+            None
+        } else {
+            scaled
+                .iter()
+                .position(|&v| !plausible(v))
+                .map(|k| (k, scaled[k] * src.scale))
+        };
+        if (src.scale, to_si) != (1.0, 1.0) {
+            scaled.iter_mut().for_each(|v| *v = *v * src.scale * to_si);
         }
         if let Some((k, value)) = fault {
             return Err(Error::parse(

@@ -129,7 +129,8 @@ pub struct GaitPlan {
 pub struct Gait {
     plan: GaitPlan,
     gyro: [Vec<f64>; 3],
-    acc: [Vec<f64>; 3],
+    /// The recording's own when not low-passed (shared, not copied).
+    acc: std::sync::Arc<[Vec<f64>; 3]>,
     /// The gyroscope norm (rad/s), for anchors near a given time.
     norm: Vec<f64>,
 }
@@ -257,11 +258,11 @@ impl Gait {
                 for (axis, o) in g.iter_mut().zip(gyro_offset) {
                     axis.iter_mut().for_each(|v| *v -= o);
                 }
-                (g, a)
+                (g, std::sync::Arc::new(a))
             }
             None => (
                 std::array::from_fn(|k| gyro[k].iter().map(|v| v - gyro_offset[k]).collect()),
-                acc.clone(),
+                std::sync::Arc::clone(recording.acc_shared()),
             ),
         };
         let anchors = anchors_of(&rests, rate);

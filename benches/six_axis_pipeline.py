@@ -74,7 +74,7 @@ def main():
     ap.add_argument("--cli", default=str(ROOT / "target" / "release" / "gaitcal"))
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--copies", type=int, default=155)
-    ap.add_argument("--baseline", help="another gaitcal build, timed on the CSV in the same runs, alternately")
+    ap.add_argument("--baseline", help="another gaitcal build, timed on the same files in the same runs, alternately")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as d:
         folder = pathlib.Path(d)
@@ -87,7 +87,7 @@ def main():
         for command in ["stairs", "strides"]:
             for kind, path in files.items():
                 for threads in [1, 2]:
-                    which = builds if kind == "CSV" else builds[:1]
+                    which = builds
                     runs = {name: [] for name, _ in which}
                     for _ in range(a.repeats):
                         for name, cli in which:

@@ -262,6 +262,16 @@ pub(crate) fn ensure_finite(what: &str, values: &[f64]) -> Result<()> {
 /// Checks six-axis samples (gyroscope x, y, z, then accelerometer x, y, z): at least two, all of
 /// one length, all finite. `what` names them in the too-short message.
 pub(crate) fn ensure_six_axis(what: &str, gyro: [&[f64]; 3], acc: [&[f64]; 3]) -> Result<()> {
+    ensure_six_axis_shape(what, gyro, acc)?;
+    let names = ["gyro_x", "gyro_y", "gyro_z", "acc_x", "acc_y", "acc_z"];
+    for (name, v) in names.iter().zip(gyro.iter().chain(&acc)) {
+        ensure_finite(name, v)?;
+    }
+    Ok(())
+}
+
+/// [`ensure_six_axis`] but for the values: two samples or more, six columns of one length.
+pub(crate) fn ensure_six_axis_shape(what: &str, gyro: [&[f64]; 3], acc: [&[f64]; 3]) -> Result<()> {
     let n = gyro[0].len();
     if n < 2 {
         return Err(Error::TooShort {
@@ -279,7 +289,6 @@ pub(crate) fn ensure_six_axis(what: &str, gyro: [&[f64]; 3], acc: [&[f64]; 3]) -
                 found: v.len(),
             });
         }
-        ensure_finite(name, v)?;
     }
     Ok(())
 }

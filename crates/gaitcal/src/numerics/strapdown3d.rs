@@ -58,7 +58,9 @@ pub use super::impact::IMPACT_POWER;
 use super::impact::step_integral;
 
 use super::strapdown::Drift;
-use crate::error::{Error, Result, ensure_finite, ensure_positive, ensure_six_axis};
+use crate::error::{
+    Error, Result, ensure_finite, ensure_positive, ensure_six_axis, ensure_six_axis_shape,
+};
 use crate::units::STANDARD_GRAVITY;
 
 /// Options of the 3-D strapdown.
@@ -211,6 +213,18 @@ impl Strapdown3d {
     /// A window ([`SixAxisWindow`]): its rest samples at each end are what the impact step
     /// fits.
     pub fn new(window: &SixAxisWindow<'_>, options: Strapdown3dOptions) -> Result<Self> {
+        ensure_positive("sampling rate (Hz)", window.rate_hz)?;
+        ensure_positive("g0", options.g0)?;
+        ensure_six_axis("3-D strapdown window", window.gyro_radps, window.acc_mps2)?;
+        Self::of_finite(window, options)
+    }
+
+    /// [`Strapdown3d::new`] of a window whose samples are known to be finite (a prepared
+    /// gait's, checked when the recording was made): its samples are not scanned again.
+    pub(crate) fn of_finite(
+        window: &SixAxisWindow<'_>,
+        options: Strapdown3dOptions,
+    ) -> Result<Self> {
         let SixAxisWindow {
             gyro_radps,
             acc_mps2,
@@ -220,7 +234,7 @@ impl Strapdown3d {
         } = *window;
         ensure_positive("sampling rate (Hz)", rate_hz)?;
         ensure_positive("g0", options.g0)?;
-        ensure_six_axis("3-D strapdown window", gyro_radps, acc_mps2)?;
+        ensure_six_axis_shape("3-D strapdown window", gyro_radps, acc_mps2)?;
         let n = gyro_radps[0].len();
         let q0 = attitude_from_gravity(gravity_body)?;
         let [rest_start, rest_end] = rest;

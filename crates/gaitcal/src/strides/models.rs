@@ -164,7 +164,7 @@ impl GaitPlan {
 
     /// The 3-D strapdown of the window.
     fn spatial_model(&self, w: &SixAxisWindow<'_>) -> Result<Strapdown3d> {
-        Strapdown3d::new(
+        Strapdown3d::of_finite(
             w,
             Strapdown3dOptions {
                 // Gravity as the stances read it: the impact step has no vertical ramp to take

@@ -69,6 +69,23 @@ pub(crate) struct PeriodEstimator {
     n: f64,
 }
 
+/// Each lag's sums of a new sample `y` with the samples before it (`window`, the newest
+/// first): `sxy[l] += x_l·y`, `sy[l] += y`, in the same order as one sample at a time would
+/// add them. Every lag is its own sum, so the lags run as vector lanes; `multiversion` compiles
+/// the loop for AVX-512, AVX2 and NEON (the same bits: no operation is fused or reordered).
+#[allow(unsafe_code)] // only inside the multiversion expansion (target-feature dispatch)
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+fma",
+    "x86_64+avx2+fma",
+    "aarch64+neon"
+))]
+fn add_lagged(window: &[f64], sxy: &mut [f64], sy: &mut [f64], y: f64) {
+    for ((x, sxy), sy) in window.iter().zip(sxy).zip(sy) {
+        *sxy += x * y;
+        *sy += y;
+    }
+}
+
 impl PeriodEstimator {
     pub(crate) fn new(rate_hz: f64) -> Self {
         let block = ((rate_hz / PERIOD_RATE_HZ).round() as usize).max(1);
@@ -113,11 +130,7 @@ impl PeriodEstimator {
         // The samples seen so far, the newest first (the count is exact in f64).
         let seen = (self.n as usize + 1).min(m);
         let window = &self.recent[self.head..self.head + seen];
-        // Each lag's sums are added to in the same order as one sample at a time would.
-        for ((x, sxy), sy) in window.iter().zip(&mut self.sxy).zip(&mut self.sy) {
-            *sxy += x * y;
-            *sy += y;
-        }
+        add_lagged(window, &mut self.sxy, &mut self.sy, y);
         self.sum += y;
         (self.totals[self.head], self.totals[self.head + m]) = (self.sum, self.sum);
         self.sum2 += y * y;

@@ -129,9 +129,14 @@ impl SignalSums {
     /// too few stances are found ([`SignalSums::unit_hint`]), and [`SignalSums::add_acc`] can
     /// add it then, in the same order.
     pub(crate) fn add_gyro(&mut self, gyro: &[Vec<f64>; 3], range: Range<usize>) {
-        for (s, axis) in self.sum_sq.iter_mut().zip(gyro) {
-            *s = axis[range.clone()].iter().fold(*s, |s, v| s + v * v);
+        // The three axes' sums in one pass: three chains of additions that overlap, each in
+        // sample order.
+        let [x, y, z] = [0, 1, 2].map(|k| &gyro[k][range.clone()]);
+        let mut s = self.sum_sq;
+        for ((a, b), c) in x.iter().zip(y).zip(z) {
+            s = [s[0] + a * a, s[1] + b * b, s[2] + c * c];
         }
+        self.sum_sq = s;
         for (f, axis) in self.flat.iter_mut().zip(gyro) {
             axis[range.clone()]
                 .iter()

@@ -262,16 +262,18 @@ pub(crate) fn ensure_finite(what: &str, values: &[f64]) -> Result<()> {
 /// Checks six-axis samples (gyroscope x, y, z, then accelerometer x, y, z): at least two, all of
 /// one length, all finite. `what` names them in the too-short message.
 pub(crate) fn ensure_six_axis(what: &str, gyro: [&[f64]; 3], acc: [&[f64]; 3]) -> Result<()> {
-    ensure_six_axis_shape(what, gyro, acc)?;
-    let names = ["gyro_x", "gyro_y", "gyro_z", "acc_x", "acc_y", "acc_z"];
-    for (name, v) in names.iter().zip(gyro.iter().chain(&acc)) {
-        ensure_finite(name, v)?;
-    }
-    Ok(())
+    six_axis_checked(what, gyro, acc, true)
 }
 
-/// [`ensure_six_axis`] but for the values: two samples or more, six columns of one length.
+/// [`ensure_six_axis`] but for the values, known to be finite: two samples or more, six columns
+/// of one length.
 pub(crate) fn ensure_six_axis_shape(what: &str, gyro: [&[f64]; 3], acc: [&[f64]; 3]) -> Result<()> {
+    six_axis_checked(what, gyro, acc, false)
+}
+
+/// The checks of [`ensure_six_axis`], column by column (its length, then its values when
+/// `finite`), so that the fault named is the first column's.
+fn six_axis_checked(what: &str, gyro: [&[f64]; 3], acc: [&[f64]; 3], finite: bool) -> Result<()> {
     let n = gyro[0].len();
     if n < 2 {
         return Err(Error::TooShort {
@@ -288,6 +290,9 @@ pub(crate) fn ensure_six_axis_shape(what: &str, gyro: [&[f64]; 3], acc: [&[f64];
                 expected: n,
                 found: v.len(),
             });
+        }
+        if finite {
+            ensure_finite(name, v)?;
         }
     }
     Ok(())

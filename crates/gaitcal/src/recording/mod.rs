@@ -11,7 +11,7 @@
 
 use std::sync::Arc;
 
-use crate::error::{Error, Num, Result, ensure_positive, ensure_six_axis};
+use crate::error::{Error, Num, Result, ensure_positive, ensure_six_axis, ensure_six_axis_shape};
 use crate::io::time::TimeBase;
 use crate::trial::{Channel, Trial};
 use crate::units::Unit;
@@ -104,25 +104,35 @@ impl Recording {
         acc_mps2: [Vec<f64>; 3],
     ) -> Result<Self> {
         ensure_positive("sampling rate (Hz)", rate_hz)?;
-        ensure_six_axis(
-            "recording",
-            [&gyro_radps[0], &gyro_radps[1], &gyro_radps[2]],
-            [&acc_mps2[0], &acc_mps2[1], &acc_mps2[2]],
-        )?;
-        // The range a file's cells are held to, for samples from any front end: a sample of
-        // 1e300 (or a wrong unit) is named, never a NaN or a kilometre in every total.
-        for (what, data, limit, unit) in [
-            ("gyroscope", &gyro_radps, MAX_GYRO_RADPS, "rad/s"),
-            ("accelerometer", &acc_mps2, MAX_ACC_MPS2, "m/s²"),
-        ] {
-            for (axis, v) in ["x", "y", "z"].iter().zip(data) {
-                if let Some(k) = v.iter().position(|x| x.abs() > limit) {
-                    return Err(Error::invalid(format!(
-                        "the {what} {axis} reads {:.4e} {unit} at sample {k}, beyond any \
-                         body-worn IMU's range (±{limit:.0} {unit}): a corrupt sample, or the \
-                         wrong unit (the gyroscope in rad/s, the accelerometer in m/s²)",
-                        v[k]
-                    )));
+        let (gyro, acc) = (
+            [&gyro_radps[0][..], &gyro_radps[1], &gyro_radps[2]],
+            [&acc_mps2[0][..], &acc_mps2[1], &acc_mps2[2]],
+        );
+        // Every sample finite and within range, in one pass that vectorises (`|x| ≤ limit` is
+        // false for NaN and ±∞); only a recording that fails it is searched for its first
+        // fault, in the order the checks name faults.
+        let within = |v: &[f64], limit: f64| v.iter().fold(true, |ok, x| ok & (x.abs() <= limit));
+        if gyro.iter().all(|v| within(v, MAX_GYRO_RADPS))
+            && acc.iter().all(|v| within(v, MAX_ACC_MPS2))
+        {
+            ensure_six_axis_shape("recording", gyro, acc)?;
+        } else {
+            ensure_six_axis("recording", gyro, acc)?;
+            // The range a file's cells are held to, for samples from any front end: a sample
+            // of 1e300 (or a wrong unit) is named, never a NaN or a kilometre in every total.
+            for (what, data, limit, unit) in [
+                ("gyroscope", &gyro_radps, MAX_GYRO_RADPS, "rad/s"),
+                ("accelerometer", &acc_mps2, MAX_ACC_MPS2, "m/s²"),
+            ] {
+                for (axis, v) in ["x", "y", "z"].iter().zip(data) {
+                    if let Some(k) = v.iter().position(|x| x.abs() > limit) {
+                        return Err(Error::invalid(format!(
+                            "the {what} {axis} reads {:.4e} {unit} at sample {k}, beyond any \
+                             body-worn IMU's range (±{limit:.0} {unit}): a corrupt sample, or \
+                             the wrong unit (the gyroscope in rad/s, the accelerometer in m/s²)",
+                            v[k]
+                        )));
+                    }
                 }
             }
         }

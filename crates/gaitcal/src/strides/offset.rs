@@ -62,9 +62,14 @@ impl Deviations {
     pub(crate) fn new(gyro: &[Vec<f64>; 3], p: &StillPeriod) -> Self {
         let r = p.range();
         let m = [0, 1, 2].map(|k| median_midpoint(gyro[k][r.clone()].to_vec()));
-        let of = r
-            .map(|i| {
-                let [x, y, z] = [0, 1, 2].map(|k| gyro[k][i] - m[k]);
+        let [gx, gy, gz] = [0, 1, 2].map(|k| &gyro[k][r.clone()]);
+        // Zipped slices, not indices, so that the pass vectorises.
+        let of = gx
+            .iter()
+            .zip(gy)
+            .zip(gz)
+            .map(|((gx, gy), gz)| {
+                let [x, y, z] = [gx - m[0], gy - m[1], gz - m[2]];
                 (x * x + y * y + z * z).sqrt()
             })
             .collect();

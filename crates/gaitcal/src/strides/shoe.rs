@@ -50,8 +50,11 @@ pub(crate) fn shoe_statistic(
     let half = w / 2;
     let vw = gyro_sd_dps.to_radians().powi(2);
     // The gyroscope's term of each sample does not depend on the window: once a sample.
-    let turn: Vec<f64> = (0..n)
-        .map(|i| (gyro[0][i] * gyro[0][i] + gyro[1][i] * gyro[1][i] + gyro[2][i] * gyro[2][i]) / vw)
+    let turn: Vec<f64> = gyro[0][..n]
+        .iter()
+        .zip(&gyro[1][..n])
+        .zip(&gyro[2][..n])
+        .map(|((x, y), z)| (x * x + y * y + z * z) / vw)
         .collect();
     let terms = Terms {
         acc: [&acc[0][..n], &acc[1][..n], &acc[2][..n]],

@@ -191,9 +191,12 @@ pub(crate) fn stillness(
     rate: f64,
     options: &GaitOptions,
 ) -> (Vec<f64>, Vec<f64>) {
-    let n = gyro[0].len();
-    let norm: Vec<f64> = (0..n)
-        .map(|i| (gyro[0][i].powi(2) + gyro[1][i].powi(2) + gyro[2][i].powi(2)).sqrt())
+    // Zipped slices, not indices, so that the pass vectorises.
+    let norm: Vec<f64> = gyro[0]
+        .iter()
+        .zip(&gyro[1])
+        .zip(&gyro[2])
+        .map(|((x, y), z)| (x.powi(2) + y.powi(2) + z.powi(2)).sqrt())
         .collect();
     let stat = match options.stance.detector {
         Detector::GyroNorm => norm.iter().map(|v| v * v).collect(),

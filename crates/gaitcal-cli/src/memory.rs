@@ -3,6 +3,8 @@
 //! N bytes failed" and aborts (SIGABRT, a core dump). Stable Rust has no hook for it
 //! (`std::alloc::set_alloc_error_hook` is unstable), so the allocator wraps the system's and
 //! handles a null pointer itself.
+//!
+//! With glibc, the process also keeps to one malloc arena ([`one_arena`]).
 #![allow(unsafe_code)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -52,4 +54,18 @@ fn checked(p: *mut u8, layout: Layout) -> *mut u8 {
         std::process::exit(2);
     }
     p
+}
+
+/// Keeps glibc's allocator to one arena. By default each thread that allocates gets an arena of
+/// its own, and a block freed in one is not reused by another: a recording read in chunks,
+/// whose chunks are parsed on one thread while the last is worked on by another, left some
+/// 40 MB of such free blocks on a week of samples (docs/performance.md). The pipeline allocates
+/// large blocks, rarely, so one arena costs it no time.
+pub fn one_arena() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only sets a parameter of the allocator, before any thread is started; a
+    // value it refuses leaves the default.
+    unsafe {
+        libc::mallopt(libc::M_ARENA_MAX, 1);
+    }
 }

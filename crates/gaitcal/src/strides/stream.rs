@@ -16,7 +16,11 @@
 //! 2. **Strides.** Chunk by chunk again, each stride asked for (every one between consecutive
 //!    anchors for [`stream_strides`], those the targets chain for [`stream_fit`]) is made from
 //!    its samples (less the offset) with the gravity window around its start, exactly as in
-//!    memory ([`Gait::window`]).
+//!    memory ([`Gait::window`]), the strides that a chunk completes in parallel
+//!    (`chunked::prepare_strides`).
+//!
+//! In both passes the next chunk is read while the last one is worked on (`rayon::join`), so
+//! that on two threads the reading and the work overlap; the memory holds one chunk more.
 //!
 //! The strides and the fit are therefore the in-memory path's, bit for bit (`tests/stream.rs`),
 //! with the rate given; without it the rate is the first chunk's time column's. A low-pass

@@ -1,19 +1,13 @@
 //! End-to-end runs of every command on the shipped fixtures, asserting on the figures, the
 //! exit codes and the messages.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+mod common;
+use common::{fixture, root};
 
 use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
 use serde_json::Value;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn fixture(p: &str) -> String {
-    root().join("fixtures").join(p).display().to_string()
-}
 
 fn gaitcal() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_gaitcal"));

@@ -2,26 +2,10 @@
 //! is taken by some input it reads, and every one it leaves out is refused (exit 2) by every
 //! input. The table the helps are built from (`NOT_APPLICABLE` in main.rs) is held to the runs.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
-
-use std::path::PathBuf;
+mod common;
+use common::gaitcal;
 
 use assert_cmd::Command;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn gaitcal(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_gaitcal"))
-        .current_dir(root())
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 /// The shared pipeline options, each with a value it may take (`--sensor` applies to every
 /// subcommand, and is checked as shown only).
@@ -180,7 +164,8 @@ fn every_option_in_every_help_applies_and_every_other_is_refused() {
                     let mut args = base.clone();
                     args.push(flag);
                     args.extend(value);
-                    gaitcal(&args)
+                    let (code, _, err) = gaitcal(&args);
+                    (code, err)
                 })
                 .collect();
             let refused = |(code, err): &(i32, String)| {

@@ -2,19 +2,13 @@
 //! overwritten and nothing is left half-written. Each case is a row of the table in docs/bad-input.md
 //! "Bad input and what gaitcal does", and the test checks that the two lists are the same.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+mod common;
+use common::{fixture, root};
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn fixture(p: &str) -> String {
-    root().join("fixtures").join(p).display().to_string()
-}
 
 /// The rows of a clean trial (header first).
 fn trial_lines() -> Vec<String> {

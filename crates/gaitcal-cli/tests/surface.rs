@@ -1,31 +1,8 @@
 //! The user's surface: every option applies or is refused, statuses that cannot be misread,
 //! messages in the user's words, and plots in the format their path names.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
-
-use std::path::PathBuf;
-
-use assert_cmd::Command;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn fixture(p: &str) -> String {
-    root().join("fixtures").join(p).display().to_string()
-}
-
-fn gaitcal(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_gaitcal"))
-        .current_dir(root())
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::{fixture, gaitcal};
 
 const STAIRS: &str = "fixtures/real/gaitmap/stair_up_instep.csv";
 const SENSOR: &str = "fixtures/stepup/sensor.json";

@@ -198,14 +198,6 @@ impl ParquetTable {
                 let mut out = Vec::with_capacity(rows.min(BATCH_ROWS * 16));
                 let nullable = descr.max_def_level() > 0;
                 let mut levels = Vec::new();
-                // The error of a batch with a null cell, its rows after the `before` read.
-                let null_in = |levels: &[i16], before: usize| {
-                    let k = levels.iter().position(|&l| l < descr.max_def_level());
-                    let row = first_row + before + k.unwrap_or(0) + 1;
-                    at(&format!(
-                        "row {row} is null (empty): a recording has a number in every cell"
-                    ))
-                };
                 macro_rules! read_all {
                     ($r:expr, $convert:expr) => {{
                         let mut r = $r;
@@ -225,36 +217,19 @@ impl ParquetTable {
                                 break;
                             }
                             if values.len() < records {
-                                return Err(null_in(&levels, out.len()));
+                                let k = levels.iter().position(|&l| l < descr.max_def_level());
+                                let row = first_row + out.len() + k.unwrap_or(0) + 1;
+                                return Err(at(&format!(
+                                    "row {row} is null (empty): a recording has a number in \
+                                     every cell"
+                                )));
                             }
                             out.extend(values.iter().map($convert));
                         }
                     }};
                 }
                 match reader {
-                    // Doubles straight into the column (no batch to copy from), scaled in
-                    // place for a time unit only: the same values.
-                    ColumnReader::DoubleColumnReader(mut r) => loop {
-                        let before = out.len();
-                        levels.clear();
-                        let (records, _, _) = r
-                            .read_records(
-                                BATCH_ROWS,
-                                nullable.then_some(&mut levels),
-                                None,
-                                &mut out,
-                            )
-                            .map_err(|e| at(&e))?;
-                        if records == 0 {
-                            if to_seconds != 1.0 {
-                                out.iter_mut().for_each(|v| *v *= to_seconds);
-                            }
-                            break;
-                        }
-                        if out.len() - before < records {
-                            return Err(null_in(&levels, before));
-                        }
-                    },
+                    ColumnReader::DoubleColumnReader(r) => read_all!(r, |v: &f64| *v * to_seconds),
                     ColumnReader::FloatColumnReader(r) => {
                         read_all!(r, |v: &f32| f64::from(*v) * to_seconds)
                     }

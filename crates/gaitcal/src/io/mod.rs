@@ -35,6 +35,74 @@ pub fn read_input(path: &Path) -> Result<Vec<u8>> {
     read_input_at_most(path, MAX_INPUT_BYTES)
 }
 
+/// The smallest regular file [`read_input_mapped`] maps rather than reads (bytes).
+const MIN_MAPPED_BYTES: u64 = 1 << 20;
+
+/// An input's bytes: read into memory, or mapped from its file.
+pub enum Input {
+    /// Read whole (a small file, a pipe, a device).
+    Read(Vec<u8>),
+    /// Mapped, read-only and private, from a regular file.
+    Mapped(memmap2::Mmap),
+}
+
+impl std::ops::Deref for Input {
+    type Target = [u8];
+
+    fn deref(&self) -> &[u8] {
+        match self {
+            Self::Read(bytes) => bytes,
+            Self::Mapped(map) => map,
+        }
+    }
+}
+
+/// [`read_input`] of a large input (a six-axis recording), whose regular file of over 1 MiB
+/// is mapped instead of read: its bytes are then the page cache's own, not a copy into fresh
+/// memory, whose pages (some 33,000 for 1 M samples of CSV) each cost a fault to zero and map.
+/// The same files are refused, with the same messages, as by [`read_input`].
+///
+/// A file truncated by another program while it is mapped ends the process with SIGBUS when
+/// the lost bytes are read, as it does for any program that maps its inputs (ripgrep, polars):
+/// a recording is not read while it is being rewritten in place.
+pub fn read_input_mapped(path: &Path) -> Result<Input> {
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let meta = file.metadata().map_err(io)?;
+    if !meta.is_file() || meta.len() < MIN_MAPPED_BYTES || meta.len() > MAX_INPUT_BYTES {
+        return read_input(path).map(Input::Read);
+    }
+    let map = mapped(&file).map_err(io)?;
+    if map[..BINARY_PROBE_BYTES as usize].contains(&0) {
+        return Err(io(not_text()));
+    }
+    Ok(Input::Mapped(map))
+}
+
+/// `file` mapped read-only.
+#[allow(unsafe_code)]
+fn mapped(file: &std::fs::File) -> std::io::Result<memmap2::Mmap> {
+    // SAFETY: the map is private and read-only, so gaitcal never writes through it; its bytes
+    // are only read as bytes. Another program that rewrites the file meanwhile changes what
+    // is read (as it would for `read`), and one that truncates it ends the process (SIGBUS):
+    // `read_input_mapped` says so.
+    let map = unsafe { memmap2::MmapOptions::new().map(file)? };
+    // The pages are read once, in order: read ahead.
+    #[cfg(unix)]
+    map.advise(memmap2::Advice::Sequential)?;
+    Ok(map)
+}
+
+/// The error for an input with a NUL byte in its first 64 KiB.
+fn not_text() -> std::io::Error {
+    std::io::Error::other(
+        "binary data (NUL bytes), not CSV or JSON text: is this the file you meant?",
+    )
+}
+
 /// The largest side input read (bytes): a targets, study, sections or calibration file. A
 /// targets row is some 40 bytes, so this is some 400,000 targets; a pipe or a wrong path is
 /// refused once this much has been read, not at [`MAX_INPUT_BYTES`].
@@ -72,9 +140,7 @@ pub fn read_input_at_most(path: &Path, max_bytes: u64) -> Result<Vec<u8>> {
         .read_to_end(&mut bytes)
         .map_err(io)?;
     if bytes.contains(&0) {
-        return Err(io(std::io::Error::other(
-            "binary data (NUL bytes), not CSV or JSON text: is this the file you meant?",
-        )));
+        return Err(io(not_text()));
     }
     reader.read_to_end(&mut bytes).map_err(io)?;
     if bytes.len() as u64 > max_bytes {
@@ -135,4 +201,36 @@ pub fn text_of(bytes: &[u8], path: &Path) -> Result<String> {
             ),
         )
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A file over 1 MiB is mapped, with the bytes `read_input` reads, and is refused for a
+    /// NUL byte in its first 64 KiB as `read_input` refuses it; a small one is read.
+    #[test]
+    fn a_large_input_is_mapped_with_the_bytes_and_the_refusals_of_a_read() {
+        let dir = tempfile::tempdir().unwrap();
+        let text: Vec<u8> = (0..(3usize << 19)).map(|k| b"0123456789,\n"[k % 12]).collect();
+        let large = dir.path().join("large.csv");
+        std::fs::write(&large, &text).unwrap();
+        let mapped = read_input_mapped(&large).unwrap();
+        assert!(matches!(mapped, Input::Mapped(_)));
+        assert_eq!(&*mapped, &read_input(&large).unwrap()[..]);
+        let small = dir.path().join("small.csv");
+        std::fs::write(&small, b"a,b\n1,2\n").unwrap();
+        assert!(matches!(read_input_mapped(&small), Ok(Input::Read(b)) if b == b"a,b\n1,2\n"));
+        let mut binary = text.clone();
+        binary[60_000] = 0;
+        std::fs::write(&large, &binary).unwrap();
+        let refused = |r: Result<Input>| r.err().map(|e| e.to_string());
+        let read_refused = read_input(&large).err().map(|e| e.to_string());
+        assert!(read_refused.as_deref().unwrap().contains("binary data (NUL bytes)"));
+        assert_eq!(refused(read_input_mapped(&large)), read_refused);
+        assert_eq!(
+            refused(read_input_mapped(dir.path())),
+            read_input(dir.path()).err().map(|e| e.to_string())
+        );
+    }
 }

@@ -177,6 +177,7 @@ impl Table<'_> {
             file,
             empty_as_nan,
         } = *self;
+        let last_picked = slot.iter().rposition(|&k| k != usize::MAX).unwrap_or(0);
         let first_row = memchr::memchr(b'\n', data).unwrap_or(data.len()).max(1);
         let rows_guess = data.len() / first_row + 2;
         let mut values = vec![Vec::with_capacity(rows_guess); picked.len()];
@@ -192,6 +193,13 @@ impl Table<'_> {
             let mut field = 0;
             let mut failed = false;
             loop {
+                if field > last_picked {
+                    // No cell left to read: the line's end, and its commas counted.
+                    let end = memchr::memchr(b'\n', &data[pos..]).map_or(data.len(), |k| pos + k);
+                    field += data[pos..end].iter().filter(|&&b| b == b',').count() + 1;
+                    pos = end + 1;
+                    break;
+                }
                 let target = slot.get(field).copied().unwrap_or(usize::MAX);
                 let end = if target == usize::MAX {
                     memchr::memchr2(b',', b'\n', &data[pos..]).map_or(data.len(), |k| pos + k)

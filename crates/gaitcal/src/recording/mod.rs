@@ -48,7 +48,7 @@ pub fn read_recording(
 ) -> Result<Recording> {
     let read = match columnar::Columnar::of_file(path) {
         Some(kind) => columnar::read_columnar(path, kind, map, rate_hz),
-        None => crate::io::read_input(path).and_then(|bytes| {
+        None => crate::io::read_input_mapped(path).and_then(|bytes| {
             parse_recording(&bytes, path, map, rate_hz).map_err(|e| with_format_named(e, &bytes))
         }),
     };

@@ -212,7 +212,9 @@ mod tests {
     #[test]
     fn a_large_input_is_mapped_with_the_bytes_and_the_refusals_of_a_read() {
         let dir = tempfile::tempdir().unwrap();
-        let text: Vec<u8> = (0..(3usize << 19)).map(|k| b"0123456789,\n"[k % 12]).collect();
+        let text: Vec<u8> = (0..(3usize << 19))
+            .map(|k| b"0123456789,\n"[k % 12])
+            .collect();
         let large = dir.path().join("large.csv");
         std::fs::write(&large, &text).unwrap();
         let mapped = read_input_mapped(&large).unwrap();
@@ -226,7 +228,12 @@ mod tests {
         std::fs::write(&large, &binary).unwrap();
         let refused = |r: Result<Input>| r.err().map(|e| e.to_string());
         let read_refused = read_input(&large).err().map(|e| e.to_string());
-        assert!(read_refused.as_deref().unwrap().contains("binary data (NUL bytes)"));
+        assert!(
+            read_refused
+                .as_deref()
+                .unwrap()
+                .contains("binary data (NUL bytes)")
+        );
         assert_eq!(refused(read_input_mapped(&large)), read_refused);
         assert_eq!(
             refused(read_input_mapped(dir.path())),

@@ -196,7 +196,7 @@ impl Table<'_> {
                 if field > last_picked {
                     // No cell left to read: the line's end, and its commas counted.
                     let end = memchr::memchr(b'\n', &data[pos..]).map_or(data.len(), |k| pos + k);
-                    field += data[pos..end].iter().filter(|&&b| b == b',').count() + 1;
+                    field += memchr::memchr_iter(b',', &data[pos..end]).count() + 1;
                     pos = end + 1;
                     break;
                 }
@@ -294,12 +294,65 @@ fn row_error(
 /// `inf`), for [`cell`] to read or name.
 #[inline]
 fn scan_decimal(data: &[u8], at: usize) -> (Option<f64>, usize) {
+    if let Some((v, end)) = short_decimal(data, at) {
+        return (Some(v), end);
+    }
     match fast_float2::parse_partial::<f64, _>(&data[at..]) {
         Ok((v, n)) if v.is_finite() && matches!(data.get(at + n), None | Some(b',' | b'\n')) => {
             (Some(v), at + n)
         }
         _ => (None, at),
     }
+}
+
+/// Exact powers of ten, 10⁰ to 10²² (each a double exactly).
+const POWERS_OF_TEN: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// The number at `data[at]` when it is a plain decimal (a sign, digits, a point, digits; no
+/// exponent) of at most 2⁵³ as an integer and at most 22 decimals, ended by a comma, a line
+/// end or the data's end, and where it ends. What a recorder writes (`-2.78189194`) reads
+/// here in one pass, the rest through fast-float2.
+///
+/// Clinger's fast path (W. D. Clinger, "How to read floating point numbers accurately", PLDI
+/// 1990), the first step of fast-float2's own: the digits m and the power 10ᵏ are both doubles
+/// exactly, so the one correctly rounded division m / 10ᵏ is the correctly rounded value of the
+/// decimal, the double `str::parse` gives.
+#[inline]
+fn short_decimal(data: &[u8], at: usize) -> Option<(f64, usize)> {
+    let cell = data.get(at..)?;
+    let negative = cell.first() == Some(&b'-');
+    let mut i = usize::from(matches!(cell.first(), Some(b'-' | b'+')));
+    let mut mantissa = 0u64;
+    let mut digits = |i: &mut usize| {
+        let start = *i;
+        while *i < cell.len() && cell[*i].is_ascii_digit() {
+            mantissa = mantissa
+                .wrapping_mul(10)
+                .wrapping_add(u64::from(cell[*i] - b'0'));
+            *i += 1;
+        }
+        *i - start
+    };
+    let whole = digits(&mut i);
+    let decimals = if cell.get(i) == Some(&b'.') {
+        i += 1;
+        digits(&mut i)
+    } else {
+        0
+    };
+    // At most 19 digits, so that the mantissa did not wrap.
+    let exact = (1..=19).contains(&(whole + decimals))
+        && mantissa <= 1 << 53
+        && decimals < POWERS_OF_TEN.len()
+        && matches!(cell.get(i), None | Some(b',' | b'\n'));
+    if !exact {
+        return None;
+    }
+    let v = mantissa as f64 / POWERS_OF_TEN[decimals];
+    Some((if negative { -v } else { v }, at + i))
 }
 
 #[cfg(test)]

@@ -94,6 +94,64 @@ pub fn time_base(time: &[f64], lines: &[u64], file: &Location) -> Result<TimeBas
             ));
         }
     }
+    let (start, period) = match regular_span(time) {
+        Some(grid) => grid,
+        None => grid_by_median(time, lines, file)?,
+    };
+    if n >= 20 {
+        let mid = n / 2;
+        let first = (time[mid] - time[0]) / mid as f64;
+        let second = (time[n - 1] - time[mid]) / (n - 1 - mid) as f64;
+        if (first / second - 1.0).abs() > MAX_RATE_DRIFT {
+            return Err(Error::parse(
+                file.clone().at_line(lines[mid]),
+                format!(
+                    "the sampling rate drifts: {:.3} Hz over the first half, {:.3} Hz over the \
+                     second; gaitcal needs one rate (give it, {}, to override the time column)",
+                    1.0 / first,
+                    1.0 / second,
+                    Hint::Rate
+                ),
+            ));
+        }
+    }
+    let (mut sum2, mut max) = (0.0_f64, 0.0_f64);
+    for (i, t) in time.iter().enumerate() {
+        let r = t - (start + i as f64 * period);
+        sum2 += r * r;
+        max = max.max(r.abs());
+    }
+    Ok(TimeBase {
+        rate_hz: rate_of(time, period),
+        start_s: start,
+        jitter_rms_s: (sum2 / n as f64).sqrt(),
+        jitter_max_s: max,
+    })
+}
+
+/// The grid of stamps `time` whose steps all lie within 1 % of the smallest: the first stamp
+/// and the mean step, what [`grid_by_median`] gives them, without its medians (two selections
+/// over the whole column). Every step d then lies in [lo, hi] with hi − lo ≤ 0.01·lo, so
+/// (Sterbenz: the steps are within a factor 2 of each other, and their differences exact)
+/// |d − m| ≤ hi − lo ≤ 0.01·m for the median m, whatever it is: the grid is regular, and no
+/// step exceeds [`MAX_GAP_PERIODS`]·m.
+fn regular_span(time: &[f64]) -> Option<(f64, f64)> {
+    let (lo, hi) = time
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), d| {
+            (lo.min(d), hi.max(d))
+        });
+    (hi - lo <= 0.01 * lo).then(|| {
+        let n = time.len();
+        (time[0], (time[n - 1] - time[0]) / (n - 1) as f64)
+    })
+}
+
+/// The grid of increasing stamps `time` (at least two): regular already ([`regular_grid`]),
+/// or the least-squares line; an error at a step after which samples were lost.
+fn grid_by_median(time: &[f64], lines: &[u64], file: &Location) -> Result<(f64, f64)> {
+    let n = time.len();
     // Gaps against the median step, which lost samples cannot move (the fitted slope would
     // stretch over them).
     let mut steps: Vec<f64> = time.windows(2).map(|w| w[1] - w[0]).collect();
@@ -136,35 +194,7 @@ pub fn time_base(time: &[f64], lines: &[u64], file: &Location) -> Result<TimeBas
             }
         }
     }
-    if n >= 20 {
-        let mid = n / 2;
-        let first = (time[mid] - time[0]) / mid as f64;
-        let second = (time[n - 1] - time[mid]) / (n - 1 - mid) as f64;
-        if (first / second - 1.0).abs() > MAX_RATE_DRIFT {
-            return Err(Error::parse(
-                file.clone().at_line(lines[mid]),
-                format!(
-                    "the sampling rate drifts: {:.3} Hz over the first half, {:.3} Hz over the \
-                     second; gaitcal needs one rate (give it, {}, to override the time column)",
-                    1.0 / first,
-                    1.0 / second,
-                    Hint::Rate
-                ),
-            ));
-        }
-    }
-    let (mut sum2, mut max) = (0.0_f64, 0.0_f64);
-    for (i, t) in time.iter().enumerate() {
-        let r = t - (start + i as f64 * period);
-        sum2 += r * r;
-        max = max.max(r.abs());
-    }
-    Ok(TimeBase {
-        rate_hz: rate_of(time, period),
-        start_s: start,
-        jitter_rms_s: (sum2 / n as f64).sqrt(),
-        jitter_max_s: max,
-    })
+    Ok((start, period))
 }
 
 /// The median of `f` over `range` (not empty).
@@ -215,6 +245,7 @@ fn line_fit(t: &[f64]) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
 
     fn at(time: &[f64]) -> Result<TimeBase> {
         let lines: Vec<u64> = (2..time.len() as u64 + 2).collect();
@@ -226,6 +257,30 @@ mod tests {
         (0..n)
             .map(|i| 0.0052 + i as f64 / rate + j * ((i * 7919 % 101) as f64 / 50.0 - 1.0))
             .collect()
+    }
+
+    proptest::proptest! {
+        /// Stamps whose steps lie within 1 % of the smallest get, without the medians, the
+        /// grid the medians give them, bit for bit.
+        #[test]
+        fn a_regular_column_gets_the_grid_of_the_medians(
+            start in -1e4..1e4f64,
+            period in 1e-4..1.0f64,
+            jitter in prop_oneof![Just(0.0), 0.0..0.006f64],
+            n in 2usize..400,
+            seed in 0usize..1000,
+        ) {
+            let t: Vec<f64> = (0..n)
+                .map(|i| start + period * (i as f64 + jitter * ((i * 7919 + seed) % 101) as f64 / 50.0))
+                .collect();
+            proptest::prop_assume!(t.windows(2).all(|w| w[1] > w[0]));
+            let lines: Vec<u64> = (2..n as u64 + 2).collect();
+            let file = Location::file(std::path::Path::new("t.csv"));
+            if let Some((a, b)) = regular_span(&t) {
+                let (c, d) = grid_by_median(&t, &lines, &file).unwrap();
+                proptest::prop_assert_eq!((a.to_bits(), b.to_bits()), (c.to_bits(), d.to_bits()));
+            }
+        }
     }
 
     #[test]

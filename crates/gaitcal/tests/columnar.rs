@@ -2,7 +2,7 @@
 //! Parquet (several row groups, Snappy), as a structured `.npy`, a 2-D `.npy` in Fortran order
 //! and an `.npz` give the CSV's samples, rate and start bit for bit, read whole and in chunks,
 //! and the same strides; a null cell, a text column, a cut-off file and a missing column are
-//! named.
+//! named. A CSV over 1 MiB, mapped rather than read, gives what its bytes give.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, missing_docs)]
 
 use std::io::Write;
@@ -339,4 +339,59 @@ fn a_parquet_chunk_outside_the_file_is_an_error_not_a_panic() {
         );
         assert!(RecordingChunks::open(&path, &map, rate).is_err());
     }
+}
+
+/// A CSV recording over 1 MiB, mapped rather than read, is what its bytes are when parsed:
+/// the samples with LF or CRLF line ends, the error of a bad cell far into the file, and the
+/// refusal of a NUL byte.
+#[test]
+fn a_mapped_csv_recording_reads_as_its_bytes_parse() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = ColumnMap::of(Format::Pyshoe);
+    let text = std::fs::read_to_string(fixture("pyshoe/2017-11-22-11-22-03.csv")).unwrap();
+    let (header, rows) = text.split_once('\n').unwrap();
+    let rows: Vec<&str> = rows.lines().collect();
+    // Three copies of the trial (over 2 MiB), its time column renumbered at 200 Hz.
+    let mut lf = format!("{header}\n");
+    for (k, row) in rows.iter().cycle().take(3 * rows.len()).enumerate() {
+        let rest = row.split_once(',').unwrap().1;
+        lf.push_str(&format!("{:.6},{rest}\n", k as f64 * 0.005));
+    }
+    assert!(lf.len() > 2 << 20);
+    let read = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        let parsed = gaitcal::recording::parse_recording(text.as_bytes(), &p, &map, None);
+        (read_recording(&p, &map, None), parsed)
+    };
+    let (mapped, parsed) = read("lf.csv", &lf);
+    let mapped = mapped.unwrap();
+    assert_same(&mapped, &parsed.unwrap(), "LF");
+    assert_eq!(mapped.len(), 3 * rows.len());
+    let (crlf, _) = read("crlf.csv", &lf.replace('\n', "\r\n"));
+    assert_same(&crlf.unwrap(), &mapped, "CRLF");
+    let bad: String = lf
+        .split_inclusive('\n')
+        .enumerate()
+        .map(|(k, line)| {
+            if k == 15_000 {
+                line.replacen(',', ",1.2.3", 1)
+            } else {
+                line.to_string()
+            }
+        })
+        .collect();
+    let (mapped, parsed) = read("bad.csv", &bad);
+    let (mapped, parsed) = (
+        mapped.unwrap_err().to_string(),
+        parsed.unwrap_err().to_string(),
+    );
+    assert_eq!(mapped, parsed);
+    assert!(mapped.contains("bad.csv:15001"), "{mapped}");
+    let mut nul = lf.into_bytes();
+    nul[100] = 0;
+    let p = dir.path().join("nul.csv");
+    std::fs::write(&p, &nul).unwrap();
+    let e = read_recording(&p, &map, None).unwrap_err().to_string();
+    assert!(e.contains("binary data (NUL bytes)"), "{e}");
 }

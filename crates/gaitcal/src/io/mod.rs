@@ -90,9 +90,9 @@ fn mapped(file: &std::fs::File) -> std::io::Result<memmap2::Mmap> {
     // is read (as it would for `read`), and one that truncates it ends the process (SIGBUS):
     // `read_input_mapped` says so.
     let map = unsafe { memmap2::MmapOptions::new().map(file)? };
-    // The pages are read once, in order: read ahead.
+    // The pages are read once, in order: read ahead (a hint, which may be refused).
     #[cfg(unix)]
-    map.advise(memmap2::Advice::Sequential)?;
+    let _ = map.advise(memmap2::Advice::Sequential);
     Ok(map)
 }
 

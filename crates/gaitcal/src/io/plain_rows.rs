@@ -178,9 +178,22 @@ impl Table<'_> {
             empty_as_nan,
         } = *self;
         let last_picked = slot.iter().rposition(|&k| k != usize::MAX).unwrap_or(0);
-        let first_row = memchr::memchr(b'\n', data).unwrap_or(data.len()).max(1);
-        let rows_guess = data.len() / first_row + 2;
-        let mut values = vec![Vec::with_capacity(rows_guess); picked.len()];
+        // Rows at most, as long as none is shorter than the shortest of the first 64: the
+        // columns are not grown (and copied) as they fill, and capacity left over is never
+        // touched.
+        let shortest_row = memchr::memchr_iter(b'\n', data)
+            .take(64)
+            .scan(0, |start, end| {
+                Some(end + 1 - std::mem::replace(start, end + 1))
+            })
+            .min()
+            .unwrap_or(data.len())
+            .max(1);
+        let rows_guess = data.len() / shortest_row + 2;
+        // One vector each (`vec![v; n]` clones, and a clone drops the capacity).
+        let mut values: Vec<Vec<f64>> = (0..picked.len())
+            .map(|_| Vec::with_capacity(rows_guess))
+            .collect();
         let mut lines = Vec::with_capacity(rows_guess);
         let (mut pos, mut line) = (0, first_line);
         while pos < data.len() {

@@ -136,6 +136,7 @@ impl From<gaitcal::Error> for Failure {
 
 fn main() -> ExitCode {
     memory::one_arena();
+    memory::bus_error_is_bad_input();
     // A bug must still not show a raw panic or a backtrace to a user.
     std::panic::set_hook(Box::new(|info| {
         let message = info

@@ -4,7 +4,8 @@
 //! (`std::alloc::set_alloc_error_hook` is unstable), so the allocator wraps the system's and
 //! handles a null pointer itself.
 //!
-//! With glibc, the process also keeps to one malloc arena ([`one_arena`]).
+//! With glibc, the process also keeps to one malloc arena ([`one_arena`]), and a mapped input
+//! cut short while it is read ends the process cleanly too ([`bus_error_is_bad_input`]).
 #![allow(unsafe_code)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -67,5 +68,34 @@ pub fn one_arena() {
     // value it refuses leaves the default.
     unsafe {
         libc::mallopt(libc::M_ARENA_MAX, 1);
+    }
+}
+
+/// A large CSV recording is mapped, not read (`gaitcal::io::read_input_mapped`): another
+/// program that truncates it while it is read makes the first byte past its new end raise
+/// SIGBUS, which by default kills the process with a core dump. With this handler the process
+/// ends as for other bad input instead: a message, and exit code 2.
+pub fn bus_error_is_bad_input() {
+    #[cfg(unix)]
+    // SAFETY: the action is zeroed and then given a handler and an empty mask, as sigaction
+    // expects; the handler only calls async-signal-safe functions (write, _exit).
+    unsafe {
+        let mut action: libc::sigaction = std::mem::zeroed();
+        action.sa_sigaction = on_bus_error as extern "C" fn(libc::c_int) as libc::sighandler_t;
+        libc::sigemptyset(&mut action.sa_mask);
+        libc::sigaction(libc::SIGBUS, &action, std::ptr::null_mut());
+    }
+}
+
+/// Ends the process with a message and exit code 2 (async-signal-safe: no allocation, no
+/// lock).
+#[cfg(unix)]
+extern "C" fn on_bus_error(_signal: libc::c_int) {
+    const MESSAGE: &[u8] = b"gaitcal: error: an input file was cut short while it was read \
+        (SIGBUS): was it being rewritten? Run again once it is complete, or on a copy\n";
+    // SAFETY: write and _exit are async-signal-safe; MESSAGE is a static buffer.
+    unsafe {
+        libc::write(2, MESSAGE.as_ptr().cast(), MESSAGE.len());
+        libc::_exit(2);
     }
 }

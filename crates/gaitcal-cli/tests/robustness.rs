@@ -1765,6 +1765,24 @@ fn clean_exits_where_output_memory_or_the_file_fail() {
         &["out of memory: an allocation of"],
     );
 
+    // The same recording cut short once it is mapped (the debug build's test hook): the
+    // SIGBUS of the bytes it lost is a clean exit, not a core dump.
+    let mut args = stairs(false);
+    args[1] = big.display().to_string();
+    let run = run_in_shell(
+        "",
+        &args,
+        ">/dev/null",
+        &[("GAITCAL_TEST_TRUNCATE_AFTER_MAP", "100000")],
+    );
+    clean(
+        "cut-short-while-mapped",
+        run,
+        2,
+        &["an input file was cut short while it was read (SIGBUS)"],
+    );
+    assert_eq!(std::fs::metadata(&big).unwrap().len(), 100_000);
+
     // A simulated session is written a trial at a time: 200 step-ups (30 MB of CSV, 80 MB
     // when they were all made before the first was written) under a 40 MB address space.
     let sim = dir.path().join("sim");

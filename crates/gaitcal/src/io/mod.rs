@@ -62,9 +62,9 @@ impl std::ops::Deref for Input {
 /// memory, whose pages (some 33,000 for 1 M samples of CSV) each cost a fault to zero and map.
 /// The same files are refused, with the same messages, as by [`read_input`].
 ///
-/// A file truncated by another program while it is mapped ends the process with SIGBUS when
-/// the lost bytes are read, as it does for any program that maps its inputs (ripgrep, polars):
-/// a recording is not read while it is being rewritten in place.
+/// A file truncated by another program while it is mapped raises SIGBUS when the lost bytes
+/// are read, as it does for any program that maps its inputs (ripgrep, polars), which ends
+/// the process unless it handles the signal (the CLI does: a message and exit code 2).
 pub fn read_input_mapped(path: &Path) -> Result<Input> {
     let io = |source| Error::Io {
         path: path.to_path_buf(),
@@ -79,7 +79,27 @@ pub fn read_input_mapped(path: &Path) -> Result<Input> {
     if map[..BINARY_PROBE_BYTES as usize].contains(&0) {
         return Err(io(not_text()));
     }
+    #[cfg(debug_assertions)]
+    test_hook::after_map(path);
     Ok(Input::Mapped(map))
+}
+
+/// A hook for tests of a mapped file cut short while it is read, in debug builds only:
+/// `GAITCAL_TEST_TRUNCATE_AFTER_MAP=BYTES` truncates the file to BYTES once it is mapped (the
+/// CLI's robustness cases run the debug binary).
+#[cfg(debug_assertions)]
+mod test_hook {
+    pub(super) fn after_map(path: &std::path::Path) {
+        let Some(bytes) = std::env::var("GAITCAL_TEST_TRUNCATE_AFTER_MAP")
+            .ok()
+            .and_then(|b| b.parse::<u64>().ok())
+        else {
+            return;
+        };
+        if let Ok(file) = std::fs::OpenOptions::new().write(true).open(path) {
+            let _ = file.set_len(bytes);
+        }
+    }
 }
 
 /// `file` mapped read-only.
@@ -87,8 +107,8 @@ pub fn read_input_mapped(path: &Path) -> Result<Input> {
 fn mapped(file: &std::fs::File) -> std::io::Result<memmap2::Mmap> {
     // SAFETY: the map is private and read-only, so gaitcal never writes through it; its bytes
     // are only read as bytes. Another program that rewrites the file meanwhile changes what
-    // is read (as it would for `read`), and one that truncates it ends the process (SIGBUS):
-    // `read_input_mapped` says so.
+    // is read (as it would for `read`), and one that truncates it raises SIGBUS
+    // (`read_input_mapped` says what follows).
     let map = unsafe { memmap2::MmapOptions::new().map(file)? };
     // The pages are read once, in order: read ahead (a hint, which may be refused).
     #[cfg(unix)]

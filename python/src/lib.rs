@@ -48,6 +48,9 @@ fn internal(m: &Bound<'_, PyModule>, f: Bound<'_, PyCFunction>) -> PyResult<()> 
 #[pymodule]
 fn _gaitcal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    // The interpreter is not gaitcal's to end: a recording truncated while it is read must be
+    // an exception, not the SIGBUS of a mapped file, so large inputs are read, not mapped.
+    gaitcal::map_large_inputs(false);
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("GaitcalError", py.get_type::<errors::GaitcalError>())?;
     m.add("FileError", py.get_type::<errors::FileError>())?;

@@ -68,7 +68,7 @@ pub mod error;
 pub mod fit;
 pub mod hint;
 mod io;
-pub use io::{check_output_apart, write_atomic, write_atomic_with};
+pub use io::{check_output_apart, map_large_inputs, write_atomic, write_atomic_with};
 pub mod lab;
 mod numerics;
 pub mod recording;

@@ -57,6 +57,17 @@ impl std::ops::Deref for Input {
     }
 }
 
+/// Whether [`read_input_mapped`] maps large inputs (see [`map_large_inputs`]).
+static MAP_LARGE_INPUTS: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(true);
+
+/// Whether [`read_input_mapped`] maps large inputs from here on (the default) or reads them.
+/// A library loaded into a process it does not own, whose SIGBUS it cannot handle (the Python
+/// module, in an interpreter), reads them: a file truncated while it is read is then an error
+/// (a cut-off file), not the end of the process.
+pub fn map_large_inputs(map: bool) {
+    MAP_LARGE_INPUTS.store(map, std::sync::atomic::Ordering::Relaxed);
+}
+
 /// [`read_input`] of a large input (a six-axis recording), whose regular file of over 1 MiB
 /// is mapped instead of read: its bytes are then the page cache's own, not a copy into fresh
 /// memory, whose pages (some 33,000 for 1 M samples of CSV) each cost a fault to zero and map.
@@ -64,7 +75,8 @@ impl std::ops::Deref for Input {
 ///
 /// A file truncated by another program while it is mapped raises SIGBUS when the lost bytes
 /// are read, as it does for any program that maps its inputs (ripgrep, polars), which ends
-/// the process unless it handles the signal (the CLI does: a message and exit code 2).
+/// the process unless it handles the signal (the CLI does: a message and exit code 2). A
+/// process that cannot handle it turns the mapping off ([`map_large_inputs`]).
 pub fn read_input_mapped(path: &Path) -> Result<Input> {
     let io = |source| Error::Io {
         path: path.to_path_buf(),
@@ -72,7 +84,11 @@ pub fn read_input_mapped(path: &Path) -> Result<Input> {
     };
     let file = std::fs::File::open(path).map_err(io)?;
     let meta = file.metadata().map_err(io)?;
-    if !meta.is_file() || meta.len() < MIN_MAPPED_BYTES || meta.len() > MAX_INPUT_BYTES {
+    if !MAP_LARGE_INPUTS.load(std::sync::atomic::Ordering::Relaxed)
+        || !meta.is_file()
+        || meta.len() < MIN_MAPPED_BYTES
+        || meta.len() > MAX_INPUT_BYTES
+    {
         return read_input(path).map(Input::Read);
     }
     let map = mapped(&file).map_err(io)?;
@@ -227,8 +243,9 @@ pub fn text_of(bytes: &[u8], path: &Path) -> Result<String> {
 mod tests {
     use super::*;
 
-    /// A file over 1 MiB is mapped, with the bytes `read_input` reads, and is refused for a
-    /// NUL byte in its first 64 KiB as `read_input` refuses it; a small one is read.
+    /// A file over 1 MiB is mapped (unless mapping is turned off), with the bytes `read_input`
+    /// reads, and is refused for a NUL byte in its first 64 KiB as `read_input` refuses it; a
+    /// small one is read.
     #[test]
     fn a_large_input_is_mapped_with_the_bytes_and_the_refusals_of_a_read() {
         let dir = tempfile::tempdir().unwrap();
@@ -240,6 +257,11 @@ mod tests {
         let mapped = read_input_mapped(&large).unwrap();
         assert!(matches!(mapped, Input::Mapped(_)));
         assert_eq!(&*mapped, &read_input(&large).unwrap()[..]);
+        // Turned off (the Python module), the same file is read.
+        map_large_inputs(false);
+        let read = read_input_mapped(&large);
+        map_large_inputs(true);
+        assert!(matches!(read, Ok(Input::Read(b)) if b == text));
         let small = dir.path().join("small.csv");
         std::fs::write(&small, b"a,b\n1,2\n").unwrap();
         assert!(matches!(read_input_mapped(&small), Ok(Input::Read(b)) if b == b"a,b\n1,2\n"));

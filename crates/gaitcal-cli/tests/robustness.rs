@@ -1650,12 +1650,13 @@ fn a_reader_that_stops_reading_ends_the_run_quietly() {
 }
 
 /// The cases of [`clean_exits_where_output_memory_or_the_file_fail`], rows of the table too.
-const ENVIRONMENT_CASES: [&str; 6] = [
+const ENVIRONMENT_CASES: [&str; 7] = [
     "simulate-streams-to-disk",
     "stdout-full",
     "stderr-full",
     "help-to-full-stdout",
     "out-of-memory",
+    "cut-short-while-mapped",
     "changed-between-passes",
 ];
 

@@ -96,25 +96,22 @@ pub fn read_input_mapped(path: &Path) -> Result<Input> {
         return Err(io(not_text()));
     }
     #[cfg(debug_assertions)]
-    test_hook::after_map(path);
+    truncate_for_test("GAITCAL_TEST_TRUNCATE_AFTER_MAP", path);
     Ok(Input::Mapped(map))
 }
 
-/// A hook for tests of a mapped file cut short while it is read, in debug builds only:
-/// `GAITCAL_TEST_TRUNCATE_AFTER_MAP=BYTES` truncates the file to BYTES once it is mapped (the
-/// CLI's robustness cases run the debug binary).
+/// A hook for tests of a file that changes while gaitcal reads it, in debug builds only (the
+/// CLI's robustness cases run the debug binary): with `var=BYTES` in the environment, the file
+/// at `path` is truncated to BYTES. `GAITCAL_TEST_TRUNCATE_AFTER_MAP` cuts a mapped CSV short
+/// once it is mapped; `GAITCAL_TEST_TRUNCATE_AFTER_PASS_ONE` a recording read in chunks
+/// between its two passes.
 #[cfg(debug_assertions)]
-mod test_hook {
-    pub(super) fn after_map(path: &std::path::Path) {
-        let Some(bytes) = std::env::var("GAITCAL_TEST_TRUNCATE_AFTER_MAP")
-            .ok()
-            .and_then(|b| b.parse::<u64>().ok())
-        else {
-            return;
-        };
-        if let Ok(file) = std::fs::OpenOptions::new().write(true).open(path) {
-            let _ = file.set_len(bytes);
-        }
+pub(crate) fn truncate_for_test(var: &str, path: &Path) {
+    let Some(bytes) = std::env::var(var).ok().and_then(|b| b.parse::<u64>().ok()) else {
+        return;
+    };
+    if let Ok(file) = std::fs::OpenOptions::new().write(true).open(path) {
+        let _ = file.set_len(bytes);
     }
 }
 

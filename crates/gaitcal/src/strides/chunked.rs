@@ -102,7 +102,7 @@ pub(super) fn prepare_strides(
     mut take: impl FnMut(&[[usize; 2]], &SampleSpan<'_>) -> Result<()> + Send,
 ) -> Result<()> {
     #[cfg(debug_assertions)]
-    test_hook::after_pass_one(path);
+    crate::io::truncate_for_test("GAITCAL_TEST_TRUNCATE_AFTER_PASS_ONE", path);
     let again = ReadAgain { path, map, stamp };
     let mut chunks = again.open(Some(plan.rate_hz))?;
     let h = (plan.options.gravity_s * plan.rate_hz).round() as usize;
@@ -155,22 +155,4 @@ pub(super) fn in_parallel<T: Send>(
 ) -> Result<Vec<T>> {
     let made: Vec<Result<T>> = run.par_iter().map(|&p| make(p)).collect();
     made.into_iter().collect()
-}
-
-/// A hook for tests of a file that changes between the passes, in debug builds only:
-/// `GAITCAL_TEST_TRUNCATE_AFTER_PASS_ONE=BYTES` truncates the recording to BYTES once pass 1
-/// has read it (the CLI's robustness cases run the debug binary).
-#[cfg(debug_assertions)]
-pub(super) mod test_hook {
-    pub(in crate::strides) fn after_pass_one(path: &std::path::Path) {
-        let Some(bytes) = std::env::var("GAITCAL_TEST_TRUNCATE_AFTER_PASS_ONE")
-            .ok()
-            .and_then(|b| b.parse::<u64>().ok())
-        else {
-            return;
-        };
-        if let Ok(file) = std::fs::OpenOptions::new().write(true).open(path) {
-            let _ = file.set_len(bytes);
-        }
-    }
 }

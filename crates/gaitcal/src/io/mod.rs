@@ -60,10 +60,11 @@ impl std::ops::Deref for Input {
 /// Whether [`read_input_mapped`] maps large inputs (see [`map_large_inputs`]).
 static MAP_LARGE_INPUTS: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(true);
 
-/// Whether [`read_input_mapped`] maps large inputs from here on (the default) or reads them.
-/// A library loaded into a process it does not own, whose SIGBUS it cannot handle (the Python
-/// module, in an interpreter), reads them: a file truncated while it is read is then an error
-/// (a cut-off file), not the end of the process.
+/// Whether a CSV recording over 1 MiB is mapped from here on (the default) or read. A mapped
+/// file that another program truncates while it is read raises SIGBUS. A library loaded into
+/// a process it does not own, whose SIGBUS it cannot handle (the Python module, in an
+/// interpreter), reads such files: one truncated while it is read is then an error (a cut-off
+/// file), not the end of the process.
 pub fn map_large_inputs(map: bool) {
     MAP_LARGE_INPUTS.store(map, std::sync::atomic::Ordering::Relaxed);
 }

@@ -1766,23 +1766,26 @@ fn clean_exits_where_output_memory_or_the_file_fail() {
         &["out of memory: an allocation of"],
     );
 
-    // The same recording cut short once it is mapped (the debug build's test hook): the
-    // SIGBUS of the bytes it lost is a clean exit, not a core dump.
+    // `args` run with the debug build's test hook `hook` truncating `file` to `bytes`: exit 2,
+    // saying `says`, and the file truncated.
+    let cut_short = |id: &str, args: &[String], hook: &str, file: &Path, bytes: u64, says: &str| {
+        let run = run_in_shell("", args, ">/dev/null", &[(hook, &bytes.to_string())]);
+        clean(id, run, 2, &[says]);
+        assert_eq!(std::fs::metadata(file).unwrap().len(), bytes, "{id}");
+    };
+
+    // The same recording cut short once it is mapped: the SIGBUS of the bytes it lost is a
+    // clean exit, not a core dump.
     let mut args = stairs(false);
     args[1] = big.display().to_string();
-    let run = run_in_shell(
-        "",
-        &args,
-        ">/dev/null",
-        &[("GAITCAL_TEST_TRUNCATE_AFTER_MAP", "100000")],
-    );
-    clean(
+    cut_short(
         "cut-short-while-mapped",
-        run,
-        2,
-        &["an input file was cut short while it was read (SIGBUS)"],
+        &args,
+        "GAITCAL_TEST_TRUNCATE_AFTER_MAP",
+        &big,
+        100_000,
+        "an input file was cut short while it was read (SIGBUS)",
     );
-    assert_eq!(std::fs::metadata(&big).unwrap().len(), 100_000);
 
     // A simulated session is written a trial at a time: 200 step-ups (30 MB of CSV, 80 MB
     // when they were all made before the first was written) under a 40 MB address space.
@@ -1799,22 +1802,17 @@ fn clean_exits_where_output_memory_or_the_file_fail() {
     assert_eq!(code, Some(0), "simulate-streams-to-disk: {stderr}");
     assert_eq!(std::fs::read_dir(&sim).unwrap().count(), 202);
 
-    // A recording truncated once pass 1 of a chunked read has read it (the debug build's
-    // test hook): refused, where it panicked on a range.
+    // A recording truncated once pass 1 of a chunked read has read it: refused, where it
+    // panicked on a range.
     let copy = dir.path().join("r.csv");
     std::fs::copy(&rec, &copy).unwrap();
     let args = ["strides", &copy.display().to_string(), "--format", "pyshoe"].map(String::from);
-    let run = run_in_shell(
-        "",
-        &args,
-        ">/dev/null",
-        &[("GAITCAL_TEST_TRUNCATE_AFTER_PASS_ONE", "400000")],
-    );
-    clean(
+    cut_short(
         "changed-between-passes",
-        run,
-        2,
-        &["r.csv: the file changed while it was read"],
+        &args,
+        "GAITCAL_TEST_TRUNCATE_AFTER_PASS_ONE",
+        &copy,
+        400_000,
+        "r.csv: the file changed while it was read",
     );
-    assert_eq!(std::fs::metadata(&copy).unwrap().len(), 400_000);
 }
